@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(plavis VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Audiovisual speech perception research suite")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PLAVIS_BUILD_TESTS "Build the test suite" ON)
+option(PLAVIS_BUILD_BENCH "Build the benchmarks" ON)
+set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(PlavisHelpers)
+include(GNUInstallDirs)
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math
+
+if(PLAVIS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Layer order (ARCHITECTURE.md): core < analysis < corpora < tracker/model < ... < cli.
+add_subdirectory(core)
+add_subdirectory(analysis)
+add_subdirectory(cli)
+if(PLAVIS_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(PLAVIS_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+install(EXPORT plavisTargets NAMESPACE plavis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plavis)

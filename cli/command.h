@@ -1,0 +1,13 @@
+#pragma once
+// The subcommand table of the plavis executable (STYLE.md 11): each module's commands are
+// added by one function; each command only parses its options and calls a typed library
+// function, so that tests can call the same function directly.
+
+#include <CLI/CLI.hpp>
+
+namespace plavis::cli {
+
+/// `plavis analyze ...`: statistics of confusion matrices and response logs.
+void AddAnalyzeCommands(CLI::App& app);
+
+}  // namespace plavis::cli

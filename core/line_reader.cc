@@ -1,0 +1,153 @@
+#include "core/line_reader.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace plavis::core {
+
+LineReader::LineReader(const std::string& path, std::size_t buffer_bytes)
+    : path_(path), buffer_(std::max<std::size_t>(buffer_bytes, 4096)) {
+  if (path == "-") {
+    file_ = stdin;
+    path_ = "<stdin>";
+  } else {
+    file_ = std::fopen(path.c_str(), "rb");
+    if (file_ == nullptr) {
+      throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
+    }
+    owns_file_ = true;
+  }
+}
+
+LineReader::~LineReader() {
+  if (owns_file_ && file_ != nullptr) std::fclose(file_);
+}
+
+bool LineReader::Refill() {
+  if (eof_) return false;
+  // Keep the unread tail, grow the buffer if one line fills it entirely.
+  const std::size_t tail = end_ - begin_;
+  if (begin_ > 0) {
+    std::memmove(buffer_.data(), buffer_.data() + begin_, tail);
+    begin_ = 0;
+    end_ = tail;
+  }
+  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+  if (got == 0) {
+    if (std::ferror(file_)) throw InputError(path_ + ": read error: " + std::strerror(errno));
+    eof_ = true;
+    return false;
+  }
+  end_ += got;
+  return true;
+}
+
+bool LineReader::Next(std::string_view& line) {
+  std::size_t scanned = begin_;
+  while (true) {
+    const char* start = buffer_.data() + scanned;
+    const void* nl = std::memchr(start, '\n', end_ - scanned);
+    if (nl != nullptr) {
+      const std::size_t pos = static_cast<const char*>(nl) - buffer_.data();
+      std::size_t stop = pos;
+      if (stop > begin_ && buffer_[stop - 1] == '\r') --stop;
+      line = std::string_view(buffer_.data() + begin_, stop - begin_);
+      begin_ = pos + 1;
+      ++line_number_;
+      return true;
+    }
+    const std::size_t consumed = scanned - begin_;
+    const std::size_t unread = end_ - begin_;
+    if (!Refill()) {
+      if (unread == 0) return false;
+      // Last line without a final newline.
+      std::size_t stop = end_;
+      if (stop > begin_ && buffer_[stop - 1] == '\r') --stop;
+      line = std::string_view(buffer_.data() + begin_, stop - begin_);
+      begin_ = end_;
+      ++line_number_;
+      return true;
+    }
+    scanned = begin_ + unread;
+    (void)consumed;
+  }
+}
+
+Delimiter DelimiterForPath(std::string_view path) {
+  if (path.size() >= 4) {
+    std::string ext(path.substr(path.size() - 4));
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".csv") return Delimiter::kComma;
+  }
+  return Delimiter::kTab;
+}
+
+bool FieldSplitter::Split(std::string_view line, std::vector<std::string_view>& fields,
+                          std::string* error) {
+  fields.clear();
+  if (delimiter_ == Delimiter::kTab) {
+    std::size_t start = 0;
+    while (true) {
+      const void* tab = std::memchr(line.data() + start, '\t', line.size() - start);
+      if (tab == nullptr) {
+        fields.emplace_back(line.data() + start, line.size() - start);
+        return true;
+      }
+      const std::size_t pos = static_cast<const char*>(tab) - line.data();
+      fields.emplace_back(line.data() + start, pos - start);
+      start = pos + 1;
+    }
+  }
+  // CSV with quotes.
+  unquoted_.clear();
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  // Reserve so that views into unquoted_ stay valid while it grows.
+  unquoted_.reserve(std::count(line.begin(), line.end(), '"') / 2 + 1);
+  while (true) {
+    if (i < n && line[i] == '"') {
+      std::string value;
+      ++i;
+      while (true) {
+        if (i >= n) {
+          if (error) *error = "unterminated quoted field (quoted newlines are not supported)";
+          return false;
+        }
+        if (line[i] == '"') {
+          if (i + 1 < n && line[i + 1] == '"') {
+            value += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        value += line[i++];
+      }
+      if (i < n && line[i] != ',') {
+        if (error) *error = "text after a closing quote at character " + std::to_string(i + 1);
+        return false;
+      }
+      unquoted_.push_back(std::move(value));
+      fields.emplace_back(unquoted_.back());
+    } else {
+      const std::size_t comma = line.find(',', i);
+      const std::size_t stop = comma == std::string_view::npos ? n : comma;
+      fields.emplace_back(line.substr(i, stop - i));
+      i = stop;
+    }
+    if (i >= n) return true;
+    ++i;  // skip the comma
+    if (i == n) {
+      fields.emplace_back();
+      return true;
+    }
+  }
+}
+
+}  // namespace plavis::core

@@ -1,0 +1,37 @@
+#pragma once
+// Seeded random numbers: every random result of plavis is reproducible from a stated seed.
+
+#include <cstdint>
+#include <random>
+
+namespace plavis::core {
+
+/// The default seed of every command that draws random numbers (bootstrap, noise, orders).
+inline constexpr std::uint64_t kDefaultSeed = 20050704;
+
+/// The project's generator. std::mt19937_64 is specified bit for bit by the C++ standard, so
+/// the same seed gives the same stream on every platform; the distributions used on top are
+/// the project's own where cross-platform equality matters (UniformIndex below).
+using Rng = std::mt19937_64;
+
+/// Uniform integer in [0, n) without the implementation-defined std::uniform_int_distribution
+/// (Lemire's nearly-divisionless method), so results do not change with the standard library.
+inline std::uint64_t UniformIndex(Rng& rng, std::uint64_t n) {
+  std::uint64_t x = rng();
+  __uint128_t m = static_cast<__uint128_t>(x) * n;
+  std::uint64_t low = static_cast<std::uint64_t>(m);
+  if (low < n) {
+    const std::uint64_t threshold = -n % n;
+    while (low < threshold) {
+      x = rng();
+      m = static_cast<__uint128_t>(x) * n;
+      low = static_cast<std::uint64_t>(m);
+    }
+  }
+  return static_cast<std::uint64_t>(m >> 64);
+}
+
+/// Uniform double in [0, 1) from the top 53 bits.
+inline double UniformUnit(Rng& rng) { return (rng() >> 11) * 0x1.0p-53; }
+
+}  // namespace plavis::core

@@ -1,0 +1,18 @@
+add_library(plavis_test_main STATIC test_main.cc test_util.cc)
+target_link_libraries(plavis_test_main PUBLIC GTest::gtest Eigen3::Eigen)
+target_include_directories(plavis_test_main PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(plavis_test_main PUBLIC
+  PLAVIS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  PLAVIS_BIN_PATH="$<TARGET_FILE:plavis>")
+
+# Tests mirror the module folders; every *_test.cc of a folder goes into that folder's binary.
+file(GLOB PLAVIS_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*_test.cc)
+plavis_add_test(NAME core_tests SOURCES ${PLAVIS_CORE_TESTS} DEPS plavis::core)
+
+file(GLOB PLAVIS_ANALYSIS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*_test.cc)
+plavis_add_test(NAME analysis_tests SOURCES ${PLAVIS_ANALYSIS_TESTS} DEPS plavis::analysis)
+
+# End-to-end tests of the plavis executable (its outputs, exit codes and messages).
+file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
+plavis_add_test(NAME cli_tests SOURCES ${PLAVIS_CLI_TESTS} DEPS plavis::analysis nlohmann_json::nlohmann_json)
+add_dependencies(cli_tests plavis)
