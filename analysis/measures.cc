@@ -1,0 +1,248 @@
+#include "analysis/measures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "core/text.h"
+
+namespace plavis::analysis {
+namespace {
+
+/// -Σ p log2 p over the positive entries of `counts` / n (0 log 0 = 0).
+template <typename Range>
+double Entropy(const Range& counts, double n) {
+  double h = 0;
+  for (const double c : counts) {
+    if (c > 0) {
+      const double p = c / n;
+      h -= p * std::log2(p);
+    }
+  }
+  return h;
+}
+
+template <typename Range>
+int CountPositive(const Range& counts) {
+  int m = 0;
+  for (const double c : counts) m += c > 0 ? 1 : 0;
+  return m;
+}
+
+/// Index of each stimulus's own label among the responses (-1 when it is not a response).
+std::vector<int> CorrectColumns(const ConfusionMatrix& m) {
+  std::vector<int> columns(m.stimuli.size());
+  for (std::size_t i = 0; i < m.stimuli.size(); ++i) columns[i] = m.ResponseIndex(m.stimuli[i]);
+  return columns;
+}
+
+double CorrectCount(const ConfusionMatrix& m, const std::vector<int>& columns) {
+  double correct = 0;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] >= 0) correct += m.counts(i, columns[i]);
+  }
+  return correct;
+}
+
+/// The rate and T of a matrix, for the bootstrap (no reasons, no allocations beyond the sums).
+struct RateAndT {
+  double rate;
+  std::optional<double> T;
+};
+
+RateAndT FastRateAndT(const Eigen::MatrixXd& counts, const std::vector<int>& columns) {
+  const double n = counts.sum();
+  double correct = 0;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] >= 0) correct += counts(i, columns[i]);
+  }
+  const Eigen::VectorXd rows = counts.rowwise().sum();
+  const Eigen::VectorXd cols = counts.colwise().sum().transpose();
+  const double hs = Entropy(rows, n);
+  double info = 0;
+  for (Eigen::Index i = 0; i < counts.rows(); ++i) {
+    for (Eigen::Index j = 0; j < counts.cols(); ++j) {
+      const double c = counts(i, j);
+      if (c > 0) info += c / n * std::log2(c * n / (rows(i) * cols(j)));
+    }
+  }
+  return {correct / n, hs > 0 ? std::optional<double>(info / hs) : std::nullopt};
+}
+
+}  // namespace
+
+MatrixMeasures ComputeMeasures(const ConfusionMatrix& matrix) {
+  MatrixMeasures out;
+  const Eigen::MatrixXd& M = matrix.counts;
+  const double n = M.sum();
+  out.n = n;
+  const std::vector<int> columns = CorrectColumns(matrix);
+
+  // Per-stimulus rates: an empty row has no rate.
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    const double row = M.row(i).sum();
+    if (row <= 0) {
+      out.stimulus_rate.push_back(
+          Measured::Null("no trials for stimulus '" + matrix.stimuli[i] + "'"));
+    } else {
+      const double correct = columns[i] >= 0 ? M(i, columns[i]) : 0.0;
+      out.stimulus_rate.push_back(Measured::Of(correct / row));
+    }
+  }
+
+  if (n <= 0) {
+    const Measured none = Measured::Null("no trials");
+    out.identification_rate = out.error_rate = out.H_s = out.H_r = out.H_M = out.H_error = none;
+    out.I = out.T = out.error_dispersion = out.I_miller_madow = out.T_miller_madow = none;
+    return out;
+  }
+
+  const Eigen::VectorXd p_s_counts = M.rowwise().sum();
+  const Eigen::VectorXd p_r_counts = M.colwise().sum().transpose();
+  const double correct = CorrectCount(matrix, columns);
+  const double epsilon = (n - correct) / n;  // eq. 5.4: Σ_{s≠r} p(s,r)
+
+  const double hs = Entropy(p_s_counts, n);  // eq. 5.2
+  const double hr = Entropy(p_r_counts, n);
+  const double hm = Entropy(M.reshaped(), n);     // eq. 5.3
+  const double he = (epsilon > 0 && epsilon < 1)  // eq. 5.5
+                        ? -epsilon * std::log2(epsilon) - (1 - epsilon) * std::log2(1 - epsilon)
+                        : 0.0;
+  // eq. 5.7: I = Σ p(s,r) log2(p(s,r) / (p(s) p(r))) = H(s) + H(r) - H(M).
+  double info = 0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      const double c = M(i, j);
+      if (c > 0) info += c / n * std::log2(c * n / (p_s_counts(i) * p_r_counts(j)));
+    }
+  }
+
+  out.identification_rate = Measured::Of(correct / n);
+  out.error_rate = Measured::Of(epsilon);
+  out.H_s = Measured::Of(hs);
+  out.H_r = Measured::Of(hr);
+  out.H_M = Measured::Of(hm);
+  out.H_error = Measured::Of(he);
+  out.I = Measured::Of(info);
+  out.T = hs > 0 ? Measured::Of(info / hs)  // eq. 5.8
+                 : Measured::Null("H(s) = 0: a single stimulus carries no information");
+  // eq. 5.6 (van Son 1995). At ε = 1 every answer is an error and d_s = 2^(H(M) - H(s)) is the
+  // effective number of response categories per stimulus: still defined.
+  out.error_dispersion = epsilon > 0
+                             ? Measured::Of(std::exp2((hm - hs - he) / epsilon))
+                             : Measured::Null("error rate = 0: no errors, so no error dispersion");
+
+  // Miller-Madow: each plug-in entropy estimated from the responses gains (m - 1) / (2 N ln 2)
+  // bits, m = occupied cells. H(s) is fixed by the design (p(s) is known, 5.4.2.2) and is not
+  // corrected, so I_MM = H(s) + H_MM(r) - H_MM(M).
+  const double k = 1.0 / (2 * n * std::log(2.0));
+  const int mr = CountPositive(p_r_counts);
+  const int msr = CountPositive(M.reshaped());
+  const double info_mm = info + k * ((mr - 1) - (msr - 1));
+  out.I_miller_madow = Measured::Of(info_mm);
+  out.T_miller_madow = hs > 0
+                           ? Measured::Of(info_mm / hs)
+                           : Measured::Null("H(s) = 0: a single stimulus carries no information");
+  return out;
+}
+
+Eigen::MatrixXd Similarity(const ConfusionMatrix& matrix) {
+  // eq. 5.12 with the thesis's M_ki (response k, stimulus i) = our counts(i, k):
+  // ½ (a + b - |a - b|) = min(a, b).
+  const Eigen::MatrixXd& M = matrix.counts;
+  const Eigen::Index n = M.rows();
+  Eigen::MatrixXd s(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i; j < n; ++j) {
+      s(i, j) = s(j, i) = M.row(i).cwiseMin(M.row(j)).sum();
+    }
+  }
+  return s;
+}
+
+Eigen::MatrixXd Dissimilarity(const Eigen::MatrixXd& similarity) {
+  const double max_s = similarity.size() > 0 ? similarity.maxCoeff() : 0.0;
+  if (!(max_s > 0)) {
+    throw core::InputError("dissimilarity: the similarity matrix is all zero (no trials)");
+  }
+  return (1.0 - similarity.array() / max_s).matrix();  // eq. 5.13
+}
+
+bool BootstrapOptions::Check(std::string* error) const {
+  if (replicates < 100) {
+    if (error)
+      *error = "bootstrap replicates: expected at least 100, got " + std::to_string(replicates);
+    return false;
+  }
+  if (!(level > 0 && level < 1)) {
+    if (error)
+      *error = "bootstrap level: expected a coverage in (0, 1), got " + core::FormatNumber(level);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+/// The percentile of sorted values with R's default (type 7) interpolation.
+double Quantile(const std::vector<double>& sorted, double q) {
+  const double h = (sorted.size() - 1) * q;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+}
+
+Interval PercentileInterval(std::vector<double> values, double level) {
+  if (values.empty()) return {};
+  std::sort(values.begin(), values.end());
+  const double alpha = (1 - level) / 2;
+  return {Quantile(values, alpha), Quantile(values, 1 - alpha)};
+}
+
+}  // namespace
+
+BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw core::InputError(error);
+  BootstrapIntervals out;
+  if (matrix.Total() <= 0) return out;
+  const std::vector<int> columns = CorrectColumns(matrix);
+  const Eigen::Index rows = matrix.counts.rows();
+  const Eigen::Index cols = matrix.counts.cols();
+
+  // Cumulative response counts per row, for drawing a response by inverse CDF on counts.
+  std::vector<std::vector<double>> cumulative(rows, std::vector<double>(cols));
+  std::vector<long long> row_totals(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    double acc = 0;
+    for (Eigen::Index j = 0; j < cols; ++j) cumulative[i][j] = acc += matrix.counts(i, j);
+    row_totals[i] = std::llround(acc);
+  }
+
+  core::Rng rng(options.seed);
+  std::vector<double> rates, ts;
+  rates.reserve(options.replicates);
+  ts.reserve(options.replicates);
+  Eigen::MatrixXd sample(rows, cols);
+  for (int b = 0; b < options.replicates; ++b) {
+    sample.setZero();
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const double total = cumulative[i].empty() ? 0 : cumulative[i].back();
+      for (long long t = 0; t < row_totals[i]; ++t) {
+        const double u = core::UniformUnit(rng) * total;
+        const auto it = std::upper_bound(cumulative[i].begin(), cumulative[i].end(), u);
+        sample(i, std::min<Eigen::Index>(it - cumulative[i].begin(), cols - 1)) += 1;
+      }
+    }
+    const RateAndT r = FastRateAndT(sample, columns);
+    rates.push_back(r.rate);
+    if (r.T) ts.push_back(*r.T);
+  }
+  out.identification_rate = PercentileInterval(std::move(rates), options.level);
+  out.T = PercentileInterval(std::move(ts), options.level);
+  return out;
+}
+
+}  // namespace plavis::analysis
