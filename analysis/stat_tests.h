@@ -14,10 +14,13 @@ struct McNemarResult {
   double a = 0, b = 0;
   std::optional<double> chi2;  ///< (a-b)²/(a+b), 1 df (thesis footnote 62); null if a+b = 0
   std::optional<double> p;     ///< upper χ²(1) tail of chi2
-  std::optional<double> chi2_corrected;  ///< (|a-b|-1)²/(a+b), Edwards' continuity correction
+  /// max(0, |a-b|-1)²/(a+b), Edwards' continuity correction (0 when a = b, as R's
+  /// mcnemar.test, which applies no correction then)
+  std::optional<double> chi2_corrected;
   std::optional<double> p_corrected;
   double p_exact = 1;  ///< two-sided exact binomial p (b ~ Bin(a+b, 1/2))
 };
+/// Throws InputError unless a and b are non-negative whole numbers.
 McNemarResult McNemar(double a, double b);
 
 /// McNemar from paired binary outcomes (same participants/items in two conditions): a counts
@@ -52,10 +55,14 @@ struct RepeatedMeasuresAnova {
 /// Univariate repeated-measures ANOVA (subjects as a random factor, each effect tested against
 /// its own subject × effect error term, as R's aov(y ~ A*B + Error(subject/(A*B)))). ε from the
 /// covariance of orthonormal contrasts of the effect. Throws InputError for fewer than 2
-/// subjects, a factor with fewer than 2 levels, missing or non-finite cells.
+/// subjects, a factor with fewer than 2 levels, missing or non-finite cells (messages number
+/// subjects and cells from 1). If an effect's error SS is 0 (every subject has the same
+/// contrast scores, up to rounding), F = +inf, p = p_gg = 0 and η² = 1, or F = p = η² = NaN if
+/// its SS is 0 too; ε is then NaN for an effect of more than 1 df.
 RepeatedMeasuresAnova RmAnova(const WithinSubjectData& data);
 
-/// Paired t-test of x - y (two-sided).
+/// Paired t-test of x - y (two-sided, as R's t.test(x, y, paired = TRUE)). Throws InputError
+/// if the sizes differ, for fewer than 2 pairs, non-finite values, or constant differences.
 struct PairedTResult {
   double mean_difference = 0;
   double t = 0;
@@ -66,9 +73,11 @@ struct PairedTResult {
 PairedTResult PairedTTest(const std::vector<double>& x, const std::vector<double>& y);
 
 /// Holm's step-down adjustment (Holm 1979; R's p.adjust(method = "holm")), same order as input.
+/// Throws InputError for a value outside [0, 1] or NaN.
 std::vector<double> HolmAdjust(const std::vector<double>& p);
 
-/// Upper tail of the χ² distribution with `df` degrees of freedom (Boost.Math).
+/// Upper tail of the χ² distribution with `df` degrees of freedom (Boost.Math). Throws
+/// InputError for df not positive and finite, or x NaN.
 double ChiSquaredUpperTail(double x, double df);
 
 }  // namespace plavis::analysis
