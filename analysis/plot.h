@@ -2,6 +2,17 @@
 // Publication-style figures as standalone inline SVG (no dependency): labelled axes with units,
 // legends, error bars, heatmaps with values, dendrograms. Every function returns one <svg>
 // element that can be embedded in HTML as it is or saved as a .svg file.
+//
+// Common conventions: white background, sans-serif text (ticks 12 px, axis titles 13 px, title
+// 14 px bold), Okabe-Ito colours paired with distinct marker shapes (circle, square, triangle,
+// diamond, inverted triangle, plus), tick labels with a typographic minus (U+2212). No element
+// ids are used, so that several figures can share one HTML page. Layout of the axis figures
+// (line and dot plots), in px with y downwards:
+//  - plot area: x from 64 (or 40 + the widest y tick label, counting 7.2 px a character, when
+//    wider) to width − 16; y from 40 + 20 × legend rows to height − 48 (more below rotated
+//    category labels). A legend (two or more series) stands in centred rows under the title.
+//  - inside the plot area the data ranges are widened by 4% of their span on each side (R's
+//    xaxs = yaxs = "r"); y ticks fall at 1, 2 or 5 × 10^k.
 
 #include <Eigen/Core>
 #include <optional>
@@ -21,6 +32,11 @@ struct Series {
   std::vector<std::optional<double>> low, high;
 };
 
+/// x range: from the first to the last x tick (or data x, whichever reaches further); y range:
+/// [y_min, y_max] where given, otherwise the nice ticks enclosing the data and error bars. When
+/// error bars are drawn, series k of S is shifted right by (k − (S−1)/2) × min(4, 12/(S−1)) px
+/// so that bars at the same x stay apart; without error bars points sit exactly at their x.
+/// Points are joined in the order given.
 struct LinePlot {
   std::string title;
   std::string x_label;  ///< with its unit, e.g. "SNR (dB)"
@@ -30,6 +46,7 @@ struct LinePlot {
   std::vector<double> x_ticks;         ///< default: the union of the series' x
   int width = 520, height = 340;
 };
+/// Throws core::InputError if a series' y, low or high does not match its x in length.
 std::string RenderLinePlot(const LinePlot& plot);
 
 struct Heatmap {
@@ -42,6 +59,10 @@ struct Heatmap {
   int decimals = 0;            ///< digits of the printed cell values
   int cell = 34;               ///< cell size in px
 };
+/// Cells run from white (0) to dark blue (the row's or the matrix's maximum); every non-zero cell
+/// prints its value (white on dark cells); cells whose row and column labels are equal (correct
+/// responses) are outlined. The figure's size follows from `cell` and the labels. Throws
+/// core::InputError if the label counts do not match the matrix or `cell` < 8.
 std::string RenderHeatmap(const Heatmap& heatmap);
 
 struct DendrogramPlot {
@@ -51,6 +72,14 @@ struct DendrogramPlot {
   std::optional<double> cut_height;  ///< a dashed line and the classes it gives
   int width = 420, height = 300;
 };
+/// Leaves stand at height 0 in `tree.order`, leaf k (0-based) centred in the k-th of n equal
+/// slots across the plot area (x from 64, or wider y tick labels, to width − 16 − the cut
+/// label); the height axis runs from 0 at y = height − 28 (higher under rotated long labels) up
+/// to the first nice tick ≥ every height and the cut, at y = 40. Each merge is a U-shaped link
+/// at its height, centred on the mean x of its two children. With a cut, the classes below it
+/// (merges with height ≤ cut, as R's cutree(h)) are coloured and their number is printed.
+/// Empty labels are numbered 1..n. Throws core::InputError for a tree whose merge, height and
+/// order do not fit R's hclust convention.
 std::string RenderDendrogram(const DendrogramPlot& plot);
 
 /// Values per category for several series (e.g. Sumby-Pollack R_vc per participant for
@@ -65,9 +94,14 @@ struct DotPlot {
   std::optional<double> reference;
   int width = 560, height = 320;
 };
+/// Category k of n is centred in the k-th of n equal bands of the plot area; several series are
+/// set side by side (≤ 4 px apart) within a band. Category labels turn by 45° when they do not
+/// fit their band. Throws core::InputError if `values` does not hold one value per category for
+/// each named series.
 std::string RenderDotPlot(const DotPlot& plot);
 
-/// Escapes &, <, >, " for SVG/HTML text.
+/// Escapes &, <, >, " for SVG/HTML text, and drops the control characters XML 1.0 forbids
+/// (all below U+0020 but tab, LF and CR).
 std::string Escape(const std::string& text);
 
 }  // namespace plavis::analysis::plot
