@@ -11,7 +11,8 @@ endif()
 
 option(PLAVIS_BUILD_TESTS "Build the test suite" ON)
 option(PLAVIS_BUILD_BENCH "Build the benchmarks" ON)
-set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-restrict)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(PlavisHelpers)

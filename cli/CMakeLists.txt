@@ -5,3 +5,8 @@ target_include_directories(plavis PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY
 target_link_libraries(plavis PRIVATE plavis::analysis CLI11::CLI11)
 target_compile_options(plavis PRIVATE ${PLAVIS_WARNINGS})
 install(TARGETS plavis RUNTIME DESTINATION bin)
+plavis_embed_files(TARGET plavis FUNCTION plavis::cli::EmbeddedData FILES
+  consonants-fr.tsv=${PROJECT_SOURCE_DIR}/corpora/data/consonants-fr.tsv
+  thesis-table5.3-nil.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-nil.tsv
+  thesis-table5.3-natural.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-natural.tsv
+  thesis-table5.3-plf.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-plf.tsv)

@@ -1,12 +1,352 @@
-// `plavis analyze ...` subcommands.
+// `plavis analyze ...`: each subcommand parses its options and calls the analysis library.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "analysis/confusion.h"
+#include "analysis/features.h"
+#include "analysis/hclust.h"
+#include "analysis/measures.h"
+#include "analysis/report.h"
+#include "analysis/response_log.h"
+#include "analysis/summary.h"
+#include "analysis/synthetic_log.h"
 #include "cli/command.h"
+#include "cli/embedded.h"
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "core/text.h"
 
 namespace plavis::cli {
+namespace {
+
+using analysis::FeatureTable;
+using core::Json;
+
+constexpr const char* kDefaultInventory = "consonants-fr.tsv";
+
+FeatureTable LoadInventory(const std::string& path) {
+  if (!path.empty()) return FeatureTable::Read(path);
+  const auto text = EmbeddedData(kDefaultInventory);
+  return FeatureTable::Parse(*text, std::string("(embedded) corpora/data/") + kDefaultInventory);
+}
+
+analysis::ConfusionMatrix EmbeddedThesisTable(const std::string& condition) {
+  const std::string key = "thesis-table5.3-" + condition + ".tsv";
+  return analysis::ParseCountTable(*EmbeddedData(key), "(embedded) corpora/data/" + key,
+                                   analysis::Orientation::kStimuliAsColumns);
+}
+
+void PrintJson(const Json& j) { std::cout << j.dump(2) << "\n"; }
+
+std::string Fmt(const analysis::Measured& m, int decimals = 4) {
+  return m.value ? core::Format("%.*f", decimals, *m.value) : "null (" + m.reason + ")";
+}
+
+// ---- analyze counts -------------------------------------------------------------------------
+
+struct CountsArgs {
+  std::string file;
+  std::string stimuli = "columns";
+  bool json = false;
+};
+
+void RunCounts(const CountsArgs& args) {
+  const auto orientation = analysis::ParseOrientation(args.stimuli, "--stimuli");
+  const analysis::ConfusionMatrix m = analysis::ReadCountTable(args.file, orientation);
+  const analysis::MatrixMeasures measures = analysis::ComputeMeasures(m);
+  const Eigen::MatrixXd s = analysis::Similarity(m);
+  if (args.json) {
+    Json j = analysis::MeasuresToJson(measures);
+    j["labels"] = m.stimuli;
+    j["response_labels"] = m.responses;
+    j["similarity"] = analysis::MatrixToJson(s);
+    j["dissimilarity"] =
+        s.maxCoeff() > 0 ? analysis::MatrixToJson(analysis::Dissimilarity(s)) : Json(nullptr);
+    PrintJson(j);
+    return;
+  }
+  std::printf("%s: %zu stimuli × %zu responses\n", args.file.c_str(), m.stimuli.size(),
+              m.responses.size());
+  std::printf("  N                    %.0f\n", measures.n);
+  std::printf("  identification rate  %s\n", Fmt(measures.identification_rate).c_str());
+  std::printf("  error rate ε          %s   (eq. 5.4)\n", Fmt(measures.error_rate).c_str());
+  std::printf("  H(s)                 %s bits (eq. 5.2)\n", Fmt(measures.H_s).c_str());
+  std::printf("  H(r)                 %s bits\n", Fmt(measures.H_r).c_str());
+  std::printf("  H(M)                 %s bits (eq. 5.3)\n", Fmt(measures.H_M).c_str());
+  std::printf("  H_ε                   %s bits (eq. 5.5)\n", Fmt(measures.H_error).c_str());
+  std::printf("  error dispersion d_s %s categories/stimulus (eq. 5.6)\n",
+              Fmt(measures.error_dispersion).c_str());
+  std::printf("  I(s;r)               %s bits (eq. 5.7)\n", Fmt(measures.I).c_str());
+  std::printf("  T = I/H(s)           %s   (eq. 5.8)\n", Fmt(measures.T).c_str());
+  std::printf("  T, Miller-Madow      %s\n", Fmt(measures.T_miller_madow).c_str());
+  std::printf("similarity S (eq. 5.12):\n");
+  for (Eigen::Index i = 0; i < s.rows(); ++i) {
+    std::printf("  %-4s", m.stimuli[i].c_str());
+    for (Eigen::Index j = 0; j < s.cols(); ++j) std::printf(" %5g", s(i, j));
+    std::printf("\n");
+  }
+}
+
+// ---- analyze cluster ------------------------------------------------------------------------
+
+struct ClusterArgs {
+  std::string file;
+  std::string method = "single";
+  bool json = false;
+  std::optional<double> cut;
+};
+
+void RunCluster(const ClusterArgs& args) {
+  const analysis::Linkage linkage = analysis::ParseLinkage(args.method, "--method");
+  const analysis::LabelledSquare d = analysis::ReadSquareTable(args.file);
+  const analysis::Dendrogram tree = analysis::Cluster(d.values, d.labels, linkage);
+  Json j = analysis::DendrogramToJson(tree);
+  if (args.cut) j["classes"] = analysis::CutTree(tree, *args.cut);
+  if (args.json) {
+    PrintJson(j);
+    return;
+  }
+  std::printf("%s: %s linkage of %zu labels\nstep  merge          height\n", args.file.c_str(),
+              args.method.c_str(), tree.labels.size());
+  for (std::size_t i = 0; i < tree.merge.size(); ++i) {
+    const auto name = [&](int v) {
+      return v < 0 ? tree.labels[-v - 1] : "(" + std::to_string(v) + ")";
+    };
+    std::printf("%4zu  %-6s %-6s %.6g\n", i + 1, name(tree.merge[i][0]).c_str(),
+                name(tree.merge[i][1]).c_str(), tree.height[i]);
+  }
+  std::printf("order:");
+  for (const int o : tree.order) std::printf(" %s", tree.labels[o - 1].c_str());
+  std::printf("\n");
+  if (args.cut) {
+    std::printf("classes at height %g:", *args.cut);
+    const auto classes = analysis::CutTree(tree, *args.cut);
+    for (std::size_t i = 0; i < classes.size(); ++i)
+      std::printf(" %s=%d", tree.labels[i].c_str(), classes[i]);
+    std::printf("\n");
+  }
+}
+
+// ---- options shared by log and tables ----------------------------------------------------------
+
+struct ReportArgs {
+  std::string out;
+  bool json = false;
+  std::string features;
+  std::string audio_only = "nil";
+  std::string method = "single";
+  double cut = 0.5;
+  int bootstrap = 2000;
+  std::uint64_t seed = analysis::BootstrapOptions{}.seed;
+  bool thesis_orientation = false;
+};
+
+void AddReportOptions(CLI::App* cmd, ReportArgs& a) {
+  cmd->add_option("--out", a.out, "Output folder: report.html, summary.json, confusion/*.tsv");
+  cmd->add_flag("--json", a.json, "Also print summary.json to stdout");
+  cmd->add_option("--features", a.features,
+                  "Phoneme inventory with features (TSV; default: the embedded French consonants)");
+  cmd->add_option("--audio-only", a.audio_only, "Audio-only condition for Sumby-Pollack (eq. 5.9)")
+      ->capture_default_str();
+  cmd->add_option("--method", a.method, "Tree linkage: single|complete|average|ward.D2|...")
+      ->capture_default_str();
+  cmd->add_option("--cut", a.cut, "Height at which trees are cut into classes")
+      ->capture_default_str();
+  cmd->add_option("--bootstrap", a.bootstrap, "Bootstrap replicates for the 95 % intervals")
+      ->capture_default_str();
+  cmd->add_option("--seed", a.seed, "Bootstrap seed")->capture_default_str();
+  cmd->add_flag("--thesis-orientation", a.thesis_orientation,
+                "Write confusion/*.tsv with stimuli as columns, as the thesis prints them");
+}
+
+analysis::SummaryOptions ToSummaryOptions(const ReportArgs& a) {
+  analysis::SummaryOptions o;
+  o.audio_only = a.audio_only;
+  o.tree_linkage = analysis::ParseLinkage(a.method, "--method");
+  o.cut_height = a.cut;
+  o.bootstrap.replicates = a.bootstrap;
+  o.bootstrap.seed = a.seed;
+  return o;
+}
+
+void Emit(const Json& summary, const ReportArgs& a) {
+  if (a.out.empty() && !a.json) throw core::InputError("--out DIR or --json is required");
+  if (!a.out.empty()) {
+    analysis::WriteReportFolder(summary, a.out, a.thesis_orientation);
+    std::fprintf(stderr, "wrote %s/report.html, summary.json and confusion/\n", a.out.c_str());
+  }
+  if (a.json) PrintJson(summary);
+}
+
+// ---- analyze log ------------------------------------------------------------------------------
+
+struct LogArgs {
+  std::string log;
+  std::string by = "condition,snr_db";
+  std::string stimulus = "audio";
+  bool include_practice = false;
+  bool include_incongruent = false;
+  bool quiet = false;
+  ReportArgs report;
+};
+
+void RunLog(const LogArgs& args) {
+  if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
+  analysis::SummaryOptions options = ToSummaryOptions(args.report);
+  options.by.clear();
+  for (const auto field : core::Split(args.by, ',')) {
+    const std::string column(core::Trim(field));
+    if (column.empty()) throw core::InputError("--by: empty column name in '" + args.by + "'");
+    options.by.push_back(column);
+  }
+  if (args.stimulus == "audio") {
+    options.group.stimulus = analysis::StimulusSide::kAudio;
+  } else if (args.stimulus == "video") {
+    options.group.stimulus = analysis::StimulusSide::kVideo;
+  } else {
+    throw core::InputError("--stimulus: expected 'audio' or 'video', got '" + args.stimulus + "'");
+  }
+  options.group.include_incongruent = args.include_incongruent;
+  std::string error;
+  if (!options.Check(&error)) throw core::InputError(error);
+  if (args.report.out.empty() && !args.report.json)
+    throw core::InputError("--out DIR or --json is required");
+
+  const FeatureTable inventory = LoadInventory(args.report.features);
+  analysis::LogOptions log_options;
+  log_options.include_practice = args.include_practice;
+  log_options.quiet = args.quiet;
+  for (const auto& column : options.by) {
+    if (column != "participant" && column != "condition" && column != "snr_db" &&
+        column != "vowel") {
+      log_options.extra_keys.push_back(column);
+    }
+  }
+  const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
+  Emit(analysis::SummarizeLog(cube, inventory, options), args.report);
+}
+
+// ---- analyze tables ----------------------------------------------------------------------------
+
+struct TablesArgs {
+  std::vector<std::string> tables;
+  std::string stimuli = "columns";
+  ReportArgs report;
+};
+
+void RunTables(const TablesArgs& args) {
+  if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
+  const analysis::SummaryOptions options = ToSummaryOptions(args.report);
+  const auto orientation = analysis::ParseOrientation(args.stimuli, "--stimuli");
+  std::vector<std::pair<std::string, analysis::ConfusionMatrix>> tables;
+  if (args.tables.empty()) {
+    for (const char* c : {"nil", "natural", "plf"}) tables.emplace_back(c, EmbeddedThesisTable(c));
+  }
+  for (const auto& spec : args.tables) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size()) {
+      throw core::InputError("table '" + spec + "': expected NAME=FILE, e.g. plf=plf.tsv");
+    }
+    tables.emplace_back(spec.substr(0, eq),
+                        analysis::ReadCountTable(spec.substr(eq + 1), orientation));
+  }
+  Json summary = analysis::SummarizeTables(tables, LoadInventory(args.report.features), options);
+  summary["source"] =
+      args.tables.empty() ? "thesis table 5.3 (embedded): nil, natural, plf" : "count tables";
+  Emit(summary, args.report);
+}
+
+// ---- analyze simulate-log
+// ------------------------------------------------------------------------
+
+struct SimulateArgs {
+  std::string out;
+  analysis::SyntheticLogOptions options;
+};
+
+void RunSimulate(const SimulateArgs& args) {
+  core::PrepareOutputParent(args.out);
+  std::map<std::string, analysis::ConfusionMatrix> patterns;
+  for (const char* c : {"nil", "natural", "plf"}) patterns[c] = EmbeddedThesisTable(c);
+  core::AtomicFile file(args.out);
+  const auto rows =
+      analysis::WriteSyntheticLog(file.stream(), {"nil", "natural", "plf"}, patterns, args.options);
+  file.Commit();
+  std::fprintf(stderr, "wrote %s: %lld simulated trials (participants sim-P01...)\n",
+               args.out.c_str(), static_cast<long long>(rows));
+}
+
+}  // namespace
 
 void AddAnalyzeCommands(CLI::App& app) {
   auto* analyze =
       app.add_subcommand("analyze", "Statistics of confusion matrices and response logs");
   analyze->require_subcommand(1);
+
+  auto counts = std::make_shared<CountsArgs>();
+  auto* c = analyze->add_subcommand("counts",
+                                    "Measures of one confusion matrix (eq. 5.1-5.8, 5.12-5.13)");
+  c->add_option("FILE", counts->file, "Labelled count table (TSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("--stimuli", counts->stimuli,
+                "Where the stimuli are in FILE: columns (as the thesis prints them) or rows")
+      ->capture_default_str();
+  c->add_flag("--json", counts->json, "Print one JSON object");
+  c->callback([counts] { RunCounts(*counts); });
+
+  auto cluster = std::make_shared<ClusterArgs>();
+  auto* k = analyze->add_subcommand(
+      "cluster", "Hierarchical clustering of a dissimilarity table, as R's hclust");
+  k->add_option("FILE", cluster->file, "Square labelled dissimilarity table (TSV)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  k->add_option("--method", cluster->method,
+                "single|complete|average|ward.D2|ward.D|mcquitty|median|centroid")
+      ->capture_default_str();
+  k->add_option("--cut", cluster->cut, "Also cut the tree at this height (R's cutree h=)");
+  k->add_flag("--json", cluster->json, "Print {labels, merge, height, order} as JSON");
+  k->callback([cluster] { RunCluster(*cluster); });
+
+  auto log = std::make_shared<LogArgs>();
+  auto* l =
+      analyze->add_subcommand("log", "Full analysis of a tidy response log, with an HTML report");
+  l->add_option("LOG", log->log, "Response log (TSV, or CSV by extension; '-' for stdin)")
+      ->required();
+  l->add_option("--by", log->by, "Grouping columns of the per-group table, comma-separated")
+      ->capture_default_str();
+  l->add_option("--stimulus", log->stimulus, "audio or video consonant as the stimulus")
+      ->capture_default_str();
+  l->add_flag("--include-practice", log->include_practice,
+              "Keep familiarisation (practice) trials");
+  l->add_flag("--include-incongruent", log->include_incongruent,
+              "Keep McGurk (audio ≠ video) trials in the confusion matrices");
+  l->add_flag("--quiet", log->quiet, "No progress bar");
+  AddReportOptions(l, log->report);
+  l->callback([log] { RunLog(*log); });
+
+  auto tables = std::make_shared<TablesArgs>();
+  auto* t = analyze->add_subcommand(
+      "tables", "Report on named count tables (default: the thesis's table 5.3, embedded)");
+  t->add_option("TABLES", tables->tables, "NAME=FILE count tables, e.g. nil=nil.tsv plf=plf.tsv");
+  t->add_option("--stimuli", tables->stimuli, "Where the stimuli are in the files: columns or rows")
+      ->capture_default_str();
+  AddReportOptions(t, tables->report);
+  t->callback([tables] { RunTables(*tables); });
+
+  auto sim = std::make_shared<SimulateArgs>();
+  auto* s = analyze->add_subcommand(
+      "simulate-log", "Write a synthetic response log of experiment I (participants 'sim-...')");
+  s->add_option("--out", sim->out, "Output log (TSV)")->required();
+  s->add_option("--participants", sim->options.participants, "Number of simulated participants")
+      ->capture_default_str();
+  s->add_option("--seed", sim->options.seed, "Random seed")->capture_default_str();
+  s->add_option("--practice", sim->options.practice_trials, "Practice trials per session")
+      ->capture_default_str();
+  s->callback([sim] { RunSimulate(*sim); });
 }
 
 }  // namespace plavis::cli

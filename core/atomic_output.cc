@@ -25,21 +25,22 @@ void FsyncPath(const fs::path& path) {
   }
 }
 
-void CheckParentWritable(const fs::path& path) {
+}  // namespace
+
+void PrepareOutputParent(const fs::path& path) {
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
+  fs::create_directories(parent, ec);
   if (!fs::is_directory(parent, ec)) {
-    throw InputError(path.string() + ": the folder '" + parent.string() + "' does not exist");
+    throw InputError(path.string() + ": cannot create the folder '" + parent.string() + "'");
   }
   if (::access(parent.c_str(), W_OK) != 0) {
     throw InputError(path.string() + ": the folder '" + parent.string() + "' is not writable");
   }
 }
 
-}  // namespace
-
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
-  CheckParentWritable(path_);
+  PrepareOutputParent(path_);
   temp_ = path_;
   temp_ += "." + Suffix("tmp-");
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
@@ -73,7 +74,7 @@ void WriteFileAtomically(const fs::path& path, const std::string& content) {
 
 AtomicDirectory::AtomicDirectory(fs::path path) : path_(std::move(path)) {
   while (!path_.empty() && !path_.has_filename()) path_ = path_.parent_path();  // "out/" → "out"
-  CheckParentWritable(path_);
+  PrepareOutputParent(path_);
   std::error_code ec;
   if (fs::exists(path_, ec) && !fs::is_directory(path_, ec)) {
     throw InputError(path_.string() + ": exists and is not a folder");

@@ -52,6 +52,11 @@ class AtomicDirectory {
   bool committed_ = false;
 };
 
+/// Creates the parent folders of an output path if needed and checks that the parent is
+/// writable; throws InputError naming the path otherwise. Commands call it before long work so
+/// that a bad --out fails at once.
+void PrepareOutputParent(const std::filesystem::path& path);
+
 /// Reads a whole file; throws InputError naming the file when it cannot be read.
 std::string ReadFile(const std::filesystem::path& path);
 

@@ -1,0 +1,38 @@
+#pragma once
+// A synthetic response log with the design of the thesis's experiment I, for tests, benchmarks
+// and the demo before real participants exist. Every participant id starts with "sim-" so that
+// simulated data can never pass for real data. (The experiment module's virtual participants,
+// which answer through the server, are the full simulation; this is the analysis's own.)
+
+#include <cstdint>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "analysis/confusion.h"
+
+namespace plavis::analysis {
+
+struct SyntheticLogOptions {
+  int participants = 17;  ///< thesis experiment I: 17 participants
+  std::vector<std::string> vowels = {"a", "i", "u"};
+  std::vector<double> snrs_db = {-24, -18, -12, -6, 0, 6};
+  int practice_trials = 4;  ///< familiarisation trials per session
+  std::uint64_t seed = 20050704;
+  bool Check(std::string* error) const;
+};
+
+/// Writes a tidy log (kLogColumns) for the conditions of `error_patterns` (sessions in the
+/// map's order given by `condition_order`). Model, per condition c: the probability of a
+/// correct answer at SNR s is g + (1 - g - l)/(1 + exp(-(s - s50_c)/w_c + u_p)) with guess
+/// g = 0.1, lapse l = 0.03, w = 6 dB, s50 = -6 dB (nil), -30 dB (natural), -21 dB (others) and
+/// a participant offset u_p ~ N(0, 0.5²); a wrong answer is drawn from the off-diagonal of
+/// the condition's confusion pattern row. Each session also holds one McGurk stimulus (audio
+/// b, video g, vowel a) per SNR, answered b with the same correct-answer probability, else d or
+/// g. Returns the number of rows written.
+std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>& condition_order,
+                               const std::map<std::string, ConfusionMatrix>& error_patterns,
+                               const SyntheticLogOptions& options);
+
+}  // namespace plavis::analysis

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The demo on the embedded default: what a researcher sees first.
+#   1. the thesis's own aggregated confusion matrices (table 5.3): measures, features, trees,
+#      pooled Sumby-Pollack → demo-out/thesis/report.html
+#   2. a simulated experiment-I log (17 virtual participants, labelled "sim-") through the
+#      whole log analysis → demo-out/simulated/report.html
+# Usage: scripts/demo.sh BUILD_DIR [--quick]
+set -euo pipefail
+build_dir="${1:-build}"
+quick="${2:-}"
+plavis="$build_dir/cli/plavis"
+out="${PLAVIS_DEMO_OUT:-demo-out}"
+mkdir -p "$out"
+bootstrap=2000
+[[ "$quick" == "--quick" ]] && bootstrap=200
+
+echo "== plavis analyze tables (thesis table 5.3, embedded)"
+"$plavis" analyze tables --out "$out/thesis" --bootstrap "$bootstrap"
+"$plavis" analyze counts corpora/data/thesis-table5.3-plf.tsv
+
+echo "== plavis analyze simulate-log + analyze log (17 simulated participants)"
+"$plavis" analyze simulate-log --out "$out/simulated-log.tsv" --participants 17
+"$plavis" analyze log "$out/simulated-log.tsv" --out "$out/simulated" --bootstrap "$bootstrap"
+
+echo
+echo "Open $out/thesis/report.html and $out/simulated/report.html in a browser."

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package plavis needs to build, test and benchmark, from bash alone
+# (a minimal Debian has no compiler, make, cmake or pkg-config). Idempotent: does nothing when
+# everything is present. Needs root (or sudo).
+#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh --bench  also what the benchmarks compare against (base R, hyperfine)
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git ca-certificates   # toolchain
+  libeigen3-dev                                           # linear algebra
+  libboost-dev libboost-math-dev                          # Boost.Math distributions
+  nlohmann-json3-dev                                      # JSON
+  libcli11-dev                                            # command line
+  libgtest-dev libgmock-dev                               # tests
+  libbenchmark-dev                                        # micro-benchmarks
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(r-base-core hyperfine time)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then
+  if command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
+    echo "install-deps: need root to install: ${missing[*]}" >&2; exit 1
+  fi
+fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
