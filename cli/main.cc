@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every usage error exits 2, like an input error.
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const plavis::core::InputError& e) {
     std::fprintf(stderr, "plavis: error: %s\n", e.what());
     return 2;

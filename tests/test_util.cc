@@ -24,7 +24,9 @@ TempDir::TempDir() {
   for (char& c : name) {
     if (c == '/') c = '_';
   }
-  path_ = fs::temp_directory_path() / ("plavis-test-" + name + "-" + std::to_string(::getpid()));
+  static int counter = 0;
+  path_ = fs::temp_directory_path() / ("plavis-test-" + name + "-" + std::to_string(::getpid()) +
+                                       "-" + std::to_string(counter++));
   fs::remove_all(path_);
   fs::create_directories(path_);
 }
