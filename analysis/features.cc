@@ -119,7 +119,12 @@ std::vector<FeatureTransmission> TransmissionByFeature(const ConfusionMatrix& ma
   std::vector<FeatureTransmission> out;
   for (const auto& feature : table.features()) {
     ConfusionMatrix collapsed = CollapseByFeature(matrix, table, feature);
-    out.push_back({feature, collapsed.stimuli, ComputeMeasures(collapsed)});
+    MatrixMeasures measures = ComputeMeasures(collapsed);
+    if (!measures.T.has_value() && measures.n > 0) {
+      measures.T.reason =
+          "every stimulus has the same " + feature + " (one class): nothing to transmit";
+    }
+    out.push_back({feature, collapsed.stimuli, std::move(measures)});
   }
   return out;
 }

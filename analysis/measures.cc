@@ -212,28 +212,26 @@ BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptio
   const Eigen::Index rows = matrix.counts.rows();
   const Eigen::Index cols = matrix.counts.cols();
 
-  // Cumulative response counts per row, for drawing a response by inverse CDF on counts.
-  std::vector<std::vector<double>> cumulative(rows, std::vector<double>(cols));
-  std::vector<long long> row_totals(rows);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    double acc = 0;
-    for (Eigen::Index j = 0; j < cols; ++j) cumulative[i][j] = acc += matrix.counts(i, j);
-    row_totals[i] = std::llround(acc);
-  }
-
   core::Rng rng(options.seed);
   std::vector<double> rates, ts;
   rates.reserve(options.replicates);
   ts.reserve(options.replicates);
   Eigen::MatrixXd sample(rows, cols);
   for (int b = 0; b < options.replicates; ++b) {
-    sample.setZero();
+    // Multinomial draw of each row by conditional binomials: O(responses) per row whatever the
+    // number of trials, so large logs bootstrap as fast as small ones.
     for (Eigen::Index i = 0; i < rows; ++i) {
-      const double total = cumulative[i].empty() ? 0 : cumulative[i].back();
-      for (long long t = 0; t < row_totals[i]; ++t) {
-        const double u = core::UniformUnit(rng) * total;
-        const auto it = std::upper_bound(cumulative[i].begin(), cumulative[i].end(), u);
-        sample(i, std::min<Eigen::Index>(it - cumulative[i].begin(), cols - 1)) += 1;
+      long long left = std::llround(matrix.counts.row(i).sum());
+      double mass = matrix.counts.row(i).sum();
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        const double c = matrix.counts(i, j);
+        long long k = 0;
+        if (left > 0 && c > 0) {
+          k = c >= mass ? left : std::binomial_distribution<long long>(left, c / mass)(rng);
+        }
+        sample(i, j) = static_cast<double>(k);
+        left -= k;
+        mass -= c;
       }
     }
     const RateAndT r = FastRateAndT(sample, columns);

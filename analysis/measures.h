@@ -75,7 +75,9 @@ struct BootstrapIntervals {
 
 /// Percentile bootstrap: each replicate redraws every stimulus row as a multinomial with the
 /// row's total and its observed response proportions (the number of presentations of each
-/// stimulus is fixed by the design), then recomputes the measures.
+/// stimulus is fixed by the design), then recomputes the measures. Draws use the project's
+/// Rng with std::binomial_distribution: the same seed gives the same interval with the same
+/// standard library.
 BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options);
 
 }  // namespace plavis::analysis

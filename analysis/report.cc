@@ -22,6 +22,13 @@ std::string Num(const Json& v, int decimals = 3) {
   return core::Format("%.*f", decimals, v.get<double>());
 }
 
+/// A p-value as a paper prints it: 3 decimals, "< 0.001" below.
+std::string PValue(const Json& v) {
+  if (v.is_null()) return Num(v);
+  const double p = v.get<double>();
+  return p < 0.001 ? "&lt; 0.001" : core::Format("%.3f", p);
+}
+
 std::string Percent(const Json& v, int decimals = 1) {
   return v.is_null() ? Num(v) : core::Format("%.*f", decimals, 100 * v.get<double>());
 }
@@ -292,8 +299,8 @@ std::string AnovaSection(const Json& summary) {
   for (const auto& e : a["effects"]) {
     h += "<tr><td>" + plot::Escape(e["effect"].get<std::string>()) + "</td><td>" +
          core::Format("F(%g, %g) = ", e["df_effect"].get<double>(), e["df_error"].get<double>()) +
-         Num(e["F"], 2) + "</td><td>" + Num(e["p"], 4) + "</td><td>" + Num(e["partial_eta2"], 3) +
-         "</td><td>" + Num(e["gg_epsilon"], 3) + "</td><td>" + Num(e["p_gg"], 4) + "</td></tr>";
+         Num(e["F"], 2) + "</td><td>" + PValue(e["p"]) + "</td><td>" + Num(e["partial_eta2"], 3) +
+         "</td><td>" + Num(e["gg_epsilon"], 3) + "</td><td>" + PValue(e["p_gg"]) + "</td></tr>";
   }
   h += "</tbody></table>\n<h3>Paired t-tests between conditions at each SNR (Holm-adjusted per "
        "SNR)</h3>"
@@ -327,19 +334,31 @@ std::string McGurkSection(const Json& summary) {
        "<table><thead><tr><th>condition</th><th>audio–video</th>";
   for (const auto& s : snrs) h += "<th>" + plot::Escape(s) + " dB</th>";
   h += "</tr></thead><tbody>";
-  for (const bool incongruent : {true, false}) {
-    h += "<tr class=\"group\"><td colspan=\"" + std::to_string(2 + snrs.size()) + "\">" +
-         (incongruent ? "A–V incongruent" : "references: same vowel and consonants, congruent") +
-         "</td></tr>";
+  const std::string audio_only = summary["options"].value("audio_only", std::string());
+  // Row groups of table 5.5: incongruent audiovisual, the McGurk audio alone (the audio-only
+  // condition), congruent references.
+  enum Kind { kIncongruent, kAudioOnly, kCongruent };
+  const auto kind_of = [&](const Json& r) {
+    if (!r["incongruent"].get<bool>()) return kCongruent;
+    return r["condition"] == audio_only ? kAudioOnly : kIncongruent;
+  };
+  const auto key_of = [](const Json& r) {
+    const std::string v = r["vowel"].get<std::string>();
+    return r["condition"].get<std::string>() + "\t" + v + r["audio"].get<std::string>() + v + "–" +
+           v + r["video"].get<std::string>() + v;
+  };
+  const char* titles[] = {"A–V incongruent", "the McGurk audio alone (audio-only condition)",
+                          "references: congruent tokens of the same vowel and consonants"};
+  for (const Kind kind : {kIncongruent, kAudioOnly, kCongruent}) {
     std::vector<std::string> keys;
     for (const auto& r : rows) {
-      if (r["incongruent"].get<bool>() != incongruent) continue;
-      const std::string v = r["vowel"].get<std::string>();
-      const std::string key = r["condition"].get<std::string>() + "\t" + v +
-                              r["audio"].get<std::string>() + v + "–" + v +
-                              r["video"].get<std::string>() + v;
-      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+      if (kind_of(r) == kind && std::find(keys.begin(), keys.end(), key_of(r)) == keys.end()) {
+        keys.push_back(key_of(r));
+      }
     }
+    if (keys.empty()) continue;
+    h += "<tr class=\"group\"><td colspan=\"" + std::to_string(2 + snrs.size()) + "\">" +
+         titles[kind] + "</td></tr>";
     for (const auto& key : keys) {
       const auto tab = key.find('\t');
       h += "<tr><td>" + plot::Escape(key.substr(0, tab)) + "</td><td>" +
@@ -347,11 +366,7 @@ std::string McGurkSection(const Json& summary) {
       for (const auto& s : snrs) {
         std::string cell = "<td></td>";
         for (const auto& r : rows) {
-          const std::string v = r["vowel"].get<std::string>();
-          const std::string k = r["condition"].get<std::string>() + "\t" + v +
-                                r["audio"].get<std::string>() + v + "–" + v +
-                                r["video"].get<std::string>() + v;
-          if (k != key || r["snr_db"] != s || r["incongruent"].get<bool>() != incongruent) continue;
+          if (key_of(r) != key || r["snr_db"] != s || kind_of(r) != kind) continue;
           std::string answers;
           for (const auto& [label, n] : r["responses"].items())
             answers += label + ":" + core::Format("%g ", n.get<double>());

@@ -1,6 +1,7 @@
 #include "analysis/response_log.h"
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -37,14 +38,37 @@ struct StringHash {
 
 /// Maps the distinct values of one column to small integers, with a one-entry cache since
 /// consecutive rows often repeat a value (same participant, same condition).
+/// Values of at most 8 bytes packed into an integer (with their length in the top byte unused
+/// by ASCII text), for comparisons without string hashing. 0 = does not fit.
+inline std::uint64_t PackShort(std::string_view value) {
+  if (value.size() > 7) return 0;
+  std::uint64_t packed = static_cast<std::uint64_t>(value.size() + 1) << 56;
+  std::memcpy(&packed, value.data(), value.size());
+  return packed;
+}
+
 class Interner {
  public:
   std::uint32_t Intern(std::string_view value) {
-    if (!values_.empty() && value == values_[last_]) return last_;
+    // Few short distinct values (conditions, SNRs, vowels): a linear scan of packed integers.
+    const std::uint64_t packed = PackShort(value);
+    if (packed != 0) {
+      if (packed == last_packed_) return last_;
+      for (std::size_t i = 0; i < short_.size(); ++i) {
+        if (short_[i].first == packed) {
+          last_packed_ = packed;
+          return last_ = short_[i].second;
+        }
+      }
+    } else if (!values_.empty() && value == values_[last_]) {
+      return last_;
+    }
+    last_packed_ = packed;
     auto it = ids_.find(value);
     if (it == ids_.end()) {
       it = ids_.emplace(std::string(value), static_cast<std::uint32_t>(values_.size())).first;
       values_.emplace_back(value);
+      if (packed != 0 && short_.size() < kMaxShort) short_.emplace_back(packed, it->second);
     }
     last_ = it->second;
     return last_;
@@ -52,9 +76,12 @@ class Interner {
   const std::vector<std::string>& values() const { return values_; }
 
  private:
+  static constexpr std::size_t kMaxShort = 16;
   std::unordered_map<std::string, std::uint32_t, StringHash, std::equal_to<>> ids_;
   std::vector<std::string> values_;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> short_;
   std::uint32_t last_ = 0;
+  std::uint64_t last_packed_ = 0;
 };
 
 /// Trials seen per participant-session: one bit per trial number, plus the line where each
@@ -143,7 +170,7 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   const int c_practice = column("practice"), c_rt = column("rt_ms"), c_snr = column("snr_db");
 
   // Key columns: the fixed ones present in the file, then the extras.
-  cube.key_columns = {"participant", "condition"};
+  cube.key_columns = {"condition"};
   if (c_snr >= 0) cube.key_columns.push_back("snr_db");
   if (column("vowel") >= 0) cube.key_columns.push_back("vowel");
   for (const auto& extra : options.extra_keys) {
@@ -161,8 +188,22 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
 
   std::vector<Interner> key_interners(n_keys);
   Interner session_interner;
+  Interner participant_interner;
+  const int snr_key_index = cube.KeyIndex("snr_db");
+  // Per-participant tallies under raw (first-appearance) ids, remapped at the end.
+  const std::size_t n_labels = cube.labels.size();
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> tally_matrices;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::array<std::uint32_t, 2>>>
+      tally_rates;
+  std::uint64_t last_pc = ~std::uint64_t{0};
+  std::vector<std::uint32_t>* pc_matrix = nullptr;
+  std::vector<std::array<std::uint32_t, 2>>* pc_rates = nullptr;  // indexed by SNR id
   TrialSet trials;
-  std::unordered_map<std::string, std::uint32_t> cell_index;  // packed key → cells index
+  // Cell lookup: a 64-bit code when every key id is < 1024 and the inventory has < 63 labels
+  // (the usual case), the key's bytes as a string otherwise.
+  std::unordered_map<std::uint64_t, std::uint32_t> cell_code_index;
+  std::unordered_map<std::string, std::uint32_t> cell_index;
+  const bool codable = n_keys <= 4 && cube.labels.size() < 63;
   std::string packed;
   std::vector<std::uint32_t> key(n_keys);
   std::vector<bool> snr_checked;  // per interned snr value: numeric check done
@@ -171,7 +212,24 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   std::unordered_map<std::string, int, StringHash, std::equal_to<>> label_ids;
   for (std::size_t i = 0; i < cube.labels.size(); ++i)
     label_ids.emplace(cube.labels[i], static_cast<int>(i));
+  // Labels of one or two bytes (all of SAMPA's consonants) through a direct table.
+  std::vector<std::int16_t> short_labels(1 << 16, -1);
+  for (std::size_t i = 0; i < cube.labels.size(); ++i) {
+    const std::string& l = cube.labels[i];
+    if (l.size() == 1)
+      short_labels[static_cast<unsigned char>(l[0])] = static_cast<std::int16_t>(i);
+    if (l.size() == 2) {
+      short_labels[static_cast<unsigned char>(l[0]) | (static_cast<unsigned char>(l[1]) << 8)] =
+          static_cast<std::int16_t>(i);
+    }
+  }
   const auto label_of = [&](std::string_view value, int col) {
+    if (value.size() == 1 || value.size() == 2) {
+      const unsigned index = static_cast<unsigned char>(value[0]) |
+                             (value.size() == 2 ? static_cast<unsigned char>(value[1]) << 8 : 0u);
+      // A 1-byte label x and the 2-byte "x\0" cannot be confused: text has no NUL bytes.
+      if (short_labels[index] >= 0) return static_cast<int>(short_labels[index]);
+    }
     const auto it = label_ids.find(value);
     if (it == label_ids.end()) {
       core::ThrowInput(cube.source, reader.line_number(), header[col],
@@ -248,17 +306,19 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
           "expected a non-negative integer, got '" + std::string(fields[c_trial]) + "'");
     }
     const std::uint32_t session = session_interner.Intern(fields[c_session]);
-    const std::uint32_t participant = key[0];
+    const std::uint32_t participant = participant_interner.Intern(fields[c_participant]);
     if (!trials.Insert(participant, session, *trial)) {
       const std::int64_t here = reader.line_number();
+      // The first occurrence is found by a second pass over the file (not for stdin).
       const std::int64_t first =
-          FirstLineOf(path, c_participant, c_session, c_trial, fields[c_participant],
-                      fields[c_session], fields[c_trial], delimiter);
+          path == "-" ? 0
+                      : FirstLineOf(path, c_participant, c_session, c_trial, fields[c_participant],
+                                    fields[c_session], fields[c_trial], delimiter);
       core::ThrowInput(cube.source, here, {},
                        "duplicate trial: participant '" + std::string(fields[c_participant]) +
                            "', session '" + std::string(fields[c_session]) + "', trial " +
-                           std::string(fields[c_trial]) + " already appears on line " +
-                           std::to_string(first));
+                           std::string(fields[c_trial]) + " already appears " +
+                           (first > 0 ? "on line " + std::to_string(first) : "earlier"));
     }
 
     const int audio = label_of(fields[c_audio], c_audio);
@@ -271,7 +331,9 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
     double rt = 0;
     bool has_rt = false;
     if (c_rt >= 0 && !fields[c_rt].empty()) {
-      const auto value = core::ParseDouble(fields[c_rt]);
+      const auto integer = core::ParseInt(fields[c_rt]);
+      const auto value = integer ? std::optional<double>(static_cast<double>(*integer))
+                                 : core::ParseDouble(fields[c_rt]);
       if (!value) {
         core::ThrowInput(
             cube.source, reader.line_number(), "rt_ms",
@@ -282,28 +344,65 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
     }
 
     // Packed key: the key ids then audio, video, response, as raw bytes.
-    packed.assign(reinterpret_cast<const char*>(key.data()), n_keys * sizeof(std::uint32_t));
-    const int tail[3] = {audio, video, response};
-    packed.append(reinterpret_cast<const char*>(tail), sizeof(tail));
-    auto it = cell_index.find(packed);
-    if (it == cell_index.end()) {
-      it = cell_index.emplace(packed, static_cast<std::uint32_t>(cube.cells.size())).first;
-      cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+    std::uint32_t cell_id;
+    bool small = codable;
+    std::uint64_t code = 0;
+    for (std::size_t k = 0; small && k < n_keys; ++k) {
+      small = key[k] < 1024;
+      code = (code << 10) | key[k];
     }
-    LogCube::Cell& cell = cube.cells[it->second];
+    if (small) {
+      code = (((code << 6 | static_cast<std::uint64_t>(audio)) << 6 |
+               static_cast<std::uint64_t>(video + 1))
+              << 6) |
+             static_cast<std::uint64_t>(response);
+      const auto [it, inserted] =
+          cell_code_index.try_emplace(code, static_cast<std::uint32_t>(cube.cells.size()));
+      if (inserted) cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+      cell_id = it->second;
+    } else {
+      packed.assign(reinterpret_cast<const char*>(key.data()), n_keys * sizeof(std::uint32_t));
+      const int tail[3] = {audio, video, response};
+      packed.append(reinterpret_cast<const char*>(tail), sizeof(tail));
+      const auto [it, inserted] =
+          cell_index.try_emplace(packed, static_cast<std::uint32_t>(cube.cells.size()));
+      if (inserted) cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+      cell_id = it->second;
+    }
+    LogCube::Cell& cell = cube.cells[cell_id];
     cell.count += 1;
     if (has_rt) {
       cell.rt_sum_ms += rt;
       cell.rt_count += 1;
     }
     ++cube.stats.trials;
-    if (video >= 0 && video != audio) ++cube.stats.incongruent;
+    const bool congruent = video < 0 || video == audio;
+    if (!congruent) ++cube.stats.incongruent;
+    if (congruent || options.tallies.include_incongruent) {
+      const int stimulus =
+          options.tallies.stimulus == StimulusSide::kVideo && video >= 0 ? video : audio;
+      const std::uint64_t pc = (static_cast<std::uint64_t>(participant) << 32) | key[0];
+      if (pc != last_pc) {
+        auto& m = tally_matrices[{participant, key[0]}];
+        if (m.empty()) m.assign(n_labels * n_labels, 0);
+        pc_matrix = &m;
+        pc_rates = &tally_rates[{participant, key[0]}];
+        last_pc = pc;
+      }
+      ++(*pc_matrix)[stimulus * n_labels + response];
+      const std::uint32_t snr_id = snr_key_index >= 0 ? key[snr_key_index] : 0;
+      if (snr_id >= pc_rates->size()) pc_rates->resize(snr_id + 1, {0, 0});
+      auto& rate = (*pc_rates)[snr_id];
+      ++rate[0];
+      if (response == stimulus) ++rate[1];
+    }
   }
   progress.Finish();
   cube.stats.participant_sessions = static_cast<std::int64_t>(trials.sessions());
 
   // Order key values: snr_db numerically, the others by first appearance; remap the cells.
   cube.key_values.resize(n_keys);
+  std::vector<std::vector<std::uint32_t>> ranks;
   for (std::size_t k = 0; k < n_keys; ++k) {
     const auto& values = key_interners[k].values();
     std::vector<std::uint32_t> order(values.size());
@@ -319,6 +418,18 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
       cube.key_values[k].push_back(values[order[r]]);
     }
     for (auto& cell : cube.cells) cell.key[k] = rank[cell.key[k]];
+    ranks.push_back(std::move(rank));
+  }
+  cube.tallies.participants = participant_interner.values();
+  for (auto& [pc, m] : tally_matrices) {
+    cube.tallies.matrices[{pc.first, ranks[0][pc.second]}] = std::move(m);
+  }
+  for (const auto& [pc, by_snr] : tally_rates) {
+    for (std::uint32_t s = 0; s < by_snr.size(); ++s) {
+      if (by_snr[s][0] == 0) continue;
+      cube.tallies.rates[{pc.first, ranks[0][pc.second],
+                          snr_key_index >= 0 ? ranks[snr_key_index][s] : 0}] = by_snr[s];
+    }
   }
   return cube;
 }

@@ -3,9 +3,12 @@
 // counts per distinct combination of key columns, stimulus and response. Streaming: memory
 // grows with the number of distinct combinations and participant-sessions, never with rows.
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "analysis/confusion.h"
@@ -21,12 +24,19 @@ extern const std::vector<std::string> kRequiredLogColumns;
 /// Which consonant is "the stimulus" of a trial (they differ only for McGurk trials).
 enum class StimulusSide { kAudio, kVideo };
 
+struct GroupOptions {
+  StimulusSide stimulus = StimulusSide::kAudio;
+  bool include_incongruent = false;  ///< McGurk trials are analysed apart by default
+};
+
 struct LogOptions {
-  /// Key columns kept in the cube in addition to participant, condition, snr_db and vowel
-  /// (any column of the log, e.g. session, block).
+  /// Key columns kept in the cube in addition to condition, snr_db and vowel (any column of the
+  /// log, e.g. participant, session, block). Each one multiplies the cube's size.
   std::vector<std::string> extra_keys;
   bool include_practice = false;  ///< practice (familiarisation) trials are excluded by default
   bool quiet = false;             ///< no progress bar on stderr
+  /// Which trials and which consonant the per-participant tallies count (the cube keeps all).
+  GroupOptions tallies;
 };
 
 /// What the reader saw.
@@ -38,10 +48,23 @@ struct LogStats {
   std::int64_t participant_sessions = 0;
 };
 
+/// Per-participant tallies, kept apart from the cube so that memory grows with participants ×
+/// conditions (one labels × labels matrix each) and not with participants × every key.
+/// Condition and SNR indices refer to the cube's key_values.
+struct ParticipantTallies {
+  std::vector<std::string> participants;  ///< in order of first appearance
+  /// Counts per (participant, condition): labels.size()² entries, row = stimulus label,
+  /// column = response label (cube.labels order). Missing when the pair had no trials.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> matrices;
+  /// (trials, correct) per (participant, condition, snr); snr index 0 when there is no snr_db.
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::array<std::uint32_t, 2>>
+      rates;
+};
+
 /// The aggregated log.
 struct LogCube {
-  std::string source;                    ///< file name, for messages
-  std::vector<std::string> key_columns;  ///< participant, condition, snr_db, vowel, extras
+  std::string source;                                ///< file name, for messages
+  std::vector<std::string> key_columns;              ///< condition, snr_db, vowel, extras
   std::vector<std::vector<std::string>> key_values;  ///< distinct values per key column, in order
   std::vector<std::string> labels;                   ///< phoneme labels, inventory order
   struct Cell {
@@ -55,6 +78,7 @@ struct LogCube {
   };
   std::vector<Cell> cells;
   LogStats stats;
+  ParticipantTallies tallies;
 
   /// Index of a key column, or -1.
   int KeyIndex(const std::string& column) const;
@@ -76,11 +100,6 @@ struct Group {
   ConfusionMatrix matrix;
   double rt_mean_ms_sum = 0, rt_count = 0;
   double total() const { return matrix.Total(); }
-};
-
-struct GroupOptions {
-  StimulusSide stimulus = StimulusSide::kAudio;
-  bool include_incongruent = false;  ///< McGurk trials are analysed apart by default
 };
 
 /// Confusion matrices grouped by `columns` (key columns of the cube). Every combination of the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "analysis/stat_tests.h"
 #include "core/error.h"
@@ -84,7 +85,7 @@ Json ConfusionJson(const ConfusionMatrix& m) {
 }
 
 bool IsSimulated(const LogCube& cube) {
-  const auto& participants = cube.key_values[0];
+  const auto& participants = cube.tallies.participants;
   return !participants.empty() &&
          std::all_of(participants.begin(), participants.end(),
                      [](const std::string& p) { return p.rfind("sim-", 0) == 0; });
@@ -96,20 +97,11 @@ const std::vector<std::string>& ValuesOf(const LogCube& cube, const std::string&
   return k < 0 ? kNone : cube.key_values[k];
 }
 
-/// Identification rate (%) of a group, or nullopt when it has no trials.
-std::optional<double> RatePercent(const Group& g) {
-  const Measured r = ComputeMeasures(g.matrix).identification_rate;
-  return r.value ? std::optional<double>(100 * *r.value) : std::nullopt;
-}
-
-Json AnovaJson(const LogCube& cube, const GroupOptions& group_options) {
+Json AnovaJson(const LogCube& cube) {
   const bool has_snr = cube.KeyIndex("snr_db") >= 0;
-  const auto& participants = cube.key_values[0];
+  const auto& participants = cube.tallies.participants;
   const auto& conditions = ValuesOf(cube, "condition");
   const auto& snrs = ValuesOf(cube, "snr_db");
-  std::vector<std::string> columns = {"participant", "condition"};
-  if (has_snr) columns.push_back("snr_db");
-  const std::vector<Group> groups = GroupMatrices(cube, columns, group_options);
   Json out;
   out["dependent"] = "identification rate (%) per participant";
   if (participants.size() < 2 || conditions.size() < 2) {
@@ -124,20 +116,20 @@ Json AnovaJson(const LogCube& cube, const GroupOptions& group_options) {
     data.factor_names.push_back("snr_db");
     data.levels.push_back(snrs);
   }
-  const std::size_t cells = conditions.size() * snrs.size();
-  for (std::size_t p = 0; p < participants.size(); ++p) {
+  for (std::uint32_t p = 0; p < participants.size(); ++p) {
     std::vector<double> row;
-    for (std::size_t c = 0; c < cells; ++c) {
-      const auto rate = RatePercent(groups[p * cells + c]);
-      if (!rate) {
-        out["result"] = nullptr;
-        out["reason"] = "participant '" + participants[p] + "' has no trials in condition '" +
-                        groups[p * cells + c].values[1] +
-                        (has_snr ? "' at " + groups[p * cells + c].values[2] + " dB" : "'") +
-                        ": the repeated-measures ANOVA needs every cell";
-        return out;
+    for (std::uint32_t c = 0; c < conditions.size(); ++c) {
+      for (std::uint32_t s = 0; s < snrs.size(); ++s) {
+        const auto it = cube.tallies.rates.find({p, c, s});
+        if (it == cube.tallies.rates.end() || it->second[0] == 0) {
+          out["result"] = nullptr;
+          out["reason"] = "participant '" + participants[p] + "' has no trials in condition '" +
+                          conditions[c] + (has_snr ? "' at " + snrs[s] + " dB" : "'") +
+                          ": the repeated-measures ANOVA needs every cell";
+          return out;
+        }
+        row.push_back(100.0 * it->second[1] / it->second[0]);
       }
-      row.push_back(*rate);
     }
     data.values.push_back(std::move(row));
   }
@@ -231,6 +223,50 @@ Json SumbyPollackRows(const std::vector<Group>& groups, std::size_t condition_po
   return rows;
 }
 
+/// R_vc per participant from the per-participant tallies (labels of the pooled matrices).
+Json SumbyPollackByParticipant(const LogCube& cube, const std::vector<Group>& by_condition,
+                               const std::string& audio_only) {
+  Json rows = Json::array();
+  if (by_condition.empty()) return rows;
+  const auto& conditions = ValuesOf(cube, "condition");
+  const std::uint32_t a = static_cast<std::uint32_t>(
+      std::find(conditions.begin(), conditions.end(), audio_only) - conditions.begin());
+  const ConfusionMatrix& shape = by_condition[0].matrix;
+  const std::size_t n_labels = cube.labels.size();
+  const auto matrix_of = [&](std::uint32_t p, std::uint32_t c) {
+    ConfusionMatrix m = ConfusionMatrix::Zero(shape.stimuli, shape.responses);
+    const auto it = cube.tallies.matrices.find({p, c});
+    if (it == cube.tallies.matrices.end()) return m;
+    for (std::size_t i = 0; i < shape.stimuli.size(); ++i) {
+      const std::size_t si =
+          std::find(cube.labels.begin(), cube.labels.end(), shape.stimuli[i]) - cube.labels.begin();
+      for (std::size_t j = 0; j < shape.responses.size(); ++j) {
+        const std::size_t rj =
+            std::find(cube.labels.begin(), cube.labels.end(), shape.responses[j]) -
+            cube.labels.begin();
+        m.counts(i, j) = it->second[si * n_labels + rj];
+      }
+    }
+    return m;
+  };
+  for (std::uint32_t p = 0; p < cube.tallies.participants.size(); ++p) {
+    const Measured t_a = ComputeMeasures(matrix_of(p, a)).T;
+    for (std::uint32_t c = 0; c < conditions.size(); ++c) {
+      if (c == a) continue;
+      const Measured t_av = ComputeMeasures(matrix_of(p, c)).T;
+      const Measured r = SumbyPollack(t_av, t_a);
+      Json j = {{"participant", cube.tallies.participants[p]},
+                {"condition", conditions[c]},
+                {"T_AV", Value(t_av)},
+                {"T_A", Value(t_a)},
+                {"R_vc", Value(r)}};
+      if (!r.value) j["reason"] = r.reason;
+      rows.push_back(j);
+    }
+  }
+  return rows;
+}
+
 }  // namespace
 
 Json MatrixToJson(const Eigen::MatrixXd& m) {
@@ -296,7 +332,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
       {"practice_excluded", cube.stats.practice_skipped},
       {"trials", cube.stats.trials},
       {"incongruent_trials", cube.stats.incongruent},
-      {"participants", cube.key_values[0].size()},
+      {"participants", cube.tallies.participants.size()},
       {"participant_sessions", cube.stats.participant_sessions},
       {"conditions", ValuesOf(cube, "condition")},
       {"snr_db", cube.KeyIndex("snr_db") >= 0 ? Json(ValuesOf(cube, "snr_db")) : Json(nullptr)}};
@@ -311,6 +347,19 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
       {"bootstrap_seed", options.bootstrap.seed},
       {"inventory", inventory.name()}};
 
+  // Measures (with their bootstrap) are computed once per group even when two sections show
+  // the same grouping (the default --by is condition × SNR, as the curves).
+  std::map<std::string, Json> measures_cache;
+  const auto measures_of = [&](const std::vector<std::string>& columns, const Group& g) {
+    std::string key;
+    for (const auto& c : columns) key += c + "\x1f";
+    for (const auto& v : g.values) key += "\x1e" + v;
+    auto it = measures_cache.find(key);
+    if (it == measures_cache.end())
+      it = measures_cache.emplace(key, FullMeasures(g.matrix, inventory, options)).first;
+    return it->second;
+  };
+
   // User grouping.
   const std::vector<Group> by_groups = GroupMatrices(cube, options.by, options.group);
   if (!by_groups.empty()) {
@@ -323,7 +372,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
     Json values = Json::object();
     for (std::size_t i = 0; i < options.by.size(); ++i) values[options.by[i]] = g.values[i];
     j["by"] = values;
-    j["measures"] = FullMeasures(g.matrix, inventory, options);
+    j["measures"] = measures_of(options.by, g);
     j["mean_rt_ms"] = g.rt_count > 0 ? Json(g.rt_mean_ms_sum / g.rt_count) : Json(nullptr);
     j["confusion"] = ConfusionJson(g.matrix);
     groups.push_back(j);
@@ -335,7 +384,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
   const std::vector<Group> by_condition = GroupMatrices(cube, {"condition"}, options.group);
   for (const Group& g : by_condition) {
     conditions.push_back({{"condition", g.values[0]},
-                          {"measures", FullMeasures(g.matrix, inventory, options)},
+                          {"measures", measures_of({"condition"}, g)},
                           {"confusion", ConfusionJson(g.matrix)},
                           {"tree", TreeJson(g.matrix, options)}});
   }
@@ -348,7 +397,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
     for (const Group& g : GroupMatrices(cube, {"condition", "snr_db"}, options.group)) {
       curves.push_back({{"condition", g.values[0]},
                         {"snr_db", *core::ParseDouble(g.values[1])},
-                        {"measures", FullMeasures(g.matrix, inventory, options)},
+                        {"measures", measures_of({"condition", "snr_db"}, g)},
                         {"tree", TreeJson(g.matrix, options)}});
     }
     out["by_condition_snr"] = curves;
@@ -368,13 +417,11 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
       sp["by_snr"] = SumbyPollackRows(GroupMatrices(cube, {"condition", "snr_db"}, options.group),
                                       0, options.audio_only, {"condition", "snr_db"});
     }
-    sp["by_participant"] =
-        SumbyPollackRows(GroupMatrices(cube, {"participant", "condition"}, options.group), 1,
-                         options.audio_only, {"participant", "condition"});
+    sp["by_participant"] = SumbyPollackByParticipant(cube, by_condition, options.audio_only);
   }
   out["sumby_pollack"] = sp;
 
-  out["anova"] = AnovaJson(cube, options.group);
+  out["anova"] = AnovaJson(cube);
 
   Json mcgurk = Json::array();
   for (const McGurkRow& row : McGurkTable(cube)) {

@@ -20,6 +20,10 @@ bool SyntheticLogOptions::Check(std::string* error) const {
     if (error) *error = "vowels and snrs_db must not be empty";
     return false;
   }
+  if (repeats < 1) {
+    if (error) *error = "repeats: expected at least 1, got " + std::to_string(repeats);
+    return false;
+  }
   if (practice_trials < 0) {
     if (error) *error = "practice_trials: expected >= 0";
     return false;
@@ -34,6 +38,14 @@ double Normal(core::Rng& rng) {
   const double u1 = 1.0 - core::UniformUnit(rng);
   const double u2 = core::UniformUnit(rng);
   return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+}
+
+/// Weight of the (incongruent) video in a McGurk trial: the share of answers it draws away
+/// from the audio consonant.
+double VisualWeight(const std::string& condition) {
+  if (condition == "nil") return 0;
+  if (condition == "natural") return 0.8;
+  return 0.4;
 }
 
 double SnrMidpoint(const std::string& condition) {
@@ -65,65 +77,72 @@ std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>
     const std::string participant = core::Format("sim-P%02d", p + 1);
     const double offset = 0.5 * Normal(rng);
     int session_number = 0;
-    for (const auto& condition : condition_order) {
-      const auto it = error_patterns.find(condition);
-      if (it == error_patterns.end()) {
-        throw core::InputError("simulate-log: no confusion pattern for condition '" + condition +
-                               "'");
-      }
-      const ConfusionMatrix& pattern = it->second;
-      ++session_number;
-      std::vector<Stimulus> list;
-      for (const auto& vowel : options.vowels) {
-        for (const auto& c : pattern.stimuli) {
-          for (const double snr : options.snrs_db) list.push_back({vowel, c, c, snr});
+    for (int repeat = 0; repeat < options.repeats; ++repeat)
+      for (const auto& condition : condition_order) {
+        const auto it = error_patterns.find(condition);
+        if (it == error_patterns.end()) {
+          throw core::InputError("simulate-log: no confusion pattern for condition '" + condition +
+                                 "'");
         }
-      }
-      for (const double snr : options.snrs_db) list.push_back({"a", "b", "g", snr});  // McGurk
-      // Fisher-Yates with the project's uniform index.
-      for (std::size_t i = list.size(); i > 1; --i) {
-        std::swap(list[i - 1], list[core::UniformIndex(rng, i)]);
-      }
-      const int practice = options.practice_trials;
-      const int total = practice + static_cast<int>(list.size());
-      for (int t = 0; t < total; ++t) {
-        const Stimulus& s = t < practice ? list[list.size() - 1 - t] : list[t - practice];
-        const double z = (s.snr_db - SnrMidpoint(condition)) / kWidthDb + offset;
-        const double p_correct = kGuess + (1 - kGuess - kLapse) / (1 + std::exp(-z));
-        std::string response;
-        if (core::UniformUnit(rng) < p_correct) {
-          response = s.audio;
-        } else if (s.audio != s.video) {
-          response = core::UniformUnit(rng) < 0.6 ? "d" : "g";
-        } else {
-          const int row = pattern.StimulusIndex(s.audio);
-          double off = 0;
-          for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
-            if (pattern.responses[j] != s.audio) off += pattern.counts(row, j);
+        const ConfusionMatrix& pattern = it->second;
+        ++session_number;
+        std::vector<Stimulus> list;
+        for (const auto& vowel : options.vowels) {
+          for (const auto& c : pattern.stimuli) {
+            for (const double snr : options.snrs_db) list.push_back({vowel, c, c, snr});
           }
-          double u = core::UniformUnit(rng) * off;
-          response = pattern.responses[0] == s.audio ? pattern.responses[1] : pattern.responses[0];
-          for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
-            if (pattern.responses[j] == s.audio) continue;
-            u -= pattern.counts(row, j);
-            if (u < 0) {
-              response = pattern.responses[j];
-              break;
+        }
+        for (const double snr : options.snrs_db) list.push_back({"a", "b", "g", snr});  // McGurk
+        // Fisher-Yates with the project's uniform index.
+        for (std::size_t i = list.size(); i > 1; --i) {
+          std::swap(list[i - 1], list[core::UniformIndex(rng, i)]);
+        }
+        const int practice = options.practice_trials;
+        const int total = practice + static_cast<int>(list.size());
+        for (int t = 0; t < total; ++t) {
+          const Stimulus& s = t < practice ? list[list.size() - 1 - t] : list[t - practice];
+          const bool mcgurk = s.audio != s.video;
+          // A McGurk trial is heard as its audio alone would be (the nil curve), then the video
+          // draws a share of the answers away from the audio consonant.
+          const double z = (s.snr_db - SnrMidpoint(mcgurk ? "nil" : condition)) / kWidthDb + offset;
+          double p_correct = kGuess + (1 - kGuess - kLapse) / (1 + std::exp(-z));
+          if (mcgurk) p_correct *= 1 - VisualWeight(condition);
+          std::string response;
+          if (core::UniformUnit(rng) < p_correct) {
+            response = s.audio;
+          } else if (mcgurk) {
+            response = core::UniformUnit(rng) < 0.6 ? "d" : "g";
+          } else {
+            const int row = pattern.StimulusIndex(s.audio);
+            double off = 0;
+            for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
+              if (pattern.responses[j] != s.audio) off += pattern.counts(row, j);
+            }
+            double u = core::UniformUnit(rng) * off;
+            response =
+                pattern.responses[0] == s.audio ? pattern.responses[1] : pattern.responses[0];
+            for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
+              if (pattern.responses[j] == s.audio) continue;
+              u -= pattern.counts(row, j);
+              if (u < 0) {
+                response = pattern.responses[j];
+                break;
+              }
             }
           }
+          const double rt = 600 + 900 * core::UniformUnit(rng) + 20 * std::max(0.0, -s.snr_db);
+          const std::string stimulus_id = s.vowel + s.audio + s.vowel + "_" + s.vowel + s.video +
+                                          s.vowel + core::Format("_%+gdB", s.snr_db);
+          const int n = std::snprintf(
+              buffer, sizeof(buffer),
+              "%s\t%d\t1\t%d\t%s\t%s\t%s\t%s\t%s\t%g\t%s\t%d\t%.0f\t%d\t\t\n", participant.c_str(),
+              session_number, t + 1, condition.c_str(), stimulus_id.c_str(), s.vowel.c_str(),
+              s.audio.c_str(), s.video.c_str(), s.snr_db, response.c_str(),
+              response == s.audio ? 1 : 0, rt, t < practice ? 1 : 0);
+          out.write(buffer, n);
+          ++rows;
         }
-        const double rt = 600 + 900 * core::UniformUnit(rng) + 20 * std::max(0.0, -s.snr_db);
-        const std::string stimulus_id = s.vowel + s.audio + s.vowel + "_" + s.vowel + s.video +
-                                        s.vowel + core::Format("_%+gdB", s.snr_db);
-        const int n = std::snprintf(
-            buffer, sizeof(buffer), "%s\t%d\t1\t%d\t%s\t%s\t%s\t%s\t%s\t%g\t%s\t%d\t%.0f\t%d\t\t\n",
-            participant.c_str(), session_number, t + 1, condition.c_str(), stimulus_id.c_str(),
-            s.vowel.c_str(), s.audio.c_str(), condition == "nil" ? "" : s.video.c_str(), s.snr_db,
-            response.c_str(), response == s.audio ? 1 : 0, rt, t < practice ? 1 : 0);
-        out.write(buffer, n);
-        ++rows;
       }
-    }
   }
   return rows;
 }

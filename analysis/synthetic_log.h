@@ -19,6 +19,7 @@ struct SyntheticLogOptions {
   std::vector<std::string> vowels = {"a", "i", "u"};
   std::vector<double> snrs_db = {-24, -18, -12, -6, 0, 6};
   int practice_trials = 4;  ///< familiarisation trials per session
+  int repeats = 1;          ///< each participant runs the sessions this many times
   std::uint64_t seed = 20050704;
   bool Check(std::string* error) const;
 };
@@ -29,8 +30,10 @@ struct SyntheticLogOptions {
 /// g = 0.1, lapse l = 0.03, w = 6 dB, s50 = -6 dB (nil), -30 dB (natural), -21 dB (others) and
 /// a participant offset u_p ~ N(0, 0.5²); a wrong answer is drawn from the off-diagonal of
 /// the condition's confusion pattern row. Each session also holds one McGurk stimulus (audio
-/// b, video g, vowel a) per SNR, answered b with the same correct-answer probability, else d or
-/// g. Returns the number of rows written.
+/// b, video g, vowel a) per SNR (in nil its audio alone; video_consonant still names the
+/// design's video token), answered b with the nil probability times 1 - v_c, the visual
+/// weight v = 0 (nil), 0.8 (natural), 0.4 (others), else d (60 %) or g. Returns the number of
+/// rows written.
 std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>& condition_order,
                                const std::map<std::string, ConfusionMatrix>& error_patterns,
                                const SyntheticLogOptions& options);

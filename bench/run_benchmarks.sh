@@ -9,16 +9,19 @@ work="${PLAVIS_BENCH_DIR:-$build_dir/bench-data}"
 mkdir -p "$work"
 rows=10000000
 [[ "$quick" == "--quick" ]] && rows=100000
-# 558 trials per participant (3 sessions × 186) plus 12 practice trials.
+# Two logs of the same size: (a) the design of experiment I for ever more participants (each
+# 3 sessions × 186 trials + 4 practice each = 570 rows), (b) the 17 participants of the thesis
+# repeating their sessions, a fixed design, to show memory that does not grow with rows.
 participants=$(( (rows + 569) / 570 ))
+repeats=$(( (rows + 17 * 570 - 1) / (17 * 570) ))
 log="$work/log-$rows.tsv"
-if [[ ! -f "$log" ]]; then
-  echo "generating $log ($participants simulated participants)" >&2
-  "$plavis" analyze simulate-log --out "$log" --participants "$participants"
-fi
+fixed="$work/fixed-$rows.tsv"
+[[ -f "$log" ]] || "$plavis" analyze simulate-log --out "$log" --participants "$participants"
+[[ -f "$fixed" ]] || "$plavis" analyze simulate-log --out "$fixed" --participants 17 --repeat "$repeats"
 lines=$(( $(wc -l < "$log") - 1 ))
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
-echo "log: $log, $lines rows, $(du -h "$log" | cut -f1)"
+echo "log (a): $log, $lines rows, $participants participants, $(du -h "$log" | cut -f1)"
+echo "log (b): $fixed, $(( $(wc -l < "$fixed") - 1 )) rows, 17 participants × $repeats repeats"
 
 echo "== Google Benchmark micro-benchmarks"
 "$build_dir/bench/analysis_bench" --benchmark_min_time=0.2
@@ -37,13 +40,16 @@ measure() {  # name, command...: median wall time of 3 runs, and peak RSS
   eval "${name//[^a-zA-Z0-9_]/_}_seconds=$median"
 }
 
-echo "== plavis analyze log (one core: the command is single-threaded)"
-measure plavis taskset -c 0 "$plavis" analyze log "$log" --json --quiet --bootstrap 100
-echo "plavis rows/s: $(awk -v n="$lines" -v t="$plavis_seconds" 'BEGIN{printf "%.3g", n/t}')"
-measure plavis_read_only taskset -c 0 "$plavis" analyze log "$log" --json --quiet --bootstrap 100 --by condition
+echo "== plavis analyze log, default options (2000 bootstrap replicates), pinned to one core"
+measure plavis taskset -c 0 "$plavis" analyze log "$log" --json --quiet
+echo "plavis rows/s (a): $(awk -v n="$lines" -v t="$plavis_seconds" 'BEGIN{printf "%.3g", n/t}')"
+measure plavis_fixed taskset -c 0 "$plavis" analyze log "$fixed" --json --quiet
+small="$work/fixed-small.tsv"
+head -n 1000001 "$fixed" > "$small"
+measure plavis_fixed_1e6 taskset -c 0 "$plavis" analyze log "$small" --json --quiet
 
 if command -v Rscript >/dev/null 2>&1; then
-  echo "== base R (bench/analyze_log.R), same log, same run"
+  echo "== base R (bench/analyze_log.R) on log (a), same run, one core"
   measure R taskset -c 0 Rscript bench/analyze_log.R "$log"
   echo "ratio R / plavis: $(awk -v a="$R_seconds" -v b="$plavis_seconds" 'BEGIN{printf "%.1f", a/b}')"
 else

@@ -346,6 +346,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   s->add_option("--seed", sim->options.seed, "Random seed")->capture_default_str();
   s->add_option("--practice", sim->options.practice_trials, "Practice trials per session")
       ->capture_default_str();
+  s->add_option("--repeat", sim->options.repeats,
+                "Sessions per condition and participant (the three sessions run this many times)")
+      ->capture_default_str();
   s->callback([sim] { RunSimulate(*sim); });
 }
 

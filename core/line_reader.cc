@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 #include "core/error.h"
@@ -91,17 +92,35 @@ bool FieldSplitter::Split(std::string_view line, std::vector<std::string_view>& 
                           std::string* error) {
   fields.clear();
   if (delimiter_ == Delimiter::kTab) {
+    // Fields of a log are short: find the tabs 8 bytes at a time (SWAR: a byte equal to '\t'
+    // becomes 0 after the xor; the exact per-byte zero test below sets its high bit and no
+    // other) rather than with a memchr call per field.
+    const char* data = line.data();
+    const std::size_t n = line.size();
     std::size_t start = 0;
-    while (true) {
-      const void* tab = std::memchr(line.data() + start, '\t', line.size() - start);
-      if (tab == nullptr) {
-        fields.emplace_back(line.data() + start, line.size() - start);
-        return true;
+    std::size_t i = 0;
+    constexpr std::uint64_t kTabs = 0x0909090909090909ULL;
+    constexpr std::uint64_t kLow7 = 0x7F7F7F7F7F7F7F7FULL;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, data + i, 8);
+      const std::uint64_t x = word ^ kTabs;
+      std::uint64_t hits = ~(((x & kLow7) + kLow7) | x | kLow7);
+      while (hits != 0) {
+        const std::size_t pos = i + (static_cast<std::size_t>(__builtin_ctzll(hits)) >> 3);
+        fields.emplace_back(data + start, pos - start);
+        start = pos + 1;
+        hits &= hits - 1;
       }
-      const std::size_t pos = static_cast<const char*>(tab) - line.data();
-      fields.emplace_back(line.data() + start, pos - start);
-      start = pos + 1;
     }
+    for (; i < n; ++i) {
+      if (data[i] == '\t') {
+        fields.emplace_back(data + start, i - start);
+        start = i + 1;
+      }
+    }
+    fields.emplace_back(data + start, n - start);
+    return true;
   }
   // CSV with quotes.
   unquoted_.clear();

@@ -33,6 +33,15 @@ std::optional<double> ParseDouble(std::string_view field) {
 
 std::optional<long long> ParseInt(std::string_view field) {
   if (field.empty()) return std::nullopt;
+  // Fast path for the short unsigned integers of logs (trial numbers, milliseconds).
+  if (field.size() <= 18 && field[0] != '-' && field[0] != '+') {
+    long long value = 0;
+    for (const char c : field) {
+      if (c < '0' || c > '9') return std::nullopt;
+      value = value * 10 + (c - '0');
+    }
+    return value;
+  }
   const char* first = field.data();
   const char* last = field.data() + field.size();
   if (*first == '+') ++first;

@@ -66,6 +66,7 @@ TEST(Features, ThesisPlfMatchesR) {
   ASSERT_EQ(result.size(), 4u);
   EXPECT_EQ(result[0].feature, "voicing");
   EXPECT_FALSE(result[0].measures.T.has_value());  // every consonant of experiment I is voiced
+  EXPECT_NE(result[0].measures.T.reason.find("one class"), std::string::npos);
   EXPECT_NEAR(*result[1].measures.T.value, 0.49615105424535, 1e-12);   // nasality
   EXPECT_NEAR(*result[2].measures.T.value, 0.510601920205211, 1e-12);  // manner
   EXPECT_NEAR(*result[3].measures.T.value, 0.47577411554584, 1e-12);   // place

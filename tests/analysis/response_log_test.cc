@@ -101,7 +101,7 @@ TEST(ResponseLog, ReadsCsvWithQuotes) {
       "\"P, one\",1,1,nil,b,b\n"
       "\"P, one\",1,2,nil,b,m\n";
   const LogCube cube = Read(dir, csv, "log.csv");
-  EXPECT_EQ(cube.key_values[0], (std::vector<std::string>{"P, one"}));
+  EXPECT_EQ(cube.tallies.participants, (std::vector<std::string>{"P, one"}));
   const auto groups = GroupMatrices(cube, {"condition"}, {});
   EXPECT_EQ(groups[0].matrix.counts(0, groups[0].matrix.ResponseIndex("m")), 1);
 }

@@ -142,13 +142,11 @@ TEST(AnalyzeLog, SimulatedLogEndToEnd) {
   EXPECT_EQ(j["input"]["rows"], 4 * 3 * 190);
   EXPECT_EQ(j["input"]["practice_excluded"], 4 * 3 * 4);
   EXPECT_EQ(j["input"]["trials"], 4 * 3 * 186);
-  // McGurk trials (audio b, video g) in the two audiovisual sessions, 6 SNRs each.
-  EXPECT_EQ(j["input"]["incongruent_trials"], 4 * 2 * 6);
-  // 3 conditions × 6 SNRs; each group holds 4 participants × 30 congruent stimuli (+ in nil, the
-  // audio-only McGurk token, congruent since it has no video).
+  // McGurk trials (audio b, video g) in the three sessions, 6 SNRs each.
+  EXPECT_EQ(j["input"]["incongruent_trials"], 4 * 3 * 6);
+  // 3 conditions × 6 SNRs; each group holds 4 participants × 30 congruent stimuli.
   ASSERT_EQ(j["groups"].size(), 18u);
-  EXPECT_EQ(j["groups"][0]["measures"]["n"], 4 * 31);
-  EXPECT_EQ(j["groups"][6]["measures"]["n"], 4 * 30);
+  for (const auto& g : j["groups"]) EXPECT_EQ(g["measures"]["n"], 4 * 30);
   ASSERT_EQ(j["anova"]["effects"].size(), 3u);
   EXPECT_EQ(j["anova"]["effects"][0]["df_effect"], 2);
   EXPECT_EQ(j["anova"]["effects"][0]["df_error"], 6);

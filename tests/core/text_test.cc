@@ -1,5 +1,7 @@
 #include "core/text.h"
 
+#include "core/error.h"
+
 #include <gtest/gtest.h>
 
 namespace plavis::core {
@@ -34,6 +36,84 @@ TEST(FormatNumber, RoundTrips) {
   EXPECT_EQ(FormatNumber(0.1), "0.1");
   EXPECT_EQ(FormatNumber(306), "306");
   EXPECT_EQ(FormatNumber(-2.5), "-2.5");
+}
+
+}  // namespace
+}  // namespace plavis::core
+
+#include "core/line_reader.h"
+
+namespace plavis::core {
+namespace {
+
+// Every position of a tab inside and across 8-byte words, and bytes next to tabs that a
+// borrow-propagating zero test would confuse (0x08 after a tab, 0x01).
+TEST(FieldSplitter, FindsEveryTabWhateverItsPosition) {
+  FieldSplitter splitter(Delimiter::kTab);
+  std::vector<std::string_view> fields;
+  for (std::size_t length = 0; length < 24; ++length) {
+    for (std::size_t tab = 0; tab < length; ++tab) {
+      std::string line(length, 'a');
+      line[tab] = '\t';
+      if (tab + 1 < length) line[tab + 1] = '\x08';
+      ASSERT_TRUE(splitter.Split(line, fields, nullptr));
+      ASSERT_EQ(fields.size(), 2u) << length << " " << tab;
+      EXPECT_EQ(fields[0].size(), tab);
+      EXPECT_EQ(fields[1].size(), length - tab - 1);
+    }
+  }
+  ASSERT_TRUE(splitter.Split("\x01\t\x08\x09\x0a\t", fields, nullptr));
+  ASSERT_EQ(fields.size(), 4u);
+  EXPECT_EQ(fields[0], "\x01");
+  EXPECT_EQ(fields[1], "\x08");
+  EXPECT_EQ(fields[2], "\x0a");
+  EXPECT_EQ(fields[3], "");
+}
+
+TEST(FieldSplitter, CsvQuoting) {
+  FieldSplitter splitter(Delimiter::kComma);
+  std::vector<std::string_view> fields;
+  std::string error;
+  ASSERT_TRUE(splitter.Split("a,\"b, \"\"c\"\"\",,d", fields, &error));
+  ASSERT_EQ(fields.size(), 4u);
+  EXPECT_EQ(fields[1], "b, \"c\"");
+  EXPECT_EQ(fields[2], "");
+  EXPECT_FALSE(splitter.Split("a,\"open", fields, &error));
+  EXPECT_NE(error.find("unterminated"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace plavis::core
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace plavis::core {
+namespace {
+
+// A 4 KiB buffer (the minimum) against lines longer than it, CRLF ends and no final newline.
+TEST(LineReader, LinesAcrossBufferRefills) {
+  const auto path = std::filesystem::temp_directory_path() / "plavis-line-reader-test.txt";
+  const std::string long_line(10000, 'x');
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "first\r\n" << long_line << "\n\nlast";
+  }
+  LineReader reader(path.string(), 16);
+  std::string_view line;
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, "first");
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, long_line);
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, "");
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, "last");
+  EXPECT_EQ(reader.line_number(), 4);
+  EXPECT_FALSE(reader.Next(line));
+  std::filesystem::remove(path);
+  EXPECT_THROW(LineReader("/nonexistent/plavis.tsv"), InputError);
 }
 
 }  // namespace
