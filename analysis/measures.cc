@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <boost/random/binomial_distribution.hpp>
+
 #include "core/error.h"
 #include "core/random.h"
 #include "core/text.h"
@@ -219,7 +221,9 @@ BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptio
   Eigen::MatrixXd sample(rows, cols);
   for (int b = 0; b < options.replicates; ++b) {
     // Multinomial draw of each row by conditional binomials: O(responses) per row whatever the
-    // number of trials, so large logs bootstrap as fast as small ones.
+    // number of trials, so large logs bootstrap as fast as small ones. Boost.Random's binomial
+    // (BTRD, Hörmann 1993, inversion for small means) is specified algorithmically, so the same
+    // seed gives the same interval on every platform, and its set-up is cheap.
     for (Eigen::Index i = 0; i < rows; ++i) {
       long long left = std::llround(matrix.counts.row(i).sum());
       double mass = matrix.counts.row(i).sum();
@@ -227,7 +231,9 @@ BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptio
         const double c = matrix.counts(i, j);
         long long k = 0;
         if (left > 0 && c > 0) {
-          k = c >= mass ? left : std::binomial_distribution<long long>(left, c / mass)(rng);
+          k = c >= mass
+                  ? left
+                  : boost::random::binomial_distribution<long long, double>(left, c / mass)(rng);
         }
         sample(i, j) = static_cast<double>(k);
         left -= k;

@@ -76,8 +76,7 @@ struct BootstrapIntervals {
 /// Percentile bootstrap: each replicate redraws every stimulus row as a multinomial with the
 /// row's total and its observed response proportions (the number of presentations of each
 /// stimulus is fixed by the design), then recomputes the measures. Draws use the project's
-/// Rng with std::binomial_distribution: the same seed gives the same interval with the same
-/// standard library.
+/// Rng (std::mt19937_64) with Boost.Random's binomial: the same seed gives the same interval.
 BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options);
 
 }  // namespace plavis::analysis
