@@ -24,7 +24,9 @@ echo "log (a): $log, $lines rows, $participants participants, $(du -h "$log" | c
 echo "log (b): $fixed, $(( $(wc -l < "$fixed") - 1 )) rows, 17 participants × $repeats repeats"
 
 echo "== Google Benchmark micro-benchmarks"
-"$build_dir/bench/analysis_bench" --benchmark_min_time=0.2
+min_time=0.5
+[[ "$quick" == "--quick" ]] && min_time=0.02
+"$build_dir/bench/analysis_bench" --benchmark_min_time="$min_time"
 
 measure() {  # name, command...: median wall time of 3 runs, and peak RSS
   local name="$1"; shift

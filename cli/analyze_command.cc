@@ -72,11 +72,11 @@ void RunCounts(const CountsArgs& args) {
               m.responses.size());
   std::printf("  N                    %.0f\n", measures.n);
   std::printf("  identification rate  %s\n", Fmt(measures.identification_rate).c_str());
-  std::printf("  error rate ε          %s   (eq. 5.4)\n", Fmt(measures.error_rate).c_str());
+  std::printf("  error rate ε         %s   (eq. 5.4)\n", Fmt(measures.error_rate).c_str());
   std::printf("  H(s)                 %s bits (eq. 5.2)\n", Fmt(measures.H_s).c_str());
   std::printf("  H(r)                 %s bits\n", Fmt(measures.H_r).c_str());
   std::printf("  H(M)                 %s bits (eq. 5.3)\n", Fmt(measures.H_M).c_str());
-  std::printf("  H_ε                   %s bits (eq. 5.5)\n", Fmt(measures.H_error).c_str());
+  std::printf("  H_ε                  %s bits (eq. 5.5)\n", Fmt(measures.H_error).c_str());
   std::printf("  error dispersion d_s %s categories/stimulus (eq. 5.6)\n",
               Fmt(measures.error_dispersion).c_str());
   std::printf("  I(s;r)               %s bits (eq. 5.7)\n", Fmt(measures.I).c_str());

@@ -14,9 +14,10 @@ packages=(
   libcli11-dev                                            # command line
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
+  time util-linux                                         # /usr/bin/time, taskset (benchmarks)
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(r-base-core hyperfine time)
+  packages+=(r-base-core hyperfine)
 fi
 
 missing=()

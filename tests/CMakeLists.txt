@@ -16,3 +16,10 @@ plavis_add_test(NAME analysis_tests SOURCES ${PLAVIS_ANALYSIS_TESTS} DEPS plavis
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 plavis_add_test(NAME cli_tests SOURCES ${PLAVIS_CLI_TESTS} DEPS plavis::analysis nlohmann_json::nlohmann_json)
 add_dependencies(cli_tests plavis)
+
+# The demo and the benchmarks in their --quick variants, so that CI runs the scripts of the
+# README and docs/BENCHMARKS.md (the full benchmark is `bash run.sh bench`).
+add_test(NAME demo_quick
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/demo.sh ${PROJECT_BINARY_DIR} --quick
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(demo_quick PROPERTIES ENVIRONMENT "PLAVIS_DEMO_OUT=${PROJECT_BINARY_DIR}/demo-quick")

@@ -48,7 +48,7 @@ TEST(AnalyzeCounts, RowsOrientationAndReadableOutput) {
   const auto r =
       testing::RunPlavis("analyze counts '" + (dir / "m.tsv").string() + "' --stimuli rows");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("error rate ε          0.2500"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("error rate ε         0.2500"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("error dispersion d_s 1.0000"), std::string::npos) << r.out;
 }
 
