@@ -21,7 +21,8 @@ include(GNUInstallDirs)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math and Boost.Random
+find_package(PNG REQUIRED)
 
 if(PLAVIS_BUILD_TESTS)
   enable_testing()
@@ -32,6 +33,8 @@ endif()
 # Layer order (ARCHITECTURE.md): core < analysis < corpora < tracker/model < ... < cli.
 add_subdirectory(core)
 add_subdirectory(analysis)
+add_subdirectory(tracker)
+add_subdirectory(corpora)
 add_subdirectory(cli)
 if(PLAVIS_BUILD_TESTS)
   add_subdirectory(tests)

@@ -5,6 +5,9 @@
 #   so that headers are included as "analysis/measures.h".
 function(plavis_add_library)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    message(FATAL_ERROR "plavis_add_library(${ARG_NAME}): no sources")
+  endif()
   add_library(plavis_${ARG_NAME} ${ARG_SOURCES})
   add_library(plavis::${ARG_NAME} ALIAS plavis_${ARG_NAME})
   target_include_directories(plavis_${ARG_NAME} PUBLIC
@@ -20,7 +23,7 @@ endfunction()
 #   registered one by one with CTest.
 function(plavis_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
-  if(NOT PLAVIS_BUILD_TESTS)
+  if(NOT PLAVIS_BUILD_TESTS OR NOT ARG_SOURCES)
     return()
   endif()
   add_executable(${ARG_NAME} ${ARG_SOURCES})

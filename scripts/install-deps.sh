@@ -12,6 +12,7 @@ packages=(
   libboost-dev libboost-math-dev                          # Boost.Math distributions
   nlohmann-json3-dev                                      # JSON
   libcli11-dev                                            # command line
+  libpng-dev                                              # PNG images (previews, frames)
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
   time util-linux                                         # /usr/bin/time, taskset (benchmarks)

@@ -12,6 +12,18 @@ plavis_add_test(NAME core_tests SOURCES ${PLAVIS_CORE_TESTS} DEPS plavis::core)
 file(GLOB PLAVIS_ANALYSIS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*_test.cc)
 plavis_add_test(NAME analysis_tests SOURCES ${PLAVIS_ANALYSIS_TESTS} DEPS plavis::analysis)
 
+file(GLOB PLAVIS_TRACKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/*_test.cc)
+set(PLAVIS_TRACKER_TEST_DEPS plavis::tracker_model)
+if(TARGET plavis_tracker_build)
+  list(APPEND PLAVIS_TRACKER_TEST_DEPS plavis::tracker_build)
+endif()
+plavis_add_test(NAME tracker_tests SOURCES ${PLAVIS_TRACKER_TESTS} DEPS ${PLAVIS_TRACKER_TEST_DEPS})
+
+file(GLOB PLAVIS_SPEAKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/speaker/*_test.cc)
+if(TARGET plavis_corpora_speaker)
+  plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS} DEPS plavis::corpora_speaker)
+endif()
+
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 plavis_add_test(NAME cli_tests SOURCES ${PLAVIS_CLI_TESTS} DEPS plavis::analysis nlohmann_json::nlohmann_json)
