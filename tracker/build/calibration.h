@@ -12,9 +12,9 @@ namespace plavis::tracker {
 
 /// One labelled 2D-3D correspondence.
 struct Correspondence {
-  std::string point;        ///< bead name, for messages
-  Eigen::Vector3d world;    ///< mm
-  Eigen::Vector2d image;    ///< px
+  std::string point;      ///< bead name, for messages
+  Eigen::Vector3d world;  ///< mm
+  Eigen::Vector2d image;  ///< px
 };
 
 enum class DltMethod {
@@ -24,7 +24,7 @@ enum class DltMethod {
 
 struct CalibrationOptions {
   DltMethod method = DltMethod::kNormalised;
-  bool refine = true;            ///< Levenberg-Marquardt on the reprojection error after the DLT
+  bool refine = true;  ///< Levenberg-Marquardt on the reprojection error after the DLT
   int max_iterations = 100;
   /// Smallest/largest singular value of the centred 3D points below which they are coplanar.
   double coplanarity_threshold = 1e-3;
@@ -32,14 +32,15 @@ struct CalibrationOptions {
 };
 
 struct CalibrationResult {
-  Matrix34 P;                     ///< scaled so that P34 = 1 (as the thesis)
-  double rms_px = 0;              ///< RMS of the 2D reprojection distances
+  Matrix34 P;                       ///< scaled so that P34 = 1 (as the thesis)
+  double rms_px = 0;                ///< RMS of the 2D reprojection distances
   std::vector<double> residual_px;  ///< per correspondence, same order as the input
-  int iterations = 0;             ///< of the refinement (0 without)
+  int iterations = 0;               ///< of the refinement (0 without)
 };
 
-/// Calibrates one camera. Throws InputError naming `camera` for fewer than 6 correspondences,
-/// coplanar 3D points, or non-finite coordinates (naming the point).
+/// Calibrates one camera. Throws InputError naming `camera` for invalid options, fewer than 6
+/// correspondences, coplanar 3D points, non-finite coordinates (naming the point), or (kNormalised)
+/// a world origin on the camera's focal plane, where P34 = 0 cannot be scaled to 1.
 CalibrationResult Calibrate(const std::string& camera, const std::vector<Correspondence>& points,
                             const CalibrationOptions& options = {});
 

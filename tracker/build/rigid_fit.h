@@ -19,20 +19,23 @@ struct RigidPointLabels {
 };
 
 struct RigidFitResult {
-  RigidMotion world_from_skull;   ///< X_world = R(r) X_skull + t
-  double rms_px = 0;              ///< RMS reprojection distance over all labels
+  RigidMotion world_from_skull;  ///< X_world = R(r) X_skull + t
+  double rms_px = 0;             ///< RMS reprojection distance over all labels
   int iterations = 0;
 };
 
 /// Minimises Σ ||x_i − proj(R X_i + t)||² (eq. 1.9) by Levenberg-Marquardt from `initial`
 /// (or, when `initial` is null, from the Kabsch alignment of the triangulated rigid points).
 /// Throws InputError (naming `posture`) with fewer than 3 rigid points seen in 2 views, or
-/// fewer than 6 labels in all.
-RigidFitResult FitRigidMotion(const std::string& posture, const std::vector<RigidPointLabels>& points,
+/// fewer than 6 labels in all, or when those points are collinear, or for non-finite inputs or
+/// a null P (naming the point).
+RigidFitResult FitRigidMotion(const std::string& posture,
+                              const std::vector<RigidPointLabels>& points,
                               const RigidMotion* initial = nullptr);
 
 /// The rotation and translation that best map `from` onto `to` (columns are points) in the
-/// least-squares sense (Kabsch/Umeyama without scale): to ≈ R from + t.
+/// least-squares sense (Kabsch/Umeyama without scale): to ≈ R from + t, R a proper rotation
+/// (det +1). Throws InputError unless both have the same number of points, at least 3.
 RigidMotion AlignPoints(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to);
 
 }  // namespace plavis::tracker

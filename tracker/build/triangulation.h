@@ -17,13 +17,14 @@ struct Observation {
 };
 
 struct TriangulationResult {
-  Eigen::Vector3d point;   ///< mm, world frame
-  double rms_px = 0;       ///< RMS reprojection distance over the views
+  Eigen::Vector3d point;  ///< mm, world frame
+  double rms_px = 0;      ///< RMS reprojection distance over the views
 };
 
 /// Linear least squares of eq. 1.7 (two rows per view), then, if `refine`, a few Gauss-Newton
 /// steps on the reprojection error. Throws InputError naming `point` when it is seen in fewer
-/// than 2 views or has non-finite coordinates.
+/// than 2 views, has non-finite coordinates, a view without (or with a non-finite) P, or when
+/// the system of eq. 1.7 is rank deficient (parallel lines of sight, e.g. one camera twice).
 TriangulationResult Triangulate(const std::string& point, const std::vector<Observation>& views,
                                 bool refine = true);
 
