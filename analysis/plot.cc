@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -889,6 +891,200 @@ std::string RenderDotPlot(const DotPlot& plot) {
   std::vector<double> positions;
   for (std::size_t k = 0; k < n; ++k) positions.push_back(f.X(static_cast<double>(k)));
   DrawXAxis(svg, f, positions, plot.categories, rotated, plot.x_label);
+  return svg.Finish();
+}
+
+double Quantile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) throw core::InputError("quantile of no values");
+  if (!(p >= 0 && p <= 1)) throw core::InputError(core::Format("quantile %g is outside [0, 1]", p));
+  const double h = static_cast<double>(sorted.size() - 1) * p;
+  const auto j = static_cast<std::size_t>(std::floor(h));
+  if (j + 1 >= sorted.size()) return sorted.back();
+  return sorted[j] + (h - static_cast<double>(j)) * (sorted[j + 1] - sorted[j]);
+}
+
+BoxStats ComputeBoxStats(std::vector<double> values) {
+  std::erase_if(values, [](double v) { return !std::isfinite(v); });
+  if (values.empty()) throw core::InputError("box plot statistics of no finite value");
+  std::sort(values.begin(), values.end());
+  BoxStats b;
+  b.n = values.size();
+  b.q1 = Quantile(values, 0.25);
+  b.median = Quantile(values, 0.5);
+  b.q3 = Quantile(values, 0.75);
+  const double reach = 1.5 * (b.q3 - b.q1);
+  // A small relative slack so that a value on a fence computed with rounding stays inside.
+  const double slack = 1e-12 * std::max({1.0, std::abs(b.q1), std::abs(b.q3)});
+  const double low_fence = b.q1 - reach - slack, high_fence = b.q3 + reach + slack;
+  b.whisker_low = b.q1;
+  b.whisker_high = b.q3;
+  for (double v : values) {
+    if (v < low_fence || v > high_fence) {
+      b.outliers.push_back(v);
+    } else {
+      b.whisker_low = std::min(b.whisker_low, v);
+      b.whisker_high = std::max(b.whisker_high, v);
+    }
+  }
+  return b;
+}
+
+namespace {
+
+constexpr const char* kBoxFill = "#dcebf7";
+constexpr double kMaxBoxWidth = 48;
+constexpr double kOutlierRadius = 3;
+constexpr double kPointLabelSize = 10;
+
+/// "n = 7, Q1 2.5, median 4, Q3 8.5, whiskers 1 to 10, 1 outlier": the hover text of a box.
+std::string BoxSummary(const std::string& category, const BoxStats& b) {
+  std::string out = category + ": n = " + std::to_string(b.n) + ", Q1 " + CompactLabel(b.q1) +
+                    ", median " + CompactLabel(b.median) + ", Q3 " + CompactLabel(b.q3) +
+                    ", whiskers " + CompactLabel(b.whisker_low) + " to " +
+                    CompactLabel(b.whisker_high);
+  if (!b.outliers.empty()) {
+    out += ", " + std::to_string(b.outliers.size()) +
+           (b.outliers.size() == 1 ? " outlier" : " outliers");
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RenderBoxPlot(const BoxPlot& plot) {
+  const std::size_t n = plot.categories.size();
+  if (plot.values.size() != n) {
+    throw core::InputError(core::Format("box plot '%s': %zu samples for %zu categories",
+                                        plot.title.c_str(), plot.values.size(), n));
+  }
+  std::vector<std::optional<BoxStats>> stats(n);
+  double y_lo = std::numeric_limits<double>::infinity(), y_hi = -y_lo;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& v = plot.values[k];
+    if (std::none_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); })) continue;
+    stats[k] = ComputeBoxStats(v);
+    const BoxStats& b = *stats[k];
+    y_lo = std::min({y_lo, b.whisker_low, b.outliers.empty() ? b.whisker_low : b.outliers.front()});
+    y_hi =
+        std::max({y_hi, b.whisker_high, b.outliers.empty() ? b.whisker_high : b.outliers.back()});
+  }
+  const YScale y = MakeYScale(y_lo, y_hi, plot.y_min, plot.y_max);
+  const double width = plot.width, height = plot.height;
+
+  Frame f;
+  f.left = LeftFor(TickLabels(y.ticks));
+  f.right = width - kRight;
+  f.top = kTop;
+  const double band = (f.right - f.left) / static_cast<double>(std::max<std::size_t>(n, 1));
+  const bool rotated = WidestLabel(plot.categories, kTickSize) > band - 4;
+  f.bottom = height - BottomFor(plot.categories, rotated);
+  f.x_lo = -0.5;
+  f.x_hi = static_cast<double>(std::max<std::size_t>(n, 1)) - 0.5;
+  f.y_lo = y.lo - Pad(y.lo, y.hi);
+  f.y_hi = y.hi + Pad(y.lo, y.hi);
+
+  Svg svg(width, height, plot.title);
+  svg.Title(width / 2, plot.title, width - 16);
+  DrawGrid(svg, f, y.ticks);
+  svg.Raw(f.Clip());
+  const char* colour = Colour(0);
+  const double box_width = std::min(0.5 * band, kMaxBoxWidth);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!stats[k]) continue;
+    const BoxStats& b = *stats[k];
+    const double cx = f.X(static_cast<double>(k));
+    const double half = box_width / 2, cap = box_width / 4;
+    // Whiskers first, so that the box covers their ends.
+    for (const auto& [from, to] :
+         {std::pair{b.q3, b.whisker_high}, std::pair{b.q1, b.whisker_low}}) {
+      svg.Line(cx, f.Y(from), cx, f.Y(to), colour, 1.2, " class=\"whisker\"");
+      svg.Line(cx - cap, f.Y(to), cx + cap, f.Y(to), colour, 1.2);
+    }
+    svg.Raw("<rect class=\"box\" x=\"" + Num(cx - half) + "\" y=\"" + Num(f.Y(b.q3)) +
+            "\" width=\"" + Num(box_width) + "\" height=\"" + Num(f.Y(b.q1) - f.Y(b.q3)) +
+            "\" fill=\"" + kBoxFill + "\" stroke=\"" + colour + "\" stroke-width=\"1.2\"><title>" +
+            Escape(BoxSummary(plot.categories[k], b)) + "</title></rect>\n");
+    svg.Line(cx - half, f.Y(b.median), cx + half, f.Y(b.median), "#000000", 2, " class=\"median\"");
+    for (double v : b.outliers) {
+      svg.Raw("<circle class=\"outlier\" cx=\"" + Num(cx) + "\" cy=\"" + Num(f.Y(v)) + "\" r=\"" +
+              Num(kOutlierRadius) + "\" fill=\"none\" stroke=\"" + colour +
+              "\" stroke-width=\"1.2\"/>\n");
+    }
+  }
+  svg.Raw("</svg>\n");
+
+  DrawYAxis(svg, f, y.ticks, plot.y_label);
+  std::vector<double> positions;
+  for (std::size_t k = 0; k < n; ++k) positions.push_back(f.X(static_cast<double>(k)));
+  DrawXAxis(svg, f, positions, plot.categories, rotated, plot.x_label);
+  return svg.Finish();
+}
+
+std::string RenderScatterPlot(const ScatterPlot& plot) {
+  const std::size_t n = plot.x.size();
+  if (plot.y.size() != n || (!plot.labels.empty() && plot.labels.size() != n) ||
+      (!plot.groups.empty() && plot.groups.size() != n)) {
+    throw core::InputError(core::Format(
+        "scatter plot '%s': %zu x, %zu y, %zu labels and %zu groups (labels and groups may be "
+        "empty)",
+        plot.title.c_str(), n, plot.y.size(), plot.labels.size(), plot.groups.size()));
+  }
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  std::vector<std::string> group_names;
+  std::vector<std::size_t> group_of(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!plot.groups.empty()) {
+      const auto it = std::find(group_names.begin(), group_names.end(), plot.groups[i]);
+      group_of[i] = static_cast<std::size_t>(it - group_names.begin());
+      if (it == group_names.end()) group_names.push_back(plot.groups[i]);
+    }
+    if (!std::isfinite(plot.x[i]) || !std::isfinite(plot.y[i])) continue;
+    x_lo = std::min(x_lo, plot.x[i]), x_hi = std::max(x_hi, plot.x[i]);
+    y_lo = std::min(y_lo, plot.y[i]), y_hi = std::max(y_hi, plot.y[i]);
+  }
+  const YScale xs = MakeYScale(x_lo, x_hi, plot.x_min, plot.x_max);
+  const YScale ys = MakeYScale(y_lo, y_hi, plot.y_min, plot.y_max);
+  const double width = plot.width, height = plot.height;
+  const Legend legend = LayoutLegend(group_names, false, width - 2 * kRight);
+
+  Frame f;
+  f.left = LeftFor(TickLabels(ys.ticks));
+  f.right = width - kRight;
+  f.top = TopFor(legend);
+  f.bottom = height - kBottom;
+  f.x_lo = xs.lo - Pad(xs.lo, xs.hi);
+  f.x_hi = xs.hi + Pad(xs.lo, xs.hi);
+  f.y_lo = ys.lo - Pad(ys.lo, ys.hi);
+  f.y_hi = ys.hi + Pad(ys.lo, ys.hi);
+
+  Svg svg(width, height, plot.title);
+  svg.Title(width / 2, plot.title, width - 16);
+  DrawLegend(svg, legend, group_names, (f.left + f.right) / 2, false);
+  DrawGrid(svg, f, ys.ticks);
+  for (double v : xs.ticks.values) svg.Line(f.X(v), f.top, f.X(v), f.bottom, "#e6e6e6", 1);
+
+  svg.Raw(f.Clip());
+  if (plot.zero_lines) {
+    const char* dash = " stroke-dasharray=\"4 3\" class=\"zero\"";
+    if (f.x_lo <= 0 && 0 <= f.x_hi) svg.Line(f.X(0), f.top, f.X(0), f.bottom, "#444444", 1, dash);
+    if (f.y_lo <= 0 && 0 <= f.y_hi) svg.Line(f.left, f.Y(0), f.right, f.Y(0), "#444444", 1, dash);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(plot.x[i]) || !std::isfinite(plot.y[i])) continue;
+    svg.Marker(f.X(plot.x[i]), f.Y(plot.y[i]), static_cast<int>(group_of[i]), Colour(group_of[i]));
+  }
+  svg.Raw("</svg>\n");
+  // Labels outside the clip, so that those of points near the edge stay whole.
+  for (std::size_t i = 0; i < plot.labels.size(); ++i) {
+    if (!std::isfinite(plot.x[i]) || !std::isfinite(plot.y[i]) || plot.labels[i].empty()) continue;
+    svg.Text(f.X(plot.x[i]) + 5, f.Y(plot.y[i]) - 4, plot.labels[i], kPointLabelSize, "start",
+             " class=\"point-label\" fill=\"#333333\"");
+  }
+
+  DrawYAxis(svg, f, ys.ticks, plot.y_label);
+  std::vector<double> positions;
+  for (double v : xs.ticks.values) positions.push_back(f.X(v));
+  DrawXAxis(svg, f, positions, ThinLabels(positions, TickLabels(xs.ticks)), false, plot.x_label);
   return svg.Finish();
 }
 

@@ -100,6 +100,62 @@ struct DotPlot {
 /// each named series.
 std::string RenderDotPlot(const DotPlot& plot);
 
+/// A box's numbers: quartiles by R's quantile(type = 7) (for sorted x_0..x_{n-1}, the p-quantile
+/// is x_j + g (x_{j+1} − x_j) with h = (n − 1) p, j = ⌊h⌋, g = h − j), whiskers at the most
+/// extreme data within 1.5 IQR of the box (Tukey), points beyond them as outliers. R's
+/// boxplot() takes its hinges from fivenum() instead, which differ from type-7 quartiles for
+/// some n (n = 6: hinges x_1, x_4; type 7: x_1 + 0.25 (x_2 − x_1), x_3 + 0.75 (x_4 − x_3)).
+struct BoxStats {
+  std::size_t n = 0;
+  double q1 = 0, median = 0, q3 = 0;
+  double whisker_low = 0, whisker_high = 0;
+  std::vector<double> outliers;  ///< ascending
+};
+/// R's quantile(x, p, type = 7) of already sorted, finite values; p in [0, 1]. Throws
+/// core::InputError for no values or p outside [0, 1].
+double Quantile(const std::vector<double>& sorted, double p);
+/// Box numbers of the finite values (NaN and infinities are left out, as R's boxplot does
+/// with NA). Throws core::InputError when no finite value is left.
+BoxStats ComputeBoxStats(std::vector<double> values);
+
+/// Distributions per category (e.g. RMS modelling error per viseme for the data and for the
+/// residual, thesis fig. 1.6): one box per category.
+struct BoxPlot {
+  std::string title;
+  std::string x_label, y_label;  ///< y with its unit, e.g. "RMS error (mm)"
+  std::vector<std::string> categories;
+  std::vector<std::vector<double>> values;  ///< [category] samples
+  std::optional<double> y_min, y_max;       ///< default: nice ticks enclosing every value
+  int width = 560, height = 320;
+};
+/// Layout as the dot plot (plot area and bands): category k of n is centred in the k-th of n
+/// equal bands; its box (class "box") spans Q1..Q3 and is min(0.5 × band, 48) px wide, with the
+/// median as a 2 px line (class "median") across it, whiskers (class "whisker") from the box to
+/// whisker_low and whisker_high with caps half the box wide, and outliers as hollow circles
+/// (class "outlier"). Categories without a finite value get no box. Each box carries a <title>
+/// with n, the quartiles and the whiskers. Throws core::InputError if `values` does not hold one
+/// sample per category.
+std::string RenderBoxPlot(const BoxPlot& plot);
+
+/// Points in a numeric plane (e.g. the visemes projected on a factorial plane, thesis fig. 1.7).
+struct ScatterPlot {
+  std::string title;
+  std::string x_label, y_label;
+  std::vector<double> x, y;
+  std::vector<std::string> labels;  ///< empty, or one per point: drawn to its upper right
+  std::vector<std::string> groups;  ///< empty, or one per point: colour, marker and legend
+  bool zero_lines = false;          ///< dashed lines at x = 0 and y = 0 (when in range)
+  std::optional<double> x_min, x_max, y_min, y_max;
+  int width = 460, height = 420;
+};
+/// Axis figure layout (see the top of this file): both axes take nice ticks enclosing the data
+/// (or the given bounds), widened by 4 % on each side; light grid lines at both axes' ticks.
+/// Point i is a marker (class "marker") at (X(x_i), Y(y_i)); its label (class "point-label",
+/// 10 px) starts at (X + 5, Y − 4). Groups are coloured and shaped in order of first
+/// appearance, with a legend when there are two or more. Non-finite points are skipped. Throws
+/// core::InputError if y, labels or groups do not match x in length.
+std::string RenderScatterPlot(const ScatterPlot& plot);
+
 /// Escapes &, <, >, " for SVG/HTML text, and drops the control characters XML 1.0 forbids
 /// (all below U+0020 but tab, LF and CR).
 std::string Escape(const std::string& text);

@@ -21,9 +21,12 @@ struct Image {
   const Rgb& at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
-/// Writes a PNG (temporary name, then rename). Throws Error naming the file on failure.
+/// Writes an 8-bit RGB PNG (as "<path>.tmp-<pid>", then renamed: core::AtomicFile). Throws Error
+/// naming the file on failure (libpng's own message included); the destination is then untouched.
 void WritePng(const std::filesystem::path& path, const Image& image);
-/// Reads an 8-bit RGB or RGBA PNG (alpha dropped). Throws InputError naming the file.
+/// Reads a PNG as 8-bit RGB: RGB and RGBA (alpha dropped, not composited), gray and gray-alpha
+/// (gray copied to R, G and B), palette (expanded) and 16-bit (stripped to the high byte).
+/// Throws InputError naming the file when it cannot be opened, is not a PNG or is corrupt.
 Image ReadPng(const std::filesystem::path& path);
 
 }  // namespace plavis::core

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -490,6 +491,189 @@ TEST(Escape, KeepsEveryFigureWellFormedWithHostileLabels) {
   dots.title = dots.categories[0] = dots.series_names[0] = nasty;
   EXPECT_TRUE(WellFormed(RenderDotPlot(dots)));
   EXPECT_NE(RenderDotPlot(dots).find("&lt;b&gt;&amp;&quot;x&quot;"), std::string::npos);
+}
+
+// R: quantile(c(1, 2, 3, 4, 7, 10)) gives 2.25, 3.5, 6.25 for the quartiles (type 7):
+// h = 5 p; Q1 = x[1] + 0.25 (x[2] − x[1]) = 2.25, median = x[2] + 0.5 (x[3] − x[2]) = 3.5,
+// Q3 = x[3] + 0.75 (x[4] − x[3]) = 6.25 (0-based). R's fivenum() hinges would be 2 and 7.
+TEST(Quantile, FollowsRType7ByHand) {
+  const std::vector<double> x = {1, 2, 3, 4, 7, 10};
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.25), 2.25);
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.5), 3.5);
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.75), 6.25);
+  EXPECT_DOUBLE_EQ(Quantile(x, 0), 1);
+  EXPECT_DOUBLE_EQ(Quantile(x, 1), 10);
+  EXPECT_DOUBLE_EQ(Quantile({5}, 0.3), 5);
+  EXPECT_THROW(Quantile({}, 0.5), core::InputError);
+  EXPECT_THROW(Quantile(x, 1.5), core::InputError);
+}
+
+// c(1, 2, 3, 4, 7, 10, 30): h = 6 p, Q1 = 2.5, median 4, Q3 = 8.5 (R: quantile and
+// boxplot.stats agree); IQR 6, fences 2.5 − 9 and 8.5 + 9 = 17.5: whiskers 1 and 10, 30 is out.
+TEST(BoxStats, QuartilesWhiskersAndOutliersByHand) {
+  const BoxStats b = ComputeBoxStats({7, 1, 30, 3, 2, 10, 4, std::nan("")});
+  EXPECT_EQ(b.n, 7u);
+  EXPECT_DOUBLE_EQ(b.q1, 2.5);
+  EXPECT_DOUBLE_EQ(b.median, 4);
+  EXPECT_DOUBLE_EQ(b.q3, 8.5);
+  EXPECT_DOUBLE_EQ(b.whisker_low, 1);
+  EXPECT_DOUBLE_EQ(b.whisker_high, 10);
+  EXPECT_EQ(b.outliers, std::vector<double>{30});
+  // A value exactly on the fence (8.5 + 9 = 17.5) is inside, as in R.
+  const BoxStats fence = ComputeBoxStats({1, 2, 3, 4, 7, 10, 17.5});
+  EXPECT_TRUE(fence.outliers.empty());
+  EXPECT_DOUBLE_EQ(fence.whisker_high, 17.5);
+  EXPECT_THROW(ComputeBoxStats({std::nan("")}), core::InputError);
+}
+
+/// 560 × 320, y fixed to [0, 40] (ticks 0, 10, .., 40, 14.4 px wide: left stays 64); plot area
+/// x 64..544 (two bands of 240, centres 184 and 424), y 40..272; y padded to [−1.6, 41.6]:
+/// Y(v) = 272 − (v + 1.6) / 43.2 × 232. Boxes are min(120, 48) = 48 px wide.
+BoxPlot SmallBoxPlot() {
+  BoxPlot plot;
+  plot.title = "Modelling error";
+  plot.x_label = "data";
+  plot.y_label = "RMS error (mm)";
+  plot.categories = {"training", "residual"};
+  plot.values = {{1, 2, 3, 4, 7, 10, 30}, {1, 2, 3, 4, 7, 10}};
+  plot.y_min = 0;
+  plot.y_max = 40;
+  return plot;
+}
+
+TEST(BoxPlot, PlacesBoxesMediansWhiskersAndOutliers) {
+  const std::string svg = RenderBoxPlot(SmallBoxPlot());
+  ASSERT_TRUE(WellFormed(svg));
+  const auto boxes = WithClass(Elements(svg, "rect"), "box");
+  ASSERT_EQ(boxes.size(), 2u);
+  // Box 1: x 184 − 24 = 160, from Y(8.5) = 272 − 10.1/43.2·232 = 217.759 down to
+  // Y(2.5) = 249.981 (height 6/43.2·232 = 32.222).
+  EXPECT_NEAR(boxes[0].Num("x"), 160, kPx);
+  EXPECT_NEAR(boxes[0].Num("width"), 48, kPx);
+  EXPECT_NEAR(boxes[0].Num("y"), 217.759, kPx);
+  EXPECT_NEAR(boxes[0].Num("height"), 32.222, kPx);
+  // Box 2 (type-7 quartiles 2.25, 6.25): x 400, Y(6.25) = 229.843, height 4/43.2·232 = 21.481.
+  EXPECT_NEAR(boxes[1].Num("x"), 400, kPx);
+  EXPECT_NEAR(boxes[1].Num("y"), 229.843, kPx);
+  EXPECT_NEAR(boxes[1].Num("height"), 21.481, kPx);
+  const auto medians = WithClass(Elements(svg, "line"), "median");
+  ASSERT_EQ(medians.size(), 2u);
+  EXPECT_NEAR(medians[0].Num("y1"), 241.926, kPx);  // Y(4)
+  EXPECT_NEAR(medians[0].Num("x1"), 160, kPx);
+  EXPECT_NEAR(medians[0].Num("x2"), 208, kPx);
+  EXPECT_NEAR(medians[1].Num("y1"), 272 - 5.1 / 43.2 * 232, kPx);  // Y(3.5)
+  const auto whiskers = WithClass(Elements(svg, "line"), "whisker");
+  ASSERT_EQ(whiskers.size(), 4u);
+  // Upper whisker of box 1 from Q3 to 10: Y(10) = 209.704; lower one to Y(1) = 258.037.
+  EXPECT_NEAR(whiskers[0].Num("x1"), 184, kPx);
+  EXPECT_NEAR(whiskers[0].Num("y1"), 217.759, kPx);
+  EXPECT_NEAR(whiskers[0].Num("y2"), 209.704, kPx);
+  EXPECT_NEAR(whiskers[1].Num("y2"), 258.037, kPx);
+  const auto outliers = WithClass(Elements(svg, "circle"), "outlier");
+  ASSERT_EQ(outliers.size(), 1u);
+  EXPECT_NEAR(outliers[0].Num("cx"), 184, kPx);
+  EXPECT_NEAR(outliers[0].Num("cy"), 102.296, kPx);  // Y(30)
+  EXPECT_EQ(outliers[0].attributes.at("fill"), "none");
+  EXPECT_NE(svg.find("<title>training: n = 7, Q1 2.5, median 4, Q3 8.5, whiskers 1 to 10, 1 "
+                     "outlier</title>"),
+            std::string::npos);
+  const auto texts = Elements(svg, "text");
+  for (const char* label : {"training", "residual", "RMS error (mm)", "0", "40"}) {
+    EXPECT_NE(TextWithContent(texts, label), nullptr) << label;
+  }
+}
+
+TEST(BoxPlot, SkipsEmptyCategoriesAndRejectsMismatchedValues) {
+  BoxPlot plot = SmallBoxPlot();
+  plot.values[1] = {std::nan("")};
+  const std::string svg = RenderBoxPlot(plot);
+  ASSERT_TRUE(WellFormed(svg));
+  EXPECT_EQ(WithClass(Elements(svg, "rect"), "box").size(), 1u);
+  EXPECT_NE(TextWithContent(Elements(svg, "text"), "residual"), nullptr);
+  plot.values.pop_back();
+  EXPECT_THROW(RenderBoxPlot(plot), core::InputError);
+}
+
+/// 460 × 420, x and y fixed to [−2, 2] (ticks −2 .. 2, "−2" 14.4 px wide: left 64); plot area
+/// x 64..444, y 40..372; padded to [−2.16, 2.16]: X(v) = 64 + (v + 2.16) / 4.32 × 380,
+/// Y(v) = 372 − (v + 2.16) / 4.32 × 332.
+ScatterPlot SmallScatter() {
+  ScatterPlot plot;
+  plot.title = "Factorial plane";
+  plot.x_label = "jaw1";
+  plot.y_label = "lips1";
+  plot.x = {0, 1, -2, std::nan("")};
+  plot.y = {0, -1, 2, 1};
+  plot.labels = {"a", "i", "u", "nan"};
+  plot.zero_lines = true;
+  plot.x_min = plot.y_min = -2;
+  plot.x_max = plot.y_max = 2;
+  return plot;
+}
+
+TEST(ScatterPlot, PlacesPointsLabelsAndZeroLines) {
+  const std::string svg = RenderScatterPlot(SmallScatter());
+  ASSERT_TRUE(WellFormed(svg));
+  const auto markers = WithClass(Elements(svg, "circle"), "marker");
+  ASSERT_EQ(markers.size(), 3u);                // the NaN point is skipped
+  EXPECT_NEAR(markers[0].Num("cx"), 254, kPx);  // X(0) = 64 + 190
+  EXPECT_NEAR(markers[0].Num("cy"), 206, kPx);  // Y(0) = 372 − 166
+  // (1, −1): X = 64 + 3.16/4.32·380 = 341.963, Y = 372 − 1.16/4.32·332 = 282.852.
+  EXPECT_NEAR(markers[1].Num("cx"), 341.963, kPx);
+  EXPECT_NEAR(markers[1].Num("cy"), 282.852, kPx);
+  EXPECT_EQ(markers[1].attributes.at("fill"), "#0072B2");
+  const auto labels = WithClass(Elements(svg, "text"), "point-label");
+  ASSERT_EQ(labels.size(), 3u);
+  EXPECT_EQ(labels[1].text, "i");
+  EXPECT_NEAR(labels[1].Num("x"), 346.963, kPx);
+  EXPECT_NEAR(labels[1].Num("y"), 278.852, kPx);
+  const auto zero = WithClass(Elements(svg, "line"), "zero");
+  ASSERT_EQ(zero.size(), 2u);
+  EXPECT_NEAR(zero[0].Num("x1"), 254, kPx);
+  EXPECT_NEAR(zero[1].Num("y1"), 206, kPx);
+  EXPECT_TRUE(zero[0].Has("stroke-dasharray"));
+  const auto texts = Elements(svg, "text");
+  for (const char* label : {"jaw1", "lips1", "\u22122", "0", "2", "Factorial plane"}) {
+    EXPECT_NE(TextWithContent(texts, label), nullptr) << label;
+  }
+}
+
+TEST(ScatterPlot, GroupsGetColoursMarkersAndALegend) {
+  ScatterPlot plot = SmallScatter();
+  plot.groups = {"V = a", "V = i", "V = a", "V = u"};
+  const std::string svg = RenderScatterPlot(plot);
+  ASSERT_TRUE(WellFormed(svg));
+  const auto circles = WithClass(Elements(svg, "circle"), "marker");
+  const auto shapes = WithClass(Elements(svg, "path"), "marker");
+  EXPECT_EQ(circles.size(), 3u);  // 2 points of "V = a" + its legend sample
+  EXPECT_EQ(shapes.size(), 3u);   // 1 point of "V = i" + legend samples of "V = i" and "V = u"
+  EXPECT_EQ(shapes[0].attributes.at("fill"), "#D55E00");
+  EXPECT_NE(TextWithContent(Elements(svg, "text"), "V = u"), nullptr);
+  // One legend row moves the top to 60: Y(0) = 372 − 2.16/4.32·312 = 216.
+  EXPECT_NEAR(circles[1].Num("cy"), 216, kPx);
+}
+
+TEST(ScatterPlot, RejectsMismatchedLengths) {
+  ScatterPlot plot = SmallScatter();
+  plot.y.pop_back();
+  EXPECT_THROW(RenderScatterPlot(plot), core::InputError);
+  plot = SmallScatter();
+  plot.labels.pop_back();
+  EXPECT_THROW(RenderScatterPlot(plot), core::InputError);
+  plot = SmallScatter();
+  plot.groups = {"a"};
+  EXPECT_THROW(RenderScatterPlot(plot), core::InputError);
+}
+
+TEST(Escape, KeepsBoxAndScatterPlotsWellFormedWithHostileLabels) {
+  const std::string nasty = "<b>&\"x\"";
+  BoxPlot box = SmallBoxPlot();
+  box.title = box.x_label = box.y_label = box.categories[0] = nasty;
+  EXPECT_TRUE(WellFormed(RenderBoxPlot(box)));
+  ScatterPlot scatter = SmallScatter();
+  scatter.title = scatter.labels[0] = nasty;
+  scatter.groups = {nasty, "b", "b", "b"};
+  EXPECT_TRUE(WellFormed(RenderScatterPlot(scatter)));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@ inline constexpr std::string_view kUpperIncisors = "upper_incisors";  ///< origi
 inline constexpr std::string_view kLips = "lips";                 ///< the 30 lip points
 inline constexpr std::string_view kUpperLip = "upper_lip";        ///< lip points of the upper lip
 inline constexpr std::string_view kLowerLip = "lower_lip";        ///< lip points of the lower lip
+inline constexpr std::string_view kLipCorners = "lip_corners";    ///< the 2 mouth-corner lip points
 inline constexpr std::string_view kAroundLips = "around_lips";    ///< beads of the contour around the lips
 inline constexpr std::string_view kAroundUpperLip = "around_upper_lip";
 inline constexpr std::string_view kAroundLowerLip = "around_lower_lip";
