@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <memory>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,14 +20,29 @@ namespace plavis::speaker {
 /// The world's articulatory controls. They are NOT the model's parameters (jaw1 ... lar1): the
 /// model is learned from the recordings, and its parameters are checked against these.
 struct Controls {
-  double jaw_open_deg = 0;      ///< jaw rotation about the condylar axis, degrees (0 = teeth together)
-  double jaw_protrusion_mm = 0; ///< jaw forward (+) / retracted (−)
-  double lip_rounding = 0;      ///< −1 spread ([i]) … 0 neutral … +1 rounded ([u]); also protrudes
-  double lip_protrusion_mm = 0; ///< protrusion on top of the rounding's own ([S Z])
+  double jaw_open_deg = 0;  ///< jaw rotation about the condylar axis, degrees (0 = teeth together)
+  double jaw_protrusion_mm = 0;  ///< jaw forward (+) / retracted (−)
+  double lip_rounding = 0;  ///< −1 spread ([i]) … 0 neutral … +1 rounded ([u]); also protrudes
+  double lip_protrusion_mm = 0;   ///< protrusion on top of the rounding's own ([S Z])
   double lower_lip_raise_mm = 0;  ///< lower lip up (+), e.g. against the upper incisors for [f v]
   double upper_lip_raise_mm = 0;  ///< upper lip up (+)
-  double smile = 0;             ///< 0 … 1: corners and cheeks up and back
-  double larynx_mm = 0;         ///< larynx up (+) / down (−)
+  double smile = 0;               ///< 0 … 1: corners and cheeks up and back
+  double larynx_mm = 0;           ///< larynx up (+) / down (−)
+};
+
+/// What a mesh triangle is made of, for renderers (added to the interface by the speaker
+/// implementation: the studio colours and shades by it).
+enum class Material : std::uint8_t {
+  kSkin,
+  kLip,    ///< red of the lips (between the outer and inner lip contours)
+  kMouth,  ///< mouth interior (cavity behind the lips)
+  kTeeth,
+  kSclera,  ///< white of the eye
+  kIris,
+  kPupil,
+  kNostril,
+  kBrow,  ///< eyebrow hair
+  kHair,  ///< scalp hair
 };
 
 /// A triangle mesh (positions in mm, triangles indexing them, counter-clockwise seen from
@@ -35,6 +50,7 @@ struct Controls {
 struct Mesh {
   Eigen::Matrix3Xd vertices;
   std::vector<std::array<int, 3>> triangles;
+  std::vector<Material> materials;  ///< one per triangle (added; empty means all skin)
 };
 
 /// The speaker's geometry for one posture.
@@ -71,7 +87,10 @@ class VirtualSpeaker {
 Controls TargetOf(std::string_view viseme);
 
 /// The 68 visemes of the model build (14 vowels and 54 VCV consonants, mostly in the contexts
-/// i, a, u; thesis section 1.5).
+/// i, a, u; thesis section 1.5): the 14 vowels, then the 18 consonants in [iCi], [aCa], [uCu].
 std::vector<std::string> ThesisVisemes();
+
+/// The phonemes TargetOf knows (SAMPA): the 14 vowels then the 18 consonants (added).
+const std::vector<std::string>& KnownPhonemes();
 
 }  // namespace plavis::speaker

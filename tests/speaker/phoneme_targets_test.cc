@@ -1,0 +1,148 @@
+// Tests of the articulatory targets of the French visemes (corpora/speaker/phoneme_targets.cc)
+// against SPEC.md 1 and 7 and thesis section 1.2.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <set>
+#include <string>
+
+#include "core/error.h"
+#include "corpora/speaker/virtual_speaker.h"
+
+namespace plavis::speaker {
+namespace {
+
+Eigen::VectorXd AsVector(const Controls& c) {
+  Eigen::VectorXd v(8);
+  v << c.jaw_open_deg, c.jaw_protrusion_mm, c.lip_rounding, c.lip_protrusion_mm,
+      c.lower_lip_raise_mm, c.upper_lip_raise_mm, c.smile, c.larynx_mm;
+  return v;
+}
+
+TEST(PhonemeTargets, ThesisVisemesAreTheFourteenVowelsAndFiftyFourConsonants) {
+  const auto v = ThesisVisemes();
+  ASSERT_EQ(v.size(), 68u);
+  EXPECT_EQ(std::set<std::string>(v.begin(), v.end()).size(), 68u);
+  const std::set<std::string> vowels = {"i", "e", "E", "a",  "o",  "O",  "u",
+                                        "y", "2", "9", "a~", "e~", "o~", "9~"};
+  for (int k = 0; k < 14; ++k) EXPECT_TRUE(vowels.count(v[k])) << v[k];
+  const std::string consonants = "ptkbdgfvszSZRlmnDT";
+  int in_context[3] = {0, 0, 0};
+  for (int k = 14; k < 68; ++k) {
+    ASSERT_EQ(v[k].size(), 3u) << v[k];
+    EXPECT_EQ(v[k][0], v[k][2]) << v[k];  // symmetric VCV
+    EXPECT_NE(consonants.find(v[k][1]), std::string::npos) << v[k];
+    const std::string ctx = v[k].substr(0, 1);
+    in_context[ctx == "i" ? 0 : ctx == "a" ? 1 : 2] += ctx == "i" || ctx == "a" || ctx == "u";
+  }
+  EXPECT_EQ(in_context[0] + in_context[1] + in_context[2], 54);
+  for (const auto& label : v) EXPECT_NO_THROW(TargetOf(label)) << label;
+  EXPECT_EQ(KnownPhonemes().size(), 14u + 18u);
+}
+
+TEST(PhonemeTargets, UnknownLabelsThrowAndListTheKnownPhonemes) {
+  for (const char* bad : {"xyz", "abi", "aXa", "", "ab", "restt"}) {
+    try {
+      TargetOf(bad);
+      ADD_FAILURE() << "no exception for '" << bad << "'";
+    } catch (const core::InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string("'") + bad + "'"), std::string::npos) << what;
+      for (const char* known : {" i ", " a~ ", " S ", " R ", " T ", "rest", "preph"}) {
+        EXPECT_NE(what.find(known), std::string::npos) << known << " in " << what;
+      }
+    }
+  }
+  EXPECT_NO_THROW(TargetOf("a~pa~"));
+  EXPECT_NO_THROW(TargetOf("2k2"));
+  EXPECT_NO_THROW(TargetOf("preph"));
+}
+
+TEST(PhonemeTargets, JawHeightFollowsVowelHeight) {
+  const auto jaw = [](const char* v) { return TargetOf(v).jaw_open_deg; };
+  for (const char* close : {"i", "y", "u"}) {
+    for (const char* close_mid : {"e", "2", "o"}) {
+      EXPECT_LT(jaw(close), jaw(close_mid)) << close << " " << close_mid;
+      for (const char* open_mid : {"E", "9", "O"}) {
+        EXPECT_LT(jaw(close_mid), jaw(open_mid)) << close_mid << " " << open_mid;
+        EXPECT_LT(jaw(open_mid), jaw("a")) << open_mid;
+      }
+    }
+  }
+  // Nasal vowels as their oral counterparts.
+  EXPECT_NEAR(jaw("a~"), jaw("a"), 1.5);
+  EXPECT_NEAR(jaw("e~"), jaw("E"), 1.0);
+  EXPECT_NEAR(jaw("9~"), jaw("9"), 1.0);
+  EXPECT_NEAR(TargetOf("o~").lip_rounding, TargetOf("o").lip_rounding, 0.1);
+  // Rounded vs spread.
+  EXPECT_GT(TargetOf("u").lip_rounding, 0.9);
+  EXPECT_GT(TargetOf("y").lip_rounding, 0.9);
+  EXPECT_LT(TargetOf("i").lip_rounding, -0.9);
+}
+
+TEST(PhonemeTargets, ConsonantsCoarticulateWithTheVowel) {
+  // [t d n l s z] keep the vowel's lips and a small jaw opening.
+  EXPECT_LT(TargetOf("iti").lip_rounding, -0.5);
+  EXPECT_GT(TargetOf("utu").lip_rounding, 0.5);
+  EXPECT_LT(TargetOf("asa").jaw_open_deg, 5);
+  EXPECT_LT(TargetOf("ala").jaw_open_deg, TargetOf("a").jaw_open_deg);
+  // [k g R] follow the vowel most.
+  EXPECT_GT(TargetOf("aka").jaw_open_deg, 0.75 * TargetOf("a").jaw_open_deg);
+  EXPECT_NEAR(TargetOf("uRu").lip_rounding, TargetOf("u").lip_rounding, 0.1);
+  // [S Z] round and protrude whatever the vowel.
+  for (const char* v : {"iSi", "aZa", "uSu"}) {
+    EXPECT_GE(TargetOf(v).lip_rounding, 0.55) << v;
+    EXPECT_GT(TargetOf(v).lip_protrusion_mm, 2) << v;
+  }
+  // [f v] raise the lower lip with the jaw slightly retracted; [p b m] raise it to close.
+  for (const char* v : {"ifi", "ava", "ufu"}) {
+    EXPECT_GT(TargetOf(v).lower_lip_raise_mm, 1) << v;
+    EXPECT_LT(TargetOf(v).jaw_protrusion_mm, 0) << v;
+  }
+  EXPECT_GT(TargetOf("aba").lower_lip_raise_mm, TargetOf("ibi").lower_lip_raise_mm);
+  EXPECT_LT(TargetOf("aba").jaw_open_deg, TargetOf("a").jaw_open_deg);
+}
+
+TEST(PhonemeTargets, ControlsAreOnlyWeaklyCorrelatedAcrossTheVisemes) {
+  // So that a guided factor analysis can tell them apart (thesis 1.5: uncorrelated factors).
+  const auto visemes = ThesisVisemes();
+  Eigen::MatrixXd c(68, 8);
+  for (int k = 0; k < 68; ++k) c.row(k) = AsVector(TargetOf(visemes[k])).transpose();
+  const Eigen::MatrixXd centred = c.rowwise() - c.colwise().mean();
+  const Eigen::VectorXd sd = (centred.colwise().squaredNorm() / 67.0).cwiseSqrt();
+  const Eigen::MatrixXd corr =
+      (centred.transpose() * centred / 67.0).array() / (sd * sd.transpose()).array();
+  const char* names[8] = {"jaw",       "jaw_prot", "rounding", "lip_prot",
+                          "low_raise", "up_raise", "smile",    "larynx"};
+  std::cout << "[ speaker ] correlation of the controls over the 68 visemes\n"
+            << std::fixed << std::setprecision(2);
+  for (int i = 0; i < 8; ++i) {
+    std::cout << "  " << std::setw(9) << names[i];
+    for (int j = 0; j < 8; ++j) std::cout << std::setw(7) << corr(i, j);
+    std::cout << "\n";
+  }
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_GT(sd(i), 0.1) << names[i] << " must vary across the visemes";
+    for (int j = 0; j < i; ++j) EXPECT_LT(std::abs(corr(i, j)), 0.4) << names[i] << "-" << names[j];
+  }
+}
+
+TEST(PhonemeTargets, TargetsStayInTheSpeechRanges) {
+  for (const auto& v : ThesisVisemes()) {
+    const Controls c = TargetOf(v);
+    EXPECT_GE(c.jaw_open_deg, 0) << v;
+    EXPECT_LE(c.jaw_open_deg, 13) << v;
+    EXPECT_LE(std::abs(c.jaw_protrusion_mm), 3) << v;
+    EXPECT_LE(std::abs(c.lip_rounding), 1) << v;
+    EXPECT_GE(c.smile, 0) << v;
+    EXPECT_LE(c.smile, 1) << v;
+    EXPECT_LE(std::abs(c.larynx_mm), 8) << v;
+  }
+}
+
+}  // namespace
+}  // namespace plavis::speaker
