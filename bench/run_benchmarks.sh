@@ -57,3 +57,9 @@ if command -v Rscript >/dev/null 2>&1; then
 else
   echo "Rscript not found: install r-base-core (bash run.sh bench does) for the comparison"
 fi
+
+echo "== plavis model build (68 visemes of the virtual speaker), one core"
+session="$work/speaker-session"
+[[ -d "$session" ]] || "$plavis" speaker synth --out "$session" --quiet
+measure model_build taskset -c 0 "$plavis" model build "$session" --out "$work/speaker-model" --quiet
+echo "model build_seconds (inside the command, reading and writing excluded): $(grep -o '"build_seconds": [0-9.e-]*' "$work/speaker-model/build-report.json" | cut -d' ' -f2)"

@@ -10,4 +10,10 @@ namespace plavis::cli {
 /// `plavis analyze ...`: statistics of confusion matrices and response logs.
 void AddAnalyzeCommands(CLI::App& app);
 
+/// `plavis speaker ...`: the embedded virtual speaker and its recording studio.
+void AddSpeakerCommands(CLI::App& app);
+
+/// `plavis model ...`: building and looking at a speaker's shape model.
+void AddModelCommands(CLI::App& app);
+
 }  // namespace plavis::cli

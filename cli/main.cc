@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
 
   // The subcommand table, one entry per module, in layer order.
   plavis::cli::AddAnalyzeCommands(app);
+  plavis::cli::AddModelCommands(app);
+  plavis::cli::AddSpeakerCommands(app);
 
   // An unknown first word gets a message that lists the commands (CLI11 would only say that a
   // subcommand is required).

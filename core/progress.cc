@@ -40,7 +40,8 @@ void Progress::Finish() {
   if (finished_) return;
   finished_ = true;
   if (total_ > 0) done_ = total_;
-  if (!quiet_) Draw(true);
+  // Off a terminal, the 100 % line may already be out (Update at the last item).
+  if (!quiet_ && (tty_ || last_decile_ != 10)) Draw(true);
 }
 
 void Progress::Draw(bool final) {

@@ -4,6 +4,8 @@
 #      pooled Sumby-Pollack → demo-out/thesis/report.html
 #   2. a simulated experiment-I log (17 virtual participants, labelled "sim-") through the
 #      whole log analysis → demo-out/simulated/report.html
+#   3. the virtual speaker filmed by the virtual studio, and its shape model built from the
+#      labels → demo-out/speaker-model/build-report.html
 # Usage: scripts/demo.sh BUILD_DIR [--quick]
 set -euo pipefail
 build_dir="${1:-build}"
@@ -22,5 +24,10 @@ echo "== plavis analyze simulate-log + analyze log (17 simulated participants)"
 "$plavis" analyze simulate-log --out "$out/simulated-log.tsv" --participants 17
 "$plavis" analyze log "$out/simulated-log.tsv" --out "$out/simulated" --bootstrap "$bootstrap"
 
+echo "== plavis speaker synth + model build (the virtual speaker's session, thesis chapter 1)"
+"$plavis" speaker synth --out "$out/speaker-session"
+"$plavis" model build "$out/speaker-session" --out "$out/speaker-model"
+"$plavis" model show "$out/speaker-model" --param jaw1 --sigma 2 --out "$out/jaw1-nomogram.png"
+
 echo
-echo "Open $out/thesis/report.html and $out/simulated/report.html in a browser."
+echo "Open $out/thesis/report.html, $out/simulated/report.html and $out/speaker-model/build-report.html."

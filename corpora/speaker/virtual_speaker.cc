@@ -142,7 +142,7 @@ Token MakeToken(std::uint64_t seed) {
 
 struct VertexSpec {
   // kCavityUpper/kCavityLower: the back of the mouth cavity, fixed to the skull (upper) or
-  // the jaw (lower), its width following the lips' inner contour.
+  // the jaw (lower).
   enum Kind : std::uint8_t {
     kSkin,
     kLip,
@@ -850,6 +850,7 @@ void VirtualSpeaker::Anatomy::BuildPoints(core::Rng& rng) {
   // to the left corner and back under the lower lip), inner contour (12, likewise), and the
   // two mid points of the red lips.
   const std::string kLips(grp::kLips), kUL(grp::kUpperLip), kLL(grp::kLowerLip);
+  const std::string kCorner(grp::kLipCorners);  // the sign of lips4 (the smile raises them)
   auto add_lip = [&](const std::string& name, PointSpec::Kind kind, int lip, double u, double t,
                      std::vector<std::string> groups) {
     PointSpec spec;
@@ -867,9 +868,9 @@ void VirtualSpeaker::Anatomy::BuildPoints(core::Rng& rng) {
   {
     const double outer_u[] = {-0.72, -0.45, -0.2, 0.0, 0.2, 0.45, 0.72};
     int n = 0;
-    add_lip("lip_outer_" + two(n++), PointSpec::kLip, 0, -1, 0, {kUL, kLL});
+    add_lip("lip_outer_" + two(n++), PointSpec::kLip, 0, -1, 0, {kUL, kLL, kCorner});
     for (double u : outer_u) add_lip("lip_outer_" + two(n++), PointSpec::kLip, 0, u, 0, {kUL});
-    add_lip("lip_outer_" + two(n++), PointSpec::kLip, 0, 1, 0, {kUL, kLL});
+    add_lip("lip_outer_" + two(n++), PointSpec::kLip, 0, 1, 0, {kUL, kLL, kCorner});
     for (int k = 6; k >= 0; --k) {
       add_lip("lip_outer_" + two(n++), PointSpec::kLip, 1, outer_u[k], 0, {kLL});
     }
@@ -994,6 +995,14 @@ Posture VirtualSpeaker::Articulate(const Controls& c, std::uint64_t token_seed) 
         p = p0;
         break;
       case VertexSpec::kJawRigid:
+        p = drive.jaw.Move(p0, 1.0);
+        break;
+      // The back of the mouth cavity: fixed to the skull (upper) or carried by the jaw (lower);
+      // it does not yet follow the width of the lips' inner contour.
+      case VertexSpec::kCavityUpper:
+        p = p0;
+        break;
+      case VertexSpec::kCavityLower:
         p = drive.jaw.Move(p0, 1.0);
         break;
     }

@@ -154,9 +154,11 @@ void WriteModelFolder(const BuildResult& result, const SessionData& session, con
   const fs::path& stage = out.staging();
   SaveShapeModel(result.pca.model, stage);
   fs::create_directories(stage / "nomograms");
+  PreviewOptions fit;
+  fit.mm_per_px = 0;  // framed on the model's mean posture
   for (const auto& name : result.pca.model.parameter_names()) {
     core::WritePng(stage / "nomograms" / (name + ".png"),
-                   RenderNomogram(result.pca.model, name, 2.0));
+                   RenderNomogram(result.pca.model, name, 2.0, fit));
   }
   core::WriteFileAtomically(stage / "build-report.json", result.report.dump(2) + "\n");
   core::WriteFileAtomically(stage / "build-report.html", RenderBuildReport(result, session));

@@ -1,5 +1,6 @@
 #include "tracker/build/model_builder.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -1,6 +1,5 @@
 #include "tracker/model/camera.h"
 
-
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>

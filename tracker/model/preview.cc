@@ -485,9 +485,14 @@ core::Image RenderNomogram(const ShapeModel& model, const std::string& parameter
 
   // Every nomogram of a model is framed on its mean posture, so that a series lines up.
   PreviewOptions framed = options;
-  if (!framed.centre_mm) {
-    const Eigen::Vector3d lo = neutral.rowwise().minCoeff(), hi = neutral.rowwise().maxCoeff();
-    framed.centre_mm = (lo + hi) / 2;
+  const Eigen::Vector3d lo = neutral.rowwise().minCoeff(), hi = neutral.rowwise().maxCoeff();
+  if (!framed.centre_mm) framed.centre_mm = (lo + hi) / 2;
+  if (framed.mm_per_px <= 0) {
+    // Fit the mean posture with a margin (the title band and the scale bar take ~70 px).
+    const Eigen::Vector3d span = hi - lo;
+    const double width = std::max(span.x(), span.z()), height = span.y();
+    framed.mm_per_px =
+        1.15 * std::max(width / framed.view_width, height / (framed.view_height - 70.0));
   }
   const std::string s = core::Format("%g", std::abs(sigma));
   // −σ and +σ first, the neutral posture on top: points that do not move stay grey.

@@ -16,7 +16,7 @@ namespace plavis::tracker {
 struct PreviewOptions {
   int view_width = 360;  ///< px per view (front | profile side by side), 16 .. 8192
   int view_height = 420;
-  double mm_per_px = 0.45;  ///< orthographic scale
+  double mm_per_px = 0.45;  ///< orthographic scale; ≤ 0 in a nomogram: fit the mean posture
   bool labels = true;       ///< titles of the views, their orientation notes and scale bars
   /// The skull-frame point (mm) drawn at the centre of both views (its x, y in the front view,
   /// its z, y in the profile). Default: the middle of the bounding box of every layer's points.

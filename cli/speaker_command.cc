@@ -1,0 +1,63 @@
+// `plavis speaker ...`: the embedded virtual speaker and its recording studio.
+#include <cstdio>
+#include <memory>
+
+#include "cli/command.h"
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "corpora/speaker/recording_session.h"
+
+namespace plavis::cli {
+namespace {
+
+struct SynthArgs {
+  std::string out;
+  speaker::StudioOptions studio;
+  std::uint64_t speaker_seed = 20050704;
+  bool quiet = false;
+};
+
+void RunSynth(const SynthArgs& args) {
+  core::PrepareOutputParent(args.out);
+  const speaker::VirtualSpeaker person(args.speaker_seed);
+  speaker::RecordSession(person, args.studio, args.out, args.quiet);
+  std::fprintf(stderr,
+               "wrote %s: %zu visemes filmed by %zu views, %zu labelled points (simulated)\n",
+               args.out.c_str(), args.studio.visemes.size(), speaker::StudioCameras().size(),
+               person.points().size());
+}
+
+}  // namespace
+
+void AddSpeakerCommands(CLI::App& app) {
+  auto* speaker =
+      app.add_subcommand("speaker", "The embedded virtual speaker and its recording studio");
+  speaker->require_subcommand(1);
+  auto args = std::make_shared<SynthArgs>();
+  auto* synth = speaker->add_subcommand("synth",
+                                        "Film a recording session of the virtual speaker: "
+                                        "calibration object and the 68 visemes in 4 views");
+  synth->add_option("--out", args->out, "Session folder to write (docs/FORMATS.md)")->required();
+  synth
+      ->add_option("--seed", args->studio.seed,
+                   "Seed of the labelling noise, head motion and token variability")
+      ->capture_default_str();
+  synth->add_option("--speaker-seed", args->speaker_seed, "Seed of the speaker's anatomy")
+      ->capture_default_str();
+  synth
+      ->add_option("--noise-px", args->studio.label_noise_px,
+                   "Labelling noise, σ per image coordinate (px)")
+      ->capture_default_str();
+  synth
+      ->add_option("--head-motion-mm", args->studio.head_motion_mm,
+                   "Head translation per viseme, σ (mm)")
+      ->capture_default_str();
+  synth
+      ->add_option("--head-motion-deg", args->studio.head_motion_deg,
+                   "Head rotation per viseme, σ per axis (°)")
+      ->capture_default_str();
+  synth->add_flag("--quiet", args->quiet, "No progress bar");
+  synth->callback([args] { RunSynth(*args); });
+}
+
+}  // namespace plavis::cli

@@ -1,0 +1,313 @@
+#include "corpora/speaker/recording_session.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "core/progress.h"
+#include "core/random.h"
+#include "core/text.h"
+#include "tracker/model/point_groups.h"
+
+namespace plavis::speaker {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDegree = M_PI / 180;
+
+double Gaussian(core::Rng& rng) {
+  // Box-Muller on the project's uniform: platform-independent draws.
+  const double u1 = 1.0 - core::UniformUnit(rng);
+  const double u2 = core::UniformUnit(rng);
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+}
+
+/// The point all cameras look at: the middle of the face, a little behind the lips.
+const Eigen::Vector3d kAim(0, 5, -25);
+constexpr double kDistanceMm = 1000;
+constexpr double kPixelsPerMm = 2.3;  // thesis 1.3.2.2: 2.3 px/mm in the mean coronal plane
+
+tracker::Camera LookAt(const std::string& name, double azimuth_deg, double elevation_deg) {
+  const double az = azimuth_deg * kDegree, el = elevation_deg * kDegree;
+  const Eigen::Vector3d direction(std::sin(az) * std::cos(el), std::sin(el),
+                                  std::cos(az) * std::cos(el));
+  const Eigen::Vector3d centre = kAim + kDistanceMm * direction;
+  // Camera axes in the world: z forward (to the aim), x to the image's right, y down.
+  const Eigen::Vector3d z = (kAim - centre).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitY()).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  Eigen::Matrix3d r;
+  r.row(0) = x.transpose();
+  r.row(1) = y.transpose();
+  r.row(2) = z.transpose();
+  tracker::Intrinsics k;
+  k.alpha_u = k.alpha_v = kPixelsPerMm * kDistanceMm;
+  k.u0 = 360;
+  k.v0 = 288;
+  tracker::Camera camera;
+  camera.name = name;
+  camera.P = tracker::ProjectionMatrix(k, r, centre);
+  camera.P /= camera.P(2, 3);  // the thesis's scale, P34 = 1
+  camera.width = 720;
+  camera.height = 576;
+  return camera;
+}
+
+Eigen::Vector3d CameraCentre(const tracker::Matrix34& p) {
+  // The null vector of P: C = −M⁻¹ p4.
+  return -p.leftCols<3>().inverse() * p.col(3);
+}
+
+[[maybe_unused]] bool Facing(const Eigen::Vector3d& point, const Eigen::Vector3d& normal,
+                             const Eigen::Vector3d& centre, double min_facing) {
+  return normal.dot((centre - point).normalized()) > min_facing;
+}
+
+std::string Num(double v, int decimals) { return core::Format("%.*f", decimals, v); }
+
+}  // namespace
+
+bool StudioOptions::Check(std::string* error) const {
+  const auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(label_noise_px >= 0 && label_noise_px <= 10))
+    return fail("label_noise_px: expected 0 to 10 px");
+  if (!(head_motion_mm >= 0 && head_motion_mm <= 50))
+    return fail("head_motion_mm: expected 0 to 50 mm");
+  if (!(head_motion_deg >= 0 && head_motion_deg <= 20))
+    return fail("head_motion_deg: expected 0 to 20 degrees");
+  if (!(articulation_variability >= 0 && articulation_variability <= 5))
+    return fail("articulation_variability: expected 0 to 5");
+  if (calibration_beads < 30)
+    return fail("calibration_beads: expected at least 30, got " +
+                std::to_string(calibration_beads));
+  if (!(min_facing > -1 && min_facing < 1)) return fail("min_facing: expected a cosine in (-1, 1)");
+  if (visemes.empty()) return fail("visemes: the list is empty");
+  return true;
+}
+
+Controls VaryControls(const Controls& target, core::Rng& rng, double scale) {
+  Controls c = target;
+  c.jaw_open_deg = std::max(0.0, c.jaw_open_deg + scale * 1.5 * Gaussian(rng));
+  c.jaw_protrusion_mm += scale * 2.0 * Gaussian(rng);
+  c.lip_rounding = std::clamp(c.lip_rounding + scale * 0.1 * Gaussian(rng), -1.0, 1.0);
+  c.lip_protrusion_mm = std::max(0.0, c.lip_protrusion_mm + scale * 0.3 * Gaussian(rng));
+  c.lower_lip_raise_mm += scale * 2.5 * Gaussian(rng);
+  c.upper_lip_raise_mm += scale * 2.0 * Gaussian(rng);
+  c.smile = std::clamp(c.smile + scale * 0.3 * Gaussian(rng), 0.0, 1.0);
+  c.larynx_mm += scale * 2.0 * Gaussian(rng);
+  return c;
+}
+
+std::vector<tracker::Camera> StudioCameras() {
+  // Two front views at ±20° and the two profiles, all 8° from below.
+  return {LookAt("front_left", 20, -8), LookAt("front_right", -20, -8),
+          LookAt("profile_left", 90, -8), LookAt("profile_right", -90, -8)};
+}
+
+CalibrationObject MakeCalibrationObject(int beads, std::uint64_t seed) {
+  // A head-sized ellipsoid (semi-axes 75 × 100 × 90 mm) where the head will be, beads spread by
+  // a golden-angle spiral over its front and sides, with a seeded jitter: non-coplanar, seen
+  // by every view.
+  const Eigen::Vector3d centre(0, 20, -60), axes(75, 100, 90);
+  core::Rng rng(seed ^ 0xCA11B7A7EULL);
+  CalibrationObject object;
+  object.beads.resize(3, beads);
+  object.normals.resize(3, beads);
+  const double golden = M_PI * (3 - std::sqrt(5.0));
+  for (int i = 0; i < beads; ++i) {
+    const double h = -0.85 + 1.7 * (i + 0.5) / beads;  // height on the unit sphere
+    const double ring = std::sqrt(1 - h * h);
+    // Azimuth within ±115° of the front (+z), so that each bead faces two views or more.
+    double azimuth = std::fmod(i * golden, 2 * M_PI) - M_PI;
+    azimuth *= 115.0 / 180.0;
+    azimuth += 0.05 * (core::UniformUnit(rng) - 0.5);
+    const Eigen::Vector3d unit(ring * std::sin(azimuth), h, ring * std::cos(azimuth));
+    object.beads.col(i) = centre + axes.cwiseProduct(unit);
+    object.normals.col(i) = unit.cwiseQuotient(axes).normalized();
+    object.names.push_back(core::Format("lazlo_%02d", i + 1));
+  }
+  return object;
+}
+
+void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, const fs::path& dir,
+                   bool quiet) {
+  std::string error;
+  if (!options.Check(&error)) throw core::InputError("speaker synth: " + error);
+  for (const auto& v : options.visemes) TargetOf(v);  // unknown labels fail before any work
+
+  core::AtomicDirectory out(dir);
+  const fs::path& stage = out.staging();
+  fs::create_directories(stage / "calibration");
+  fs::create_directories(stage / "truth");
+  core::Rng rng(options.seed);
+  const std::vector<tracker::Camera> cameras = StudioCameras();
+  std::vector<Eigen::Vector3d> centres;
+  for (const auto& c : cameras) centres.push_back(CameraCentre(c.P));
+
+  const auto label = [&](const tracker::Camera& camera,
+                         const Eigen::Vector3d& x) -> std::optional<Eigen::Vector2d> {
+    const auto uv = tracker::Project(camera.P, x);
+    if (!uv) return std::nullopt;
+    const Eigen::Vector2d noisy =
+        *uv + options.label_noise_px * Eigen::Vector2d(Gaussian(rng), Gaussian(rng));
+    if (noisy.x() < 0 || noisy.y() < 0 || noisy.x() >= camera.width || noisy.y() >= camera.height) {
+      return std::nullopt;
+    }
+    return noisy;
+  };
+
+  // Calibration object.
+  const CalibrationObject object = MakeCalibrationObject(options.calibration_beads, options.seed);
+  std::ostringstream object_tsv, calibration_labels;
+  object_tsv << "bead\tx\ty\tz\n";
+  calibration_labels << "camera\tbead\tu\tv\n";
+  for (int i = 0; i < object.beads.cols(); ++i) {
+    object_tsv << object.names[i] << "\t" << Num(object.beads(0, i), 4) << "\t"
+               << Num(object.beads(1, i), 4) << "\t" << Num(object.beads(2, i), 4) << "\n";
+  }
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    for (int i = 0; i < object.beads.cols(); ++i) {
+      if (!Facing(object.beads.col(i), object.normals.col(i), centres[c], options.min_facing))
+        continue;
+      if (const auto uv = label(cameras[c], object.beads.col(i))) {
+        calibration_labels << cameras[c].name << "\t" << object.names[i] << "\t" << Num(uv->x(), 3)
+                           << "\t" << Num(uv->y(), 3) << "\n";
+      }
+    }
+  }
+  core::WriteFileAtomically(stage / "calibration" / "object.tsv", object_tsv.str());
+  core::WriteFileAtomically(stage / "calibration" / "labels.tsv", calibration_labels.str());
+
+  // The labelling protocol: which points exist and their groups.
+  const auto& points = speaker.points();
+  std::ostringstream points_tsv;
+  points_tsv << "point\tgroups\n";
+  for (const auto& p : points) {
+    std::string groups;
+    for (const auto& g : p.groups) groups += (groups.empty() ? "" : ",") + g;
+    points_tsv << p.name << "\t" << groups << "\n";
+  }
+  core::WriteFileAtomically(stage / "points.tsv", points_tsv.str());
+
+  // The visemes.
+  std::ostringstream visemes_tsv, labels_tsv, truth_points, truth_poses, truth_controls;
+  visemes_tsv << "viseme\n";
+  labels_tsv << "viseme\tcamera\tpoint\tu\tv\n";
+  truth_points << "viseme\tpoint\tx\ty\tz\n";
+  truth_poses << "viseme\ttx\tty\ttz\trx\try\trz\n";
+  truth_controls << "viseme\tjaw_open_deg\tjaw_protrusion_mm\tlip_rounding\tlip_protrusion_mm\t"
+                    "lower_lip_raise_mm\tupper_lip_raise_mm\tsmile\tlarynx_mm\n";
+  core::Progress progress("filming visemes", static_cast<std::int64_t>(options.visemes.size()),
+                          quiet);
+  for (std::size_t v = 0; v < options.visemes.size(); ++v) {
+    const std::string& name = options.visemes[v];
+    const Controls controls = VaryControls(TargetOf(name), rng, options.articulation_variability);
+    const std::uint64_t token_seed = options.seed * 1000003ULL + v + 1;
+    const Posture posture = speaker.Articulate(controls, token_seed);
+    tracker::RigidMotion pose;
+    pose.t = options.head_motion_mm * Eigen::Vector3d(Gaussian(rng), Gaussian(rng), Gaussian(rng));
+    pose.r = options.head_motion_deg * kDegree *
+             Eigen::Vector3d(Gaussian(rng), Gaussian(rng), Gaussian(rng));
+    const Eigen::Matrix3d rotation = pose.Rotation();
+    visemes_tsv << name << "\n";
+    truth_poses << name;
+    for (int k = 0; k < 3; ++k) truth_poses << "\t" << Num(pose.t[k], 6);
+    for (int k = 0; k < 3; ++k) truth_poses << "\t" << Num(pose.r[k], 8);
+    truth_poses << "\n";
+    truth_controls << name << "\t" << controls.jaw_open_deg << "\t" << controls.jaw_protrusion_mm
+                   << "\t" << controls.lip_rounding << "\t" << controls.lip_protrusion_mm << "\t"
+                   << controls.lower_lip_raise_mm << "\t" << controls.upper_lip_raise_mm << "\t"
+                   << controls.smile << "\t" << controls.larynx_mm << "\n";
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d in_skull = posture.points.col(i);
+      truth_points << name << "\t" << points[i].name << "\t" << Num(in_skull.x(), 6) << "\t"
+                   << Num(in_skull.y(), 6) << "\t" << Num(in_skull.z(), 6) << "\n";
+      const Eigen::Vector3d world = pose.Apply(in_skull);
+      const Eigen::Vector3d normal = rotation * posture.normals.col(i);
+      // LT and the upper incisors are tracked through small rigid splints that show in front of
+      // the lips: they are labelled in the two front views whatever the posture.
+      const bool splint = points[i].InGroup(tracker::groups::kLowerIncisors) ||
+                          points[i].InGroup(tracker::groups::kUpperIncisors);
+      // Which views see the point: those it faces; when that is a single view, the labeller,
+      // guided by the epipolar line of the labelling software (thesis 1.4.1.1, note 23),
+      // also labels it in the next best view it does not turn its back to.
+      std::vector<std::pair<double, std::size_t>> facing;
+      for (std::size_t c = 0; c < cameras.size(); ++c) {
+        const bool front = cameras[c].name.rfind("front", 0) == 0;
+        const double cosine =
+            splint ? (front ? 1.0 : -1.0) : normal.dot((centres[c] - world).normalized());
+        facing.emplace_back(cosine, c);
+      }
+      std::sort(facing.begin(), facing.end(),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (std::size_t k = 0; k < facing.size(); ++k) {
+        const auto [cosine, c] = facing[k];
+        const bool seen = cosine > options.min_facing || (k < 2 && !splint);
+        if (!seen) continue;
+        if (const auto uv = label(cameras[c], world)) {
+          labels_tsv << name << "\t" << cameras[c].name << "\t" << points[i].name << "\t"
+                     << Num(uv->x(), 3) << "\t" << Num(uv->y(), 3) << "\n";
+        }
+      }
+    }
+    progress.Update(static_cast<std::int64_t>(v + 1));
+  }
+  progress.Finish();
+  core::WriteFileAtomically(stage / "visemes.tsv", visemes_tsv.str());
+  core::WriteFileAtomically(stage / "labels.tsv", labels_tsv.str());
+  core::WriteFileAtomically(stage / "truth" / "points3d.tsv", truth_points.str());
+  core::WriteFileAtomically(stage / "truth" / "head_poses.tsv", truth_poses.str());
+  core::WriteFileAtomically(stage / "truth" / "controls.tsv", truth_controls.str());
+  std::ostringstream truth_cameras;
+  truth_cameras << "camera\twidth\theight";
+  for (int r = 1; r <= 3; ++r) {
+    for (int c = 1; c <= 4; ++c) truth_cameras << "\tP" << r << c;
+  }
+  truth_cameras << "\n";
+  for (const auto& camera : cameras) {
+    truth_cameras << camera.name << "\t" << camera.width << "\t" << camera.height;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) truth_cameras << "\t" << core::FormatNumber(camera.P(r, c));
+    }
+    truth_cameras << "\n";
+  }
+  core::WriteFileAtomically(stage / "truth" / "cameras.tsv", truth_cameras.str());
+
+  core::Json session;
+  session["format"] = "plavis-session-1";
+  session["simulated"] = true;
+  session["speaker"] = "plavis virtual speaker";
+  session["seed"] = options.seed;
+  session["units"] = {{"3d", "mm"}, {"image", "px, origin at the top-left pixel corner, v down"}};
+  session["label_noise_px"] = options.label_noise_px;
+  session["head_motion"] = {{"translation_sd_mm", options.head_motion_mm},
+                            {"rotation_sd_deg", options.head_motion_deg}};
+  core::Json camera_list = core::Json::array();
+  for (const auto& camera : cameras) {
+    camera_list.push_back(
+        {{"name", camera.name}, {"width", camera.width}, {"height", camera.height}});
+  }
+  session["cameras"] = camera_list;
+  session["files"] = {
+      {"points.tsv", "the labelled points and their groups"},
+      {"calibration/object.tsv",
+       "3D positions of the calibration object's beads (mm, world frame)"},
+      {"calibration/labels.tsv", "their labels in each view (px)"},
+      {"visemes.tsv", "the filmed visemes, in order"},
+      {"labels.tsv", "every point's labels in the views where it is visible (px)"},
+      {"truth/",
+       "ground truth for checking only: cameras, 3D points (skull frame), head poses, controls"}};
+  core::WriteFileAtomically(stage / "session.json", session.dump(2) + "\n");
+  out.Commit();
+}
+
+}  // namespace plavis::speaker
