@@ -44,7 +44,9 @@ AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   temp_ = path_;
   temp_ += "." + Suffix("tmp-");
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!stream_) throw Error(temp_.string() + ": cannot create: " + std::strerror(errno));
+  if (!stream_) {
+    throw InputError(path_.string() + ": cannot create the output file (" + std::strerror(errno) + ")");
+  }
 }
 
 AtomicFile::~AtomicFile() {
@@ -83,7 +85,9 @@ AtomicDirectory::AtomicDirectory(fs::path path) : path_(std::move(path)) {
   staging_ += "." + Suffix("partial-");
   fs::remove_all(staging_, ec);
   fs::create_directories(staging_, ec);
-  if (ec) throw Error(staging_.string() + ": cannot create: " + ec.message());
+  if (ec) {
+    throw InputError(path_.string() + ": cannot create the output folder (" + ec.message() + ")");
+  }
 }
 
 AtomicDirectory::~AtomicDirectory() {
