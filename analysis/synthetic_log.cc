@@ -33,13 +33,6 @@ bool SyntheticLogOptions::Check(std::string* error) const {
 
 namespace {
 
-double Normal(core::Rng& rng) {
-  // Box-Muller on the project's own uniform, for platform-independent draws.
-  const double u1 = 1.0 - core::UniformUnit(rng);
-  const double u2 = core::UniformUnit(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
-}
-
 /// Weight of the (incongruent) video in a McGurk trial: the share of answers it draws away
 /// from the audio consonant.
 double VisualWeight(const std::string& condition) {
@@ -75,7 +68,7 @@ std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>
   char buffer[512];
   for (int p = 0; p < options.participants; ++p) {
     const std::string participant = core::Format("sim-P%02d", p + 1);
-    const double offset = 0.5 * Normal(rng);
+    const double offset = 0.5 * core::Gaussian(rng);
     int session_number = 0;
     for (int repeat = 0; repeat < options.repeats; ++repeat)
       for (const auto& condition : condition_order) {

@@ -45,7 +45,8 @@ AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
   temp_ += "." + Suffix("tmp-");
   stream_.open(temp_, std::ios::binary | std::ios::trunc);
   if (!stream_) {
-    throw InputError(path_.string() + ": cannot create the output file (" + std::strerror(errno) + ")");
+    throw InputError(path_.string() + ": cannot create the output file (" + std::strerror(errno) +
+                     ")");
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Seeded random numbers: every random result of plavis is reproducible from a stated seed.
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -33,5 +34,13 @@ inline std::uint64_t UniformIndex(Rng& rng, std::uint64_t n) {
 
 /// Uniform double in [0, 1) from the top 53 bits.
 inline double UniformUnit(Rng& rng) { return (rng() >> 11) * 0x1.0p-53; }
+
+/// Standard normal deviate by Box-Muller on UniformUnit (platform-independent, unlike
+/// std::normal_distribution). Needs <cmath>.
+inline double Gaussian(Rng& rng) {
+  const double u1 = 1.0 - UniformUnit(rng);  // in (0, 1]: log is finite
+  const double u2 = UniformUnit(rng);
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+}
 
 }  // namespace plavis::core

@@ -21,11 +21,12 @@ namespace {
 
 constexpr double kDegree = M_PI / 180;
 
-double Gaussian(core::Rng& rng) {
-  // Box-Muller on the project's uniform: platform-independent draws.
-  const double u1 = 1.0 - core::UniformUnit(rng);
-  const double u2 = core::UniformUnit(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+/// N(0, I) draws in a fixed order (function arguments would be evaluated in an unspecified one).
+template <int N>
+Eigen::Matrix<double, N, 1> GaussianVector(core::Rng& rng) {
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v(i) = core::Gaussian(rng);
+  return v;
 }
 
 /// The point all cameras look at: the middle of the face, a little behind the lips.
@@ -96,14 +97,14 @@ bool StudioOptions::Check(std::string* error) const {
 
 Controls VaryControls(const Controls& target, core::Rng& rng, double scale) {
   Controls c = target;
-  c.jaw_open_deg = std::max(0.0, c.jaw_open_deg + scale * 1.5 * Gaussian(rng));
-  c.jaw_protrusion_mm += scale * 2.0 * Gaussian(rng);
-  c.lip_rounding = std::clamp(c.lip_rounding + scale * 0.1 * Gaussian(rng), -1.0, 1.0);
-  c.lip_protrusion_mm = std::max(0.0, c.lip_protrusion_mm + scale * 0.3 * Gaussian(rng));
-  c.lower_lip_raise_mm += scale * 2.5 * Gaussian(rng);
-  c.upper_lip_raise_mm += scale * 2.0 * Gaussian(rng);
-  c.smile = std::clamp(c.smile + scale * 0.3 * Gaussian(rng), 0.0, 1.0);
-  c.larynx_mm += scale * 2.0 * Gaussian(rng);
+  c.jaw_open_deg = std::max(0.0, c.jaw_open_deg + scale * 1.5 * core::Gaussian(rng));
+  c.jaw_protrusion_mm += scale * 2.0 * core::Gaussian(rng);
+  c.lip_rounding = std::clamp(c.lip_rounding + scale * 0.1 * core::Gaussian(rng), -1.0, 1.0);
+  c.lip_protrusion_mm = std::max(0.0, c.lip_protrusion_mm + scale * 0.3 * core::Gaussian(rng));
+  c.lower_lip_raise_mm += scale * 2.5 * core::Gaussian(rng);
+  c.upper_lip_raise_mm += scale * 2.0 * core::Gaussian(rng);
+  c.smile = std::clamp(c.smile + scale * 0.3 * core::Gaussian(rng), 0.0, 1.0);
+  c.larynx_mm += scale * 2.0 * core::Gaussian(rng);
   return c;
 }
 
@@ -157,8 +158,7 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
                          const Eigen::Vector3d& x) -> std::optional<Eigen::Vector2d> {
     const auto uv = tracker::Project(camera.P, x);
     if (!uv) return std::nullopt;
-    const Eigen::Vector2d noisy =
-        *uv + options.label_noise_px * Eigen::Vector2d(Gaussian(rng), Gaussian(rng));
+    const Eigen::Vector2d noisy = *uv + options.label_noise_px * GaussianVector<2>(rng);
     if (noisy.x() < 0 || noisy.y() < 0 || noisy.x() >= camera.width || noisy.y() >= camera.height) {
       return std::nullopt;
     }
@@ -214,9 +214,8 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
     const std::uint64_t token_seed = options.seed * 1000003ULL + v + 1;
     const Posture posture = speaker.Articulate(controls, token_seed);
     tracker::RigidMotion pose;
-    pose.t = options.head_motion_mm * Eigen::Vector3d(Gaussian(rng), Gaussian(rng), Gaussian(rng));
-    pose.r = options.head_motion_deg * kDegree *
-             Eigen::Vector3d(Gaussian(rng), Gaussian(rng), Gaussian(rng));
+    pose.t = options.head_motion_mm * GaussianVector<3>(rng);
+    pose.r = options.head_motion_deg * kDegree * GaussianVector<3>(rng);
     const Eigen::Matrix3d rotation = pose.Rotation();
     visemes_tsv << name << "\n";
     truth_poses << name;

@@ -77,17 +77,14 @@ TEST_F(ModelBuild, SevenParametersModelTheSpeakerAsWellAsARealOne) {
 }
 
 TEST_F(ModelBuild, ParametersMeanWhatTheirNamesSay) {
+  // The issue's target: |r| ≥ 0.9 with the world's control of the same name, over the visemes
+  // of the default session (other studio seeds give 0.82-0.96 for lips1, lips2 and lips4: see
+  // docs/SPEAKER.md).
   const auto& c = result_->report["parameter_control_correlation"];
-  // The issue's target is |r| ≥ 0.9 with the world's control of the same name. Six of seven
-  // reach it; lips2 (lower-lip raise) reaches 0.89 with the default session: its variance is
-  // partly taken by lips1 (rounding moves the lower lip too) — an open point of issue 3,
-  // asserted at its current level so that it cannot regress unnoticed.
-  for (const char* p : {"jaw1", "lips1", "lips3", "lips4", "jaw2", "lar1"}) {
+  for (const char* p : {"jaw1", "lips1", "lips2", "lips3", "lips4", "jaw2", "lar1"}) {
     ASSERT_TRUE(c.contains(p)) << p;
     EXPECT_GE(std::abs(c[p]["r"].get<double>()), 0.9) << p << " vs " << c[p]["control"];
   }
-  EXPECT_EQ(c["lips2"]["control"], "lower_lip_raise_mm");
-  EXPECT_GE(std::abs(c["lips2"]["r"].get<double>()), 0.88);
 }
 
 // ---- Bad input: each case edits a copy of the session ----------------------------------

@@ -11,32 +11,20 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "tests/tracker/lab.h"
 
 namespace plavis::tracker {
 namespace {
+
+using lab::kDistance;
+using lab::kFocal;
+using lab::LabCamera;
+using lab::Projected;
 
 // The lab of the tests: four views of a head at the world origin (x to the face's left, y up,
 // z out of the face, as the skull frame of the thesis, section 1.4.2), cameras 1 m away with a
 // focal length of 1400 px and 720 × 576 images: two front views at ±15° and two profiles at
 // ±90° about the vertical axis.
-constexpr double kFocal = 1400, kDistance = 1000;
-
-/// A camera at angle `degrees` about the world y axis (0 = in front of the face), looking at
-/// the origin, image u to the right and v down: at 0°, R = diag(1, −1, −1) (camera x = world
-/// x, camera y = −world y, camera z = −world z); the whole rig is turned by Ry(θ), so the
-/// camera axes are Ry(θ) diag(1, −1, −1) and R (world → camera) is their transpose.
-Matrix34 LabCamera(double degrees) {
-  const double theta = degrees * M_PI / 180;
-  Intrinsics c;
-  c.alpha_u = c.alpha_v = kFocal;
-  c.u0 = 360;
-  c.v0 = 288;
-  Eigen::Matrix3d ry;
-  ry << std::cos(theta), 0, std::sin(theta), 0, 1, 0, -std::sin(theta), 0, std::cos(theta);
-  const Eigen::Matrix3d axes = ry * Eigen::Vector3d(1, -1, -1).asDiagonal();
-  const Eigen::Vector3d centre = kDistance * Eigen::Vector3d(std::sin(theta), 0, std::cos(theta));
-  return ProjectionMatrix(c, axes.transpose(), centre);
-}
 
 struct View {
   std::string name;
@@ -59,24 +47,12 @@ std::vector<Eigen::Vector3d> Ellipsoid(int n, double scale = 1) {
   return out;
 }
 
-/// Standard normal deviate by Box-Muller from the project's seeded generator.
-double Gaussian(core::Rng& rng) {
-  const double u1 = 1 - core::UniformUnit(rng);  // (0, 1]
-  const double u2 = core::UniformUnit(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
-}
-
-Eigen::Vector2d Projected(const Matrix34& p, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d s = p * x.homogeneous();
-  return s.head<2>() / s.z();
-}
-
 std::vector<Correspondence> Labels(const Matrix34& p, const std::vector<Eigen::Vector3d>& world,
                                    core::Rng* rng = nullptr, double sigma = 0) {
   std::vector<Correspondence> out;
   for (size_t i = 0; i < world.size(); ++i) {
     Eigen::Vector2d x = Projected(p, world[i]);
-    if (rng) x += sigma * Eigen::Vector2d(Gaussian(*rng), Gaussian(*rng));
+    if (rng) x += sigma * Eigen::Vector2d(core::Gaussian(*rng), core::Gaussian(*rng));
     out.push_back({"bead_" + std::to_string(i + 1), world[i], x});
   }
   return out;

@@ -12,39 +12,20 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "tests/tracker/lab.h"
 
 namespace plavis::tracker {
 namespace {
+
+using lab::kDistance;
+using lab::kFocal;
+using lab::LabCamera;
+using lab::Projected;
 
 // The lab of calibration_test.cc: four cameras 1 m from the origin, focal 1400 px, two front
 // views at ±15° and two profiles at ±90° about the vertical axis (x to the face's left, y up,
 // z out of the face). R (world → camera) is the transpose of the camera axes
 // Ry(θ) diag(1, −1, −1) (u to the right, v down, looking at the origin).
-constexpr double kFocal = 1400, kDistance = 1000;
-
-Matrix34 LabCamera(double degrees) {
-  const double theta = degrees * M_PI / 180;
-  Intrinsics c;
-  c.alpha_u = c.alpha_v = kFocal;
-  c.u0 = 360;
-  c.v0 = 288;
-  Eigen::Matrix3d ry;
-  ry << std::cos(theta), 0, std::sin(theta), 0, 1, 0, -std::sin(theta), 0, std::cos(theta);
-  const Eigen::Matrix3d axes = ry * Eigen::Vector3d(1, -1, -1).asDiagonal();
-  const Eigen::Vector3d centre = kDistance * Eigen::Vector3d(std::sin(theta), 0, std::cos(theta));
-  return ProjectionMatrix(c, axes.transpose(), centre);
-}
-
-double Gaussian(core::Rng& rng) {  // Box-Muller
-  const double u1 = 1 - core::UniformUnit(rng);
-  const double u2 = core::UniformUnit(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
-}
-
-Eigen::Vector2d Projected(const Matrix34& p, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d s = p * x.homogeneous();
-  return s.head<2>() / s.z();
-}
 
 /// A point uniformly drawn in the head's box (±75, ±100, ±90) mm.
 Eigen::Vector3d InHead(core::Rng& rng) {
@@ -75,7 +56,7 @@ struct Lab {
     std::vector<Observation> out;
     for (int c : cameras) {
       Eigen::Vector2d u = Projected(p[c], x);
-      if (rng) u += sigma * Eigen::Vector2d(Gaussian(*rng), Gaussian(*rng));
+      if (rng) u += sigma * Eigen::Vector2d(core::Gaussian(*rng), core::Gaussian(*rng));
       out.push_back({&p[c], u});
     }
     return out;

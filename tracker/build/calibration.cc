@@ -1,5 +1,7 @@
 #include "tracker/build/calibration.h"
 
+#include "tracker/build/levenberg_marquardt.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
@@ -153,55 +155,19 @@ struct Refined {
   int iterations = 0;
 };
 
-/// Levenberg-Marquardt on the 2D reprojection error over P11..P33 (P34 = 1). The columns of
-/// the Jacobian are scaled to unit norm (the entries of P differ by orders of magnitude) and
-/// each damped step solves [J; √λ I] δ = [−r; 0] by QR rather than the normal equations.
-Refined Refine(const Matrix34& start, const std::vector<Correspondence>& points,
-               int max_iterations) {
-  constexpr double kRelativeDecrease = 1e-12;  // stop when the cost decreases less than this
-  constexpr double kMaxLambda = 1e16;
-  Vector11d x = FreeEntries(start);
-  double cost = Residuals(start, points).squaredNorm();
-  double lambda = 1e-3;
-  Refined out{start, 0};
-  const Eigen::Index m = 2 * static_cast<Eigen::Index>(points.size());
-  Eigen::MatrixXd augmented(m + 11, 11);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m + 11);
-  while (out.iterations < max_iterations && cost > 0) {
-    ++out.iterations;
-    const Matrix34 p = FromFreeEntries(x);
-    const Eigen::VectorXd r = Residuals(p, points);
-    Eigen::MatrixXd j = Jacobian(p, points);
-    Vector11d scale;
-    for (int k = 0; k < 11; ++k) {
-      const double norm = j.col(k).norm();
-      scale(k) = norm > 0 ? 1 / norm : 1;
-    }
-    j *= scale.asDiagonal();
-    augmented.topRows(m) = j;
-    rhs.head(m) = -r;
-    bool accepted = false;
-    double new_cost = cost;
-    while (lambda < kMaxLambda) {
-      augmented.bottomRows(11) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(11, 11);
-      const Vector11d step = scale.asDiagonal() * augmented.householderQr().solve(rhs);
-      const Vector11d candidate = x + step;
-      new_cost = Residuals(FromFreeEntries(candidate), points).squaredNorm();
-      if (std::isfinite(new_cost) && new_cost < cost) {
-        x = candidate;
-        lambda = std::max(lambda / 10, 1e-12);
-        accepted = true;
-        break;
-      }
-      lambda *= 10;
-    }
-    if (!accepted) break;
-    const double decrease = cost - new_cost;
-    cost = new_cost;
-    if (decrease <= kRelativeDecrease * (cost + decrease)) break;
-  }
-  out.p = FromFreeEntries(x);
-  return out;
+/// Levenberg-Marquardt on the 2D reprojection error over P11..P33 (P34 = 1); the columns of
+/// the Jacobian are scaled to unit norm, since the entries of P differ by orders of magnitude.
+Refined Refine(const Matrix34& start, const std::vector<Correspondence>& points, int max_iterations) {
+  LevenbergMarquardtOptions options;
+  options.max_iterations = max_iterations;
+  const LevenbergMarquardtResult lm = LevenbergMarquardt(
+      [&](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* j) {
+        const Matrix34 p = FromFreeEntries(x);
+        *r = Residuals(p, points);
+        if (j != nullptr) *j = Jacobian(p, points);
+      },
+      FreeEntries(start), options);
+  return {FromFreeEntries(lm.x), lm.iterations};
 }
 
 }  // namespace

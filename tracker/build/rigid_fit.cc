@@ -1,5 +1,7 @@
 #include "tracker/build/rigid_fit.h"
 
+#include "tracker/build/levenberg_marquardt.h"
+
 #include <Eigen/Dense>
 #include <cmath>
 
@@ -68,20 +70,9 @@ RigidMotion Motion(const Vector6d& x) {
   return m;
 }
 
-double Cost(const std::vector<Label>& labels, const Vector6d& x) {
-  const RigidMotion m = Motion(x);
-  const Eigen::Matrix3d r = m.Rotation();
-  double sum = 0;
-  for (const Label& l : labels) {
-    const Eigen::Vector3d s = l.p->leftCols<3>() * (r * l.in_skull + m.t) + l.p->col(3);
-    sum += (s.head<2>() / s.z() - l.image).squaredNorm();
-  }
-  return sum;
-}
-
 /// Residuals proj(P, R(r) X + t) − x and their Jacobian in (t, r): d proj / dX' = rows
 /// (P1 − u P3, P2 − v P3)(1:3) / s3, dX'/dt = I, dX'/dr_k = (dR/dr_k) X.
-void Linearise(const std::vector<Label>& labels, const Vector6d& x, Eigen::VectorXd* residuals,
+void Linearise(const std::vector<Label>& labels, const Eigen::VectorXd& x, Eigen::VectorXd* residuals,
                Eigen::MatrixXd* jacobian) {
   const double rx = x(3), ry = x(4), rz = x(5);
   const Eigen::Matrix3d r = Rz(rz) * Ry(ry) * Rx(rx);
@@ -167,51 +158,20 @@ RigidFitResult FitRigidMotion(const std::string& posture,
     start = AlignPoints(skull, world);
   }
 
-  // Levenberg-Marquardt on eq. 1.9 with Marquardt's scaling (columns of J to unit norm: t in
-  // mm and r in radians differ in scale); damped steps by QR of [J; √λ I].
-  constexpr int kMaxIterations = 100;
-  constexpr double kRelativeDecrease = 1e-12;
-  constexpr double kMaxLambda = 1e16;
-  Vector6d x;
-  x << start.t, start.r;
-  double cost = Cost(labels, x);
-  double lambda = 1e-3;
+  // Levenberg-Marquardt on eq. 1.9 (Marquardt's scaling: t in mm and r in radians differ in
+  // scale).
+  Eigen::VectorXd x0(6);
+  x0 << start.t, start.r;
+  const LevenbergMarquardtResult lm = LevenbergMarquardt(
+      [&](const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* j) {
+        Eigen::MatrixXd unused;
+        Linearise(labels, x, r, j != nullptr ? j : &unused);
+      },
+      x0);
   RigidFitResult result;
-  const Eigen::Index m = 2 * static_cast<Eigen::Index>(labels.size());
-  Eigen::MatrixXd augmented(m + 6, 6);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m + 6);
-  while (result.iterations < kMaxIterations && cost > 0) {
-    ++result.iterations;
-    Eigen::VectorXd r;
-    Eigen::MatrixXd j;
-    Linearise(labels, x, &r, &j);
-    Vector6d scale;
-    for (int k = 0; k < 6; ++k) {
-      const double norm = j.col(k).norm();
-      scale(k) = norm > 0 ? 1 / norm : 1;
-    }
-    j *= scale.asDiagonal();
-    augmented.topRows(m) = j;
-    rhs.head(m) = -r;
-    bool accepted = false;
-    double new_cost = cost;
-    while (lambda < kMaxLambda) {
-      augmented.bottomRows(6) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(6, 6);
-      const Vector6d candidate = x + scale.asDiagonal() * augmented.householderQr().solve(rhs);
-      new_cost = Cost(labels, candidate);
-      if (std::isfinite(new_cost) && new_cost < cost) {
-        x = candidate;
-        lambda = std::max(lambda / 10, 1e-12);
-        accepted = true;
-        break;
-      }
-      lambda *= 10;
-    }
-    if (!accepted) break;
-    const double decrease = cost - new_cost;
-    cost = new_cost;
-    if (decrease <= kRelativeDecrease * (cost + decrease)) break;
-  }
+  result.iterations = lm.iterations;
+  const Vector6d x = lm.x;
+  const double cost = lm.cost;
   result.world_from_skull = Motion(x);
   result.rms_px = std::sqrt(cost / static_cast<double>(labels.size()));
   return result;
