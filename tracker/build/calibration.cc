@@ -157,7 +157,8 @@ struct Refined {
 
 /// Levenberg-Marquardt on the 2D reprojection error over P11..P33 (P34 = 1); the columns of
 /// the Jacobian are scaled to unit norm, since the entries of P differ by orders of magnitude.
-Refined Refine(const Matrix34& start, const std::vector<Correspondence>& points, int max_iterations) {
+Refined Refine(const Matrix34& start, const std::vector<Correspondence>& points,
+               int max_iterations) {
   LevenbergMarquardtOptions options;
   options.max_iterations = max_iterations;
   const LevenbergMarquardtResult lm = LevenbergMarquardt(

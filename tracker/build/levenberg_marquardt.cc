@@ -7,7 +7,8 @@
 namespace plavis::tracker {
 
 LevenbergMarquardtResult LevenbergMarquardt(
-    const std::function<void(const Eigen::VectorXd&, Eigen::VectorXd*, Eigen::MatrixXd*)>& linearise,
+    const std::function<void(const Eigen::VectorXd&, Eigen::VectorXd*, Eigen::MatrixXd*)>&
+        linearise,
     Eigen::VectorXd x, const LevenbergMarquardtOptions& options) {
   constexpr double kMaxLambda = 1e16;
   const Eigen::Index n = x.size();
@@ -35,7 +36,8 @@ LevenbergMarquardtResult LevenbergMarquardt(
     Eigen::VectorXd trial_r;
     while (lambda < kMaxLambda) {
       augmented.bottomRows(n) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(n, n);
-      const Eigen::VectorXd candidate = x + scale.asDiagonal() * augmented.householderQr().solve(rhs);
+      const Eigen::VectorXd candidate =
+          x + scale.asDiagonal() * augmented.householderQr().solve(rhs);
       linearise(candidate, &trial_r, nullptr);
       new_cost = trial_r.squaredNorm();
       if (std::isfinite(new_cost) && new_cost < out.cost) {

@@ -15,14 +15,15 @@ struct LevenbergMarquardtOptions {
 
 struct LevenbergMarquardtResult {
   Eigen::VectorXd x;
-  double cost = 0;      ///< ||r(x)||²
+  double cost = 0;  ///< ||r(x)||²
   int iterations = 0;
 };
 
 /// `linearise(x, r, J)` fills the residuals r (m) and, when J is not null, their Jacobian
 /// (m × n) at x. Only decreasing steps are accepted, so the cost never increases.
 LevenbergMarquardtResult LevenbergMarquardt(
-    const std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* j)>& linearise,
+    const std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd* r, Eigen::MatrixXd* j)>&
+        linearise,
     Eigen::VectorXd x, const LevenbergMarquardtOptions& options = {});
 
 }  // namespace plavis::tracker

@@ -72,8 +72,8 @@ RigidMotion Motion(const Vector6d& x) {
 
 /// Residuals proj(P, R(r) X + t) − x and their Jacobian in (t, r): d proj / dX' = rows
 /// (P1 − u P3, P2 − v P3)(1:3) / s3, dX'/dt = I, dX'/dr_k = (dR/dr_k) X.
-void Linearise(const std::vector<Label>& labels, const Eigen::VectorXd& x, Eigen::VectorXd* residuals,
-               Eigen::MatrixXd* jacobian) {
+void Linearise(const std::vector<Label>& labels, const Eigen::VectorXd& x,
+               Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
   const double rx = x(3), ry = x(4), rz = x(5);
   const Eigen::Matrix3d r = Rz(rz) * Ry(ry) * Rx(rx);
   const Eigen::Matrix3d d_rx = Rz(rz) * Ry(ry) * DRx(rx);
