@@ -827,6 +827,33 @@ std::string RenderDendrogram(const DendrogramPlot& plot) {
   return svg.Finish();
 }
 
+/// The plot area of a figure with one band per category on x (dot plots, box plots): y from
+/// the scale with its padding, x from −0.5 to n − 0.5, the band width in px, and whether the
+/// category labels must be turned to fit their bands.
+struct CategoryLayout {
+  Frame frame;
+  double band = 0;
+  bool rotated = false;
+};
+
+CategoryLayout CategoryFrame(const std::vector<std::string>& categories, const YScale& y,
+                             double width, double height, double top) {
+  const std::size_t n = std::max<std::size_t>(categories.size(), 1);
+  CategoryLayout layout;
+  Frame& f = layout.frame;
+  f.left = LeftFor(TickLabels(y.ticks));
+  f.right = width - kRight;
+  f.top = top;
+  layout.band = (f.right - f.left) / static_cast<double>(n);
+  layout.rotated = WidestLabel(categories, kTickSize) > layout.band - 4;
+  f.bottom = height - BottomFor(categories, layout.rotated);
+  f.x_lo = -0.5;
+  f.x_hi = static_cast<double>(n) - 0.5;
+  f.y_lo = y.lo - Pad(y.lo, y.hi);
+  f.y_hi = y.hi + Pad(y.lo, y.hi);
+  return layout;
+}
+
 std::string RenderDotPlot(const DotPlot& plot) {
   const std::size_t n = plot.categories.size(), series = plot.series_names.size();
   if (plot.values.size() != series) {
@@ -852,17 +879,7 @@ std::string RenderDotPlot(const DotPlot& plot) {
   const double width = plot.width, height = plot.height;
   const Legend legend = LayoutLegend(plot.series_names, false, width - 2 * kRight);
 
-  Frame f;
-  f.left = LeftFor(TickLabels(y.ticks));
-  f.right = width - kRight;
-  f.top = TopFor(legend);
-  const double band = (f.right - f.left) / static_cast<double>(std::max<std::size_t>(n, 1));
-  const bool rotated = WidestLabel(plot.categories, kTickSize) > band - 4;
-  f.bottom = height - BottomFor(plot.categories, rotated);
-  f.x_lo = -0.5;
-  f.x_hi = static_cast<double>(std::max<std::size_t>(n, 1)) - 0.5;
-  f.y_lo = y.lo - Pad(y.lo, y.hi);
-  f.y_hi = y.hi + Pad(y.lo, y.hi);
+  const auto [f, band, rotated] = CategoryFrame(plot.categories, y, width, height, TopFor(legend));
 
   Svg svg(width, height, plot.title);
   svg.Title(width / 2, plot.title, width - 16);
@@ -971,17 +988,7 @@ std::string RenderBoxPlot(const BoxPlot& plot) {
   const YScale y = MakeYScale(y_lo, y_hi, plot.y_min, plot.y_max);
   const double width = plot.width, height = plot.height;
 
-  Frame f;
-  f.left = LeftFor(TickLabels(y.ticks));
-  f.right = width - kRight;
-  f.top = kTop;
-  const double band = (f.right - f.left) / static_cast<double>(std::max<std::size_t>(n, 1));
-  const bool rotated = WidestLabel(plot.categories, kTickSize) > band - 4;
-  f.bottom = height - BottomFor(plot.categories, rotated);
-  f.x_lo = -0.5;
-  f.x_hi = static_cast<double>(std::max<std::size_t>(n, 1)) - 0.5;
-  f.y_lo = y.lo - Pad(y.lo, y.hi);
-  f.y_hi = y.hi + Pad(y.lo, y.hi);
+  const auto [f, band, rotated] = CategoryFrame(plot.categories, y, width, height, kTop);
 
   Svg svg(width, height, plot.title);
   svg.Title(width / 2, plot.title, width - 16);

@@ -21,9 +21,6 @@ using lab::kFocal;
 using lab::LabCamera;
 using lab::Projected;
 
-// The lab of calibration_test.cc: four cameras 1 m from the origin, focal 1400 px, two front
-// views at ±15° and two profiles at ±90° about the vertical axis.
-
 std::string MessageOf(const std::function<void()>& f) {
   try {
     f();

@@ -22,11 +22,6 @@ using lab::kFocal;
 using lab::LabCamera;
 using lab::Projected;
 
-// The lab of calibration_test.cc: four cameras 1 m from the origin, focal 1400 px, two front
-// views at ±15° and two profiles at ±90° about the vertical axis (x to the face's left, y up,
-// z out of the face). R (world → camera) is the transpose of the camera axes
-// Ry(θ) diag(1, −1, −1) (u to the right, v down, looking at the origin).
-
 /// A point uniformly drawn in the head's box (±75, ±100, ±90) mm.
 Eigen::Vector3d InHead(core::Rng& rng) {
   return {75 * (2 * core::UniformUnit(rng) - 1), 100 * (2 * core::UniformUnit(rng) - 1),
