@@ -23,6 +23,14 @@ find_package(CLI11 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math and Boost.Random
 find_package(PNG REQUIRED)
+# The stimuli module and the speaker's speech (issue 4): found with pkg-config, each as an
+# imported target PkgConfig::<NAME>.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale libswresample)
+pkg_check_modules(ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
 
 if(PLAVIS_BUILD_TESTS)
   enable_testing()
@@ -33,7 +41,9 @@ endif()
 # Layer order (ARCHITECTURE.md): core < analysis < corpora < tracker/model < ... < cli.
 add_subdirectory(core)
 add_subdirectory(analysis)
+add_subdirectory(corpora/labels)
 add_subdirectory(tracker)
+add_subdirectory(stimuli)
 add_subdirectory(corpora)
 add_subdirectory(cli)
 if(PLAVIS_BUILD_TESTS)

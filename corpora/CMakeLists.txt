@@ -1,7 +1,14 @@
-# corpora/speaker (layer 6): the embedded virtual speaker and its recording studio.
+# corpora/speaker (layer 6): the embedded virtual speaker, its recording studio, its speech
+# (libespeak-ng) and its video (rendered with stimuli/render).
 file(GLOB PLAVIS_SPEAKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/speaker/*.cc)
 if(PLAVIS_SPEAKER_SOURCES)
+  set(PLAVIS_SPEAKER_DEPS plavis::tracker_model plavis::core PkgConfig::ESPEAK)
+  foreach(dep corpora_labels stimuli_render stimuli_audio)
+    if(TARGET plavis_${dep})
+      list(APPEND PLAVIS_SPEAKER_DEPS plavis::${dep})
+    endif()
+  endforeach()
   plavis_add_library(NAME corpora_speaker
     SOURCES ${PLAVIS_SPEAKER_SOURCES}
-    DEPS plavis::tracker_model plavis::core)
+    DEPS ${PLAVIS_SPEAKER_DEPS})
 endif()

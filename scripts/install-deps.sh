@@ -13,6 +13,11 @@ packages=(
   nlohmann-json3-dev                                      # JSON
   libcli11-dev                                            # command line
   libpng-dev                                              # PNG images (previews, frames)
+  libosmesa6-dev libegl1-mesa-dev libgl-dev               # offscreen OpenGL (OSMesa, EGL)
+  libsndfile1-dev                                         # WAV in and out
+  libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
+  libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
+  libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
   time util-linux                                         # /usr/bin/time, taskset (benchmarks)

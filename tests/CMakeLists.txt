@@ -26,6 +26,21 @@ if(TARGET plavis_corpora_speaker)
   add_dependencies(speaker_tests plavis)
 endif()
 
+# One test binary per module subfolder added with the stimuli issue: tests/<folder>/*_test.cc
+# for the target plavis_<name>.
+foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/gl:stimuli_gl"
+             "stimuli/render:stimuli_render" "stimuli/audio:stimuli_audio" "stimuli/av:stimuli_av"
+             "stimuli/set:stimuli_set")
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 folder)
+  list(GET pair 1 name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+  if(TARGET plavis_${name} AND sources)
+    plavis_add_test(NAME ${name}_tests SOURCES ${sources}
+      DEPS plavis::${name} nlohmann_json::nlohmann_json)
+  endif()
+endforeach()
+
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 plavis_add_test(NAME cli_tests SOURCES ${PLAVIS_CLI_TESTS} DEPS plavis::analysis nlohmann_json::nlohmann_json)

@@ -1,4 +1,5 @@
-# tracker/model (layer 4) and tracker/build (layer 5); fit/ and eval/ come with the tracker issue.
+# tracker/model (layer 4) and tracker/build, tracker/fit (layer 5); eval/ comes with the
+# tracker issue.
 file(GLOB PLAVIS_TRACKER_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cc)
 plavis_add_library(NAME tracker_model
   SOURCES ${PLAVIS_TRACKER_MODEL_SOURCES}
@@ -9,4 +10,13 @@ if(PLAVIS_TRACKER_BUILD_SOURCES)
   plavis_add_library(NAME tracker_build
     SOURCES ${PLAVIS_TRACKER_BUILD_SOURCES}
     DEPS plavis::tracker_model plavis::analysis)
+endif()
+
+# tracker/fit: inverting the shape model on 3D points (the ground truth of section 4.1.2.1)
+# and, later, tracking from video. It reuses tracker/build's Levenberg-Marquardt.
+file(GLOB PLAVIS_TRACKER_FIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fit/*.cc)
+if(PLAVIS_TRACKER_FIT_SOURCES)
+  plavis_add_library(NAME tracker_fit
+    SOURCES ${PLAVIS_TRACKER_FIT_SOURCES}
+    DEPS plavis::tracker_model plavis::tracker_build)
 endif()
