@@ -26,6 +26,7 @@ find_package(PNG REQUIRED)
 # The stimuli module and the speaker's speech (issue 4): found with pkg-config, each as an
 # imported target PkgConfig::<NAME>.
 find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)

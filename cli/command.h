@@ -16,4 +16,10 @@ void AddSpeakerCommands(CLI::App& app);
 /// `plavis model ...`: building and looking at a speaker's shape model.
 void AddModelCommands(CLI::App& app);
 
+/// `plavis stimuli build|design` and `plavis render`: stimulus sets and trajectory videos.
+void AddStimuliCommands(CLI::App& app);
+
+/// `plavis speaker record`: an utterance of the virtual speaker (added to `speaker`).
+void AddSpeakerRecordCommand(CLI::App& speaker);
+
 }  // namespace plavis::cli

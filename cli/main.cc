@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   plavis::cli::AddAnalyzeCommands(app);
   plavis::cli::AddModelCommands(app);
   plavis::cli::AddSpeakerCommands(app);
+  plavis::cli::AddStimuliCommands(app);
 
   // An unknown first word gets a message that lists the commands (CLI11 would only say that a
   // subcommand is required).

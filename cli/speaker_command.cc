@@ -58,6 +58,7 @@ void AddSpeakerCommands(CLI::App& app) {
       ->capture_default_str();
   synth->add_flag("--quiet", args->quiet, "No progress bar");
   synth->callback([args] { RunSynth(*args); });
+  AddSpeakerRecordCommand(*speaker);
 }
 
 }  // namespace plavis::cli

@@ -6,6 +6,8 @@
 #      whole log analysis → demo-out/simulated/report.html
 #   3. the virtual speaker filmed by the virtual studio, and its shape model built from the
 #      labels → demo-out/speaker-model/build-report.html
+#   4. the stimuli of experiment I from the virtual speaker (558 MP4 files: nil, natural, plf),
+#      and one utterance recorded and rendered → demo-out/stimuli/manifest.tsv
 # Usage: scripts/demo.sh BUILD_DIR [--quick]
 set -euo pipefail
 build_dir="${1:-build}"
@@ -29,5 +31,19 @@ echo "== plavis speaker synth + model build (the virtual speaker's session, thes
 "$plavis" model build "$out/speaker-session" --out "$out/speaker-model"
 "$plavis" model show "$out/speaker-model" --param jaw1 --sigma 2 --out "$out/jaw1-nomogram.png"
 
+echo "== plavis speaker record + render (an utterance, its ground truth as a point-light video)"
+"$plavis" speaker record aba --model "$out/speaker-model" --out "$out/take-aba"
+"$plavis" render "$out/take-aba/ground_truth.tsv" --model "$out/speaker-model" --style plf \
+  --audio "$out/take-aba/speech.wav" --out "$out/take-aba/plf.mp4"
+
+if [[ "$quick" == "--quick" ]]; then
+  echo "== plavis stimuli build --quick (a × {b, g} × 2 SNRs + McGurk, every condition)"
+  "$plavis" stimuli build --quick --model "$out/speaker-model" --out "$out/stimuli"
+else
+  echo "== plavis stimuli build (experiment I: 186 stimuli × nil, natural, plf = 558 MP4)"
+  "$plavis" stimuli build --model "$out/speaker-model" --out "$out/stimuli"
+fi
+
 echo
-echo "Open $out/thesis/report.html, $out/simulated/report.html and $out/speaker-model/build-report.html."
+echo "Open $out/thesis/report.html, $out/simulated/report.html and $out/speaker-model/build-report.html;"
+echo "the stimuli are in $out/stimuli (manifest.tsv lists every file with its SNR and A/V offset)."

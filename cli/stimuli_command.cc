@@ -1,0 +1,311 @@
+// `plavis stimuli ...`, `plavis render` and `plavis speaker record`: stimuli from the virtual
+// speaker's recordings or from trajectory files (docs/STIMULI.md).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli/command.h"
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "corpora/speaker/recording_session.h"
+#include "corpora/speaker/speaker_recordings.h"
+#include "stimuli/audio/audio.h"
+#include "stimuli/av/stimulus_writer.h"
+#include "stimuli/set/builder.h"
+#include "stimuli/set/design.h"
+#include "stimuli/set/model_video.h"
+#include "tracker/build/model_builder.h"
+#include "tracker/model/face_mesh.h"
+#include "tracker/model/trajectory.h"
+
+namespace plavis::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct LoadedModel {
+  std::shared_ptr<const tracker::ShapeModel> model;
+  tracker::FaceMesh mesh;
+  std::string description;
+};
+
+/// The model of --model, or (empty) the virtual speaker's default model, built on the fly from
+/// its default session exactly as `plavis speaker synth` + `plavis model build` would.
+LoadedModel LoadOrBuildModel(const std::string& dir, bool quiet) {
+  LoadedModel m;
+  if (!dir.empty()) {
+    m.model = std::make_shared<tracker::ShapeModel>(tracker::LoadShapeModel(dir));
+    m.mesh = tracker::LoadFaceMesh(dir, *m.model);
+    m.description = dir;
+    return m;
+  }
+  char pattern[] = "/tmp/plavis-session-XXXXXX";
+  if (!mkdtemp(pattern)) throw core::Error("cannot create a temporary folder in /tmp");
+  const fs::path tmp = pattern;
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(p, ec);
+    }
+  } cleanup{tmp};
+  if (!quiet) std::fprintf(stderr, "no --model: building the virtual speaker's default model\n");
+  const speaker::VirtualSpeaker person;
+  speaker::RecordSession(person, speaker::StudioOptions{}, tmp / "session", true);
+  tracker::BuildOptions options;
+  options.quiet = true;
+  tracker::BuildResult result = tracker::BuildModel(tracker::ReadSession(tmp / "session"), options);
+  m.model = std::make_shared<tracker::ShapeModel>(result.pca.model);
+  m.mesh = tracker::BuildFaceMesh(*m.model);
+  m.description = "the virtual speaker's default model (built from its default session)";
+  return m;
+}
+
+speaker::NaturalOptions::Look ParseLook(const std::string& look) {
+  if (look == "beads") return speaker::NaturalOptions::Look::kBeads;
+  if (look == "teleconference") return speaker::NaturalOptions::Look::kTeleconference;
+  throw core::InputError("--look: expected beads or teleconference, got '" + look + "'");
+}
+
+stimuli::PointLightOptions::Layout ParseLayout(const std::string& layout) {
+  if (layout == "pixel") return stimuli::PointLightOptions::Layout::kPixel;
+  if (layout == "classic") return stimuli::PointLightOptions::Layout::kClassic;
+  throw core::InputError("--layout: expected pixel or classic, got '" + layout + "'");
+}
+
+struct BuildArgs {
+  std::string design;
+  std::string out;
+  std::string model;
+  std::string look = "beads";
+  std::string layout = "pixel";
+  int threads = 2;
+  bool no_check = false;
+  bool quick = false;
+  bool quiet = false;
+  bool json = false;
+};
+
+void RunBuild(const BuildArgs& args) {
+  if (args.threads < 1 || args.threads > 64)
+    throw core::InputError("--threads: expected 1 … 64, got " + std::to_string(args.threads));
+  core::PrepareOutputParent(args.out);
+  const auto& known = speaker::KnownPhonemes();
+  stimuli::StimulusDesign design =
+      args.design.empty() ? stimuli::ParseDesign(stimuli::ExperimentOneDesign(), "experiment I", known)
+                          : stimuli::ReadDesign(args.design, known);
+  if (args.quick) {
+    // The tests' variant: two consonants, two SNRs, the McGurk pair, every condition.
+    design.name += " (quick)";
+    design.vowels = {"a"};
+    design.consonants = {"b", "g"};
+    design.snr_db = {-6, 6};
+  }
+  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
+  speaker::RecordingOptions ro;
+  ro.natural.look = ParseLook(args.look);
+  ro.plf.point_light.layout = ParseLayout(args.layout);
+  auto person = std::make_shared<const speaker::VirtualSpeaker>();
+  speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
+  stimuli::SetBuildOptions options;
+  options.threads = args.threads;
+  options.quiet = args.quiet;
+  options.check = !args.no_check;
+  const stimuli::SetBuildSummary s = stimuli::BuildStimulusSet(design, source, args.out, options);
+  std::fprintf(stderr,
+               "wrote %s: %d A/V files and %d WAV in %.1f s (%d videos encoded once, %d frames "
+               "rendered); max |SNR error| %.4f dB, max |A/V offset| %.2f ms%s\n",
+               args.out.c_str(), s.files, s.wav_files, s.seconds, s.videos_encoded,
+               s.frames_rendered, s.max_snr_error_db, s.max_av_offset_error_ms,
+               options.check ? "" : " (not checked)");
+  auto rate = [](double frames, double seconds) { return seconds > 0 ? frames / seconds : 0.0; };
+  std::fprintf(stderr,
+               "  per thread: render natural %.0f frames/s, plf %.0f frames/s; encode %.0f "
+               "frames/s; mux %.1f ms/file, check %.1f ms/file\n",
+               rate(s.natural_frames, s.natural_seconds), rate(s.plf_frames, s.plf_seconds),
+               rate(s.encoded_frames, s.encode_seconds),
+               s.files > 0 ? 1e3 * s.mux_seconds / s.files : 0.0,
+               s.files > 0 ? 1e3 * s.check_seconds / s.files : 0.0);
+  if (args.json) {
+    core::ordered_json j = {{"files", s.files},
+                            {"wav_files", s.wav_files},
+                            {"videos_encoded", s.videos_encoded},
+                            {"seconds", s.seconds},
+                            {"natural_frames", s.natural_frames},
+                            {"natural_render_s", s.natural_seconds},
+                            {"plf_frames", s.plf_frames},
+                            {"plf_render_s", s.plf_seconds},
+                            {"encoded_frames", s.encoded_frames},
+                            {"encode_s", s.encode_seconds},
+                            {"mux_s", s.mux_seconds},
+                            {"check_s", s.check_seconds},
+                            {"max_snr_error_db", s.max_snr_error_db},
+                            {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
+    std::cout << j.dump(2) << "\n";
+  }
+}
+
+struct DesignArgs {
+  int experiment = 1;
+  std::string out;
+};
+
+void RunDesign(const DesignArgs& args) {
+  if (args.experiment != 1 && args.experiment != 2)
+    throw core::InputError("--experiment: expected 1 or 2");
+  const auto j = args.experiment == 1 ? stimuli::ExperimentOneDesign() : stimuli::ExperimentTwoDesign();
+  if (args.out.empty() || args.out == "-") {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    core::PrepareOutputParent(args.out);
+    core::WriteFileAtomically(args.out, j.dump(2) + "\n");
+    std::fprintf(stderr, "wrote %s\n", args.out.c_str());
+  }
+}
+
+struct RenderArgs {
+  std::string trajectory;
+  std::string model;
+  std::string style = "plf";
+  std::string layout = "pixel";
+  std::string audio;
+  std::string out;
+  double yaw = -10;
+  bool quiet = false;
+};
+
+void RunRender(const RenderArgs& args) {
+  const fs::path out = args.out;
+  stimuli::ContainerOfPath(out);
+  core::PrepareOutputParent(out);
+  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
+  const tracker::Trajectory t = tracker::ReadTrajectory(args.trajectory, m.model->parameter_names());
+  stimuli::TrajectoryVideoOptions options;
+  options.model.style = stimuli::ParseModelStyle(args.style, "--style");
+  options.model.point_light.layout = ParseLayout(args.layout);
+  options.model.view.yaw_deg = args.yaw;
+  options.quiet = args.quiet;
+  std::unique_ptr<stimuli::Audio> audio;
+  if (!args.audio.empty()) audio = std::make_unique<stimuli::Audio>(stimuli::ReadWav(args.audio));
+  stimuli::RenderTrajectoryVideo(*m.model, m.mesh, t, audio.get(), options, out);
+  std::fprintf(stderr, "wrote %s: %zu frames at %.0f Hz, style %s\n", args.out.c_str(),
+               t.frames.size(), t.FrameRate(), args.style.c_str());
+}
+
+struct RecordArgs {
+  std::string token = "aba";
+  std::string out;
+  std::string model;
+  std::string look = "beads";
+  double fps = 50;
+  double lead_s = 0.25;
+  bool quiet = false;
+};
+
+void RunRecord(const RecordArgs& args) {
+  if (!(args.fps >= 1 && args.fps <= 120 && args.fps == std::floor(args.fps)))
+    throw core::InputError("--fps: expected a whole number of frames per second in [1, 120]");
+  if (!(args.lead_s >= 0 && args.lead_s <= 5)) throw core::InputError("--lead: expected 0 … 5 s");
+  core::PrepareOutputParent(args.out);
+  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
+  speaker::RecordingOptions ro;
+  ro.natural.look = ParseLook(args.look);
+  auto person = std::make_shared<const speaker::VirtualSpeaker>();
+  speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
+  const stimuli::TokenSpeech speech = source.Speech(args.token);
+  // The take covers the speech and `lead` of silence on both sides; the trajectory's times
+  // are speech times (0 = the audio's first sample), so it starts at −lead.
+  const int frames = static_cast<int>(
+      std::ceil((speech.audio.duration_s() + 2 * args.lead_s) * args.fps - 1e-9));
+  const speaker::Take take = source.Record(args.token, -args.lead_s, frames, args.fps);
+  core::AtomicDirectory dir(args.out);
+  const fs::path root = dir.staging();
+  stimuli::WriteWav(root / "speech.wav", speech.audio);
+  corpora::WriteTextGrid(root / "speech.TextGrid", speech.labels);
+  tracker::WriteTrajectory(take.ground_truth, root / "ground_truth.tsv");
+  // The natural video with the clean speech, starting at −lead like the trajectory.
+  stimuli::ConditionSpec natural{"natural", stimuli::ConditionSpec::Kind::kNatural, ""};
+  const auto images = source.Video(args.token, natural, -args.lead_s, frames, args.fps);
+  stimuli::VideoEncoder encoder(stimuli::Container::kMp4, images[0].width, images[0].height,
+                                {static_cast<int>(args.fps), 1});
+  for (const auto& f : images) encoder.Add(f);
+  stimuli::AudioInput input{speech.audio.samples.data(), speech.audio.samples.size(),
+                            speech.audio.sample_rate, args.lead_s};
+  stimuli::WriteStimulus(root / "natural.mp4", encoder.Finish(), &input);
+  dir.Commit();
+  double worst = 0;
+  for (const auto& f : take.ground_truth.frames) worst = std::max(worst, f.cost);
+  std::fprintf(stderr,
+               "wrote %s: speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv (%d frames at "
+               "%.0f Hz, inversion RMS ≤ %.2f mm), natural.mp4 (simulated speaker)\n",
+               args.out.c_str(), speech.audio.duration_s(), frames, args.fps, worst);
+}
+
+}  // namespace
+
+void AddStimuliCommands(CLI::App& app) {
+  auto* stimuli = app.add_subcommand(
+      "stimuli", "Build stimulus sets: speech in noise, point-light and natural videos, McGurk");
+  stimuli->require_subcommand(1);
+
+  auto build = std::make_shared<BuildArgs>();
+  auto* b = stimuli->add_subcommand(
+      "build", "Build a whole stimulus set from a design (default: the thesis's experiment I)");
+  b->add_option("DESIGN", build->design,
+                "Design JSON (docs/STIMULI.md); default: experiment I, 558 files")
+      ->check(CLI::ExistingFile);
+  b->add_option("--out", build->out, "Stimulus-set folder to write")->required();
+  b->add_option("--model", build->model,
+                "Speaker model folder (plavis model build); default: the virtual speaker's");
+  b->add_option("--look", build->look, "Natural video: beads | teleconference")->capture_default_str();
+  b->add_option("--layout", build->layout, "Point-light layout: pixel | classic")->capture_default_str();
+  b->add_option("--threads", build->threads, "Worker threads")->capture_default_str();
+  b->add_flag("--no-check", build->no_check, "Skip decoding every file back");
+  b->add_flag("--quick", build->quick, "A small set (a × {b, g} × SNR {-6, +6} + McGurk), for tests");
+  b->add_flag("--quiet", build->quiet, "No progress bar");
+  b->add_flag("--json", build->json, "Print the build's figures (counts, timings) as JSON on stdout");
+  b->callback([build] { RunBuild(*build); });
+
+  auto design = std::make_shared<DesignArgs>();
+  auto* d = stimuli->add_subcommand("design", "Write the shipped design of experiment I or II");
+  d->add_option("--experiment", design->experiment, "1 or 2")->capture_default_str();
+  d->add_option("--out", design->out, "File to write (default: stdout)");
+  d->callback([design] { RunDesign(*design); });
+
+  auto render = std::make_shared<RenderArgs>();
+  auto* r = app.add_subcommand(
+      "render", "Render a parameter trajectory as a video (point-light, Gouraud or textured)");
+  r->add_option("TRAJECTORY", render->trajectory, "Trajectory TSV (docs/FORMATS.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  r->add_option("--model", render->model, "Speaker model folder; default: the virtual speaker's");
+  r->add_option("--style", render->style, "plf | gouraud | textured")->capture_default_str();
+  r->add_option("--layout", render->layout, "Point-light layout: pixel | classic")->capture_default_str();
+  r->add_option("--audio", render->audio, "WAV to mux from the first frame")->check(CLI::ExistingFile);
+  r->add_option("--yaw", render->yaw, "Face rotation about the vertical axis (°)")->capture_default_str();
+  r->add_option("--out", render->out, "Video to write (.mp4 or .webm)")->required();
+  r->add_flag("--quiet", render->quiet, "No progress bar");
+  r->callback([render] { RunRender(*render); });
+}
+
+void AddSpeakerRecordCommand(CLI::App& speaker) {
+  auto args = std::make_shared<RecordArgs>();
+  auto* rec = speaker.add_subcommand(
+      "record", "Record an utterance of the virtual speaker: speech, labels, ground truth, video");
+  rec->add_option("TOKEN", args->token, "A VCV logatome in SAMPA (aba, uZu) or a French sentence")
+      ->capture_default_str();
+  rec->add_option("--out", args->out, "Folder to write")->required();
+  rec->add_option("--model", args->model, "Speaker model folder; default: the virtual speaker's");
+  rec->add_option("--look", args->look, "beads | teleconference")->capture_default_str();
+  rec->add_option("--fps", args->fps, "Frame rate of the take (Hz)")->capture_default_str();
+  rec->add_option("--lead", args->lead_s, "Silence before and after the speech (s)")->capture_default_str();
+  rec->add_flag("--quiet", args->quiet, "No progress messages");
+  rec->callback([args] { RunRecord(*args); });
+}
+
+}  // namespace plavis::cli

@@ -1,0 +1,84 @@
+#pragma once
+// Building a whole stimulus set from a design (docs/STIMULI.md): speech in noise at exact SNRs,
+// the videos of every visual condition (each VCV's video rendered and encoded once, then muxed
+// with the audio of each SNR), McGurk dubbings aligned on an acoustic landmark, the natural →
+// plf cross-fade, a decode-back check of every file, and the manifest (TSV and JSON).
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/image.h"
+#include "corpora/labels/textgrid.h"
+#include "stimuli/audio/audio.h"
+#include "stimuli/set/design.h"
+
+namespace plavis::stimuli {
+
+/// The recorded speech of one token: audio from 0 and its phone labels (tier "phones", SAMPA,
+/// silences labelled ""), when there are labels.
+struct TokenSpeech {
+  Audio audio;
+  corpora::TextGrid labels;
+};
+
+/// Where the set's material comes from: the embedded virtual speaker (corpora/speaker) or a
+/// lab's recordings. Video() is called from several worker threads at once.
+class RecordingSource {
+ public:
+  virtual ~RecordingSource() = default;
+  virtual TokenSpeech Speech(const std::string& token) = 0;
+  /// The token's video in a visual condition (natural or point-light), frame k showing the
+  /// speech at time t0_s + k / fps (before the speech starts and after it ends: the silent
+  /// posture). All frames have the same even size.
+  virtual std::vector<core::Image> Video(const std::string& token, const ConditionSpec& condition,
+                                         double t0_s, int frames, double fps) = 0;
+  /// The size of the frames Video() returns (width, height), also that of the audio-only
+  /// condition's still frame.
+  virtual std::pair<int, int> FrameSize() const = 0;
+  /// One line naming the source (the manifest's `source`).
+  virtual std::string Describe() const = 0;
+};
+
+struct SetBuildOptions {
+  int threads = 2;     ///< worker threads (rendering, encoding, muxing)
+  bool quiet = false;  ///< no progress bar
+  bool check = true;   ///< decode every file back (A/V offset, durations) for the manifest
+};
+
+struct SetBuildSummary {
+  int files = 0;           ///< A/V files written (MP4/WebM), cross-fade included
+  int wav_files = 0;
+  int videos_encoded = 0;  ///< distinct videos rendered and encoded
+  double seconds = 0;
+  double render_seconds = 0, encode_seconds = 0, mux_seconds = 0, check_seconds = 0;
+  int frames_rendered = 0;
+  /// Per style (natural, plf): frames rendered and the time spent rendering them (all threads).
+  int natural_frames = 0, plf_frames = 0;
+  double natural_seconds = 0, plf_seconds = 0;
+  int encoded_frames = 0;  ///< frames through the video encoders (every container)
+  double max_snr_error_db = 0;     ///< |achieved − target| over every file
+  double max_av_offset_error_ms = 0;  ///< |measured − intended| over every checked file
+  double max_duration_mismatch_frames = 0;
+};
+
+/// Builds the set into `out` (atomically: the folder appears complete or not at all).
+SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& source,
+                                 const std::filesystem::path& out, const SetBuildOptions& options);
+
+/// Acoustic landmarks of a VCV (for McGurk alignment), in seconds from the audio's start.
+struct VcvLandmarks {
+  double first_vowel_onset_s = 0;
+  double release_s = 0;  ///< end of the consonant = onset of the second vowel
+};
+/// From the labels (tier "phones": V C V between optional silences); InputError naming the
+/// token when the tier is missing or not V C V.
+VcvLandmarks LandmarksFromLabels(const corpora::TextGrid& labels, const std::string& token);
+/// From the envelope alone (10 ms RMS frames, 5 ms hop): the consonant is the envelope's
+/// deepest minimum between the two vowel maxima; the release is the first frame after it
+/// whose level reaches half (−6 dB) of the second vowel's maximum. Returns the release only
+/// (first_vowel_onset_s from the first frame reaching half of the first maximum).
+VcvLandmarks LandmarksFromEnvelope(const Audio& audio);
+
+}  // namespace plavis::stimuli

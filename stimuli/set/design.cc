@@ -1,0 +1,413 @@
+#include "stimuli/set/design.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "core/atomic_output.h"
+#include "core/error.h"
+
+namespace plavis::stimuli {
+namespace {
+
+using Json = core::ordered_json;
+
+[[noreturn]] void Bad(std::string_view source, std::string_view key, const std::string& what) {
+  throw core::InputError(std::string(source) + ": '" + std::string(key) + "': " + what);
+}
+
+std::uint64_t Fnv1a(std::string_view text, std::uint64_t hash = 1469598103934665603ULL) {
+  for (unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
+std::string SnrTag(double snr) {
+  char buf[32];
+  if (snr == std::floor(snr)) {
+    std::snprintf(buf, sizeof buf, "%+03d", static_cast<int>(snr));
+  } else {
+    std::snprintf(buf, sizeof buf, "%+.1f", snr);
+  }
+  return buf;
+}
+
+std::vector<std::string> StringList(const Json& j, std::string_view source, std::string_view key) {
+  if (!j.is_array()) Bad(source, key, "expected an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : j) {
+    if (!e.is_string()) Bad(source, key, "expected an array of strings, got " + e.dump());
+    out.push_back(e.get<std::string>());
+  }
+  return out;
+}
+
+std::vector<double> NumberList(const Json& j, std::string_view source, std::string_view key) {
+  if (!j.is_array()) Bad(source, key, "expected an array of numbers");
+  std::vector<double> out;
+  for (const auto& e : j) {
+    if (!e.is_number()) Bad(source, key, "expected an array of numbers, got " + e.dump());
+    out.push_back(e.get<double>());
+  }
+  return out;
+}
+
+double Number(const Json& j, std::string_view source, std::string_view key) {
+  if (!j.is_number()) Bad(source, key, "expected a number, got " + j.dump());
+  return j.get<double>();
+}
+
+std::string String(const Json& j, std::string_view source, std::string_view key) {
+  if (!j.is_string()) Bad(source, key, "expected a string, got " + j.dump());
+  return j.get<std::string>();
+}
+
+bool Known(const std::vector<std::string>& known, std::string_view p) {
+  return std::find(known.begin(), known.end(), p) != known.end();
+}
+
+std::vector<ConditionSpec> DefaultConditions() {
+  return {{"nil", ConditionSpec::Kind::kNil, ""},
+          {"natural", ConditionSpec::Kind::kNatural, ""},
+          {"plf", ConditionSpec::Kind::kPointLight, ""}};
+}
+
+ConditionSpec ParseCondition(const Json& j, std::string_view source) {
+  ConditionSpec c;
+  std::string kind;
+  if (j.is_string()) {
+    c.name = j.get<std::string>();
+  } else if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      if (k == "name") {
+        c.name = String(v, source, "conditions.name");
+      } else if (k == "kind") {
+        kind = String(v, source, "conditions.kind");
+      } else if (k == "trajectories") {
+        c.trajectories = String(v, source, "conditions.trajectories");
+      } else {
+        Bad(source, "conditions." + k, "unknown key (expected name, kind, trajectories)");
+      }
+    }
+  } else {
+    Bad(source, "conditions", "expected a condition name or an object, got " + j.dump());
+  }
+  if (c.name.empty()) Bad(source, "conditions", "a condition needs a name");
+  if (kind.empty()) {
+    kind = c.name == "nil" ? "nil" : c.name == "natural" ? "natural" : "plf";
+  }
+  if (kind == "nil") {
+    c.kind = ConditionSpec::Kind::kNil;
+  } else if (kind == "natural") {
+    c.kind = ConditionSpec::Kind::kNatural;
+  } else if (kind == "plf") {
+    c.kind = ConditionSpec::Kind::kPointLight;
+  } else {
+    Bad(source, "conditions.kind", "expected nil, natural or plf, got '" + kind + "'");
+  }
+  if (c.kind != ConditionSpec::Kind::kPointLight && !c.trajectories.empty())
+    Bad(source, "conditions." + c.name, "trajectories are only for point-light conditions");
+  if (c.kind == ConditionSpec::Kind::kPointLight && c.trajectories.empty() && c.name != "plf" &&
+      c.name != "ground_truth")
+    Bad(source, "conditions." + c.name,
+        "a point-light condition other than plf/ground_truth needs 'trajectories' (a path "
+        "pattern with {token})");
+  if (!c.trajectories.empty() && c.trajectories.find("{token}") == std::string::npos)
+    Bad(source, "conditions." + c.name + ".trajectories", "expected a pattern containing {token}");
+  return c;
+}
+
+}  // namespace
+
+VcvParts SplitVcv(std::string_view token, const std::vector<std::string>& known) {
+  // Greedy longest match over the known SAMPA symbols ("a~" before "a").
+  std::vector<std::string> phones;
+  std::size_t i = 0;
+  while (i < token.size()) {
+    std::size_t best = 0;
+    for (const auto& p : known) {
+      if (p.size() > best && token.substr(i, p.size()) == p) best = p.size();
+    }
+    if (best == 0)
+      throw core::InputError("token '" + std::string(token) + "': unknown phoneme at '" +
+                             std::string(token.substr(i)) + "' (SAMPA, SPEC.md 6)");
+    phones.emplace_back(token.substr(i, best));
+    i += best;
+  }
+  if (phones.size() != 3 || phones[0] != phones[2])
+    throw core::InputError("token '" + std::string(token) +
+                           "': expected a VCV logatome with the same vowel on both sides (e.g. "
+                           "aba)");
+  return {phones[0], phones[1]};
+}
+
+std::vector<std::string> StimulusDesign::Tokens() const {
+  std::vector<std::string> out;
+  for (const auto& v : vowels)
+    for (const auto& c : consonants) out.push_back(v + c + v);
+  return out;
+}
+
+std::vector<std::string> StimulusDesign::NeededTokens() const {
+  std::vector<std::string> out = Tokens();
+  auto add = [&](const std::string& t) {
+    if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+  };
+  for (const auto& m : mcgurk) {
+    add(m.audio_token);
+    add(m.video_token);
+  }
+  if (crossfade) add(crossfade_token);
+  return out;
+}
+
+StimulusDesign ParseDesign(const Json& json, std::string_view source,
+                           const std::vector<std::string>& known) {
+  if (!json.is_object()) throw core::InputError(std::string(source) + ": expected a JSON object");
+  StimulusDesign d;
+  d.conditions = DefaultConditions();
+  for (const auto& [key, v] : json.items()) {
+    if (key == "name") {
+      d.name = String(v, source, key);
+    } else if (key == "description" || key == "comment") {
+      // free text
+    } else if (key == "seed") {
+      if (!v.is_number_unsigned()) Bad(source, key, "expected a non-negative integer");
+      d.seed = v.get<std::uint64_t>();
+    } else if (key == "vowels") {
+      d.vowels = StringList(v, source, key);
+    } else if (key == "consonants") {
+      d.consonants = StringList(v, source, key);
+    } else if (key == "snr_db") {
+      d.snr_db = NumberList(v, source, key);
+    } else if (key == "conditions") {
+      if (!v.is_array()) Bad(source, key, "expected an array");
+      d.conditions.clear();
+      for (const auto& c : v) d.conditions.push_back(ParseCondition(c, source));
+    } else if (key == "mcgurk") {
+      if (!v.is_array()) Bad(source, key, "expected an array of {audio, video}");
+      d.mcgurk.clear();
+      for (const auto& m : v) {
+        if (!m.is_object() || !m.contains("audio") || !m.contains("video") || m.size() != 2)
+          Bad(source, key, "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
+        d.mcgurk.push_back({String(m["audio"], source, "mcgurk.audio"),
+                            String(m["video"], source, "mcgurk.video"), {}, {}});
+      }
+    } else if (key == "mcgurk_alignment") {
+      const std::string a = String(v, source, key);
+      if (a == "release") {
+        d.mcgurk_alignment = McGurkAlignment::kRelease;
+      } else if (a == "vowel_onset") {
+        d.mcgurk_alignment = McGurkAlignment::kVowelOnset;
+      } else if (a == "envelope") {
+        d.mcgurk_alignment = McGurkAlignment::kEnvelope;
+      } else {
+        Bad(source, key, "expected release, vowel_onset or envelope, got '" + a + "'");
+      }
+    } else if (key == "mcgurk_asynchrony_ms") {
+      d.mcgurk_asynchrony_ms = NumberList(v, source, key);
+    } else if (key == "noise") {
+      if (!v.is_object()) Bad(source, key, "expected an object");
+      for (const auto& [k, x] : v.items()) {
+        const std::string name = "noise." + k;
+        if (k == "kind") {
+          d.noise.kind = String(x, source, name);
+          if (d.noise.kind != "white" && d.noise.kind != "speech-shaped")
+            Bad(source, name, "expected white or speech-shaped");
+        } else if (k == "level_policy") {
+          d.noise.level_policy = String(x, source, name);
+          if (d.noise.level_policy != "speech" && d.noise.level_policy != "noise" &&
+              d.noise.level_policy != "mixture")
+            Bad(source, name, "expected speech, noise or mixture (the level held constant)");
+        } else if (k == "level_dbfs") {
+          d.noise.level_dbfs = Number(x, source, name);
+          if (!(d.noise.level_dbfs < 0)) Bad(source, name, "expected a level below 0 dBFS");
+        } else if (k == "lead_in_s") {
+          d.noise.lead_in_s = Number(x, source, name);
+        } else if (k == "lead_out_s") {
+          d.noise.lead_out_s = Number(x, source, name);
+        } else if (k == "ramp_s") {
+          d.noise.ramp_s = Number(x, source, name);
+        } else {
+          Bad(source, name, "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
+                            "lead_out_s, ramp_s)");
+        }
+      }
+      for (double s : {d.noise.lead_in_s, d.noise.lead_out_s, d.noise.ramp_s})
+        if (!(s >= 0 && s <= 5)) Bad(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
+    } else if (key == "containers") {
+      d.containers = StringList(v, source, key);
+    } else if (key == "fps") {
+      d.fps = Number(v, source, key);
+      if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
+        Bad(source, key, "expected an integer frame rate in [1, 120]");
+    } else if (key == "crossfade") {
+      if (!v.is_boolean()) Bad(source, key, "expected true or false");
+      d.crossfade = v.get<bool>();
+    } else if (key == "crossfade_token") {
+      d.crossfade_token = String(v, source, key);
+    } else {
+      Bad(source, key,
+          "unknown key (expected name, seed, vowels, consonants, snr_db, conditions, mcgurk, "
+          "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, crossfade, "
+          "crossfade_token)");
+    }
+  }
+  for (const auto& p : d.vowels)
+    if (!Known(known, p)) Bad(source, "vowels", "unknown vowel '" + p + "' (SAMPA)");
+  for (const auto& p : d.consonants)
+    if (!Known(known, p)) Bad(source, "consonants", "unknown consonant '" + p + "' (SAMPA)");
+  if (d.snr_db.empty()) Bad(source, "snr_db", "expected at least one SNR");
+  for (double s : d.snr_db)
+    if (!(s >= -60 && s <= 60))
+      Bad(source, "snr_db", "SNR " + std::to_string(s) + " dB is outside [-60, +60] dB");
+  std::set<std::string> names;
+  for (const auto& c : d.conditions)
+    if (!names.insert(c.name).second) Bad(source, "conditions", "duplicate '" + c.name + "'");
+  if (d.conditions.empty()) Bad(source, "conditions", "expected at least one condition");
+  for (const auto& c : d.containers)
+    if (c != "mp4" && c != "webm") Bad(source, "containers", "expected mp4 or webm, got " + c);
+  if (d.containers.empty()) Bad(source, "containers", "expected mp4 and/or webm");
+  for (auto& m : d.mcgurk) {
+    m.audio = SplitVcv(m.audio_token, known);
+    m.video = SplitVcv(m.video_token, known);
+  }
+  for (double a : d.mcgurk_asynchrony_ms)
+    if (!(std::abs(a) <= 500)) Bad(source, "mcgurk_asynchrony_ms", "expected values in ±500 ms");
+  if (d.crossfade) SplitVcv(d.crossfade_token, known);
+  return d;
+}
+
+StimulusDesign ReadDesign(const std::filesystem::path& path, const std::vector<std::string>& known) {
+  const std::string text = core::ReadFile(path);
+  Json json;
+  try {
+    json = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw core::InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+  StimulusDesign d = ParseDesign(json, path.string(), known);
+  d.base_dir = path.parent_path();
+  // Trajectory patterns are relative to the design file's folder.
+  for (auto& c : d.conditions)
+    if (!c.trajectories.empty() && std::filesystem::path(c.trajectories).is_relative())
+      c.trajectories = (d.base_dir / c.trajectories).string();
+  return d;
+}
+
+Json DesignToJson(const StimulusDesign& d) {
+  Json j;
+  j["name"] = d.name;
+  j["seed"] = d.seed;
+  j["vowels"] = d.vowels;
+  j["consonants"] = d.consonants;
+  j["snr_db"] = d.snr_db;
+  Json conditions = Json::array();
+  for (const auto& c : d.conditions) {
+    Json cj;
+    cj["name"] = c.name;
+    cj["kind"] = c.kind == ConditionSpec::Kind::kNil       ? "nil"
+                 : c.kind == ConditionSpec::Kind::kNatural ? "natural"
+                                                           : "plf";
+    if (!c.trajectories.empty()) cj["trajectories"] = c.trajectories;
+    conditions.push_back(cj);
+  }
+  j["conditions"] = conditions;
+  Json mc = Json::array();
+  for (const auto& m : d.mcgurk) mc.push_back({{"audio", m.audio_token}, {"video", m.video_token}});
+  j["mcgurk"] = mc;
+  j["mcgurk_alignment"] = d.mcgurk_alignment == McGurkAlignment::kRelease      ? "release"
+                          : d.mcgurk_alignment == McGurkAlignment::kVowelOnset ? "vowel_onset"
+                                                                               : "envelope";
+  j["mcgurk_asynchrony_ms"] = d.mcgurk_asynchrony_ms;
+  j["noise"] = {{"kind", d.noise.kind},           {"level_policy", d.noise.level_policy},
+                {"level_dbfs", d.noise.level_dbfs}, {"lead_in_s", d.noise.lead_in_s},
+                {"lead_out_s", d.noise.lead_out_s}, {"ramp_s", d.noise.ramp_s}};
+  j["containers"] = d.containers;
+  j["fps"] = d.fps;
+  j["crossfade"] = d.crossfade;
+  j["crossfade_token"] = d.crossfade_token;
+  return j;
+}
+
+Json ExperimentOneDesign() {
+  StimulusDesign d;
+  d.conditions = DefaultConditions();
+  Json j = DesignToJson(d);
+  j["description"] =
+      "Experiment I of Odisio (2005), section 5.4.1.1: VCV in a/i/u context with the ten voiced "
+      "consonants, white noise at six SNRs, McGurk audio [aba] on video [aga]; conditions nil, "
+      "natural, plf (point-light face animated from the ground truth).";
+  return j;
+}
+
+Json ExperimentTwoDesign() {
+  StimulusDesign d;
+  d.name = "experiment-II";
+  d.snr_db = {-24, -18, 0};
+  d.conditions = {{"ground_truth", ConditionSpec::Kind::kPointLight, ""}};
+  d.mcgurk.clear();
+  d.crossfade = false;
+  Json j = DesignToJson(d);
+  j["description"] =
+      "Experiment II of Odisio (2005), section 5.5: point-light faces animated from the ground "
+      "truth and from the tracker's trajectories, SNR -24/-18/0 dB. Add one condition per "
+      "tracker as {\"name\": \"tex_lin\", \"kind\": \"plf\", \"trajectories\": "
+      "\"tracks/tex_lin/{token}.tsv\"}.";
+  return j;
+}
+
+std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
+  std::vector<PlannedStimulus> out;
+  for (const auto& c : d.conditions) {
+    for (const auto& v : d.vowels) {
+      for (const auto& k : d.consonants) {
+        const std::string token = v + k + v;
+        for (double snr : d.snr_db) {
+          PlannedStimulus s;
+          s.condition = c.name;
+          s.audio_token = s.video_token = token;
+          s.vowel = v;
+          s.audio_consonant = s.video_consonant = k;
+          s.snr_db = snr;
+          s.id = c.name + "_" + token + "_snr" + SnrTag(snr);
+          s.noise_seed = Fnv1a(token + "@" + SnrTag(snr), d.seed);
+          out.push_back(s);
+        }
+      }
+    }
+    for (const auto& m : d.mcgurk) {
+      for (double async : d.mcgurk_asynchrony_ms) {
+        for (double snr : d.snr_db) {
+          PlannedStimulus s;
+          s.condition = c.name;
+          s.audio_token = m.audio_token;
+          s.video_token = m.video_token;
+          s.mcgurk = true;
+          s.asynchrony_ms = async;
+          if (m.audio.vowel.empty() || m.video.vowel.empty())
+            throw core::Error("PlanStimuli: the design was not parsed (McGurk parts missing)");
+          s.vowel = m.audio.vowel;
+          s.audio_consonant = m.audio.consonant;
+          s.video_consonant = m.video.consonant;
+          s.snr_db = snr;
+          char asy[32] = "";
+          if (d.mcgurk_asynchrony_ms.size() > 1 || async != 0)
+            std::snprintf(asy, sizeof asy, "_async%+04.0f", async);
+          s.id = c.name + "_mcgurk-A" + m.audio_token + "-V" + m.video_token + asy + "_snr" +
+                 SnrTag(snr);
+          s.noise_seed = Fnv1a("mcgurk:" + m.audio_token + "/" + m.video_token + asy + "@" +
+                                   SnrTag(snr),
+                               d.seed);
+          out.push_back(s);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace plavis::stimuli

@@ -1,0 +1,338 @@
+// End-to-end tests of `plavis stimuli build`, `plavis render` and `plavis speaker record` on the
+// embedded virtual speaker: what a researcher checks of a stimulus set (counts, exact SNRs,
+// A/V sync, browser-playable encodings checked with ffprobe, reproducibility) and bad input.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <cstring>
+#include <algorithm>
+
+#include "tests/test_util.h"
+
+namespace plavis {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string Run(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return out;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  pclose(pipe);
+  return out;
+}
+
+/// ffprobe's view of a file (an independent decoder of what a browser gets).
+json Probe(const fs::path& file) {
+  const std::string out = Run("ffprobe -v error -count_frames -show_streams -show_format -of json '" +
+                              file.string() + "'");
+  return json::parse(out);
+}
+
+/// Top-level MP4 boxes in file order.
+std::vector<std::string> TopLevelBoxes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<std::string> boxes;
+  while (in) {
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), 8)) break;
+    std::uint64_t size = (std::uint64_t(head[0]) << 24) | (head[1] << 16) | (head[2] << 8) | head[3];
+    boxes.emplace_back(reinterpret_cast<char*>(head + 4), 4);
+    if (size == 1) {
+      unsigned char big[8];
+      in.read(reinterpret_cast<char*>(big), 8);
+      size = 0;
+      for (unsigned char c : big) size = (size << 8) | c;
+      in.seekg(static_cast<std::streamoff>(size) - 16, std::ios::cur);
+    } else {
+      in.seekg(static_cast<std::streamoff>(size) - 8, std::ios::cur);
+    }
+  }
+  return boxes;
+}
+
+/// Mono 16-bit PCM samples of a WAV written by plavis (canonical 44-byte header checked).
+std::vector<double> ReadPcm16(const fs::path& file, int* rate) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(bytes.substr(0, 4), "RIFF");
+  EXPECT_EQ(bytes.substr(8, 4), "WAVE");
+  std::size_t pos = 12;
+  std::vector<double> out;
+  while (pos + 8 <= bytes.size()) {
+    const std::string id = bytes.substr(pos, 4);
+    std::uint32_t size;
+    std::memcpy(&size, bytes.data() + pos + 4, 4);
+    if (id == "fmt ") {
+      std::uint16_t channels, bits;
+      std::memcpy(&channels, bytes.data() + pos + 10, 2);
+      std::memcpy(rate, bytes.data() + pos + 12, 4);
+      std::memcpy(&bits, bytes.data() + pos + 22, 2);
+      EXPECT_EQ(channels, 1);
+      EXPECT_EQ(bits, 16);
+    } else if (id == "data") {
+      for (std::uint32_t i = 0; i + 1 < size; i += 2) {
+        std::int16_t v;
+        std::memcpy(&v, bytes.data() + pos + 8 + i, 2);
+        out.push_back(v / 32768.0);
+      }
+    }
+    pos += 8 + size + (size & 1);
+  }
+  return out;
+}
+
+class QuickSet : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    result_ = new testing::CommandResult(
+        testing::RunPlavis("stimuli build --quick --quiet --out '" + (*dir_ / "set").string() + "'"));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete dir_;
+  }
+  static fs::path Set() { return *dir_ / "set"; }
+  static json Manifest() {
+    std::ifstream in(Set() / "manifest.json");
+    return json::parse(in);
+  }
+  static testing::TempDir* dir_;
+  static testing::CommandResult* result_;
+};
+testing::TempDir* QuickSet::dir_ = nullptr;
+testing::CommandResult* QuickSet::result_ = nullptr;
+
+TEST_F(QuickSet, HasEveryFileOfTheDesign) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const json m = Manifest();
+  // 3 conditions × (a × {b, g} × 2 SNRs + the McGurk pair × 2 SNRs) = 3 × 6 files.
+  ASSERT_EQ(m["files"].size(), 18u);
+  std::map<std::string, int> per_condition;
+  int mcgurk = 0;
+  for (const auto& f : m["files"]) {
+    ++per_condition[f["condition"].get<std::string>()];
+    EXPECT_TRUE(fs::exists(Set() / f["file"].get<std::string>())) << f["file"];
+    EXPECT_TRUE(fs::exists(Set() / f["wav"].get<std::string>())) << f["wav"];
+    if (f["mcgurk"].get<bool>()) {
+      ++mcgurk;
+      EXPECT_EQ(f["audio_consonant"], "b");
+      EXPECT_EQ(f["video_consonant"], "g");
+    }
+  }
+  EXPECT_EQ(per_condition["nil"], 6);
+  EXPECT_EQ(per_condition["natural"], 6);
+  EXPECT_EQ(per_condition["plf"], 6);
+  EXPECT_EQ(mcgurk, 6);
+  // Six audio variants (2 tokens × 2 SNRs + McGurk × 2 SNRs), shared by the conditions.
+  int wavs = 0;
+  for (const auto& e : fs::directory_iterator(Set() / "audio")) wavs += e.path().extension() == ".wav";
+  EXPECT_EQ(wavs, 6);
+  EXPECT_TRUE(fs::exists(Set() / "manifest.tsv"));
+  EXPECT_TRUE(fs::exists(Set() / "crossfade-natural-plf.mp4"));
+}
+
+TEST_F(QuickSet, SnrAndSyncAreExact) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  for (const auto& f : Manifest()["files"]) {
+    const double target = f["snr_db"];
+    EXPECT_NEAR(f["achieved_snr_db"].get<double>(), target, 0.05) << f["file"];
+    EXPECT_NEAR(f["quantised_snr_db"].get<double>(), target, 0.05) << f["file"];
+    EXPECT_LE(std::abs(f["measured_av_offset_ms"].get<double>()), 2.0) << f["file"];
+    EXPECT_LE(std::abs(f["video_duration_s"].get<double>() - f["audio_duration_s"].get<double>()),
+              1.0 / 50) << f["file"];
+  }
+}
+
+TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
+  // Level policy "speech" at −38 dBFS: the noise RMS is −38 − SNR dBFS. The lead-in (0.25 s)
+  // holds noise only; between the 50 ms ramp and the speech, 0.06-0.24 s = 3969 samples at
+  // 22 050 Hz, the measured power has a relative σ of √(2/3969) = 2.2 % (0.1 dB): ±0.5 dB.
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  int checked = 0;
+  for (const auto& f : Manifest()["files"]) {
+    if (f["condition"] != "nil") continue;
+    int rate = 0;
+    const std::vector<double> x = ReadPcm16(Set() / f["wav"].get<std::string>(), &rate);
+    ASSERT_EQ(rate, 22050);
+    double p = 0;
+    const int a = static_cast<int>(0.06 * rate), b = static_cast<int>(0.24 * rate);
+    for (int i = a; i < b; ++i) p += x[i] * x[i];
+    const double dbfs = 10 * std::log10(p / (b - a));
+    EXPECT_NEAR(dbfs, -38.0 - f["snr_db"].get<double>(), 0.5) << f["wav"];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6);
+}
+
+TEST_F(QuickSet, FilesAreWhatTheBrowserNeeds) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const json m = Manifest();
+  for (const auto& f : m["files"]) {
+    const fs::path file = Set() / f["file"].get<std::string>();
+    const json p = Probe(file);
+    ASSERT_EQ(p["streams"].size(), 2u) << file;
+    const json& v = p["streams"][0]["codec_type"] == "video" ? p["streams"][0] : p["streams"][1];
+    const json& a = p["streams"][0]["codec_type"] == "audio" ? p["streams"][0] : p["streams"][1];
+    EXPECT_EQ(v["codec_name"], "h264");
+    EXPECT_EQ(v["pix_fmt"], "yuv420p");
+    EXPECT_EQ(v["width"], 384);
+    EXPECT_EQ(v["height"], 576);
+    EXPECT_EQ(v["avg_frame_rate"], "50/1");
+    EXPECT_EQ(std::stoi(v["nb_read_frames"].get<std::string>()), f["frames"].get<int>());
+    EXPECT_EQ(a["codec_name"], "aac");
+    const auto boxes = TopLevelBoxes(file);
+    const auto moov = std::find(boxes.begin(), boxes.end(), "moov");
+    const auto mdat = std::find(boxes.begin(), boxes.end(), "mdat");
+    ASSERT_NE(moov, boxes.end());
+    ASSERT_NE(mdat, boxes.end());
+    EXPECT_LT(moov - boxes.begin(), mdat - boxes.begin()) << "faststart: " << file;
+  }
+}
+
+TEST_F(QuickSet, McGurkAudioIsAlignedOnTheRelease) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  for (const auto& f : Manifest()["files"]) {
+    if (!f["mcgurk"].get<bool>()) continue;
+    // The audio of [aba] moved so that its release falls on [aga]'s: a shift of a few tens of
+    // ms at most between two productions of the same frame a_a (both last about 0.6 s).
+    EXPECT_LT(std::abs(f["audio_shift_ms"].get<double>()), 80.0) << f["file"];
+    EXPECT_EQ(f["asynchrony_ms"].get<double>(), 0.0);
+  }
+}
+
+TEST_F(QuickSet, SameInputsGiveTheSameFiles) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  testing::TempDir again;
+  const auto r = testing::RunPlavis("stimuli build --quick --quiet --threads 1 --out '" +
+                                    (again / "set").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(again / "set" / "manifest.json");
+  const json b = json::parse(in);
+  const json a = Manifest();
+  ASSERT_EQ(a["files"].size(), b["files"].size());
+  for (std::size_t i = 0; i < a["files"].size(); ++i)
+    EXPECT_EQ(a["files"][i]["sha256"], b["files"][i]["sha256"]) << a["files"][i]["file"];
+}
+
+TEST(StimuliBuild, BadDesignIsRefusedAndNothingIsWritten) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "d.json", R"({"snr_db": [-24, 75]})");
+  auto r = testing::RunPlavis("stimuli build '" + (dir / "d.json").string() + "' --out '" +
+                              (dir / "set").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("d.json: 'snr_db': SNR 75"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("outside [-60, +60] dB"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "set"));
+
+  testing::WriteText(dir / "d.json", R"({"consonants": ["b", "x"]})");
+  r = testing::RunPlavis("stimuli build '" + (dir / "d.json").string() + "' --out '" +
+                         (dir / "set").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown consonant 'x'"), std::string::npos) << r.err;
+
+  r = testing::RunPlavis("stimuli build --quick --model '" + (dir / "no-model").string() +
+                         "' --out '" + (dir / "set").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no-model"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "set"));
+
+  r = testing::RunPlavis("stimuli build --quick --out /proc/plavis-set");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/proc/plavis-set"), std::string::npos) << r.err;
+}
+
+TEST(SpeakerRecordAndRender, GroundTruthRendersAsAPointLightVideo) {
+  testing::TempDir dir;
+  auto r = testing::RunPlavis("speaker record aba --quiet --out '" + (dir / "take").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"speech.wav", "speech.TextGrid", "ground_truth.tsv", "natural.mp4"})
+    EXPECT_TRUE(fs::exists(dir / "take" / f)) << f;
+  // The TextGrid holds the phones a, b, a.
+  std::ifstream tg(dir / "take" / "speech.TextGrid");
+  const std::string text((std::istreambuf_iterator<char>(tg)), {});
+  EXPECT_NE(text.find("text = \"b\""), std::string::npos);
+  // One trajectory row per frame: header + frames.
+  std::ifstream tsv(dir / "take" / "ground_truth.tsv");
+  int lines = 0;
+  std::string line, header;
+  std::getline(tsv, header);
+  EXPECT_EQ(header.rfind("time_s\tframe\tjaw1\tlips1", 0), 0u) << header;
+  while (std::getline(tsv, line)) lines += !line.empty();
+  r = testing::RunPlavis("render '" + (dir / "take" / "ground_truth.tsv").string() +
+                         "' --style plf --quiet --audio '" + (dir / "take" / "speech.wav").string() +
+                         "' --out '" + (dir / "plf.mp4").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json p = Probe(dir / "plf.mp4");
+  const json& v = p["streams"][0]["codec_type"] == "video" ? p["streams"][0] : p["streams"][1];
+  EXPECT_EQ(std::stoi(v["nb_read_frames"].get<std::string>()), lines);
+
+  // A frame of the point-light video: white points on black. About 250 flesh points of 2 × 2
+  // px, most of them facing the camera: between 400 and 1600 bright pixels (H.264 smears a
+  // point a little), and nothing else bright.
+  Run("ffmpeg -v error -y -i '" + (dir / "plf.mp4").string() +
+      "' -vf select=eq(n\\,20) -frames:v 1 -f rawvideo -pix_fmt gray '" + (dir / "f.gray").string() + "'");
+  std::ifstream raw(dir / "f.gray", std::ios::binary);
+  const std::string px((std::istreambuf_iterator<char>(raw)), {});
+  ASSERT_EQ(px.size(), 384u * 576u);
+  int bright = 0;
+  for (unsigned char c : px) bright += c > 128;
+  EXPECT_GT(bright, 400);
+  EXPECT_LT(bright, 1600);
+}
+
+TEST(Render, BadTrajectoriesAreClearErrors) {
+  testing::TempDir dir;
+  auto r = testing::RunPlavis("speaker record ada --quiet --out '" + (dir / "take").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "take" / "ground_truth.tsv");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  // A NaN in line 3, column jaw1.
+  {
+    std::string bad = lines[2];
+    const auto t1 = bad.find('\t', bad.find('\t') + 1);
+    const auto t2 = bad.find('\t', t1 + 1);
+    bad = bad.substr(0, t1 + 1) + "nan" + bad.substr(t2);
+    std::string text;
+    for (std::size_t i = 0; i < lines.size(); ++i) text += (i == 2 ? bad : lines[i]) + "\n";
+    testing::WriteText(dir / "nan.tsv", text);
+    r = testing::RunPlavis("render '" + (dir / "nan.tsv").string() + "' --quiet --out '" +
+                           (dir / "x.mp4").string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("nan.tsv:3"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("jaw1"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.mp4"));
+  }
+  // Ten frames (0.2 s) under the whole audio (about 0.6 s).
+  {
+    std::string text;
+    for (std::size_t i = 0; i < 11; ++i) text += lines[i] + "\n";
+    testing::WriteText(dir / "short.tsv", text);
+    r = testing::RunPlavis("render '" + (dir / "short.tsv").string() + "' --quiet --audio '" +
+                           (dir / "take" / "speech.wav").string() + "' --out '" +
+                           (dir / "x.mp4").string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("shorter than its audio"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.mp4"));
+  }
+  r = testing::RunPlavis("render '" + (dir / "take" / "ground_truth.tsv").string() +
+                         "' --style cartoon --out '" + (dir / "x.mp4").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--style: expected plf, gouraud or textured"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace plavis

@@ -1,0 +1,128 @@
+#include "stimuli/set/design.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "stimuli/set/builder.h"
+
+namespace plavis::stimuli {
+namespace {
+
+const std::vector<std::string> kKnown = {"a", "i", "u", "a~", "e", "b", "d", "g", "v", "z",
+                                         "Z", "R", "l", "m", "n", "p", "S"};
+
+TEST(Design, ExperimentOneHas186StimuliPerCondition) {
+  // Thesis 5.4.1.1: 3 vowels × 10 consonants × 6 SNRs + 6 McGurk = 186 per visual condition.
+  const StimulusDesign d = ParseDesign(ExperimentOneDesign(), "exp1", kKnown);
+  const auto plan = PlanStimuli(d);
+  ASSERT_EQ(plan.size(), 3u * 186u);
+  std::map<std::string, int> per_condition;
+  std::set<std::string> ids;
+  int mcgurk = 0;
+  for (const auto& s : plan) {
+    ++per_condition[s.condition];
+    ids.insert(s.id);
+    if (s.mcgurk) {
+      ++mcgurk;
+      EXPECT_EQ(s.audio_consonant, "b");
+      EXPECT_EQ(s.video_consonant, "g");
+      EXPECT_EQ(s.vowel, "a");
+    } else {
+      EXPECT_EQ(s.audio_consonant, s.video_consonant);
+    }
+  }
+  EXPECT_EQ(ids.size(), plan.size());  // unique file stems
+  EXPECT_EQ(per_condition["nil"], 186);
+  EXPECT_EQ(per_condition["natural"], 186);
+  EXPECT_EQ(per_condition["plf"], 186);
+  EXPECT_EQ(mcgurk, 3 * 6);
+  EXPECT_EQ(plan.front().id, "nil_aba_snr-24");
+  EXPECT_EQ(plan[5].id, "nil_aba_snr+06");
+}
+
+TEST(Design, NoiseIsSharedAcrossConditionsAndDiffersAcrossSnrs) {
+  const StimulusDesign d = ParseDesign(ExperimentOneDesign(), "exp1", kKnown);
+  const auto plan = PlanStimuli(d);
+  std::map<std::string, std::uint64_t> seed_of;  // by audio key (id without the condition)
+  std::set<std::uint64_t> distinct;
+  for (const auto& s : plan) {
+    const std::string key = s.id.substr(s.condition.size() + 1);
+    auto [it, inserted] = seed_of.emplace(key, s.noise_seed);
+    if (!inserted) EXPECT_EQ(it->second, s.noise_seed) << s.id;
+    distinct.insert(s.noise_seed);
+  }
+  EXPECT_EQ(distinct.size(), 186u);
+}
+
+TEST(Design, ExperimentTwo) {
+  const StimulusDesign d = ParseDesign(ExperimentTwoDesign(), "exp2", kKnown);
+  EXPECT_EQ(PlanStimuli(d).size(), 30u * 3u);  // no McGurk, SNR {-24, -18, 0}
+}
+
+TEST(Design, BadInputNamesTheKey) {
+  auto message = [](const core::ordered_json& j) {
+    try {
+      ParseDesign(j, "d.json", kKnown);
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{"snr_db", {-24, 61}}}).find("outside [-60, +60]"), std::string::npos);
+  EXPECT_NE(message({{"consonants", {"b", "q"}}}).find("unknown consonant 'q'"), std::string::npos);
+  EXPECT_NE(message({{"colour", 1}}).find("d.json: 'colour': unknown key"), std::string::npos);
+  EXPECT_NE(message({{"containers", {"avi"}}}).find("expected mp4 or webm"), std::string::npos);
+  EXPECT_NE(message({{"conditions", {{{"name", "tex_lin"}}}}}).find("needs 'trajectories'"),
+            std::string::npos);
+  EXPECT_NE(message({{"mcgurk", {{{"audio", "abi"}, {"video", "aga"}}}}}).find("VCV"),
+            std::string::npos);
+  EXPECT_NE(message({{"noise", {{"level_dbfs", 3}}}}).find("below 0 dBFS"), std::string::npos);
+}
+
+TEST(Design, SplitVcvTakesMultiCharacterSymbols) {
+  const VcvParts p = SplitVcv("a~ba~", kKnown);
+  EXPECT_EQ(p.vowel, "a~");
+  EXPECT_EQ(p.consonant, "b");
+  EXPECT_EQ(SplitVcv("uZu", kKnown).consonant, "Z");
+  EXPECT_THROW(SplitVcv("axa", kKnown), core::InputError);
+}
+
+TEST(Landmarks, FromLabels) {
+  corpora::TextGrid tg;
+  tg.xmin = 0;
+  tg.xmax = 0.7;
+  corpora::Tier tier;
+  tier.name = "phones";
+  tier.intervals = {{0, 0.1, ""}, {0.1, 0.3, "a"}, {0.3, 0.38, "b"}, {0.38, 0.6, "a"}, {0.6, 0.7, ""}};
+  tg.tiers.push_back(tier);
+  const VcvLandmarks l = LandmarksFromLabels(tg, "aba");
+  EXPECT_DOUBLE_EQ(l.first_vowel_onset_s, 0.1);
+  EXPECT_DOUBLE_EQ(l.release_s, 0.38);
+  tg.tiers[0].intervals.pop_back();
+  tg.tiers[0].intervals.push_back({0.6, 0.7, "b"});
+  EXPECT_THROW(LandmarksFromLabels(tg, "aba"), core::InputError);
+}
+
+TEST(Landmarks, FromEnvelopeOfTwoToneBursts) {
+  // Tone bursts on [0.1, 0.3] and [0.4, 0.6] s. A 10 ms window reaches half the burst's RMS
+  // when a quarter of it covers the burst, i.e. when it starts at 0.4 − 7.5 ms; with a 110-sample
+  // hop the first such start is 8690 samples, whose centre is (8690 + 110) / 22050 = 0.39909 s.
+  Audio a;
+  a.sample_rate = 22050;
+  a.samples.assign(22050 * 7 / 10, 0.0f);
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    const double t = double(i) / a.sample_rate;
+    if ((t >= 0.1 && t < 0.3) || (t >= 0.4 && t < 0.6))
+      a.samples[i] = static_cast<float>(0.5 * std::sin(2 * M_PI * 200 * t));
+  }
+  const VcvLandmarks l = LandmarksFromEnvelope(a);
+  EXPECT_NEAR(l.release_s, 8800.0 / 22050, 1e-9);
+  EXPECT_NEAR(l.first_vowel_onset_s, 2200.0 / 22050, 1e-9);  // the same rule at 0.1 s
+}
+
+}  // namespace
+}  // namespace plavis::stimuli
