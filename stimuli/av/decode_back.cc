@@ -281,8 +281,6 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool 
       report.audio_duration_s = static_cast<double>(audio_samples) / report.audio_sample_rate;
     }
   }
-  report.av_offset_s = kNaN;
-  report.av_offset_correlation = kNaN;
   if (reference != nullptr && !decoded_mono.empty() && reference->count > 0) {
     const std::vector<float> reference_samples(reference->samples,
                                                reference->samples + reference->count);

@@ -4,6 +4,7 @@
 // audio-video offset. The stimulus builder writes this report to the manifest for every file.
 
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,10 +32,10 @@ struct DecodeReport {
   /// seconds: audio_start_s + lag / reference rate - video_start_s, the lag (whole samples at
   /// the reference's rate) maximising the cross-correlation of the decoded audio (mixed to mono,
   /// resampled to the reference's rate) with the reference. NaN without a reference or audio.
-  double av_offset_s = 0;
+  double av_offset_s = std::numeric_limits<double>::quiet_NaN();
   /// The correlation at that lag normalised by both signals' energies (1 = identical shape);
   /// NaN when av_offset_s is.
-  double av_offset_correlation = 0;
+  double av_offset_correlation = std::numeric_limits<double>::quiet_NaN();
   /// The decoded frames as RGB (BT.601 limited range to full range), if asked for.
   std::vector<core::Image> frames;
 };

@@ -37,7 +37,8 @@ inline std::string Run(const std::string& command) {
   return out;
 }
 
-/// ffprobe's value of one entry ("stream=codec_name") of the stream `selector` ("v:0", "a:0").
+/// ffprobe's value of one entry ("stream=codec_name", possibly followed by more ffprobe options
+/// such as "-read_intervals %+#1") of the stream `selector` ("v:0", "a:0").
 inline std::string Probe(const std::filesystem::path& file, const std::string& selector,
                          const std::string& entry) {
   std::string value =

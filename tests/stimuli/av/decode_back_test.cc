@@ -126,6 +126,8 @@ TEST_P(AvTiming, ClickIsHeardWithTheWhiteFrame) {
   const double click_s = audio_times.front() + ClickStart(heard, 48000) / 48000.0;
   EXPECT_NEAR(click_s - frame_times[white], start_s(), kOffsetTolerance_s)
       << "click at " << click_s << " s, white frame at " << frame_times[white] << " s";
+  RecordProperty("click_error_ms",
+                 std::to_string(1000 * (click_s - frame_times[white] - start_s())));
 }
 
 INSTANTIATE_TEST_SUITE_P(BothContainers, AvTiming,

@@ -58,12 +58,30 @@ TEST(WriteStimulus, Mp4IsH264AacWithTheMoovBoxBeforeMdat) {
   EXPECT_EQ(Probe(path, "a:0", "stream=codec_name"), "aac");
   EXPECT_EQ(Probe(path, "a:0", "stream=sample_rate"), "48000");
   EXPECT_EQ(Probe(path, "a:0", "stream=channels"), "1");
+  // The AAC encoder's 1024 priming samples: the first packet starts 1024 samples early, and the
+  // edit list makes the first decoded sample start at 0.
+  EXPECT_EQ(Probe(path, "a:0", "packet=pts -read_intervals %+#1"), "-1024");
+  EXPECT_EQ(Probe(path, "a:0", "frame=pts -read_intervals %+#2"), "0");  // packet 1: all skipped
   // The track timescale (the stream's time base) is a multiple of 25: 25 · 2^9 = 12800.
   EXPECT_EQ(Probe(path, "v:0", "stream=time_base"), "1/12800");
   // Every frame at k / 25 s exactly.
   const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
   ASSERT_EQ(times.size(), 30u);
   for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k / 25.0, 1e-6);
+}
+
+// 30000/1001 frames/s: the track timescale is 30000 (>= 10000, so not doubled) and frame k is at
+// k · 1001 / 30000 s exactly.
+TEST(WriteStimulus, Mp4KeepsAFractionalFrameRateExact) {
+  const plavis::testing::TempDir dir;
+  const EncodedVideo video = Encode(Container::kMp4, FlashFrames(64, 48, 12, -1), {30000, 1001});
+  const auto path = dir / "ntsc.mp4";
+  WriteStimulus(path, video, nullptr);
+  EXPECT_EQ(Probe(path, "v:0", "stream=time_base"), "1/30000");
+  EXPECT_EQ(Probe(path, "v:0", "stream=r_frame_rate"), "30000/1001");
+  const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
+  ASSERT_EQ(times.size(), 12u);
+  for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k * 1001 / 30000.0, 1e-6);
 }
 
 // VP9 yuv420p + Opus in a WebM: EBML magic 1A 45 DF A3 and the DocType element (ID 42 82,
@@ -84,6 +102,12 @@ TEST(WriteStimulus, WebmIsVp9OpusWithTheWebmDocType) {
   EXPECT_EQ(Probe(path, "v:0", "stream=r_frame_rate"), "50/1");
   EXPECT_EQ(Probe(path, "a:0", "stream=codec_name"), "opus");
   EXPECT_EQ(Probe(path, "a:0", "stream=sample_rate"), "48000");
+  // CodecDelay (ID 56 AA, size 0x83) = libopus's 312-sample pre-skip at 48 kHz = 6 500 000 ns
+  // = 0x632EA0; the demuxer puts the first block 6.5 ms (rounded to -7 ms) before 0 and the
+  // decoder's first sample at 0.
+  EXPECT_NE(bytes.find(std::string("\x56\xaa\x83\x63\x2e\xa0", 6)), std::string::npos);
+  EXPECT_EQ(Probe(path, "a:0", "packet=pts -read_intervals %+#1"), "-7");
+  EXPECT_EQ(Probe(path, "a:0", "frame=pts -read_intervals %+#1"), "0");
   const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
   ASSERT_EQ(times.size(), 50u);
   for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k / 50.0, 1e-6);
