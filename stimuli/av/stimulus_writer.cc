@@ -113,8 +113,10 @@ std::vector<float> PrepareAudio(const std::string& context, const EncodedVideo& 
     throw core::InputError(context + ": audio: " + std::to_string(audio.count) +
                            " samples announced but no data");
   }
-  if (!std::isfinite(audio.start_s)) {
-    throw core::InputError(context + ": audio start_s: expected a finite number of seconds");
+  if (!std::isfinite(audio.start_s) || std::abs(audio.start_s) > video.duration_s()) {
+    throw core::InputError(context + ": audio start_s " + std::to_string(audio.start_s) +
+                           ": expected at most the video's duration (" +
+                           std::to_string(video.duration_s()) + " s) either way");
   }
   for (std::size_t i = 0; i < audio.count; ++i) {
     if (!std::isfinite(audio.samples[i])) {

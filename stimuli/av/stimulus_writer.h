@@ -17,7 +17,7 @@ struct AudioInput {
   /// When the audio's first sample is heard, relative to the first video frame, in seconds
   /// (0 = together; McGurk and asynchrony sweeps move it). Positive: that much silence is put
   /// before the audio. Negative: the first -start_s seconds of the audio are dropped. Rounded
-  /// to the nearest sample at the output rate.
+  /// to the nearest sample at the output rate; |start_s| may not exceed the video's duration.
   double start_s = 0;
 };
 

@@ -168,6 +168,9 @@ TEST(WriteStimulus, RejectsBadAudio) {
               std::string::npos);
   }
   samples[7] = 0;
+  audio.start_s = 0.5;  // the video lasts 0.4 s
+  EXPECT_THROW(WriteStimulus(dir / "a.webm", video, &audio), core::InputError);
+  audio.start_s = 0;
   AudioOptions options;
   options.sample_rate = 44100;
   try {
