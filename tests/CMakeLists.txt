@@ -22,7 +22,7 @@ plavis_add_test(NAME tracker_tests SOURCES ${PLAVIS_TRACKER_TESTS} DEPS ${PLAVIS
 file(GLOB PLAVIS_SPEAKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/speaker/*_test.cc)
 if(TARGET plavis_corpora_speaker)
   plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS}
-    DEPS plavis::corpora_speaker plavis::tracker_build nlohmann_json::nlohmann_json)
+    DEPS plavis::corpora_speaker plavis::tracker_build plavis::tracker_fit nlohmann_json::nlohmann_json)
   add_dependencies(speaker_tests plavis)
 endif()
 

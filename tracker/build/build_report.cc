@@ -7,6 +7,7 @@
 #include "core/image.h"
 #include "core/text.h"
 #include "tracker/build/model_builder.h"
+#include "tracker/model/face_mesh.h"
 #include "tracker/model/preview.h"
 
 namespace plavis::tracker {
@@ -153,6 +154,8 @@ void WriteModelFolder(const BuildResult& result, const SessionData& session, con
   core::AtomicDirectory out(dir);
   const fs::path& stage = out.staging();
   SaveShapeModel(result.pca.model, stage);
+  // The face surface of the point-light renderer (SPEC.md 5.2.3), built once on X0.
+  SaveFaceMesh(BuildFaceMesh(result.pca.model), result.pca.model, stage / "mesh.tsv");
   fs::create_directories(stage / "nomograms");
   PreviewOptions fit;
   fit.mm_per_px = 0;  // framed on the model's mean posture

@@ -1,0 +1,189 @@
+#include "corpora/speaker/utterance.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace plavis::speaker {
+namespace {
+
+enum class Kind { kSilence, kVowel, kConsonant };
+
+constexpr int kVowelCount = 14;  // KnownPhonemes(): the 14 vowels, then the consonants
+
+Kind KindOf(const TimedPhone& phone, std::size_t index) {
+  if (phone.sampa.empty() || phone.sampa == "_") return Kind::kSilence;
+  const auto& known = KnownPhonemes();
+  const auto it = std::find(known.begin(), known.end(), phone.sampa);
+  if (it == known.end()) {
+    // TargetOf's message lists the known phonemes.
+    try {
+      TargetOf(phone.sampa);
+    } catch (const core::InputError& e) {
+      throw core::InputError(core::Format("phone %zu ('%s'): ", index + 1, phone.sampa.c_str()) +
+                             e.what());
+    }
+    throw core::InputError(
+        core::Format("phone %zu ('%s'): not a single phoneme", index + 1, phone.sampa.c_str()));
+  }
+  return it - known.begin() < kVowelCount ? Kind::kVowel : Kind::kConsonant;
+}
+
+struct Keyframe {
+  double t;
+  Controls c;
+};
+
+Controls Blend(const Controls& a, const Controls& b, double s) {
+  const auto mix = [s](double x, double y) { return x + (y - x) * s; };
+  Controls c;
+  c.jaw_open_deg = mix(a.jaw_open_deg, b.jaw_open_deg);
+  c.jaw_protrusion_mm = mix(a.jaw_protrusion_mm, b.jaw_protrusion_mm);
+  c.lip_rounding = mix(a.lip_rounding, b.lip_rounding);
+  c.lip_protrusion_mm = mix(a.lip_protrusion_mm, b.lip_protrusion_mm);
+  c.lower_lip_raise_mm = mix(a.lower_lip_raise_mm, b.lower_lip_raise_mm);
+  c.upper_lip_raise_mm = mix(a.upper_lip_raise_mm, b.upper_lip_raise_mm);
+  c.smile = mix(a.smile, b.smile);
+  c.larynx_mm = mix(a.larynx_mm, b.larynx_mm);
+  return c;
+}
+
+bool Bilabial(const std::string& sampa) { return sampa == "p" || sampa == "b" || sampa == "m"; }
+
+}  // namespace
+
+std::string ArticulationOptions::Check() const {
+  if (!(fps > 0) || !std::isfinite(fps)) {
+    return core::Format("articulation: fps = %g, expected > 0", fps);
+  }
+  if (!(rest_lead_s >= 0) || !std::isfinite(rest_lead_s)) {
+    return core::Format("articulation: rest_lead_s = %g, expected >= 0", rest_lead_s);
+  }
+  if (!(closure_hold_fraction >= 0 && closure_hold_fraction < 1)) {
+    return core::Format("articulation: closure_hold_fraction = %g, expected in [0, 1)",
+                        closure_hold_fraction);
+  }
+  return {};
+}
+
+std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double duration_s,
+                                   const ArticulationOptions& options) {
+  if (const std::string problem = options.Check(); !problem.empty()) {
+    throw core::InputError(problem);
+  }
+  if (!(duration_s > 0) || !std::isfinite(duration_s)) {
+    throw core::InputError(core::Format("utterance: duration %g s, expected > 0", duration_s));
+  }
+  // The phones, checked, with the uncovered time as silences.
+  std::vector<TimedPhone> seq;
+  std::vector<Kind> kinds;
+  double previous_end = 0;
+  for (std::size_t i = 0; i < phones.size(); ++i) {
+    const TimedPhone& p = phones[i];
+    const std::string name = core::Format("phone %zu ('%s')", i + 1, p.sampa.c_str());
+    if (!(p.end_s > p.start_s) || !std::isfinite(p.start_s) || !std::isfinite(p.end_s)) {
+      throw core::InputError(
+          core::Format("%s: [%g, %g] s, expected start < end", name.c_str(), p.start_s, p.end_s));
+    }
+    if (p.start_s < previous_end - 1e-9) {
+      throw core::InputError(core::Format(
+          "%s: starts at %g s, before the previous phone ends (%g s): phones must be in order "
+          "and must not overlap",
+          name.c_str(), p.start_s, previous_end));
+    }
+    if (p.start_s < 0 || p.end_s > duration_s + 1e-9) {
+      throw core::InputError(core::Format("%s: [%g, %g] s lies outside the utterance [0, %g] s",
+                                          name.c_str(), p.start_s, p.end_s, duration_s));
+    }
+    const Kind kind = KindOf(p, i);
+    if (p.start_s > previous_end + 1e-9) {
+      seq.push_back({previous_end, p.start_s, ""});
+      kinds.push_back(Kind::kSilence);
+    }
+    seq.push_back(p);
+    kinds.push_back(kind);
+    previous_end = p.end_s;
+  }
+  if (previous_end < duration_s - 1e-9) {
+    seq.push_back({previous_end, duration_s, ""});
+    kinds.push_back(Kind::kSilence);
+  }
+
+  // Keyframes.
+  const Controls rest = TargetOf("rest");
+  std::vector<Keyframe> keys;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const TimedPhone& p = seq[i];
+    const double centre = (p.start_s + p.end_s) / 2;
+    switch (kinds[i]) {
+      case Kind::kSilence: {
+        double a = p.start_s <= 1e-9 ? 0.0 : p.start_s + options.rest_lead_s;
+        double b = p.end_s >= duration_s - 1e-9 ? duration_s : p.end_s - options.rest_lead_s;
+        if (a > b) a = b = centre;
+        keys.push_back({a, rest});
+        if (b > a) keys.push_back({b, rest});
+        break;
+      }
+      case Kind::kVowel:
+        keys.push_back({centre, TargetOf(p.sampa)});
+        break;
+      case Kind::kConsonant: {
+        // Context: the next vowel before a silence, else the previous one, else [9].
+        std::string vowel;
+        for (std::size_t j = i + 1; j < seq.size() && kinds[j] != Kind::kSilence; ++j) {
+          if (kinds[j] == Kind::kVowel) {
+            vowel = seq[j].sampa;
+            break;
+          }
+        }
+        for (std::size_t j = i; vowel.empty() && j-- > 0 && kinds[j] != Kind::kSilence;) {
+          if (kinds[j] == Kind::kVowel) vowel = seq[j].sampa;
+        }
+        if (vowel.empty()) vowel = "9";
+        const Controls target = TargetOf(vowel + p.sampa + vowel);
+        if (Bilabial(p.sampa) && options.closure_hold_fraction > 0) {
+          const double half = options.closure_hold_fraction * (p.end_s - p.start_s) / 2;
+          keys.push_back({centre - half, target});
+          keys.push_back({centre + half, target});
+        } else {
+          keys.push_back({centre, target});
+        }
+        break;
+      }
+    }
+  }
+
+  const auto frames = static_cast<std::size_t>(std::ceil(duration_s * options.fps - 1e-9));
+  std::vector<Controls> out;
+  out.reserve(frames);
+  std::size_t next = 0;  // first keyframe after t
+  for (std::size_t k = 0; k < frames; ++k) {
+    const double t = static_cast<double>(k) / options.fps;
+    while (next < keys.size() && keys[next].t <= t) ++next;
+    if (next == 0) {
+      out.push_back(keys.front().c);
+    } else if (next == keys.size()) {
+      out.push_back(keys.back().c);
+    } else {
+      const Keyframe& a = keys[next - 1];
+      const Keyframe& b = keys[next];
+      const double tau = (t - a.t) / (b.t - a.t);
+      const double s = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+      out.push_back(Blend(a.c, b.c, s));
+    }
+  }
+  return out;
+}
+
+std::vector<Posture> ArticulateTrack(const VirtualSpeaker& speaker,
+                                     const std::vector<Controls>& controls,
+                                     std::uint64_t token_seed) {
+  std::vector<Posture> out;
+  out.reserve(controls.size());
+  for (const Controls& c : controls) out.push_back(speaker.Articulate(c, token_seed));
+  return out;
+}
+
+}  // namespace plavis::speaker
