@@ -6,14 +6,21 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <map>
+#include <set>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "corpora/speaker/recording_session.h"
 #include "tests/test_util.h"
 #include "tracker/build/model_builder.h"
 #include "tracker/fit/ground_truth.h"
+#include "tracker/model/face_mesh.h"
 
 namespace plavis::speaker {
 namespace {
@@ -73,7 +80,7 @@ TEST(ControlTrack, ClosedLipsAtTheCentreOfBAndOpenJawOnA) {
   const double gap_a = InnerLipGap(speaker, speaker.Articulate(track[14]));
   EXPECT_LE(gap_b, 0.5);  // the bar for a closure
   EXPECT_GT(gap_a, 8.0);  // SPEC 7: lip opening about 20 mm on [a]; at least well open
-  std::cout << "inner lip gap: [b] " << gap_b << " mm, [a] " << gap_a << " mm\n";
+  std::cout << core::Format("inner lip gap: [b] %.3f mm, [a] %.3f mm\n", gap_b, gap_a);
 }
 
 TEST(ControlTrack, RoundingKeptThroughConsonantsAndAnticipated) {
@@ -151,21 +158,74 @@ TEST(ArticulateTrack, OneTokenForTheWholeUtterance) {
   EXPECT_GT((postures[0].points - speaker.Articulate(track[0], 18).points).norm(), 1e-3);
 }
 
-/// The model built from the virtual studio, once for the end-to-end test.
+/// The model built from the virtual studio, once for the tests below.
 class UtteranceInversion : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    testing::TempDir dir;
-    RecordSession(VirtualSpeaker(), StudioOptions{}, dir / "session", true);
-    const tracker::SessionData session = tracker::ReadSession(dir / "session");
+    dir_ = new testing::TempDir();
+    RecordSession(VirtualSpeaker(), StudioOptions{}, *dir_ / "session", true);
+    session_ = new tracker::SessionData(tracker::ReadSession(*dir_ / "session"));
     tracker::BuildOptions options;
     options.quiet = true;
-    model_ = new tracker::ShapeModel(tracker::BuildModel(session, options).pca.model);
+    result_ = new tracker::BuildResult(tracker::BuildModel(*session_, options));
+    model_ = &result_->pca.model;
   }
-  static void TearDownTestSuite() { delete model_; }
-  static tracker::ShapeModel* model_;
+  static void TearDownTestSuite() {
+    delete result_;
+    delete session_;
+    delete dir_;
+  }
+  static testing::TempDir* dir_;
+  static tracker::SessionData* session_;
+  static tracker::BuildResult* result_;
+  static const tracker::ShapeModel* model_;
 };
-tracker::ShapeModel* UtteranceInversion::model_ = nullptr;
+testing::TempDir* UtteranceInversion::dir_ = nullptr;
+tracker::SessionData* UtteranceInversion::session_ = nullptr;
+tracker::BuildResult* UtteranceInversion::result_ = nullptr;
+const tracker::ShapeModel* UtteranceInversion::model_ = nullptr;
+
+TEST_F(UtteranceInversion, ModelFolderCarriesTheFaceMeshWithTheMouthOpen) {
+  tracker::WriteModelFolder(*result_, *session_, *dir_ / "model");
+  ASSERT_TRUE(std::filesystem::exists(*dir_ / "model" / "mesh.tsv"));
+  const tracker::FaceMesh mesh = tracker::LoadFaceMesh(*dir_ / "model", *model_);
+  EXPECT_EQ(mesh.triangles, tracker::BuildFaceMesh(*model_).triangles);
+  std::map<std::pair<int, int>, int> uses;
+  std::set<int> vertices;
+  for (const auto& t : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[e], b = t[(e + 1) % 3];
+      ++uses[{std::min(a, b), std::max(a, b)}];
+      vertices.insert(a);
+    }
+  }
+  EXPECT_FALSE(vertices.count(model_->PointIndex("LT")));
+  EXPECT_FALSE(vertices.count(model_->PointIndex("upper_incisors")));
+  // A face with an open mouth is a disk with one hole: V − E + F = 0, no edge in three
+  // triangles, and the inner lip contour is the hole's border.
+  EXPECT_EQ(static_cast<long>(vertices.size()) - static_cast<long>(uses.size()) +
+                static_cast<long>(mesh.triangles.size()),
+            0);
+  for (const auto& [edge, n] : uses) EXPECT_LE(n, 2);
+  for (int k = 0; k < 12; ++k) {
+    const int a = model_->PointIndex(core::Format("lip_inner_%02d", k));
+    const int b = model_->PointIndex(core::Format("lip_inner_%02d", (k + 1) % 12));
+    const std::pair<int, int> edge(std::min(a, b), std::max(a, b));
+    EXPECT_EQ(uses[edge], 1) << k;
+  }
+  // Outward: on the front of the face (centroid ahead of the incisors) normals point to +z.
+  const Eigen::Matrix3Xd x = model_->SynthesizePoints(Eigen::VectorXd::Zero(7));
+  int front = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = x.col(t[0]), b = x.col(t[1]), c = x.col(t[2]);
+    if ((a + b + c).z() / 3 < 0) continue;
+    ++front;
+    EXPECT_GT((b - a).cross(c - a).z(), 0);
+  }
+  EXPECT_GT(front, 100);
+  std::cout << core::Format("face mesh: %zu triangles on %zu of %d points\n", mesh.triangles.size(),
+                            vertices.size(), model_->point_count());
+}
 
 TEST_F(UtteranceInversion, WorldAbaIsInvertedWithinTheModellingError) {
   const VirtualSpeaker speaker;
@@ -187,13 +247,17 @@ TEST_F(UtteranceInversion, WorldAbaIsInvertedWithinTheModellingError) {
     for (int i = 0; i < model_->point_count(); ++i) x.col(i) = posture.points.col(column[i]);
     frames.push_back(std::move(x));
   }
+  const auto clock = std::chrono::steady_clock::now();
   const tracker::Trajectory t = tracker::GroundTruthTrajectory(*model_, frames, kFps);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock).count();
   ASSERT_EQ(t.frames.size(), 45u);
   // Every frame within the thesis's bar for the modelling error of a viseme (< 1 mm).
-  double worst = 0, sum = 0;
+  double worst = 0, sum = 0, evals = 0;
   for (const auto& f : t.frames) {
     worst = std::max(worst, f.cost);
     sum += f.cost;
+    evals += f.evals / 45.0;
   }
   EXPECT_LT(worst, 1.0);
   // jaw1 follows the world's jaw opening (the build's correlation over the visemes: 0.99).
@@ -208,9 +272,32 @@ TEST_F(UtteranceInversion, WorldAbaIsInvertedWithinTheModellingError) {
     sja += dj * da;
   }
   const double r = sja / std::sqrt(sjj * saa);
+  tracker::SmoothingOptions raw_options;
+  raw_options.half_width = 0;
+  const tracker::Trajectory raw =
+      tracker::GroundTruthTrajectory(*model_, frames, kFps, raw_options);
+  double raw_sum = 0, raw_worst = 0;
+  for (const auto& f : raw.frames) {
+    raw_sum += f.cost;
+    raw_worst = std::max(raw_worst, f.cost);
+  }
+  std::cout << core::Format("unsmoothed inversion: RMS per frame mean %.3f mm, max %.3f mm\n",
+                            raw_sum / 45, raw_worst);
+  // Through the file format too (what the renderer will read).
+  tracker::WriteTrajectory(t, *dir_ / "aba.tsv");
+  const tracker::Trajectory back =
+      tracker::ReadTrajectory(*dir_ / "aba.tsv", model_->parameter_names());
+  EXPECT_NEAR(back.FrameRate(), kFps, 1e-9);
+  EXPECT_EQ(back.frames[20].alpha, t.frames[20].alpha);
+  for (int k = 0; k < 45; k += 4) {
+    std::cout << core::Format("  frame %d: jaw_open %.2f deg, jaw1 %.3f, RMS %.3f mm\n", k, jaw[k],
+                              t.frames[k].alpha(0), t.frames[k].cost);
+  }
   EXPECT_GT(r, 0.95);
-  std::cout << "[aba] inversion: RMS per frame mean " << sum / 45 << " mm, max " << worst
-            << " mm; corr(jaw1, jaw_open_deg) = " << r << "\n";
+  std::cout << core::Format(
+      "[aba] inversion: RMS per frame mean %.3f mm, max %.3f mm; corr(jaw1, jaw_open_deg) = "
+      "%.4f; %.1f evaluations per frame, %.4f s for 45 frames\n",
+      sum / 45, worst, r, evals, seconds);
 }
 
 }  // namespace

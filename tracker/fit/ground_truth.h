@@ -13,14 +13,17 @@
 
 namespace plavis::tracker {
 
-/// The temporal filter: a centred binomial kernel of 2·half_width + 1 taps,
-/// C(2h, k) / 4^h (h = 2: [1 4 6 4 1] / 16, a gain of 1 at 0 Hz and a −3 dB point near
-/// 0.13 fs, i.e. 6.6 Hz at 50 Hz: it takes out the frame-to-frame jitter of the labelling and
-/// keeps the articulatory movements, below about 5 Hz). At the ends the series is continued
-/// by point reflection (x[−k] = 2 x[0] − x[k]), so that constants and ramps pass unchanged up
-/// to the ends and the end samples are kept as they are. half_width = 0: no smoothing.
+/// The temporal filter: a centred binomial kernel of 2·half_width + 1 taps, C(2h, k) / 4^h,
+/// gain cos^(2h)(π f / fs). Default h = 1, [1 2 1] / 4: −3 dB at 0.18 fs (9.1 Hz at 50 Hz),
+/// white noise variance × 0.375; h = 2, [1 4 6 4 1] / 16: −3 dB at 0.13 fs (6.5 Hz), × 0.27.
+/// h = 1 because on the virtual speaker's noise-free [aba] the inversion's RMS error per
+/// frame rises from 0.53 mm (max, unsmoothed) to 0.54 mm with h = 1 but to 0.68 mm with
+/// h = 2 (the lips close within 5 frames): the light smoothing of the thesis is meant to take
+/// out the labelling jitter, not the articulation (docs/notes-fit.md). At the ends the series
+/// is continued by point reflection (x[−k] = 2 x[0] − x[k]), so that constants and ramps pass
+/// unchanged up to the ends and the end samples are kept as they are. h = 0: no smoothing.
 struct SmoothingOptions {
-  int half_width = 2;
+  int half_width = 1;
   InversionOptions inversion;  ///< for every frame
   /// Empty when valid; else the parameter at fault and what is expected.
   std::string Check() const;

@@ -14,6 +14,12 @@
 namespace plavis::tracker {
 namespace {
 
+SmoothingOptions Binomial4() {
+  SmoothingOptions o;
+  o.half_width = 2;
+  return o;
+}
+
 TEST(Smoothing, TapsAreTheBinomialRow) {
   const std::vector<double> expected = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
   EXPECT_EQ(BinomialTaps(2), expected);
@@ -24,16 +30,17 @@ TEST(Smoothing, TapsAreTheBinomialRow) {
 TEST(Smoothing, ConstantAndRampPassUnchangedUpToTheEnds) {
   Eigen::MatrixXd series(9, 2);
   for (int k = 0; k < 9; ++k) series.row(k) << 3.5, -2.0 + 0.75 * k;
-  const Eigen::MatrixXd out = SmoothSeries(series, {});
-  EXPECT_TRUE(testing::MatrixNear(out, series, 1e-12));
+  EXPECT_TRUE(testing::MatrixNear(SmoothSeries(series, {}), series, 1e-12));
+  EXPECT_TRUE(testing::MatrixNear(SmoothSeries(series, Binomial4()), series, 1e-12));
   // A series shorter than the kernel reflects more than once, still a ramp.
-  EXPECT_TRUE(testing::MatrixNear(SmoothSeries(series.topRows(2), {}), series.topRows(2), 1e-12));
+  EXPECT_TRUE(
+      testing::MatrixNear(SmoothSeries(series.topRows(2), Binomial4()), series.topRows(2), 1e-12));
 }
 
-TEST(Smoothing, ImpulseGivesTheTapsAndCurvatureIsFlattened) {
+TEST(Smoothing, ImpulseGivesTheTapsAndEndSamplesAreKept) {
   Eigen::MatrixXd impulse = Eigen::MatrixXd::Zero(21, 1);
   impulse(10, 0) = 1;
-  const Eigen::MatrixXd out = SmoothSeries(impulse, {});
+  const Eigen::MatrixXd out = SmoothSeries(impulse, Binomial4());
   Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(21, 1);
   expected.block(8, 0, 5, 1) << 1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0;
   EXPECT_TRUE(testing::MatrixNear(out, expected, 1e-15));
@@ -41,13 +48,19 @@ TEST(Smoothing, ImpulseGivesTheTapsAndCurvatureIsFlattened) {
   // (1·(2·1 − 0) + 4·1 + 6·0 + 4·0 + 1·0)/16 at index 1 = 6/16).
   Eigen::MatrixXd first = Eigen::MatrixXd::Zero(21, 1);
   first(0, 0) = 1;
-  const Eigen::MatrixXd f = SmoothSeries(first, {});
+  const Eigen::MatrixXd f = SmoothSeries(first, Binomial4());
   EXPECT_DOUBLE_EQ(f(0, 0), 1.0);
   EXPECT_DOUBLE_EQ(f(1, 0), 6 / 16.0);
   EXPECT_DOUBLE_EQ(f(2, 0), 1 / 16.0);
   SmoothingOptions none;
   none.half_width = 0;
   EXPECT_EQ(SmoothSeries(impulse, none), impulse);
+  // The default, [1 2 1] / 4.
+  const Eigen::MatrixXd d = SmoothSeries(impulse, {});
+  EXPECT_DOUBLE_EQ(d(9, 0), 0.25);
+  EXPECT_DOUBLE_EQ(d(10, 0), 0.5);
+  EXPECT_DOUBLE_EQ(d(11, 0), 0.25);
+  EXPECT_EQ(d.sum(), 1.0);
 }
 
 TEST(GroundTruthTrajectory, RampOfParametersComesBackExactly) {
@@ -86,7 +99,7 @@ TEST(GroundTruthTrajectory, OneFrameOffGivesTheTapsAndItsResidual) {
   Eigen::VectorXd bump = base;
   bump(0) += 1;  // jaw1 one σ higher on frame 5 only
   frames[5] = model.SynthesizePoints(bump);
-  SmoothingOptions o;
+  SmoothingOptions o = Binomial4();
   o.inversion.prior = 0;
   const Trajectory t = GroundTruthTrajectory(model, frames, 50, o);
   const double taps[11] = {0, 0, 0, 1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0, 0, 0, 0};
