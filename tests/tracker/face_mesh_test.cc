@@ -107,6 +107,24 @@ TEST(FaceMesh, GridGivesTwoTrianglesPerCellOutwardAndSkipsTheIncisors) {
   ExpectOutward(model, mesh);
 }
 
+TEST(FaceMesh, ExactGridWithCollinearBordersAndCocircularCells) {
+  // The degenerate case of Delaunay: rows and columns exactly collinear, every cell's four
+  // corners on one circle. Still a triangulation of the 6 × 6 cells (2 per cell, whichever
+  // diagonal), with no zero-area triangle.
+  std::vector<std::pair<ModelPoint, Eigen::Vector3d>> points;
+  for (int r = 0; r < 7; ++r) {
+    for (int c = 0; c < 7; ++c) {
+      points.push_back({{"g" + std::to_string(r) + std::to_string(c), {"bead"}},
+                        OnCylinder(10.0 * (c - 3), 10.0 * (r - 3))});
+    }
+  }
+  const ShapeModel model = ModelOf(points);
+  const FaceMesh mesh = BuildFaceMesh(model);
+  EXPECT_EQ(mesh.triangles.size(), 72u);
+  for (const auto& [edge, n] : EdgeUses(mesh)) EXPECT_LE(n, 2);
+  ExpectOutward(model, mesh);
+}
+
 TEST(FaceMesh, FarPointOnTheBorderIsErodedAway) {
   auto points = Grid();
   // 60 mm beyond the grid's corner: its triangles have border edges of ≥ 60 mm, far above

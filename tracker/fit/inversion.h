@@ -24,8 +24,8 @@ struct InversionOptions {
   /// Weight (mm² per σ²) of a weak ridge prior on α. It keeps α defined when the present
   /// points do not constrain every parameter (e.g. no throat point: lar1) and costs almost
   /// nothing otherwise: a parameter that moves the points by s mm per σ in all
-  /// (s² = ||M_k||²) is pulled towards 0 by about the fraction prior / s², 1e-5 or less for
-  /// the virtual speaker's model (docs/notes-fit.md).
+  /// (s² = ||M_k||²) is pulled towards 0 by about the fraction prior / s²: from 6e-7 (jaw1,
+  /// s² = 1562 mm²) to 1.3e-5 (lips4, 75 mm²) for the virtual speaker's model.
   double prior = 1e-3;
   LevenbergMarquardtOptions lm;
   /// Empty when valid; else the parameter at fault and what is expected.

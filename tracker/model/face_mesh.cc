@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -36,6 +37,11 @@ Cell MakeCell(const std::vector<Eigen::Vector2d>& p, int a, int b, int c) {
   const Eigen::Vector2d ab = p[b] - p[a], ac = p[c] - p[a];
   const double d = 2 * (ab.x() * ac.y() - ab.y() * ac.x());
   const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
+  if (std::abs(d) <= 1e-12 * std::sqrt(ab2 * ac2)) {
+    // Collinear (a point on the line of a hull edge): a circle through infinity, so that the
+    // next point inserted removes the cell; one left at the end is dropped by the caller.
+    return Cell{{a, b, c}, p[a], std::numeric_limits<double>::infinity()};
+  }
   const Eigen::Vector2d rel((ac.y() * ab2 - ab.y() * ac2) / d, (ab.x() * ac2 - ac.x() * ab2) / d);
   return Cell{{a, b, c}, p[a] + rel, rel.squaredNorm()};
 }
@@ -79,7 +85,7 @@ std::vector<std::array<int, 3>> Delaunay(std::vector<Eigen::Vector2d> p) {
   }
   std::vector<std::array<int, 3>> out;
   for (const Cell& c : cells) {
-    if (c.v[0] < n && c.v[1] < n && c.v[2] < n) out.push_back(c.v);
+    if (c.v[0] < n && c.v[1] < n && c.v[2] < n && std::isfinite(c.radius2)) out.push_back(c.v);
   }
   return out;
 }
