@@ -15,6 +15,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "core/text.h"
 #include "corpora/speaker/recording_session.h"
 #include "tests/test_util.h"
@@ -283,6 +284,26 @@ TEST_F(UtteranceInversion, WorldAbaIsInvertedWithinTheModellingError) {
   }
   std::cout << core::Format("unsmoothed inversion: RMS per frame mean %.3f mm, max %.3f mm\n",
                             raw_sum / 45, raw_worst);
+  // With labelling-like noise on the points (N(0, 0.15 mm) per coordinate, about the studio's
+  // triangulation error), the error of the delivered posture against the world's own points.
+  core::Rng rng(1);
+  std::vector<Eigen::Matrix3Xd> noisy = frames;
+  for (auto& f : noisy) {
+    for (Eigen::Index k = 0; k < f.size(); ++k) f.data()[k] += 0.15 * core::Gaussian(rng);
+  }
+  for (int h : {0, 1, 2}) {
+    tracker::SmoothingOptions o;
+    o.half_width = h;
+    const tracker::Trajectory n = tracker::GroundTruthTrajectory(*model_, noisy, kFps, o);
+    double truth_error = 0;
+    for (int k = 0; k < 45; ++k) {
+      truth_error +=
+          tracker::RmsResidual(*model_, n.frames[k].alpha, n.frames[k].pose, frames[k]) / 45;
+    }
+    EXPECT_LT(truth_error, 1.0) << h;
+    std::cout << core::Format("noisy points, h = %d: RMS against the world's points %.3f mm\n", h,
+                              truth_error);
+  }
   // Through the file format too (what the renderer will read).
   tracker::WriteTrajectory(t, *dir_ / "aba.tsv");
   const tracker::Trajectory back =
