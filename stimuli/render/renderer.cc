@@ -664,7 +664,10 @@ core::Image Renderer::PointLight(const RenderMesh& depth_mesh, const PointLightP
   gpu_->points.Use();
   gpu_->points.SetMatrix("clip_from_world", frame.clip_from_world);
   gpu_->points.SetVector("camera", frame.camera);
-  gpu_->points.SetFloat("offset_mm", options.depth_offset_mm);
+  // A large dot is a disc standing on the skin: on a sloped surface its far side would sink
+  // into the skin, so the offset grows with the dot's radius beyond that of a 1 mm dot.
+  const double radius_mm = size / (2 * view_.px_per_mm);
+  gpu_->points.SetFloat("offset_mm", options.depth_offset_mm + 2 * std::max(0.0, radius_mm - 0.5));
   gpu_->points.SetInt("round_dots", classic ? 1 : 0);
   if (!dots.empty()) gpu_->DrawPoints(dots);
   return context_->ReadPixels();

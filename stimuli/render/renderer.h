@@ -52,7 +52,7 @@ struct View {
   double px_per_mm = 2.0;
   /// The skull-frame point at the image centre (mm): below the nose tip and behind it, so that
   /// the image holds the face from the hairline to the chin and the top of the neck (fig. 5.2).
-  Eigen::Vector3d centre{0, 5, 10};
+  Eigen::Vector3d centre{0, 20, 10};
   /// Distance of the perspective camera from `centre` (mm).
   double distance_mm = 1000;
 };
@@ -97,7 +97,8 @@ struct PointLightOptions {
   core::Rgb colour{255, 255, 255};
   core::Rgb background{0, 0, 0};
   /// Each point is moved this far towards the camera before the depth test (its projection is
-  /// unchanged), so that a point lying on the surface is not hidden by its own triangles.
+  /// unchanged), so that a point lying on the surface is not hidden by its own triangles. Dots
+  /// larger than 1 mm get 2 × (radius − 0.5 mm) more, so that a large dot on a slope is whole.
   double depth_offset_mm = 1.0;
   bool draw_incisors = true;
   /// Throws InputError naming the field when a value is out of range.
