@@ -150,6 +150,37 @@ TEST(NaturalFilm, BeadsShowOnlyInTheBeadsLook) {
   EXPECT_TRUE(tele.VisibleBeads(rest).empty());
 }
 
+// Projects a labelled point of the rest posture with a view's camera.
+Eigen::Vector2d Pixel(const stimuli::View& view, std::string_view name) {
+  const Posture rest = Speaker().Articulate(TargetOf("rest"));
+  return tracker::Project(stimuli::ViewCamera(view).P, rest.points.col(Index(name))).value();
+}
+
+TEST(NaturalFilm, PresentationViewFramesTheWholeFace) {
+  // Fig. 5.2: from the forehead to the chin and the top of the neck, the cheeks inside, with a
+  // margin of 20 px; the face turned −10° puts the nose tip left of the nose bridge.
+  const stimuli::View view = PresentationView();
+  for (const char* name :
+       {"forehead_c", "menton", "zygion_l", "zygion_r", "under_chin_00", "temple_l", "temple_r"}) {
+    const Eigen::Vector2d uv = Pixel(view, name);
+    EXPECT_GT(uv.x(), 20) << name;
+    EXPECT_LT(uv.x(), view.width - 20) << name;
+    EXPECT_GT(uv.y(), 20) << name;
+    EXPECT_LT(uv.y(), view.height - 20) << name;
+  }
+  EXPECT_LT(Pixel(view, "pronasale").x(), Pixel(view, "nasion").x() - 5);
+  // The closer teleconference framing keeps brows and chin, and is 1.5 times larger.
+  const stimuli::View tele = TeleconferenceView();
+  for (const char* name : {"brow_l", "brow_r", "menton"}) {
+    const Eigen::Vector2d uv = Pixel(tele, name);
+    EXPECT_GT(uv.y(), 20) << name;
+    EXPECT_LT(uv.y(), tele.height - 20) << name;
+  }
+  const double presentation_height = Pixel(view, "menton").y() - Pixel(view, "nasion").y();
+  const double tele_height = Pixel(tele, "menton").y() - Pixel(tele, "nasion").y();
+  EXPECT_NEAR(tele_height / presentation_height, 1.5, 0.01);
+}
+
 TEST(NaturalFilm, MaterialsHaveCrispColours) {
   // Lips are red (r > 2 g), teeth and sclera near white, the pupil near black.
   EXPECT_GT(MaterialColour(Material::kLip).x(), 2 * MaterialColour(Material::kLip).y());
