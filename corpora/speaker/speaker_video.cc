@@ -165,8 +165,8 @@ Eigen::Vector3f MaterialColour(Material material) {
       return {0.03f, 0.03f, 0.03f};
     case Material::kNostril:
       return {0.28f, 0.13f, 0.11f};
-    case Material::kBrow:
-      return {0.20f, 0.13f, 0.09f};
+    case Material::kBrow:  // darker than the hair: a brow's border vertices blend with skin
+      return {0.12f, 0.08f, 0.05f};
     case Material::kHair:
       return {0.19f, 0.12f, 0.08f};
   }
@@ -183,26 +183,42 @@ NaturalFilm::NaturalFilm(const VirtualSpeaker& speaker, NaturalOptions options)
   // Planar texture coordinates from the rest mesh's front projection.
   const Eigen::Vector3d lo = rest.vertices.rowwise().minCoeff();
   const Eigen::Vector3d hi = rest.vertices.rowwise().maxCoeff();
-  // One vertex per (original vertex, material) pair.
+  // One vertex per (original vertex, material) pair, except that skin, hair, brows and
+  // nostrils share their vertices: lips, teeth, mouth and eyes get crisp borders, while hair
+  // and brows fade into the skin over one ring of triangles (their borders follow the mesh's
+  // triangles, and a hard edge there shows the staircase).
+  auto soft = [](Material m) {
+    return m == Material::kSkin || m == Material::kHair || m == Material::kBrow ||
+           m == Material::kNostril;
+  };
   std::map<std::pair<int, Material>, int> index;
+  std::vector<Eigen::Vector3f> colour_sum;
+  std::vector<int> colour_count;
   mesh_.triangles.reserve(rest.triangles.size());
   for (std::size_t t = 0; t < rest.triangles.size(); ++t) {
     const Material m = rest.materials.empty() ? Material::kSkin : rest.materials[t];
+    const Material key = soft(m) ? Material::kSkin : m;
     std::array<int, 3> tri;
     for (int k = 0; k < 3; ++k) {
       auto [it, inserted] =
-          index.try_emplace({rest.triangles[t][k], m}, static_cast<int>(source_.size()));
-      if (inserted) source_.push_back(rest.triangles[t][k]);
+          index.try_emplace({rest.triangles[t][k], key}, static_cast<int>(source_.size()));
+      if (inserted) {
+        source_.push_back(rest.triangles[t][k]);
+        colour_sum.push_back(Eigen::Vector3f::Zero());
+        colour_count.push_back(0);
+      }
       tri[k] = it->second;
+      colour_sum[it->second] += MaterialColour(m);
+      ++colour_count[it->second];
     }
     mesh_.triangles.push_back(tri);
   }
   const auto n = static_cast<Eigen::Index>(source_.size());
   mesh_.colours.resize(3, n);
   mesh_.uv.resize(2, n);
-  for (const auto& [key, i] : index) {
-    const Eigen::Vector3d p = rest.vertices.col(key.first);
-    mesh_.colours.col(i) = MaterialColour(key.second);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = rest.vertices.col(source_[i]);
+    mesh_.colours.col(i) = colour_sum[i] / static_cast<float>(colour_count[i]);
     mesh_.uv.col(i) << static_cast<float>((p.x() - lo.x()) / (hi.x() - lo.x())),
         static_cast<float>((hi.y() - p.y()) / (hi.y() - lo.y()));
   }
