@@ -347,13 +347,15 @@ std::unique_ptr<GlContext> GlContext::Create(int width, int height, GlBackend ba
 
 GlContext::~GlContext() {
   if (impl_ == nullptr) return;
-  MakeCurrent();
-  gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
-  gl_.DeleteRenderbuffers(1, &colour_rb_);
-  gl_.DeleteRenderbuffers(1, &depth_rb_);
-  gl_.DeleteFramebuffers(1, &fbo_);
-  impl_->Release();
-  g_current = nullptr;
+  if (fbo_ != 0) {  // a context abandoned before its FBO existed may lack GL functions
+    MakeCurrent();
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl_.DeleteRenderbuffers(1, &colour_rb_);
+    gl_.DeleteRenderbuffers(1, &depth_rb_);
+    gl_.DeleteFramebuffers(1, &fbo_);
+  }
+  if (g_current == this || fbo_ != 0) impl_->Release();
+  if (g_current == this) g_current = nullptr;
 }
 
 std::string_view GlContext::backend() const { return impl_->name(); }

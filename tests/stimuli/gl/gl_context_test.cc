@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -126,6 +128,42 @@ TEST(GlContext, TwoBackendsCoexistAndKeepTheirOwnPixels) {
   EXPECT_EQ(a->ReadPixels().at(2, 2).b, 0);
   EXPECT_EQ(b->ReadPixels().at(2, 2).r, 0);
   EXPECT_EQ(b->ReadPixels().at(2, 2).b, 255);
+}
+
+// Sets an environment variable for the scope of a test and restores it.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      setenv(name_, old_->c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+TEST(GlContext, EnvironmentChoosesTheBackendOfAuto) {
+  std::string why;
+  if (!ContextOrSkip(GlBackend::kOsMesa, 2, 2, &why)) GTEST_SKIP() << why;
+  {
+    ScopedEnv env("PLAVIS_GL", "osmesa");
+    EXPECT_EQ(GlContext::Create(2, 2)->backend(), "osmesa");
+  }
+  ScopedEnv env("PLAVIS_GL", "vulkan");
+  try {
+    GlContext::Create(2, 2);
+    ADD_FAILURE() << "PLAVIS_GL=vulkan accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("PLAVIS_GL='vulkan'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GlContext, BadSizeIsAnInputError) {

@@ -307,6 +307,21 @@ TEST(SelectPointLightPoints, ClassicLayoutKeepsAboutThirtyPoints) {
                core::InputError);
 }
 
+TEST_F(RendererTest, SetViewWithANewSizeRendersAtThatSize) {
+  View v = SmallView();
+  v.width = 32;
+  v.height = 24;
+  renderer_->SetView(v);
+  // u0 = 15.5, v0 = 11.5: the quad x ∈ [−5, 5], y ∈ [−2.5, 2.5] covers u ∈ [5.5, 25.5],
+  // v ∈ [6.5, 16.5]: 20 × 10 pixels.
+  const core::Image image = renderer_->Gouraud(Quad(-5, 5, -2.5, 2.5, 0), Flat());
+  EXPECT_EQ(image.width, 32);
+  EXPECT_EQ(image.height, 24);
+  EXPECT_EQ(CountWhite(image), 200);
+  EXPECT_EQ(image.at(6, 7).r, 255);
+  EXPECT_EQ(image.at(5, 7).r, 0);
+}
+
 TEST_F(RendererTest, BadInputsAreInputErrors) {
   RenderMesh bad = Quad(-10, 10, -5, 5, 0);
   bad.triangles.push_back({0, 1, 7});
