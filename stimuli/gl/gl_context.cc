@@ -257,11 +257,11 @@ std::unique_ptr<GlContext::Impl> CreateImpl(GlBackend backend, std::string* erro
 
 }  // namespace
 
-void CheckGl(const GlFunctions& gl, std::string_view what) {
+void CheckGl(const GlFunctions& gl, std::string_view what, const char* file, int line) {
   const GLenum code = gl.GetError();
   if (code != GL_NO_ERROR) {
     std::ostringstream s;
-    s << what << ": GL error 0x" << std::hex << code;
+    s << file << ":" << line << ": " << what << ": GL error 0x" << std::hex << code;
     throw core::Error(s.str());
   }
 }
@@ -338,7 +338,7 @@ std::unique_ptr<GlContext> GlContext::Create(int width, int height, GlBackend ba
                         ": framebuffer object RGBA8 + depth24 is incomplete");
     }
     gl.Viewport(0, 0, width, height);
-    CheckGl(gl, std::string(context->backend()) + ": creating the framebuffer object");
+    PLAVIS_GL_CHECK(gl, std::string(context->backend()) + ": creating the framebuffer object");
     return context;
   }
   throw core::Error("no offscreen OpenGL 3.3 core context could be created (tried " + failures +
@@ -376,7 +376,7 @@ core::Image GlContext::ReadPixels() const {
   gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
   gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl_.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  CheckGl(gl_, std::string(backend()) + ": glReadPixels");
+  PLAVIS_GL_CHECK(gl_, std::string(backend()) + ": glReadPixels");
   core::Image image(width_, height_);
   for (int y = 0; y < height_; ++y) {
     const std::uint8_t* row = rgba.data() + static_cast<std::size_t>(height_ - 1 - y) * width_ * 4;

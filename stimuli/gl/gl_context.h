@@ -97,8 +97,10 @@ struct GlFunctions {
 #undef PLAVIS_GL_DECLARE
 };
 
-/// Throws core::Error("<what>: GL error 0x...") if glGetError reports an error.
-void CheckGl(const GlFunctions& gl, std::string_view what);
+/// Throws core::Error("<file>:<line>: <what>: GL error 0x...") if glGetError reports an error
+/// (STYLE.md 5: one checking macro that records where). Use PLAVIS_GL_CHECK(gl, what).
+void CheckGl(const GlFunctions& gl, std::string_view what, const char* file, int line);
+#define PLAVIS_GL_CHECK(gl, what) ::plavis::stimuli::CheckGl((gl), (what), __FILE__, __LINE__)
 
 /// An offscreen GL context with its framebuffer object (RGBA8 colour + 24-bit depth renderbuffers,
 /// width × height), current on the creating thread. RAII: the destructor releases the FBO and the

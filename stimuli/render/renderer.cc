@@ -252,7 +252,7 @@ struct Renderer::Gpu {
     gl.GenVertexArrays(1, &points_vao);
     gl.GenBuffers(1, &points_vbo);
     gl.GenTextures(1, &texture);
-    CheckGl(gl, "creating the renderer's buffers");
+    PLAVIS_GL_CHECK(gl, "creating the renderer's buffers");
   }
   ~Gpu() {
     meshes.clear();
@@ -374,7 +374,7 @@ GpuMesh& Renderer::Gpu::Upload(const RenderMesh& mesh, const Eigen::Matrix3Xf& n
     gl.VertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
     gl.EnableVertexAttribArray(3);
   }
-  CheckGl(gl, "uploading a mesh");
+  PLAVIS_GL_CHECK(gl, "uploading a mesh");
   return *slot;
 }
 
@@ -395,7 +395,7 @@ void Renderer::Gpu::UploadTexture(const core::Image& image) {
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  CheckGl(gl, "uploading the texture");
+  PLAVIS_GL_CHECK(gl, "uploading the texture");
   texture_copy = image;
 }
 
@@ -415,7 +415,7 @@ void Renderer::Gpu::DrawPoints(const std::vector<float>& interleaved) {
                          reinterpret_cast<const void*>(6 * sizeof(float)));
   gl.EnableVertexAttribArray(2);
   gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(interleaved.size() / 7));
-  CheckGl(gl, "drawing points");
+  PLAVIS_GL_CHECK(gl, "drawing points");
 }
 
 tracker::Camera ViewCamera(const View& view) {
@@ -687,7 +687,7 @@ core::Image Renderer::Gouraud(const RenderMesh& mesh, const Lighting& lighting) 
   gpu_->gouraud.SetFloat("grey", lighting.grey);
   SetLighting(gpu_->gouraud, lighting);
   DrawMesh(gl, gpu_mesh);
-  CheckGl(gl, "Gouraud rendering");
+  PLAVIS_GL_CHECK(gl, "Gouraud rendering");
   return context_->ReadPixels();
 }
 
@@ -726,7 +726,7 @@ core::Image Renderer::Textured(const RenderMesh& mesh, const Lighting& lighting,
     gpu_->points.SetInt("round_dots", 1);
     if (!discs.empty()) gpu_->DrawPoints(discs);
   }
-  CheckGl(gl, "textured rendering");
+  PLAVIS_GL_CHECK(gl, "textured rendering");
   return context_->ReadPixels();
 }
 

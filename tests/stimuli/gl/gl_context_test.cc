@@ -90,7 +90,7 @@ TEST_P(GlBackends, TriangleInTopLeftNdcLandsTopLeft) {
   gl.Clear(GL_COLOR_BUFFER_BIT);
   gl.UseProgram(program);
   gl.DrawArrays(GL_TRIANGLES, 0, 3);
-  CheckGl(gl, "draw");
+  PLAVIS_GL_CHECK(gl, "draw");
   const core::Image image = context->ReadPixels();
   int red = 0;
   for (int y = 0; y < 8; ++y) {
@@ -164,6 +164,22 @@ TEST(GlContext, EnvironmentChoosesTheBackendOfAuto) {
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("PLAVIS_GL='vulkan'"), std::string::npos) << e.what();
   }
+}
+
+TEST(GlContext, GlErrorsThrowWithTheirCodeAndPlace) {
+  std::string why;
+  auto context = ContextOrSkip(GlBackend::kAuto, 2, 2, &why);
+  if (!context) GTEST_SKIP() << why;
+  context->gl().Enable(0xFFFF);  // not a capability: GL_INVALID_ENUM = 0x500
+  try {
+    PLAVIS_GL_CHECK(context->gl(), "enabling nonsense");
+    ADD_FAILURE() << "no error reported";
+  } catch (const core::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("gl_context_test.cc:"), std::string::npos) << what;
+    EXPECT_NE(what.find("enabling nonsense: GL error 0x500"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(PLAVIS_GL_CHECK(context->gl(), "after the error was read"));
 }
 
 TEST(GlContext, BadSizeIsAnInputError) {
