@@ -181,6 +181,32 @@ TEST(NaturalFilm, PresentationViewFramesTheWholeFace) {
   EXPECT_NEAR(tele_height / presentation_height, 1.5, 0.01);
 }
 
+TEST(NaturalFilm, SkinTextureIsSeededAndSubtle) {
+  NaturalOptions options = Quiet(NaturalOptions::Look::kBeads);
+  options.texture_size = 128;
+  const NaturalFilm a(Speaker(), options), b(Speaker(), options);
+  options.seed = 7;
+  const NaturalFilm c(Speaker(), options);
+  ASSERT_EQ(a.texture().width, 128);
+  int same_ab = 0, same_ac = 0, min_g = 255, max_g = 0;
+  double sum_g = 0;
+  for (std::size_t i = 0; i < a.texture().pixels.size(); ++i) {
+    const core::Rgb p = a.texture().pixels[i];
+    same_ab += p.g == b.texture().pixels[i].g;
+    same_ac += p.g == c.texture().pixels[i].g;
+    sum_g += p.g;
+    min_g = std::min<int>(min_g, p.g);
+    max_g = std::max<int>(max_g, p.g);
+  }
+  EXPECT_EQ(same_ab, 128 * 128);
+  EXPECT_LT(same_ac, 128 * 128 / 2);
+  // A multiplier near 0.93 (237/255): blotches, mottling and grain within ±7 %, pores −8 %.
+  EXPECT_NEAR(sum_g / (128 * 128), 0.93 * 255, 3);
+  EXPECT_GE(min_g, static_cast<int>(0.75 * 255));
+  EXPECT_LE(max_g, 255);
+  EXPECT_GT(max_g - min_g, 15);  // not flat
+}
+
 TEST(NaturalFilm, MaterialsHaveCrispColours) {
   // Lips are red (r > 2 g), teeth and sclera near white, the pupil near black.
   EXPECT_GT(MaterialColour(Material::kLip).x(), 2 * MaterialColour(Material::kLip).y());
