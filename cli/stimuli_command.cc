@@ -132,7 +132,7 @@ void RunBuild(const BuildArgs& args) {
                s.files > 0 ? 1e3 * s.mux_seconds / s.files : 0.0,
                s.files > 0 ? 1e3 * s.check_seconds / s.files : 0.0);
   if (args.json) {
-    core::ordered_json j = {{"files", s.files},
+    core::Json j = {{"files", s.files},
                             {"wav_files", s.wav_files},
                             {"videos_encoded", s.videos_encoded},
                             {"seconds", s.seconds},

@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/atomic_output.h"
@@ -25,7 +26,7 @@ namespace plavis::stimuli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using Json = core::ordered_json;
+using Json = core::Json;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -140,16 +141,25 @@ VcvLandmarks LandmarksFromEnvelope(const Audio& audio) {
     env.push_back(std::sqrt(e / win));
   }
   if (env.size() < 20) throw core::InputError("envelope landmarks: audio shorter than 0.1 s");
-  // The two vowel maxima: the global maximum, then the largest one at least 100 ms away.
-  const int min_gap = std::max(1, rate / 10 / hop);
-  const int a = static_cast<int>(std::max_element(env.begin(), env.end()) - env.begin());
-  int b = -1;
-  for (int i = 0; i < static_cast<int>(env.size()); ++i)
-    if (std::abs(i - a) >= min_gap && (b < 0 || env[i] > env[b])) b = i;
-  if (b < 0) throw core::InputError("envelope landmarks: no second vowel found");
-  const int p1 = std::min(a, b), p2 = std::max(a, b);
-  const int dip = static_cast<int>(std::min_element(env.begin() + p1, env.begin() + p2 + 1) -
-                                   env.begin());
+  // The consonant is the frame with the deepest dip between two louder parts: the largest
+  // min(max before, max after) / level. The vowels are the maxima on either side of it.
+  const int n = static_cast<int>(env.size());
+  std::vector<double> before(n), after(n);
+  for (int i = 0; i < n; ++i) before[i] = std::max(env[i], i > 0 ? before[i - 1] : 0.0);
+  for (int i = n - 1; i >= 0; --i) after[i] = std::max(env[i], i + 1 < n ? after[i + 1] : 0.0);
+  const double floor = 1e-9 * after[0];
+  int dip = -1;
+  double best = 0;
+  for (int i = 1; i + 1 < n; ++i) {
+    const double score = std::min(before[i], after[i]) / (env[i] + floor);
+    if (score > best) {
+      best = score;
+      dip = i;
+    }
+  }
+  if (dip < 0 || best < 2) throw core::InputError("envelope landmarks: no consonant dip found");
+  const int p1 = static_cast<int>(std::max_element(env.begin(), env.begin() + dip) - env.begin());
+  const int p2 = static_cast<int>(std::max_element(env.begin() + dip, env.end()) - env.begin());
   int release = dip;
   while (release < p2 && env[release] < 0.5 * env[p2]) ++release;
   int onset = 0;
@@ -204,7 +214,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     const ConditionSpec* condition;
     std::string token;
     std::string container;
-    EncodedVideo video;
+    std::optional<EncodedVideo> video;
   };
   std::vector<VideoJob> video_jobs;
   std::vector<std::string> video_tokens;
@@ -217,7 +227,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     video_tokens.push_back(design.crossfade_token);
   for (const auto& c : design.conditions)
     for (const auto& t : video_tokens)
-      for (const auto& k : design.containers) video_jobs.push_back({&c, t, k, {}});
+      for (const auto& k : design.containers) video_jobs.push_back({&c, t, k, std::nullopt});
 
   // The cross-fade needs the natural and plf frames of one token: kept from the render.
   std::mutex frames_mutex;
@@ -305,7 +315,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
                         const std::string& container) -> const EncodedVideo& {
     for (const auto& j : video_jobs)
       if (j.condition->name == condition && j.token == token && j.container == container)
-        return j.video;
+        return *j.video;
     throw core::Error("internal: no video for " + condition + "/" + token);
   };
 

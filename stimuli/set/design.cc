@@ -11,7 +11,7 @@
 namespace plavis::stimuli {
 namespace {
 
-using Json = core::ordered_json;
+using Json = core::Json;
 
 [[noreturn]] void Bad(std::string_view source, std::string_view key, const std::string& what) {
   throw core::InputError(std::string(source) + ": '" + std::string(key) + "': " + what);

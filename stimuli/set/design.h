@@ -50,8 +50,8 @@ struct NoiseSpec {
   std::string kind = "white";          ///< white | speech-shaped
   std::string level_policy = "speech";  ///< speech | noise | mixture: which level is constant
   double level_dbfs = -38;              ///< RMS of that constant level
-  double lead_in_s = 0.25;              ///< noise (and rest posture) before the speech
-  double lead_out_s = 0.25;             ///< after
+  double lead_in_s = 0.1;  ///< noise (and rest posture) before the recording (which has its own silence)
+  double lead_out_s = 0.1;  ///< after
   double ramp_s = 0.05;                 ///< raised-cosine fade of the mixture's ends
 };
 
@@ -84,16 +84,16 @@ struct StimulusDesign {
 /// The design's JSON (docs/STIMULI.md). Unknown keys, bad types, an SNR outside ±60 dB, an
 /// unknown vowel/consonant (not in `known_phonemes`, SAMPA), an unknown condition or container:
 /// InputError naming `source` and the key.
-StimulusDesign ParseDesign(const core::ordered_json& json, std::string_view source,
+StimulusDesign ParseDesign(const core::Json& json, std::string_view source,
                            const std::vector<std::string>& known_phonemes);
 StimulusDesign ReadDesign(const std::filesystem::path& path,
                           const std::vector<std::string>& known_phonemes);
 /// The thesis's experiment I and experiment II (ground truth only: the trackers' conditions
 /// need trajectory files) as JSON documents — the shipped examples.
-core::ordered_json ExperimentOneDesign();
-core::ordered_json ExperimentTwoDesign();
+core::Json ExperimentOneDesign();
+core::Json ExperimentTwoDesign();
 /// The design back as JSON (written next to the set, with every default filled in).
-core::ordered_json DesignToJson(const StimulusDesign& design);
+core::Json DesignToJson(const StimulusDesign& design);
 
 /// One stimulus of the set: what the manifest lists and the builder makes.
 struct PlannedStimulus {

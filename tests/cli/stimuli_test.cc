@@ -157,8 +157,9 @@ TEST_F(QuickSet, SnrAndSyncAreExact) {
 }
 
 TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
-  // Level policy "speech" at −38 dBFS: the noise RMS is −38 − SNR dBFS. The lead-in (0.25 s)
-  // holds noise only; between the 50 ms ramp and the speech, 0.06-0.24 s = 3969 samples at
+  // Level policy "speech" at −38 dBFS: the noise RMS is −38 − SNR dBFS. The first 0.3 s (the
+  // set's 0.1 s lead-in and the recording's own 0.2 s of silence) hold noise only; between the
+  // 50 ms ramp and the speech, 0.06-0.24 s = 3969 samples at
   // 22 050 Hz, the measured power has a relative σ of √(2/3969) = 2.2 % (0.1 dB): ±0.5 dB.
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   int checked = 0;

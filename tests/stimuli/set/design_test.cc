@@ -52,7 +52,9 @@ TEST(Design, NoiseIsSharedAcrossConditionsAndDiffersAcrossSnrs) {
   for (const auto& s : plan) {
     const std::string key = s.id.substr(s.condition.size() + 1);
     auto [it, inserted] = seed_of.emplace(key, s.noise_seed);
-    if (!inserted) EXPECT_EQ(it->second, s.noise_seed) << s.id;
+    if (!inserted) {
+      EXPECT_EQ(it->second, s.noise_seed) << s.id;
+    }
     distinct.insert(s.noise_seed);
   }
   EXPECT_EQ(distinct.size(), 186u);
@@ -64,7 +66,7 @@ TEST(Design, ExperimentTwo) {
 }
 
 TEST(Design, BadInputNamesTheKey) {
-  auto message = [](const core::ordered_json& j) {
+  auto message = [](const core::Json& j) {
     try {
       ParseDesign(j, "d.json", kKnown);
     } catch (const core::InputError& e) {
