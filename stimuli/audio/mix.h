@@ -29,9 +29,11 @@ struct MixOptions {
   LevelPolicy policy = LevelPolicy::kSpeechConstant;
   /// RMS in dBFS (RMS 1.0 = 0 dBFS) of what `policy` holds constant. −38 dBFS for the active
   /// speech puts white noise at −24 dB SNR (the experiment's lowest) at −14 dBFS RMS: full
-  /// scale is then 5.0 standard deviations of the Gaussian noise, reached by one sample in
-  /// about 1.8 million, so a 2-s, 22-kHz stimulus has about a 2.4 % chance of one clipping
-  /// sample for a given seed — refused with an error, never clipped (docs/notes-audio.md).
+  /// scale is then 5.01 standard deviations of the Gaussian noise, exceeded by one sample in
+  /// 1.86 million (erfc(5.01/√2)): some sample of a 0.83-s [aba] at 22 050 Hz passes it for
+  /// 0.98 % of the noise seeds (measured: 17 of seeds 1-2000; none at −18 dB, 10 σ). A mixture
+  /// that would clip is refused with an error, never clipped or rescaled: take another seed
+  /// or a lower level for the whole set (docs/notes-audio.md).
   double level_dbfs = -38;
   double lead_in_s = 0;   ///< noise alone before the speech, s
   double lead_out_s = 0;  ///< noise alone after the speech, s

@@ -99,6 +99,25 @@ TEST(MixAtSnr, ExactSnrInWhiteNoiseCheckedBySumOfSquares) {
   }
 }
 
+TEST(MixAtSnr, NoisePowerOverTheWholeSegmentUsed) {
+  // Lead-in of 1000 samples of a ±0.4 square wave (P = 0.16), then ±0.2 under the speech
+  // (P = 0.04), then unused samples of ±0.9: P_noise = (0.16 + 0.04) / 2 = 0.1, so at 0 dB and
+  // -20 dBFS: g_n = 0.1 / sqrt(0.1), and not 0.1 / sqrt(0.04) (noise under the speech only).
+  const Audio speech = Sine(0.5, 1000, 100, 10);  // 1000 samples, P = 0.125
+  std::vector<float> noise(3000);
+  for (std::size_t i = 0; i < noise.size(); ++i) {
+    const float amplitude = i < 1000 ? 0.4f : i < 2000 ? 0.2f : 0.9f;
+    noise[i] = i % 2 ? amplitude : -amplitude;
+  }
+  MixOptions options;
+  options.level_dbfs = -20;
+  options.lead_in_s = 1.0;
+  const Mix mix = MixAtSnr(speech, {{0, 1000}}, noise, options);
+  EXPECT_NEAR(mix.speech_gain, 0.1 / std::sqrt(0.125), 1e-6);
+  EXPECT_NEAR(mix.noise_gain, 0.1 / std::sqrt(0.1), 1e-6);
+  EXPECT_EQ(mix.mixture.samples.size(), 2000u);
+}
+
 TEST(MixAtSnr, PowerOnlyOverTheActivePart) {
   // Speech: 0.5 s silence then the sine; the active segment is the sine only, so the gain is
   // that of the sine alone: 10^(-30/20) / sqrt(0.5²/2).
