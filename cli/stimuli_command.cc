@@ -85,6 +85,7 @@ struct BuildArgs {
   std::string look = "beads";
   std::string layout = "pixel";
   int threads = 2;
+  int supersample = 1;
   bool no_check = false;
   bool quick = false;
   bool quiet = false;
@@ -109,6 +110,7 @@ void RunBuild(const BuildArgs& args) {
   const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
   speaker::RecordingOptions ro;
   ro.natural.look = ParseLook(args.look);
+  ro.natural.supersample = args.supersample;
   ro.plf.point_light.layout = ParseLayout(args.layout);
   auto person = std::make_shared<const speaker::VirtualSpeaker>();
   speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
@@ -265,6 +267,9 @@ void AddStimuliCommands(CLI::App& app) {
   b->add_option("--look", build->look, "Natural video: beads | teleconference")->capture_default_str();
   b->add_option("--layout", build->layout, "Point-light layout: pixel | classic")->capture_default_str();
   b->add_option("--threads", build->threads, "Worker threads")->capture_default_str();
+  b->add_option("--supersample", build->supersample,
+                "Natural video: render at N× the size and filter down (1-4; anti-aliasing)")
+      ->capture_default_str();
   b->add_flag("--no-check", build->no_check, "Skip decoding every file back");
   b->add_flag("--quick", build->quick, "A small set (a × {b, g} × SNR {-6, +6} + McGurk), for tests");
   b->add_flag("--quiet", build->quiet, "No progress bar");

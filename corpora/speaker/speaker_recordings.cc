@@ -128,6 +128,24 @@ std::vector<core::Image> VirtualRecordings::Video(const std::string& token,
   return stimuli::RenderTrajectoryFrames(*renderer, trajectory, t0_s, frames, fps);
 }
 
+void VirtualRecordings::ReleaseThread() {
+  std::unique_ptr<NaturalFilm> film;
+  std::unique_ptr<stimuli::ModelFrameRenderer> plf;
+  {
+    std::lock_guard lock(mutex_);
+    const auto id = std::this_thread::get_id();
+    if (auto it = natural_.find(id); it != natural_.end()) {
+      film = std::move(it->second);
+      natural_.erase(it);
+    }
+    if (auto it = plf_.find(id); it != plf_.end()) {
+      plf = std::move(it->second);
+      plf_.erase(it);
+    }
+  }
+  // Destroyed here, on the thread whose GL contexts they hold.
+}
+
 std::pair<int, int> VirtualRecordings::FrameSize() const {
   return {options_.plf.view.width, options_.plf.view.height};
 }

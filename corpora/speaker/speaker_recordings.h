@@ -58,6 +58,7 @@ class VirtualRecordings final : public stimuli::RecordingSource {
                                  const stimuli::ConditionSpec& condition, double t0_s, int frames,
                                  double fps) override;
   std::pair<int, int> FrameSize() const override;
+  void ReleaseThread() override;
   std::string Describe() const override;
 
   /// The world's take of `token` (its articulation timed on its labels) and its ground truth.

@@ -212,6 +212,9 @@ NaturalFilm::NaturalFilm(const VirtualSpeaker& speaker, NaturalOptions options)
       ++colour_count[it->second];
     }
     mesh_.triangles.push_back(tri);
+    // The teeth and the mouth interior are seen from both sides through the open mouth: with
+    // back faces culled (mesh_.closed) they are drawn twice, once per winding.
+    if (m == Material::kTeeth || m == Material::kMouth) mesh_.triangles.push_back({tri[0], tri[2], tri[1]});
   }
   const auto n = static_cast<Eigen::Index>(source_.size());
   mesh_.colours.resize(3, n);
@@ -223,6 +226,7 @@ NaturalFilm::NaturalFilm(const VirtualSpeaker& speaker, NaturalOptions options)
         static_cast<float>((hi.y() - p.y()) / (hi.y() - lo.y()));
   }
   mesh_.texture = &texture_;
+  mesh_.closed = true;  // the head is closed and outward-oriented (teeth, mouth: both windings)
   for (std::size_t i = 0; i < speaker.points().size(); ++i) {
     if (speaker.points()[i].InGroup(tracker::groups::kBead)) {
       bead_indices_.push_back(static_cast<int>(i));
@@ -277,8 +281,13 @@ core::Image NaturalFilm::Frame(const Posture& posture, int frame_index) {
     // The frame's own stream: (seed, frame index) → a distinct mt19937_64 seed.
     core::Rng rng(options_.seed ^
                   (0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(frame_index) + 1)));
-    const std::vector<float>& quantiles = NormalQuantiles();
-    const auto sigma = static_cast<float>(options_.camera_noise);
+    if (noise_offsets_.empty()) {
+      const std::vector<float>& quantiles = NormalQuantiles();
+      const auto sigma = static_cast<float>(options_.camera_noise);
+      noise_offsets_.resize(quantiles.size());
+      for (std::size_t k = 0; k < quantiles.size(); ++k)
+        noise_offsets_[k] = static_cast<std::int16_t>(std::lround(sigma * quantiles[k]));
+    }
     std::uint64_t bits = 0;
     int left = 0;  // 16-bit indices left in `bits`
     auto noisy = [&](std::uint8_t v) {
@@ -286,10 +295,10 @@ core::Image NaturalFilm::Frame(const Posture& posture, int frame_index) {
         bits = rng();
         left = 4;
       }
-      const float g = quantiles[bits & 0xFFFF];
+      const int x = v + noise_offsets_[bits & 0xFFFF];
       bits >>= 16;
       --left;
-      return static_cast<std::uint8_t>(std::clamp(std::lround(v + sigma * g), 0L, 255L));
+      return static_cast<std::uint8_t>(std::clamp(x, 0, 255));
     };
     for (core::Rgb& p : image.pixels) p = {noisy(p.r), noisy(p.g), noisy(p.b)};
   }

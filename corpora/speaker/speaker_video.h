@@ -79,6 +79,9 @@ class NaturalFilm {
   std::vector<int> source_;        // original vertex of each duplicated vertex
   std::vector<int> bead_indices_;  // speaker points in the "bead" group
   std::unique_ptr<stimuli::Renderer> renderer_;
+  /// round(σ · Φ⁻¹((k + ½) / 65536)) for the camera noise: v + offset = round(v + σ g) for an
+  /// 8-bit value v, without rounding each pixel in floating point.
+  std::vector<std::int16_t> noise_offsets_;
 };
 
 /// The mesh of a posture as a RenderMesh (positions only: normals computed by the renderer).

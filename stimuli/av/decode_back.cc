@@ -7,6 +7,7 @@ extern "C" {
 #include <libavutil/tx.h>
 }
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -128,8 +129,11 @@ Lag CrossCorrelationPeak(const std::string& context, const std::vector<float>& d
 
 }  // namespace
 
-DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool keep_frames) {
+DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool keep_frames,
+                        bool decode_video) {
   const std::string context = path.string();
+  if (keep_frames && !decode_video)
+    throw core::InputError(context + ": keep_frames needs the video to be decoded");
   if (reference != nullptr &&
       (reference->sample_rate <= 0 || (reference->count > 0 && reference->samples == nullptr))) {
     throw core::InputError(context + ": reference audio: expected samples and a positive rate");
@@ -151,7 +155,9 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool 
   const int audio_index = av_find_best_stream(input.get(), AVMEDIA_TYPE_AUDIO, -1, -1, nullptr, 0);
 
   const AVStream& video_stream = *input->streams[video_index];
-  libav::CodecContextPtr video_decoder = OpenDecoder(context, video_stream);
+  libav::CodecContextPtr video_decoder;
+  if (decode_video) video_decoder = OpenDecoder(context, video_stream);
+  std::vector<std::pair<std::int64_t, std::int64_t>> video_packets;  // (pts, duration), demuxed
   libav::CodecContextPtr audio_decoder;
   if (audio_index >= 0) audio_decoder = OpenDecoder(context, *input->streams[audio_index]);
 
@@ -251,14 +257,41 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool 
   libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "a frame"));
   while ((ret = av_read_frame(input.get(), packet.get())) >= 0) {
     if (packet->stream_index == video_index) {
-      Decode(context, video_decoder.get(), packet.get(), frame.get(), on_video);
+      if (decode_video) {
+        Decode(context, video_decoder.get(), packet.get(), frame.get(), on_video);
+      } else {
+        video_packets.emplace_back(packet->pts, packet->duration);
+      }
     } else if (packet->stream_index == audio_index) {
       Decode(context, audio_decoder.get(), packet.get(), frame.get(), on_audio);
     }
     av_packet_unref(packet.get());
   }
   if (ret != AVERROR_EOF) libav::Check(ret, context, "reading a packet");
-  Decode(context, video_decoder.get(), nullptr, frame.get(), on_video);
+  if (decode_video) {
+    Decode(context, video_decoder.get(), nullptr, frame.get(), on_video);
+  } else {
+    // The packets in presentation order stand for the frames they decode to.
+    std::sort(video_packets.begin(), video_packets.end());
+    for (std::size_t i = 0; i < video_packets.size(); ++i) {
+      const auto [pts, duration] = video_packets[i];
+      if (i == 0) {
+        first_pts = pts;
+        report.width = video_stream.codecpar->width;
+        report.height = video_stream.codecpar->height;
+        const char* name =
+            av_get_pix_fmt_name(static_cast<AVPixelFormat>(video_stream.codecpar->format));
+        report.pixel_format = name != nullptr ? name : "unknown";
+      } else {
+        const std::int64_t delta = pts - previous_pts;
+        if (i == 1) step = delta;
+        if (delta != step || delta <= 0) constant = false;
+      }
+      previous_pts = pts;
+      last_duration = duration;
+      ++report.video_frames;
+    }
+  }
   if (audio_decoder) Decode(context, audio_decoder.get(), nullptr, frame.get(), on_audio);
   if (to_mono) {
     const int capacity = 4096;

@@ -44,8 +44,12 @@ struct DecodeReport {
 /// audio signal that was muxed; its start_s is ignored (it is what av_offset_s measures).
 /// Throws core::InputError naming the path when it cannot be opened or has no video stream;
 /// core::Error naming the path when decoding fails.
+/// `decode_video` false: the video packets are demuxed but not decoded — frame count,
+/// timestamps and durations then come from the packets (as the demuxer presents them, edit
+/// lists applied), the audio is still decoded whole for the offset. The stimulus builder uses
+/// it for the files that share an already decoded video stream. `keep_frames` needs it true.
 DecodeReport DecodeBack(const std::filesystem::path& path, const AudioInput* reference,
-                        bool keep_frames = false);
+                        bool keep_frames = false, bool decode_video = true);
 
 /// The SHA-256 of a file's bytes as 64 lowercase hex digits (libavutil's av_sha), for the
 /// manifest's content hashes. Throws core::InputError naming the file when it cannot be read.

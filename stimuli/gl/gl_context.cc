@@ -347,14 +347,22 @@ std::unique_ptr<GlContext> GlContext::Create(int width, int height, GlBackend ba
 
 GlContext::~GlContext() {
   if (impl_ == nullptr) return;
-  if (fbo_ != 0) {  // a context abandoned before its FBO existed may lack GL functions
-    MakeCurrent();
+  // Never throws: a context destroyed on another thread than the one it was last current on
+  // may not become current here (EGL_BAD_ACCESS); its GL objects then go with the context.
+  bool current = g_current == this;
+  if (!current && fbo_ != 0) {
+    if (g_current != nullptr) g_current->impl_->Release();
+    g_current = nullptr;
+    current = impl_->MakeCurrent();
+    if (current) g_current = this;
+  }
+  if (current && fbo_ != 0) {  // a context abandoned before its FBO existed may lack GL functions
     gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
     gl_.DeleteRenderbuffers(1, &colour_rb_);
     gl_.DeleteRenderbuffers(1, &depth_rb_);
     gl_.DeleteFramebuffers(1, &fbo_);
   }
-  if (g_current == this || fbo_ != 0) impl_->Release();
+  if (current) impl_->Release();
   if (g_current == this) g_current = nullptr;
 }
 
@@ -368,6 +376,17 @@ void GlContext::MakeCurrent() const {
   g_current = this;
   gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
   gl_.Viewport(0, 0, width_, height_);
+}
+
+bool GlContext::TryMakeCurrent() const noexcept {
+  if (g_current == this) return true;
+  if (g_current != nullptr) g_current->impl_->Release();
+  g_current = nullptr;
+  if (!impl_->MakeCurrent()) return false;
+  g_current = this;
+  gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  gl_.Viewport(0, 0, width_, height_);
+  return true;
 }
 
 core::Image GlContext::ReadPixels() const {

@@ -128,6 +128,9 @@ class GlContext {
   /// Makes this context current on the calling thread and binds its FBO (a no-op when it already
   /// is). Call before drawing when several contexts exist.
   void MakeCurrent() const;
+  /// MakeCurrent without throwing: false when the context cannot be made current on this
+  /// thread (e.g. it is still current on another thread).
+  bool TryMakeCurrent() const noexcept;
   /// The FBO's colour as an RGB image, (0, 0) at the top left (GL's origin is bottom-left: rows
   /// are flipped). Alpha is dropped.
   core::Image ReadPixels() const;

@@ -522,9 +522,14 @@ Renderer::Renderer(const View& view, GlBackend backend) : view_(view), backend_(
 }
 
 Renderer::~Renderer() {
-  if (context_) {
-    context_->MakeCurrent();
+  if (!context_) return;
+  if (context_->TryMakeCurrent()) {
     gpu_.reset();
+  } else {
+    // Destroyed on another thread than its own, where the context cannot be made current:
+    // its GL objects go with the context; the small CPU-side table is abandoned rather than
+    // calling GL without a context (destructors never throw).
+    (void)gpu_.release();
   }
 }
 
@@ -708,7 +713,12 @@ core::Image Renderer::Textured(const RenderMesh& mesh, const Lighting& lighting,
   gpu_->textured.SetInt("tex", 0);
   gpu_->textured.SetInt("has_texture", has_texture ? 1 : 0);
   SetLighting(gpu_->textured, lighting);
+  if (mesh.closed) {
+    gl.Enable(GL_CULL_FACE);
+    gl.CullFace(GL_BACK);
+  }
   DrawMesh(gl, gpu_mesh);
+  if (mesh.closed) gl.Disable(GL_CULL_FACE);
   if (!beads.empty()) {
     std::vector<float> discs;
     double offset = 0;

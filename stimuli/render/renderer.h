@@ -36,6 +36,9 @@ struct RenderMesh {
   Eigen::Matrix2Xf uv;
   /// Multiplied with the vertex colour when uv is given (optional; not owned).
   const core::Image* texture = nullptr;
+  /// A closed surface whose triangles are all counter-clockwise seen from outside: the
+  /// textured renderer then culls back faces (the same image, half the shading work).
+  bool closed = false;
 };
 
 /// The presentation camera (SPEC.md 5: window 384 × 576 px, face turned −10° about y).

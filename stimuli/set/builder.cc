@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "core/atomic_output.h"
@@ -35,11 +36,11 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 /// Runs `count` jobs on `threads` workers; the calling thread draws the progress bar. The
 /// first exception of a job is rethrown once every worker has stopped.
 void RunJobs(int count, int threads, core::Progress* progress, std::atomic<int>* done_counter,
-             const std::function<void(int)>& job) {
+             const std::function<void(int)>& job, RecordingSource* source = nullptr) {
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
-  auto worker = [&] {
+  auto work = [&] {
     for (;;) {
       const int i = next.fetch_add(1);
       if (i >= count) return;
@@ -55,6 +56,10 @@ void RunJobs(int count, int threads, core::Progress* progress, std::atomic<int>*
         return;
       }
     }
+  };
+  auto worker = [&] {
+    work();
+    if (source) source->ReleaseThread();
   };
   std::vector<std::thread> pool;
   const int n = std::max(1, std::min(threads, count));
@@ -196,7 +201,9 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     }
     const double duration =
         design.noise.lead_in_s + double(a.samples.size()) / a.sample_rate + design.noise.lead_out_s;
-    tl.frames = static_cast<int>(std::ceil(duration * fps - 1e-9));
+    // A whole number of natural frames too (fps / natural_fps frames each).
+    const int step = static_cast<int>(std::lround(fps / design.natural_fps));
+    tl.frames = static_cast<int>(std::ceil(duration * fps / step - 1e-9)) * step;
     // The timeline is exactly frames / fps long; the sample count rounds it to the nearest
     // sample (exact when the rate is a multiple of fps, as 22 050 / 50 and 48 000 / 50).
     tl.samples = static_cast<std::size_t>(std::llround(tl.frames * double(a.sample_rate) / fps));
@@ -212,9 +219,16 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   // 2. Videos: each (condition, video token, container) rendered once and encoded once.
   struct VideoJob {
     const ConditionSpec* condition;
-    std::string token;
+    std::string key;    ///< the token, or for nil the length ("frames:N"): one still per length
+    std::string token;  ///< a token of that key
     std::string container;
     std::optional<EncodedVideo> video;
+  };
+  auto video_key = [&](const std::string& condition, const std::string& token) {
+    for (const auto& c : design.conditions)
+      if (c.name == condition && c.kind == ConditionSpec::Kind::kNil)
+        return "frames:" + std::to_string(timelines.at(token).frames);
+    return token;
   };
   std::vector<VideoJob> video_jobs;
   std::vector<std::string> video_tokens;
@@ -227,7 +241,13 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     video_tokens.push_back(design.crossfade_token);
   for (const auto& c : design.conditions)
     for (const auto& t : video_tokens)
-      for (const auto& k : design.containers) video_jobs.push_back({&c, t, k, std::nullopt});
+      for (const auto& k : design.containers) {
+        const std::string key = video_key(c.name, t);
+        const bool known = std::any_of(video_jobs.begin(), video_jobs.end(), [&](const VideoJob& j) {
+          return j.condition == &c && j.key == key && j.container == k;
+        });
+        if (!known) video_jobs.push_back({&c, key, t, k, std::nullopt});
+      }
 
   // The cross-fade needs the natural and plf frames of one token: kept from the render.
   std::mutex frames_mutex;
@@ -243,7 +263,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     // Frames of a (condition, token) are rendered once for all containers.
     std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
     for (int i = 0; i < static_cast<int>(video_jobs.size()); ++i)
-      groups[{video_jobs[i].condition->name, video_jobs[i].token}].push_back(i);
+      groups[{video_jobs[i].condition->name, video_jobs[i].key}].push_back(i);
     std::vector<std::vector<int>> group_list;
     for (auto& [k, v] : groups) group_list.push_back(v);
     std::mutex size_mutex;
@@ -251,27 +271,30 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       const auto& first = video_jobs[group_list[g][0]];
       const TokenTimeline& tl = timelines.at(first.token);
       const double t0 = -design.noise.lead_in_s;
+      const bool natural = first.condition->kind == ConditionSpec::Kind::kNatural;
+      const double cfps = natural ? design.natural_fps : fps;
+      const int cframes = natural ? tl.frames / static_cast<int>(std::lround(fps / cfps)) : tl.frames;
       const auto r0 = Clock::now();
       std::vector<core::Image> frames;
       if (first.condition->kind == ConditionSpec::Kind::kNil) {
         const auto [w, h] = source.FrameSize();
         frames.assign(tl.frames, NeutralFrame(w, h));
       } else {
-        frames = source.Video(first.token, *first.condition, t0, tl.frames, fps);
-        if (static_cast<int>(frames.size()) != tl.frames)
+        frames = source.Video(first.token, *first.condition, t0, cframes, cfps);
+        if (static_cast<int>(frames.size()) != cframes)
           throw core::Error("recording source returned " + std::to_string(frames.size()) +
                             " frames for '" + first.token + "', expected " +
-                            std::to_string(tl.frames));
-        frames_rendered += tl.frames;
+                            std::to_string(cframes));
+        frames_rendered += cframes;
       }
       const auto r1 = Clock::now();
       const long long dt = std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
-      if (first.condition->kind == ConditionSpec::Kind::kNatural) {
+      if (natural) {
         natural_ns += dt;
-        natural_frames += tl.frames;
+        natural_frames += cframes;
       } else if (first.condition->kind == ConditionSpec::Kind::kPointLight) {
         plf_ns += dt;
-        plf_frames += tl.frames;
+        plf_frames += cframes;
       }
       {
         std::lock_guard lock(size_mutex);
@@ -283,10 +306,10 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       for (int i : group_list[g]) {
         auto& job = video_jobs[i];
         VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
-                             Rational{static_cast<int>(fps), 1}, VideoOptions{});
+                             Rational{static_cast<int>(cfps), 1}, VideoOptions{});
         for (const auto& f : frames) encoder.Add(f);
         job.video = encoder.Finish();
-        encoded_frames += tl.frames;
+        encoded_frames += static_cast<long long>(frames.size());
       }
       const auto r2 = Clock::now();
       render_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
@@ -299,7 +322,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
             std::move(frames);
       }
       done += static_cast<int>(group_list[g].size());
-    });
+    }, &source);
     progress.Finish();
   }
   summary.videos_encoded = static_cast<int>(video_jobs.size());
@@ -313,8 +336,9 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   summary.encode_seconds = encode_ns.load() * 1e-9;
   auto find_video = [&](const std::string& condition, const std::string& token,
                         const std::string& container) -> const EncodedVideo& {
+    const std::string key = video_key(condition, token);
     for (const auto& j : video_jobs)
-      if (j.condition->name == condition && j.token == token && j.container == container)
+      if (j.condition->name == condition && j.key == key && j.container == container)
         return *j.video;
     throw core::Error("internal: no video for " + condition + "/" + token);
   };
@@ -396,14 +420,20 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     std::string container;
     std::string file;
     const AudioVariant* variant;
+    bool decode_video;  ///< the first file of its video stream: decoded; the others demuxed
     DecodeReport check;
     std::string sha256;
   };
   std::vector<FileRow> rows;
+  std::set<std::string> decoded_streams;
   for (const auto& s : plan)
-    for (const auto& k : design.containers)
+    for (const auto& k : design.containers) {
+      const bool first =
+          decoded_streams.insert(s.condition + "/" + video_key(s.condition, s.video_token) + "/" + k)
+              .second;
       rows.push_back({&s, k, s.condition + "/" + s.id + ContainerExt(k),
-                      &variants[variant_of_key.at(AudioKey(s))], {}, {}});
+                      &variants[variant_of_key.at(AudioKey(s))], first, {}, {}});
+    }
   {
     done = 0;
     core::Progress progress("mux + check files", static_cast<long long>(rows.size()),
@@ -416,7 +446,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       WriteStimulus(root / r.file, find_video(r.plan->condition, r.plan->video_token, r.container),
                     &input, AudioOptions{});
       const auto m1 = Clock::now();
-      if (options.check) r.check = DecodeBack(root / r.file, &input, false);
+      if (options.check) r.check = DecodeBack(root / r.file, &input, false, r.decode_video);
       r.sha256 = Sha256Hex(root / r.file);
       const auto m2 = Clock::now();
       mux_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(m1 - m0).count();
@@ -447,21 +477,24 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       std::copy(tl.speech.audio.samples.begin(), tl.speech.audio.samples.end(),
                 clean.samples.begin() + tl.speech_start);
       // Natural alone for the first quarter, a linear fade over the middle half, point-light
-      // alone for the last quarter.
-      const int n = static_cast<int>(a.size());
+      // alone for the last quarter; at the point-light's rate (each natural frame held for
+      // fps / natural_fps frames).
+      const int n = static_cast<int>(b.size());
+      const int hold = std::max<int>(1, n / static_cast<int>(a.size()));
       for (const auto& k : design.containers) {
-        VideoEncoder encoder(ToContainer(k), a[0].width, a[0].height,
+        VideoEncoder encoder(ToContainer(k), b[0].width, b[0].height,
                              Rational{static_cast<int>(fps), 1}, VideoOptions{});
         for (int f = 0; f < n; ++f) {
           const double w = std::clamp((double(f) / std::max(1, n - 1) - 0.25) / 0.5, 0.0, 1.0);
-          core::Image img(a[f].width, a[f].height);
+          const core::Image& na = a[std::min<std::size_t>(f / hold, a.size() - 1)];
+          core::Image img(b[f].width, b[f].height);
           for (std::size_t p = 0; p < img.pixels.size(); ++p) {
             auto mixc = [&](std::uint8_t x, std::uint8_t y) {
               return static_cast<std::uint8_t>(std::lround((1 - w) * x + w * y));
             };
-            img.pixels[p] = {mixc(a[f].pixels[p].r, b[f].pixels[p].r),
-                             mixc(a[f].pixels[p].g, b[f].pixels[p].g),
-                             mixc(a[f].pixels[p].b, b[f].pixels[p].b)};
+            img.pixels[p] = {mixc(na.pixels[p].r, b[f].pixels[p].r),
+                             mixc(na.pixels[p].g, b[f].pixels[p].g),
+                             mixc(na.pixels[p].b, b[f].pixels[p].b)};
           }
           encoder.Add(img);
         }
@@ -480,14 +513,9 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   }
 
   // 6. The manifest.
-  const double frame_s = 1.0 / fps;
   Json files = Json::array();
-  std::string tsv =
-      "file\tid\tcondition\tcontainer\taudio_token\tvideo_token\tvowel\taudio_consonant\t"
-      "video_consonant\tmcgurk\tsnr_db\tachieved_snr_db\tquantised_snr_db\tspeech_gain\t"
-      "noise_gain\tpeak_dbfs\tnoise_kind\tnoise_seed\tlevel_policy\tlevel_dbfs\tlead_in_s\t"
-      "lead_out_s\tramp_s\tasynchrony_ms\taudio_shift_ms\tfps\tframes\tvideo_duration_s\t"
-      "audio_duration_s\tintended_av_offset_ms\tmeasured_av_offset_ms\twav\tsha256\n";
+  std::string tsv;  // the same columns as the JSON, header from the first row
+
   for (const auto& r : rows) {
     const PlannedStimulus& s = *r.plan;
     const Mix& mix = r.variant->mix;
@@ -519,19 +547,26 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     j["ramp_s"] = design.noise.ramp_s;
     j["asynchrony_ms"] = s.asynchrony_ms;
     j["audio_shift_ms"] = r.variant->intended_shift_ms;
-    j["fps"] = fps;
-    const int frames = timelines.at(s.video_token).frames;
+    const bool natural_condition =
+        std::any_of(design.conditions.begin(), design.conditions.end(), [&](const ConditionSpec& c) {
+          return c.name == s.condition && c.kind == ConditionSpec::Kind::kNatural;
+        });
+    const double cfps = natural_condition ? design.natural_fps : fps;
+    const int frames = timelines.at(s.video_token).frames /
+                       static_cast<int>(std::lround(fps / cfps));
+    j["fps"] = cfps;
     j["frames"] = frames;
     if (options.check) {
       j["video_duration_s"] = r.check.video_duration_s;
       j["audio_duration_s"] = r.check.audio_duration_s;
       j["intended_av_offset_ms"] = 0.0;
       j["measured_av_offset_ms"] = r.check.av_offset_s * 1e3;
+      j["video_check"] = r.decode_video ? "decoded" : "demuxed";
       summary.max_av_offset_error_ms =
           std::max(summary.max_av_offset_error_ms, std::abs(r.check.av_offset_s * 1e3));
       summary.max_duration_mismatch_frames =
           std::max(summary.max_duration_mismatch_frames,
-                   std::abs(r.check.video_duration_s - r.check.audio_duration_s) / frame_s);
+                   std::abs(r.check.video_duration_s - r.check.audio_duration_s) * cfps);
       if (r.check.video_frames != frames)
         throw core::Error(r.file + ": decoded " + std::to_string(r.check.video_frames) +
                           " frames, wrote " + std::to_string(frames));
@@ -540,10 +575,15 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       j["audio_duration_s"] = nullptr;
       j["intended_av_offset_ms"] = 0.0;
       j["measured_av_offset_ms"] = nullptr;
+      j["video_check"] = nullptr;
     }
     j["wav"] = r.variant->wav;
     j["sha256"] = r.sha256;
     files.push_back(j);
+    if (tsv.empty()) {
+      for (const auto& [k, v] : j.items()) tsv += (tsv.empty() ? "" : "\t") + k;
+      tsv += "\n";
+    }
     std::string line;
     for (const auto& [k, v] : j.items()) {
       if (!line.empty()) line += '\t';

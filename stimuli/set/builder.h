@@ -37,6 +37,9 @@ class RecordingSource {
   /// The size of the frames Video() returns (width, height), also that of the audio-only
   /// condition's still frame.
   virtual std::pair<int, int> FrameSize() const = 0;
+  /// Called by each worker thread before it ends: per-thread resources (GL contexts) are
+  /// released on their own thread.
+  virtual void ReleaseThread() {}
   /// One line naming the source (the manifest's `source`).
   virtual std::string Describe() const = 0;
 };

@@ -244,6 +244,10 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
       d.fps = Number(v, source, key);
       if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
         Bad(source, key, "expected an integer frame rate in [1, 120]");
+    } else if (key == "natural_fps") {
+      d.natural_fps = Number(v, source, key);
+      if (!(d.natural_fps >= 1 && d.natural_fps == std::floor(d.natural_fps)))
+        Bad(source, key, "expected a whole number of frames per second");
     } else if (key == "crossfade") {
       if (!v.is_boolean()) Bad(source, key, "expected true or false");
       d.crossfade = v.get<bool>();
@@ -252,7 +256,7 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
     } else {
       Bad(source, key,
           "unknown key (expected name, seed, vowels, consonants, snr_db, conditions, mcgurk, "
-          "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, crossfade, "
+          "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, natural_fps, crossfade, "
           "crossfade_token)");
     }
   }
@@ -260,6 +264,8 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
     if (!Known(known, p)) Bad(source, "vowels", "unknown vowel '" + p + "' (SAMPA)");
   for (const auto& p : d.consonants)
     if (!Known(known, p)) Bad(source, "consonants", "unknown consonant '" + p + "' (SAMPA)");
+  if (std::fmod(d.fps, d.natural_fps) != 0)
+    Bad(source, "natural_fps", "expected a divisor of fps (" + std::to_string(d.fps) + ")");
   if (d.snr_db.empty()) Bad(source, "snr_db", "expected at least one SNR");
   for (double s : d.snr_db)
     if (!(s >= -60 && s <= 60))
@@ -328,6 +334,7 @@ Json DesignToJson(const StimulusDesign& d) {
                 {"lead_out_s", d.noise.lead_out_s}, {"ramp_s", d.noise.ramp_s}};
   j["containers"] = d.containers;
   j["fps"] = d.fps;
+  j["natural_fps"] = d.natural_fps;
   j["crossfade"] = d.crossfade;
   j["crossfade_token"] = d.crossfade_token;
   return j;

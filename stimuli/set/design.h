@@ -49,7 +49,7 @@ struct ConditionSpec {
 struct NoiseSpec {
   std::string kind = "white";          ///< white | speech-shaped
   std::string level_policy = "speech";  ///< speech | noise | mixture: which level is constant
-  double level_dbfs = -38;              ///< RMS of that constant level
+  double level_dbfs = -40;  ///< RMS of that constant level (−40: −24 dB SNR noise peaks stay below full scale)
   double lead_in_s = 0.1;  ///< noise (and rest posture) before the recording (which has its own silence)
   double lead_out_s = 0.1;  ///< after
   double ramp_s = 0.05;                 ///< raised-cosine fade of the mixture's ends
@@ -69,7 +69,10 @@ struct StimulusDesign {
   std::vector<double> mcgurk_asynchrony_ms = {0};
   NoiseSpec noise;
   std::vector<std::string> containers = {"mp4"};  ///< mp4 and/or webm
-  double fps = 50;                                ///< video frame rate (the trajectories' 50 Hz)
+  double fps = 50;  ///< frame rate of the point-light and nil videos (the trajectories' 50 Hz)
+  /// Frame rate of the natural video: 25 Hz as the thesis's recordings (SPEC.md 5); must
+  /// divide `fps`, so that every condition's video lasts the same whole number of frames.
+  double natural_fps = 25;
   bool crossfade = true;                          ///< the natural → plf video shown before plf
   std::string crossfade_token = "aba";
   /// Where relative paths of the design (trajectory patterns) are resolved.

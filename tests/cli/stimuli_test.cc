@@ -22,7 +22,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string Run(const std::string& command) {
+std::string Shell(const std::string& command) {
   std::string out;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return out;
@@ -35,7 +35,7 @@ std::string Run(const std::string& command) {
 
 /// ffprobe's view of a file (an independent decoder of what a browser gets).
 json Probe(const fs::path& file) {
-  const std::string out = Run("ffprobe -v error -count_frames -show_streams -show_format -of json '" +
+  const std::string out = Shell("ffprobe -v error -count_frames -show_streams -show_format -of json '" +
                               file.string() + "'");
   return json::parse(out);
 }
@@ -146,7 +146,8 @@ TEST_F(QuickSet, HasEveryFileOfTheDesign) {
 
 TEST_F(QuickSet, SnrAndSyncAreExact) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  for (const auto& f : Manifest()["files"]) {
+  const json manifest = Manifest();  // kept alive over the loop
+  for (const auto& f : manifest["files"]) {
     const double target = f["snr_db"];
     EXPECT_NEAR(f["achieved_snr_db"].get<double>(), target, 0.05) << f["file"];
     EXPECT_NEAR(f["quantised_snr_db"].get<double>(), target, 0.05) << f["file"];
@@ -157,13 +158,14 @@ TEST_F(QuickSet, SnrAndSyncAreExact) {
 }
 
 TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
-  // Level policy "speech" at −38 dBFS: the noise RMS is −38 − SNR dBFS. The first 0.3 s (the
+  // Level policy "speech" at −40 dBFS: the noise RMS is −40 − SNR dBFS. The first 0.3 s (the
   // set's 0.1 s lead-in and the recording's own 0.2 s of silence) hold noise only; between the
   // 50 ms ramp and the speech, 0.06-0.24 s = 3969 samples at
   // 22 050 Hz, the measured power has a relative σ of √(2/3969) = 2.2 % (0.1 dB): ±0.5 dB.
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   int checked = 0;
-  for (const auto& f : Manifest()["files"]) {
+  const json manifest = Manifest();  // kept alive over the loop
+  for (const auto& f : manifest["files"]) {
     if (f["condition"] != "nil") continue;
     int rate = 0;
     const std::vector<double> x = ReadPcm16(Set() / f["wav"].get<std::string>(), &rate);
@@ -172,7 +174,7 @@ TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
     const int a = static_cast<int>(0.06 * rate), b = static_cast<int>(0.24 * rate);
     for (int i = a; i < b; ++i) p += x[i] * x[i];
     const double dbfs = 10 * std::log10(p / (b - a));
-    EXPECT_NEAR(dbfs, -38.0 - f["snr_db"].get<double>(), 0.5) << f["wav"];
+    EXPECT_NEAR(dbfs, -40.0 - f["snr_db"].get<double>(), 0.5) << f["wav"];
     ++checked;
   }
   EXPECT_EQ(checked, 6);
@@ -191,7 +193,8 @@ TEST_F(QuickSet, FilesAreWhatTheBrowserNeeds) {
     EXPECT_EQ(v["pix_fmt"], "yuv420p");
     EXPECT_EQ(v["width"], 384);
     EXPECT_EQ(v["height"], 576);
-    EXPECT_EQ(v["avg_frame_rate"], "50/1");
+    // The natural video at the thesis's 25 Hz, the others at the trajectories' 50 Hz.
+    EXPECT_EQ(v["avg_frame_rate"], f["condition"] == "natural" ? "25/1" : "50/1");
     EXPECT_EQ(std::stoi(v["nb_read_frames"].get<std::string>()), f["frames"].get<int>());
     EXPECT_EQ(a["codec_name"], "aac");
     const auto boxes = TopLevelBoxes(file);
@@ -205,7 +208,8 @@ TEST_F(QuickSet, FilesAreWhatTheBrowserNeeds) {
 
 TEST_F(QuickSet, McGurkAudioIsAlignedOnTheRelease) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
-  for (const auto& f : Manifest()["files"]) {
+  const json manifest = Manifest();  // kept alive over the loop
+  for (const auto& f : manifest["files"]) {
     if (!f["mcgurk"].get<bool>()) continue;
     // The audio of [aba] moved so that its release falls on [aga]'s: a shift of a few tens of
     // ms at most between two productions of the same frame a_a (both last about 0.6 s).
@@ -283,8 +287,8 @@ TEST(SpeakerRecordAndRender, GroundTruthRendersAsAPointLightVideo) {
   // A frame of the point-light video: white points on black. About 250 flesh points of 2 × 2
   // px, most of them facing the camera: between 400 and 1600 bright pixels (H.264 smears a
   // point a little), and nothing else bright.
-  Run("ffmpeg -v error -y -i '" + (dir / "plf.mp4").string() +
-      "' -vf select=eq(n\\,20) -frames:v 1 -f rawvideo -pix_fmt gray '" + (dir / "f.gray").string() + "'");
+  Shell("ffmpeg -v error -y -i '" + (dir / "plf.mp4").string() +
+      "' -vf 'select=eq(n\\,20)' -frames:v 1 -f rawvideo -pix_fmt gray '" + (dir / "f.gray").string() + "'");
   std::ifstream raw(dir / "f.gray", std::ios::binary);
   const std::string px((std::istreambuf_iterator<char>(raw)), {});
   ASSERT_EQ(px.size(), 384u * 576u);

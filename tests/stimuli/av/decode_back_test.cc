@@ -165,6 +165,30 @@ TEST(DecodeBack, SameFileDecodesToTheSameFrames) {
   }
 }
 
+TEST(DecodeBack, DemuxedVideoGivesTheSameTimingAsDecoded) {
+  // 60 frames at 50 fps with a 1.2 s audio: the packets alone must give what decoding gives
+  // (the frame count and times are the container's; 60 frames = 1.2 s exactly).
+  const plavis::testing::TempDir dir;
+  const std::vector<float> audio = Syllables(22050);
+  for (Container container : {Container::kMp4, Container::kWebm}) {
+    const auto path = dir / ("d." + std::string(ContainerName(container)));
+    const AudioInput input{audio.data(), audio.size(), 22050, 0.1};
+    WriteStimulus(path, Encode(container, FlashFrames(64, 48, kFrames, kWhiteFrame), kFps), &input);
+    const DecodeReport decoded = DecodeBack(path, &input, false, true);
+    const DecodeReport demuxed = DecodeBack(path, &input, false, false);
+    EXPECT_EQ(demuxed.video_frames, kFrames);
+    EXPECT_EQ(demuxed.video_frames, decoded.video_frames);
+    EXPECT_DOUBLE_EQ(demuxed.video_start_s, decoded.video_start_s);
+    EXPECT_NEAR(demuxed.video_duration_s, 1.2, 1e-9);
+    EXPECT_DOUBLE_EQ(demuxed.video_duration_s, decoded.video_duration_s);
+    EXPECT_TRUE(demuxed.constant_frame_rate);
+    EXPECT_EQ(demuxed.pixel_format, "yuv420p");
+    EXPECT_NEAR(demuxed.av_offset_s, 0.1, kOffsetTolerance_s);
+    EXPECT_DOUBLE_EQ(demuxed.av_offset_s, decoded.av_offset_s);
+  }
+  EXPECT_THROW(DecodeBack(dir / "d.mp4", nullptr, true, false), core::InputError);
+}
+
 TEST(DecodeBack, NonMediaFileIsAnInputError) {
   const plavis::testing::TempDir dir;
   plavis::testing::WriteText(dir / "notes.mp4", "not a video");
