@@ -98,8 +98,9 @@ void RunBuild(const BuildArgs& args) {
   core::PrepareOutputParent(args.out);
   const auto& known = speaker::KnownPhonemes();
   stimuli::StimulusDesign design =
-      args.design.empty() ? stimuli::ParseDesign(stimuli::ExperimentOneDesign(), "experiment I", known)
-                          : stimuli::ReadDesign(args.design, known);
+      args.design.empty()
+          ? stimuli::ParseDesign(stimuli::ExperimentOneDesign(), "experiment I", known)
+          : stimuli::ReadDesign(args.design, known);
   if (args.quick) {
     // The tests' variant: two consonants, two SNRs, the McGurk pair, every condition.
     design.name += " (quick)";
@@ -135,19 +136,19 @@ void RunBuild(const BuildArgs& args) {
                s.files > 0 ? 1e3 * s.check_seconds / s.files : 0.0);
   if (args.json) {
     core::Json j = {{"files", s.files},
-                            {"wav_files", s.wav_files},
-                            {"videos_encoded", s.videos_encoded},
-                            {"seconds", s.seconds},
-                            {"natural_frames", s.natural_frames},
-                            {"natural_render_s", s.natural_seconds},
-                            {"plf_frames", s.plf_frames},
-                            {"plf_render_s", s.plf_seconds},
-                            {"encoded_frames", s.encoded_frames},
-                            {"encode_s", s.encode_seconds},
-                            {"mux_s", s.mux_seconds},
-                            {"check_s", s.check_seconds},
-                            {"max_snr_error_db", s.max_snr_error_db},
-                            {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
+                    {"wav_files", s.wav_files},
+                    {"videos_encoded", s.videos_encoded},
+                    {"seconds", s.seconds},
+                    {"natural_frames", s.natural_frames},
+                    {"natural_render_s", s.natural_seconds},
+                    {"plf_frames", s.plf_frames},
+                    {"plf_render_s", s.plf_seconds},
+                    {"encoded_frames", s.encoded_frames},
+                    {"encode_s", s.encode_seconds},
+                    {"mux_s", s.mux_seconds},
+                    {"check_s", s.check_seconds},
+                    {"max_snr_error_db", s.max_snr_error_db},
+                    {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
     std::cout << j.dump(2) << "\n";
   }
 }
@@ -160,7 +161,8 @@ struct DesignArgs {
 void RunDesign(const DesignArgs& args) {
   if (args.experiment != 1 && args.experiment != 2)
     throw core::InputError("--experiment: expected 1 or 2");
-  const auto j = args.experiment == 1 ? stimuli::ExperimentOneDesign() : stimuli::ExperimentTwoDesign();
+  const auto j =
+      args.experiment == 1 ? stimuli::ExperimentOneDesign() : stimuli::ExperimentTwoDesign();
   if (args.out.empty() || args.out == "-") {
     std::cout << j.dump(2) << "\n";
   } else {
@@ -186,7 +188,8 @@ void RunRender(const RenderArgs& args) {
   stimuli::ContainerOfPath(out);
   core::PrepareOutputParent(out);
   const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
-  const tracker::Trajectory t = tracker::ReadTrajectory(args.trajectory, m.model->parameter_names());
+  const tracker::Trajectory t =
+      tracker::ReadTrajectory(args.trajectory, m.model->parameter_names());
   stimuli::TrajectoryVideoOptions options;
   options.model.style = stimuli::ParseModelStyle(args.style, "--style");
   options.model.point_light.layout = ParseLayout(args.layout);
@@ -222,8 +225,8 @@ void RunRecord(const RecordArgs& args) {
   const stimuli::TokenSpeech speech = source.Speech(args.token);
   // The take covers the speech and `lead` of silence on both sides; the trajectory's times
   // are speech times (0 = the audio's first sample), so it starts at −lead.
-  const int frames = static_cast<int>(
-      std::ceil((speech.audio.duration_s() + 2 * args.lead_s) * args.fps - 1e-9));
+  const int frames =
+      static_cast<int>(std::ceil((speech.audio.duration_s() + 2 * args.lead_s) * args.fps - 1e-9));
   const speaker::Take take = source.Record(args.token, -args.lead_s, frames, args.fps);
   core::AtomicDirectory dir(args.out);
   const fs::path root = dir.staging();
@@ -264,16 +267,20 @@ void AddStimuliCommands(CLI::App& app) {
   b->add_option("--out", build->out, "Stimulus-set folder to write")->required();
   b->add_option("--model", build->model,
                 "Speaker model folder (plavis model build); default: the virtual speaker's");
-  b->add_option("--look", build->look, "Natural video: beads | teleconference")->capture_default_str();
-  b->add_option("--layout", build->layout, "Point-light layout: pixel | classic")->capture_default_str();
+  b->add_option("--look", build->look, "Natural video: beads | teleconference")
+      ->capture_default_str();
+  b->add_option("--layout", build->layout, "Point-light layout: pixel | classic")
+      ->capture_default_str();
   b->add_option("--threads", build->threads, "Worker threads")->capture_default_str();
   b->add_option("--supersample", build->supersample,
                 "Natural video: render at N× the size and filter down (1-4; anti-aliasing)")
       ->capture_default_str();
   b->add_flag("--no-check", build->no_check, "Skip decoding every file back");
-  b->add_flag("--quick", build->quick, "A small set (a × {b, g} × SNR {-6, +6} + McGurk), for tests");
+  b->add_flag("--quick", build->quick,
+              "A small set (a × {b, g} × SNR {-6, +6} + McGurk), for tests");
   b->add_flag("--quiet", build->quiet, "No progress bar");
-  b->add_flag("--json", build->json, "Print the build's figures (counts, timings) as JSON on stdout");
+  b->add_flag("--json", build->json,
+              "Print the build's figures (counts, timings) as JSON on stdout");
   b->callback([build] { RunBuild(*build); });
 
   auto design = std::make_shared<DesignArgs>();
@@ -290,9 +297,12 @@ void AddStimuliCommands(CLI::App& app) {
       ->check(CLI::ExistingFile);
   r->add_option("--model", render->model, "Speaker model folder; default: the virtual speaker's");
   r->add_option("--style", render->style, "plf | gouraud | textured")->capture_default_str();
-  r->add_option("--layout", render->layout, "Point-light layout: pixel | classic")->capture_default_str();
-  r->add_option("--audio", render->audio, "WAV to mux from the first frame")->check(CLI::ExistingFile);
-  r->add_option("--yaw", render->yaw, "Face rotation about the vertical axis (°)")->capture_default_str();
+  r->add_option("--layout", render->layout, "Point-light layout: pixel | classic")
+      ->capture_default_str();
+  r->add_option("--audio", render->audio, "WAV to mux from the first frame")
+      ->check(CLI::ExistingFile);
+  r->add_option("--yaw", render->yaw, "Face rotation about the vertical axis (°)")
+      ->capture_default_str();
   r->add_option("--out", render->out, "Video to write (.mp4 or .webm)")->required();
   r->add_flag("--quiet", render->quiet, "No progress bar");
   r->callback([render] { RunRender(*render); });
@@ -308,7 +318,8 @@ void AddSpeakerRecordCommand(CLI::App& speaker) {
   rec->add_option("--model", args->model, "Speaker model folder; default: the virtual speaker's");
   rec->add_option("--look", args->look, "beads | teleconference")->capture_default_str();
   rec->add_option("--fps", args->fps, "Frame rate of the take (Hz)")->capture_default_str();
-  rec->add_option("--lead", args->lead_s, "Silence before and after the speech (s)")->capture_default_str();
+  rec->add_option("--lead", args->lead_s, "Silence before and after the speech (s)")
+      ->capture_default_str();
   rec->add_flag("--quiet", args->quiet, "No progress messages");
   rec->callback([args] { RunRecord(*args); });
 }

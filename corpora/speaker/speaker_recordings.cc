@@ -152,7 +152,8 @@ std::pair<int, int> VirtualRecordings::FrameSize() const {
 
 std::string VirtualRecordings::Describe() const {
   return "the embedded virtual speaker (corpora/speaker): espeak-ng voice '" +
-         options_.speech.voice + "', natural video and ground truth of the learned model "
+         options_.speech.voice +
+         "', natural video and ground truth of the learned model "
          "(inverted on the world's 3D points, section 4.1.2.1); simulated, not a recording";
 }
 

@@ -29,10 +29,10 @@
 namespace plavis::speaker {
 
 struct RecordingOptions {
-  SpeechOptions speech;                ///< the voice (espeak-ng, French)
-  NaturalOptions natural;              ///< the natural video's look (beads or teleconference)
-  stimuli::ModelVideoOptions plf;      ///< the point-light face (dense points, thesis view)
-  ArticulationOptions articulation;    ///< the world's timing of targets
+  SpeechOptions speech;                 ///< the voice (espeak-ng, French)
+  NaturalOptions natural;               ///< the natural video's look (beads or teleconference)
+  stimuli::ModelVideoOptions plf;       ///< the point-light face (dense points, thesis view)
+  ArticulationOptions articulation;     ///< the world's timing of targets
   tracker::SmoothingOptions smoothing;  ///< of the ground truth (binomial [1 4 6 4 1] / 16)
   /// Token-to-token variability of the world (the same utterance is never articulated twice
   /// alike); each token draws its own from (seed, token).
@@ -41,8 +41,8 @@ struct RecordingOptions {
 
 /// One take of an utterance on a timeline: frame k at speech time t0 + k / fps.
 struct Take {
-  std::vector<Controls> controls;  ///< the world's controls per frame
-  std::vector<Posture> postures;   ///< the world's geometry per frame (skull frame)
+  std::vector<Controls> controls;    ///< the world's controls per frame
+  std::vector<Posture> postures;     ///< the world's geometry per frame (skull frame)
   tracker::Trajectory ground_truth;  ///< the model inverted on the postures' points, smoothed
 };
 
@@ -54,9 +54,8 @@ class VirtualRecordings final : public stimuli::RecordingSource {
 
   /// The speech of a VCV token ("aba") or, when it contains a space, a French sentence.
   stimuli::TokenSpeech Speech(const std::string& token) override;
-  std::vector<core::Image> Video(const std::string& token,
-                                 const stimuli::ConditionSpec& condition, double t0_s, int frames,
-                                 double fps) override;
+  std::vector<core::Image> Video(const std::string& token, const stimuli::ConditionSpec& condition,
+                                 double t0_s, int frames, double fps) override;
   std::pair<int, int> FrameSize() const override;
   void ReleaseThread() override;
   std::string Describe() const override;

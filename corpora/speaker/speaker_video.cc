@@ -214,7 +214,8 @@ NaturalFilm::NaturalFilm(const VirtualSpeaker& speaker, NaturalOptions options)
     mesh_.triangles.push_back(tri);
     // The teeth and the mouth interior are seen from both sides through the open mouth: with
     // back faces culled (mesh_.closed) they are drawn twice, once per winding.
-    if (m == Material::kTeeth || m == Material::kMouth) mesh_.triangles.push_back({tri[0], tri[2], tri[1]});
+    if (m == Material::kTeeth || m == Material::kMouth)
+      mesh_.triangles.push_back({tri[0], tri[2], tri[1]});
   }
   const auto n = static_cast<Eigen::Index>(source_.size());
   mesh_.colours.resize(3, n);

@@ -87,7 +87,9 @@ struct TokenTimeline {
 };
 
 std::string ContainerExt(const std::string& c) { return c == "webm" ? ".webm" : ".mp4"; }
-Container ToContainer(const std::string& c) { return c == "webm" ? Container::kWebm : Container::kMp4; }
+Container ToContainer(const std::string& c) {
+  return c == "webm" ? Container::kWebm : Container::kMp4;
+}
 
 LevelPolicy ToPolicy(const std::string& p) {
   if (p == "noise") return LevelPolicy::kNoiseConstant;
@@ -115,6 +117,7 @@ struct AudioVariant {
   double intended_shift_ms = 0;  ///< McGurk: where the audio token's speech was placed relative
                                  ///< to the video token's (landmark alignment + asynchrony)
   std::string wav;
+  double ramp_s = 0;  ///< the fade actually applied
 };
 
 std::string AudioKey(const PlannedStimulus& s) {
@@ -191,7 +194,8 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     if (a.sample_rate <= 0 || a.samples.empty())
       throw core::InputError("token '" + token + "': empty speech audio");
     if (const corpora::Tier* phones = tl.speech.labels.Find("phones")) {
-      tl.active = ActiveFromLabels(*phones, a.sample_rate, static_cast<std::int64_t>(a.samples.size()));
+      tl.active =
+          ActiveFromLabels(*phones, a.sample_rate, static_cast<std::int64_t>(a.samples.size()));
       tl.landmarks = design.mcgurk_alignment == McGurkAlignment::kEnvelope
                          ? LandmarksFromEnvelope(a)
                          : LandmarksFromLabels(tl.speech.labels, token);
@@ -207,7 +211,8 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     // The timeline is exactly frames / fps long; the sample count rounds it to the nearest
     // sample (exact when the rate is a multiple of fps, as 22 050 / 50 and 48 000 / 50).
     tl.samples = static_cast<std::size_t>(std::llround(tl.frames * double(a.sample_rate) / fps));
-    tl.speech_start = static_cast<std::size_t>(std::llround(design.noise.lead_in_s * a.sample_rate));
+    tl.speech_start =
+        static_cast<std::size_t>(std::llround(design.noise.lead_in_s * a.sample_rate));
     timelines.emplace(token, std::move(tl));
   }
 
@@ -235,17 +240,17 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   for (const auto& s : plan)
     if (std::find(video_tokens.begin(), video_tokens.end(), s.video_token) == video_tokens.end())
       video_tokens.push_back(s.video_token);
-  if (design.crossfade &&
-      std::find(video_tokens.begin(), video_tokens.end(), design.crossfade_token) ==
-          video_tokens.end())
+  if (design.crossfade && std::find(video_tokens.begin(), video_tokens.end(),
+                                    design.crossfade_token) == video_tokens.end())
     video_tokens.push_back(design.crossfade_token);
   for (const auto& c : design.conditions)
     for (const auto& t : video_tokens)
       for (const auto& k : design.containers) {
         const std::string key = video_key(c.name, t);
-        const bool known = std::any_of(video_jobs.begin(), video_jobs.end(), [&](const VideoJob& j) {
-          return j.condition == &c && j.key == key && j.container == k;
-        });
+        const bool known =
+            std::any_of(video_jobs.begin(), video_jobs.end(), [&](const VideoJob& j) {
+              return j.condition == &c && j.key == key && j.container == k;
+            });
         if (!known) video_jobs.push_back({&c, key, t, k, std::nullopt});
       }
 
@@ -267,62 +272,67 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     std::vector<std::vector<int>> group_list;
     for (auto& [k, v] : groups) group_list.push_back(v);
     std::mutex size_mutex;
-    RunJobs(static_cast<int>(group_list.size()), options.threads, &progress, &done, [&](int g) {
-      const auto& first = video_jobs[group_list[g][0]];
-      const TokenTimeline& tl = timelines.at(first.token);
-      const double t0 = -design.noise.lead_in_s;
-      const bool natural = first.condition->kind == ConditionSpec::Kind::kNatural;
-      const double cfps = natural ? design.natural_fps : fps;
-      const int cframes = natural ? tl.frames / static_cast<int>(std::lround(fps / cfps)) : tl.frames;
-      const auto r0 = Clock::now();
-      std::vector<core::Image> frames;
-      if (first.condition->kind == ConditionSpec::Kind::kNil) {
-        const auto [w, h] = source.FrameSize();
-        frames.assign(tl.frames, NeutralFrame(w, h));
-      } else {
-        frames = source.Video(first.token, *first.condition, t0, cframes, cfps);
-        if (static_cast<int>(frames.size()) != cframes)
-          throw core::Error("recording source returned " + std::to_string(frames.size()) +
-                            " frames for '" + first.token + "', expected " +
-                            std::to_string(cframes));
-        frames_rendered += cframes;
-      }
-      const auto r1 = Clock::now();
-      const long long dt = std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
-      if (natural) {
-        natural_ns += dt;
-        natural_frames += cframes;
-      } else if (first.condition->kind == ConditionSpec::Kind::kPointLight) {
-        plf_ns += dt;
-        plf_frames += cframes;
-      }
-      {
-        std::lock_guard lock(size_mutex);
-        if (frame_w == 0) {
-          frame_w = frames[0].width;
-          frame_h = frames[0].height;
-        }
-      }
-      for (int i : group_list[g]) {
-        auto& job = video_jobs[i];
-        VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
-                             Rational{static_cast<int>(cfps), 1}, VideoOptions{});
-        for (const auto& f : frames) encoder.Add(f);
-        job.video = encoder.Finish();
-        encoded_frames += static_cast<long long>(frames.size());
-      }
-      const auto r2 = Clock::now();
-      render_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
-      encode_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r2 - r1).count();
-      if (design.crossfade && first.token == design.crossfade_token &&
-          first.condition->kind != ConditionSpec::Kind::kNil) {
-        std::lock_guard lock(frames_mutex);
-        crossfade_frames[first.condition->kind == ConditionSpec::Kind::kNatural ? "natural"
-                                                                                : first.condition->name] =
-            std::move(frames);
-      }
-      done += static_cast<int>(group_list[g].size());
-    }, &source);
+    RunJobs(
+        static_cast<int>(group_list.size()), options.threads, &progress, &done,
+        [&](int g) {
+          const auto& first = video_jobs[group_list[g][0]];
+          const TokenTimeline& tl = timelines.at(first.token);
+          const double t0 = -design.noise.lead_in_s;
+          const bool natural = first.condition->kind == ConditionSpec::Kind::kNatural;
+          const double cfps = natural ? design.natural_fps : fps;
+          const int cframes =
+              natural ? tl.frames / static_cast<int>(std::lround(fps / cfps)) : tl.frames;
+          const auto r0 = Clock::now();
+          std::vector<core::Image> frames;
+          if (first.condition->kind == ConditionSpec::Kind::kNil) {
+            const auto [w, h] = source.FrameSize();
+            frames.assign(tl.frames, NeutralFrame(w, h));
+          } else {
+            frames = source.Video(first.token, *first.condition, t0, cframes, cfps);
+            if (static_cast<int>(frames.size()) != cframes)
+              throw core::Error("recording source returned " + std::to_string(frames.size()) +
+                                " frames for '" + first.token + "', expected " +
+                                std::to_string(cframes));
+            frames_rendered += cframes;
+          }
+          const auto r1 = Clock::now();
+          const long long dt =
+              std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
+          if (natural) {
+            natural_ns += dt;
+            natural_frames += cframes;
+          } else if (first.condition->kind == ConditionSpec::Kind::kPointLight) {
+            plf_ns += dt;
+            plf_frames += cframes;
+          }
+          {
+            std::lock_guard lock(size_mutex);
+            if (frame_w == 0) {
+              frame_w = frames[0].width;
+              frame_h = frames[0].height;
+            }
+          }
+          for (int i : group_list[g]) {
+            auto& job = video_jobs[i];
+            VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
+                                 Rational{static_cast<int>(cfps), 1}, VideoOptions{});
+            for (const auto& f : frames) encoder.Add(f);
+            job.video = encoder.Finish();
+            encoded_frames += static_cast<long long>(frames.size());
+          }
+          const auto r2 = Clock::now();
+          render_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
+          encode_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r2 - r1).count();
+          if (design.crossfade && first.token == design.crossfade_token &&
+              first.condition->kind != ConditionSpec::Kind::kNil) {
+            std::lock_guard lock(frames_mutex);
+            crossfade_frames[first.condition->kind == ConditionSpec::Kind::kNatural
+                                 ? "natural"
+                                 : first.condition->name] = std::move(frames);
+          }
+          done += static_cast<int>(group_list[g].size());
+        },
+        &source);
     progress.Finish();
   }
   summary.videos_encoded = static_cast<int>(video_jobs.size());
@@ -379,14 +389,28 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
                               ? video_tl.landmarks.first_vowel_onset_s
                               : video_tl.landmarks.release_s;
         start += std::llround((lv - la) * rate) + std::llround(s.asynchrony_ms * 1e-3 * rate);
-        v.intended_shift_ms = double(start - static_cast<long long>(video_tl.speech_start)) * 1e3 / rate;
+        v.intended_shift_ms =
+            double(start - static_cast<long long>(video_tl.speech_start)) * 1e3 / rate;
       }
-      if (start < 0 || start + static_cast<long long>(speech.samples.size()) >
-                           static_cast<long long>(video_tl.samples))
-        throw core::InputError("stimulus '" + s.id + "': the audio of '" + s.audio_token +
-                               "' shifted by " + std::to_string(v.intended_shift_ms) +
-                               " ms does not fit in the video of '" + s.video_token +
-                               "' (increase noise.lead_in_s / lead_out_s)");
+      // The recording's silent head or tail may be cut where the shift pushes it out of the
+      // video's timeline; its labelled (active) speech may not.
+      const long long length = static_cast<long long>(speech.samples.size());
+      const long long timeline = static_cast<long long>(video_tl.samples);
+      const long long cut_front = std::max(0LL, -start);
+      const long long cut_back = std::max(0LL, start + length - timeline);
+      std::vector<Segment> active;
+      for (const auto& seg : audio_tl.active) {
+        if (seg.begin < cut_front || seg.end > length - cut_back)
+          throw core::InputError("stimulus '" + s.id + "': the speech of '" + s.audio_token +
+                                 "' shifted by " + std::to_string(v.intended_shift_ms) +
+                                 " ms does not fit in the video of '" + s.video_token +
+                                 "' (increase noise.lead_in_s / lead_out_s)");
+        active.push_back({seg.begin - cut_front, seg.end - cut_front});
+      }
+      Audio kept;
+      kept.sample_rate = rate;
+      kept.samples.assign(speech.samples.begin() + cut_front, speech.samples.end() - cut_back);
+      start += cut_front;
       // The noise covers the whole timeline: lead-in, the speech, lead-out (MixAtSnr measures
       // P_noise over all of it, SPEC.md 6).
       const std::vector<float> noise =
@@ -398,11 +422,11 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       mo.policy = ToPolicy(design.noise.level_policy);
       mo.level_dbfs = design.noise.level_dbfs;
       mo.lead_in_s = double(start) / rate;
-      mo.lead_out_s =
-          double(static_cast<long long>(video_tl.samples) - start -
-                 static_cast<long long>(speech.samples.size())) / rate;
+      mo.lead_out_s = double(timeline - start - static_cast<long long>(kept.samples.size())) / rate;
+      // The fade stays in the noise-only lead-in and lead-out (shorter when a shift ate them).
       mo.ramp_s = std::min({design.noise.ramp_s, mo.lead_in_s, mo.lead_out_s});
-      v.mix = MixAtSnr(speech, audio_tl.active, noise, mo);
+      v.ramp_s = mo.ramp_s;
+      v.mix = MixAtSnr(kept, active, noise, mo);
       if (v.mix.mixture.samples.size() != video_tl.samples)
         throw core::Error("stimulus '" + s.id + "': mixture of " +
                           std::to_string(v.mix.mixture.samples.size()) + " samples, expected " +
@@ -429,10 +453,16 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   for (const auto& s : plan)
     for (const auto& k : design.containers) {
       const bool first =
-          decoded_streams.insert(s.condition + "/" + video_key(s.condition, s.video_token) + "/" + k)
+          decoded_streams
+              .insert(s.condition + "/" + video_key(s.condition, s.video_token) + "/" + k)
               .second;
-      rows.push_back({&s, k, s.condition + "/" + s.id + ContainerExt(k),
-                      &variants[variant_of_key.at(AudioKey(s))], first, {}, {}});
+      rows.push_back({&s,
+                      k,
+                      s.condition + "/" + s.id + ContainerExt(k),
+                      &variants[variant_of_key.at(AudioKey(s))],
+                      first,
+                      {},
+                      {}});
     }
   {
     done = 0;
@@ -544,16 +574,16 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     j["level_dbfs"] = design.noise.level_dbfs;
     j["lead_in_s"] = design.noise.lead_in_s;
     j["lead_out_s"] = design.noise.lead_out_s;
-    j["ramp_s"] = design.noise.ramp_s;
+    j["ramp_s"] = r.variant->ramp_s;
     j["asynchrony_ms"] = s.asynchrony_ms;
     j["audio_shift_ms"] = r.variant->intended_shift_ms;
-    const bool natural_condition =
-        std::any_of(design.conditions.begin(), design.conditions.end(), [&](const ConditionSpec& c) {
+    const bool natural_condition = std::any_of(
+        design.conditions.begin(), design.conditions.end(), [&](const ConditionSpec& c) {
           return c.name == s.condition && c.kind == ConditionSpec::Kind::kNatural;
         });
     const double cfps = natural_condition ? design.natural_fps : fps;
-    const int frames = timelines.at(s.video_token).frames /
-                       static_cast<int>(std::lround(fps / cfps));
+    const int frames =
+        timelines.at(s.video_token).frames / static_cast<int>(std::lround(fps / cfps));
     j["fps"] = cfps;
     j["frames"] = frames;
     if (options.check) {
@@ -600,11 +630,12 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   manifest["frame_size"] = {frame_w, frame_h};
   manifest["files"] = files;
   manifest["crossfade"] = crossfade;
-  manifest["checks"] = {{"max_snr_error_db", summary.max_snr_error_db},
-                        {"max_av_offset_error_ms",
-                         options.check ? Json(summary.max_av_offset_error_ms) : Json(nullptr)},
-                        {"max_duration_mismatch_frames",
-                         options.check ? Json(summary.max_duration_mismatch_frames) : Json(nullptr)}};
+  manifest["checks"] = {
+      {"max_snr_error_db", summary.max_snr_error_db},
+      {"max_av_offset_error_ms",
+       options.check ? Json(summary.max_av_offset_error_ms) : Json(nullptr)},
+      {"max_duration_mismatch_frames",
+       options.check ? Json(summary.max_duration_mismatch_frames) : Json(nullptr)}};
   core::WriteFileAtomically(root / "manifest.tsv", tsv);
   core::WriteFileAtomically(root / "manifest.json", manifest.dump(2) + "\n");
   core::WriteFileAtomically(root / "design.json", DesignToJson(design).dump(2) + "\n");

@@ -51,7 +51,7 @@ struct SetBuildOptions {
 };
 
 struct SetBuildSummary {
-  int files = 0;           ///< A/V files written (MP4/WebM), cross-fade included
+  int files = 0;  ///< A/V files written (MP4/WebM), cross-fade included
   int wav_files = 0;
   int videos_encoded = 0;  ///< distinct videos rendered and encoded
   double seconds = 0;
@@ -60,8 +60,8 @@ struct SetBuildSummary {
   /// Per style (natural, plf): frames rendered and the time spent rendering them (all threads).
   int natural_frames = 0, plf_frames = 0;
   double natural_seconds = 0, plf_seconds = 0;
-  int encoded_frames = 0;  ///< frames through the video encoders (every container)
-  double max_snr_error_db = 0;     ///< |achieved − target| over every file
+  int encoded_frames = 0;             ///< frames through the video encoders (every container)
+  double max_snr_error_db = 0;        ///< |achieved − target| over every file
   double max_av_offset_error_ms = 0;  ///< |measured − intended| over every checked file
   double max_duration_mismatch_frames = 0;
 };

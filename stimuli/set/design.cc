@@ -194,7 +194,9 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
         if (!m.is_object() || !m.contains("audio") || !m.contains("video") || m.size() != 2)
           Bad(source, key, "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
         d.mcgurk.push_back({String(m["audio"], source, "mcgurk.audio"),
-                            String(m["video"], source, "mcgurk.video"), {}, {}});
+                            String(m["video"], source, "mcgurk.video"),
+                            {},
+                            {}});
       }
     } else if (key == "mcgurk_alignment") {
       const std::string a = String(v, source, key);
@@ -232,8 +234,9 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
         } else if (k == "ramp_s") {
           d.noise.ramp_s = Number(x, source, name);
         } else {
-          Bad(source, name, "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
-                            "lead_out_s, ramp_s)");
+          Bad(source, name,
+              "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
+              "lead_out_s, ramp_s)");
         }
       }
       for (double s : {d.noise.lead_in_s, d.noise.lead_out_s, d.noise.ramp_s})
@@ -287,7 +290,8 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
   return d;
 }
 
-StimulusDesign ReadDesign(const std::filesystem::path& path, const std::vector<std::string>& known) {
+StimulusDesign ReadDesign(const std::filesystem::path& path,
+                          const std::vector<std::string>& known) {
   const std::string text = core::ReadFile(path);
   Json json;
   try {
@@ -329,9 +333,12 @@ Json DesignToJson(const StimulusDesign& d) {
                           : d.mcgurk_alignment == McGurkAlignment::kVowelOnset ? "vowel_onset"
                                                                                : "envelope";
   j["mcgurk_asynchrony_ms"] = d.mcgurk_asynchrony_ms;
-  j["noise"] = {{"kind", d.noise.kind},           {"level_policy", d.noise.level_policy},
-                {"level_dbfs", d.noise.level_dbfs}, {"lead_in_s", d.noise.lead_in_s},
-                {"lead_out_s", d.noise.lead_out_s}, {"ramp_s", d.noise.ramp_s}};
+  j["noise"] = {{"kind", d.noise.kind},
+                {"level_policy", d.noise.level_policy},
+                {"level_dbfs", d.noise.level_dbfs},
+                {"lead_in_s", d.noise.lead_in_s},
+                {"lead_out_s", d.noise.lead_out_s},
+                {"ramp_s", d.noise.ramp_s}};
   j["containers"] = d.containers;
   j["fps"] = d.fps;
   j["natural_fps"] = d.natural_fps;
@@ -406,9 +413,8 @@ std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
             std::snprintf(asy, sizeof asy, "_async%+04.0f", async);
           s.id = c.name + "_mcgurk-A" + m.audio_token + "-V" + m.video_token + asy + "_snr" +
                  SnrTag(snr);
-          s.noise_seed = Fnv1a("mcgurk:" + m.audio_token + "/" + m.video_token + asy + "@" +
-                                   SnrTag(snr),
-                               d.seed);
+          s.noise_seed = Fnv1a(
+              "mcgurk:" + m.audio_token + "/" + m.video_token + asy + "@" + SnrTag(snr), d.seed);
           out.push_back(s);
         }
       }

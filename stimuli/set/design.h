@@ -18,9 +18,9 @@ namespace plavis::stimuli {
 
 /// How the audio of a McGurk stimulus is aligned on its video (the thesis: "carefully aligned").
 enum class McGurkAlignment {
-  kRelease,      ///< end of the consonant's label = onset of the second vowel, from the labels
-  kVowelOnset,   ///< onset of the first vowel, from the labels
-  kEnvelope,     ///< the envelope's rise after the consonant's minimum (no labels needed)
+  kRelease,     ///< end of the consonant's label = onset of the second vowel, from the labels
+  kVowelOnset,  ///< onset of the first vowel, from the labels
+  kEnvelope,    ///< the envelope's rise after the consonant's minimum (no labels needed)
 };
 
 /// The consonant of a VCV token ("aZa" → "Z") and its vowel.
@@ -47,12 +47,14 @@ struct ConditionSpec {
 };
 
 struct NoiseSpec {
-  std::string kind = "white";          ///< white | speech-shaped
+  std::string kind = "white";           ///< white | speech-shaped
   std::string level_policy = "speech";  ///< speech | noise | mixture: which level is constant
-  double level_dbfs = -40;  ///< RMS of that constant level (−40: −24 dB SNR noise peaks stay below full scale)
-  double lead_in_s = 0.1;  ///< noise (and rest posture) before the recording (which has its own silence)
+  double level_dbfs =
+      -40;  ///< RMS of that constant level (−40: −24 dB SNR noise peaks stay below full scale)
+  double lead_in_s =
+      0.1;  ///< noise (and rest posture) before the recording (which has its own silence)
   double lead_out_s = 0.1;  ///< after
-  double ramp_s = 0.05;                 ///< raised-cosine fade of the mixture's ends
+  double ramp_s = 0.05;     ///< raised-cosine fade of the mixture's ends
 };
 
 struct StimulusDesign {
@@ -73,7 +75,7 @@ struct StimulusDesign {
   /// Frame rate of the natural video: 25 Hz as the thesis's recordings (SPEC.md 5); must
   /// divide `fps`, so that every condition's video lasts the same whole number of frames.
   double natural_fps = 25;
-  bool crossfade = true;                          ///< the natural → plf video shown before plf
+  bool crossfade = true;  ///< the natural → plf video shown before plf
   std::string crossfade_token = "aba";
   /// Where relative paths of the design (trajectory patterns) are resolved.
   std::filesystem::path base_dir;
@@ -100,16 +102,16 @@ core::Json DesignToJson(const StimulusDesign& design);
 
 /// One stimulus of the set: what the manifest lists and the builder makes.
 struct PlannedStimulus {
-  std::string id;                 ///< unique, e.g. "plf_aba_snr-24" (file name stem)
-  std::string condition;          ///< visual condition
-  std::string audio_token;        ///< token whose audio is heard
-  std::string video_token;        ///< token whose video is seen (= audio_token when congruent)
-  std::string vowel;              ///< context vowel
+  std::string id;           ///< unique, e.g. "plf_aba_snr-24" (file name stem)
+  std::string condition;    ///< visual condition
+  std::string audio_token;  ///< token whose audio is heard
+  std::string video_token;  ///< token whose video is seen (= audio_token when congruent)
+  std::string vowel;        ///< context vowel
   std::string audio_consonant, video_consonant;
   double snr_db = 0;
   bool mcgurk = false;
-  double asynchrony_ms = 0;       ///< McGurk only
-  std::uint64_t noise_seed = 0;   ///< from the design's seed, the audio token and the SNR
+  double asynchrony_ms = 0;      ///< McGurk only
+  std::uint64_t noise_seed = 0;  ///< from the design's seed, the audio token and the SNR
 };
 
 /// Every stimulus of the design, per condition in design order: tokens × SNR, then the McGurk

@@ -18,7 +18,8 @@ RenderMesh MakeRenderMesh(const tracker::ShapeModel& model, const tracker::FaceM
   for (int i = 0; i < n; ++i) {
     // A lit skin tone, the lips red (the model has no texture: its points carry no image).
     const bool lip = model.points()[i].InGroup("lips");
-    m.colours.col(i) = lip ? Eigen::Vector3f(0.66f, 0.30f, 0.30f) : Eigen::Vector3f(0.86f, 0.68f, 0.58f);
+    m.colours.col(i) =
+        lip ? Eigen::Vector3f(0.66f, 0.30f, 0.30f) : Eigen::Vector3f(0.86f, 0.68f, 0.58f);
   }
   return m;
 }
@@ -61,9 +62,8 @@ core::Image ModelFrameRenderer::Frame(const Eigen::VectorXd& alpha,
   mesh_.normals = VertexNormals(mesh_.vertices, mesh_.triangles);
   switch (options_.style) {
     case ModelStyle::kPointLight: {
-      const PointLightPoints p =
-          SelectPointLightPoints(model_.points(), points, mesh_.normals.cast<double>(),
-                                 options_.point_light.layout);
+      const PointLightPoints p = SelectPointLightPoints(
+          model_.points(), points, mesh_.normals.cast<double>(), options_.point_light.layout);
       return renderer_.PointLight(mesh_, p, options_.point_light);
     }
     case ModelStyle::kGouraud:
@@ -88,10 +88,9 @@ void SampleTrajectory(const tracker::Trajectory& trajectory, double t, Eigen::Ve
     *pose = f.back().pose;
     return;
   }
-  const auto it = std::upper_bound(f.begin(), f.end(), t,
-                                   [](double x, const tracker::TrajectoryFrame& fr) {
-                                     return x < fr.time_s;
-                                   });
+  const auto it =
+      std::upper_bound(f.begin(), f.end(), t,
+                       [](double x, const tracker::TrajectoryFrame& fr) { return x < fr.time_s; });
   const auto& b = *it;
   const auto& a = *(it - 1);
   const double w = (t - a.time_s) / (b.time_s - a.time_s);

@@ -68,10 +68,10 @@ struct TrajectoryVideoOptions {
 
 /// `plavis render`: one frame per trajectory frame at the trajectory's own (constant, integer)
 /// frame rate, muxed with `audio` if given (the trajectory's times are on the audio's clock:
-/// its first sample is heard at trajectory time 0, e.g. after the lead of `speaker record`). The container follows the
-/// extension of `out` (.mp4 or .webm). InputError: a NaN in the trajectory (ReadTrajectory),
-/// parameters that are not the model's, a frame rate that is not a whole number of Hz, an
-/// audio longer than the trajectory (by more than one frame), another extension.
+/// its first sample is heard at trajectory time 0, e.g. after the lead of `speaker record`). The
+/// container follows the extension of `out` (.mp4 or .webm). InputError: a NaN in the trajectory
+/// (ReadTrajectory), parameters that are not the model's, a frame rate that is not a whole number
+/// of Hz, an audio longer than the trajectory (by more than one frame), another extension.
 void RenderTrajectoryVideo(const tracker::ShapeModel& model, const tracker::FaceMesh& mesh,
                            const tracker::Trajectory& trajectory, const Audio* audio,
                            const TrajectoryVideoOptions& options, const std::filesystem::path& out);

@@ -3,16 +3,16 @@
 // A/V sync, browser-playable encodings checked with ffprobe, reproducibility) and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <cstring>
-#include <algorithm>
 
 #include "tests/test_util.h"
 
@@ -35,8 +35,8 @@ std::string Shell(const std::string& command) {
 
 /// ffprobe's view of a file (an independent decoder of what a browser gets).
 json Probe(const fs::path& file) {
-  const std::string out = Shell("ffprobe -v error -count_frames -show_streams -show_format -of json '" +
-                              file.string() + "'");
+  const std::string out = Shell(
+      "ffprobe -v error -count_frames -show_streams -show_format -of json '" + file.string() + "'");
   return json::parse(out);
 }
 
@@ -47,7 +47,8 @@ std::vector<std::string> TopLevelBoxes(const fs::path& file) {
   while (in) {
     unsigned char head[8];
     if (!in.read(reinterpret_cast<char*>(head), 8)) break;
-    std::uint64_t size = (std::uint64_t(head[0]) << 24) | (head[1] << 16) | (head[2] << 8) | head[3];
+    std::uint64_t size =
+        (std::uint64_t(head[0]) << 24) | (head[1] << 16) | (head[2] << 8) | head[3];
     boxes.emplace_back(reinterpret_cast<char*>(head + 4), 4);
     if (size == 1) {
       unsigned char big[8];
@@ -97,8 +98,8 @@ class QuickSet : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
-    result_ = new testing::CommandResult(
-        testing::RunPlavis("stimuli build --quick --quiet --out '" + (*dir_ / "set").string() + "'"));
+    result_ = new testing::CommandResult(testing::RunPlavis(
+        "stimuli build --quick --quiet --out '" + (*dir_ / "set").string() + "'"));
   }
   static void TearDownTestSuite() {
     delete result_;
@@ -138,7 +139,8 @@ TEST_F(QuickSet, HasEveryFileOfTheDesign) {
   EXPECT_EQ(mcgurk, 6);
   // Six audio variants (2 tokens × 2 SNRs + McGurk × 2 SNRs), shared by the conditions.
   int wavs = 0;
-  for (const auto& e : fs::directory_iterator(Set() / "audio")) wavs += e.path().extension() == ".wav";
+  for (const auto& e : fs::directory_iterator(Set() / "audio"))
+    wavs += e.path().extension() == ".wav";
   EXPECT_EQ(wavs, 6);
   EXPECT_TRUE(fs::exists(Set() / "manifest.tsv"));
   EXPECT_TRUE(fs::exists(Set() / "crossfade-natural-plf.mp4"));
@@ -153,7 +155,8 @@ TEST_F(QuickSet, SnrAndSyncAreExact) {
     EXPECT_NEAR(f["quantised_snr_db"].get<double>(), target, 0.05) << f["file"];
     EXPECT_LE(std::abs(f["measured_av_offset_ms"].get<double>()), 2.0) << f["file"];
     EXPECT_LE(std::abs(f["video_duration_s"].get<double>() - f["audio_duration_s"].get<double>()),
-              1.0 / 50) << f["file"];
+              1.0 / 50)
+        << f["file"];
   }
 }
 
@@ -259,6 +262,59 @@ TEST(StimuliBuild, BadDesignIsRefusedAndNothingIsWritten) {
   EXPECT_NE(r.err.find("/proc/plavis-set"), std::string::npos) << r.err;
 }
 
+TEST(StimuliBuild, AsynchronySweepAndWebm) {
+  // McGurk at two asynchronies, audio only, in WebM: the audio placed 170 ms later than the
+  // aligned position, i.e. round(0.170 × 22050) = 3749 samples = 170.0227 ms later.
+  testing::TempDir dir;
+  testing::WriteText(dir / "d.json", R"({"vowels": ["a"], "consonants": ["b"], "snr_db": [0],
+    "conditions": ["nil"], "mcgurk_asynchrony_ms": [0, 170], "containers": ["webm"],
+    "crossfade": false})");
+  const auto r = testing::RunPlavis("stimuli build '" + (dir / "d.json").string() +
+                                    "' --quiet --out '" + (dir / "set").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "set" / "manifest.json");
+  const json m = json::parse(in);
+  ASSERT_EQ(m["files"].size(), 3u);  // aba + McGurk at 0 and +170 ms
+  std::map<double, double> shift;
+  for (const auto& f : m["files"]) {
+    EXPECT_EQ(f["container"], "webm");
+    if (f["mcgurk"].get<bool>()) shift[f["asynchrony_ms"].get<double>()] = f["audio_shift_ms"];
+    const json p = Probe(dir / "set" / f["file"].get<std::string>());
+    for (const auto& st : p["streams"])
+      EXPECT_EQ(st["codec_name"], st["codec_type"] == "video" ? "vp9" : "opus");
+  }
+  ASSERT_EQ(shift.size(), 2u);
+  EXPECT_NEAR(shift[170] - shift[0], 3749.0 / 22050 * 1000, 1e-9);
+}
+
+TEST(StimuliBuild, PointLightConditionFromTrajectoryFiles) {
+  // Experiment II's conditions: point-light faces from trajectory files ("tex_lin"), here the
+  // ground truth of a take of [aba] recorded by `speaker record` (on the same clock as the
+  // speech: 0 = the audio's first sample).
+  testing::TempDir dir;
+  auto r = testing::RunPlavis("speaker record aba --quiet --out '" + (dir / "take").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  fs::create_directories(dir / "tracks");
+  fs::copy_file(dir / "take" / "ground_truth.tsv", dir / "tracks" / "aba.tsv");
+  testing::WriteText(dir / "d.json", R"({"vowels": ["a"], "consonants": ["b"], "snr_db": [-18],
+    "conditions": [{"name": "tex_lin", "kind": "plf", "trajectories": "tracks/{token}.tsv"}],
+    "mcgurk": [], "crossfade": false})");
+  r = testing::RunPlavis("stimuli build '" + (dir / "d.json").string() + "' --quiet --out '" +
+                         (dir / "set").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "set" / "tex_lin" / "tex_lin_aba_snr-18.mp4"));
+  // The same with a trajectory that stops after 0.3 s: refused, naming the file.
+  std::ifstream in(dir / "take" / "ground_truth.tsv");
+  std::string text, line;
+  for (int i = 0; i < 1 + 28 && std::getline(in, line); ++i) text += line + "\n";
+  testing::WriteText(dir / "tracks" / "aba.tsv", text);
+  r = testing::RunPlavis("stimuli build '" + (dir / "d.json").string() + "' --quiet --out '" +
+                         (dir / "set2").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("aba.tsv: the trajectory ends at"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "set2"));
+}
+
 TEST(SpeakerRecordAndRender, GroundTruthRendersAsAPointLightVideo) {
   testing::TempDir dir;
   auto r = testing::RunPlavis("speaker record aba --quiet --out '" + (dir / "take").string() + "'");
@@ -277,8 +333,9 @@ TEST(SpeakerRecordAndRender, GroundTruthRendersAsAPointLightVideo) {
   EXPECT_EQ(header.rfind("time_s\tframe\tjaw1\tlips1", 0), 0u) << header;
   while (std::getline(tsv, line)) lines += !line.empty();
   r = testing::RunPlavis("render '" + (dir / "take" / "ground_truth.tsv").string() +
-                         "' --style plf --quiet --audio '" + (dir / "take" / "speech.wav").string() +
-                         "' --out '" + (dir / "plf.mp4").string() + "'");
+                         "' --style plf --quiet --audio '" +
+                         (dir / "take" / "speech.wav").string() + "' --out '" +
+                         (dir / "plf.mp4").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json p = Probe(dir / "plf.mp4");
   const json& v = p["streams"][0]["codec_type"] == "video" ? p["streams"][0] : p["streams"][1];
@@ -288,7 +345,8 @@ TEST(SpeakerRecordAndRender, GroundTruthRendersAsAPointLightVideo) {
   // px, most of them facing the camera: between 400 and 1600 bright pixels (H.264 smears a
   // point a little), and nothing else bright.
   Shell("ffmpeg -v error -y -i '" + (dir / "plf.mp4").string() +
-      "' -vf 'select=eq(n\\,20)' -frames:v 1 -f rawvideo -pix_fmt gray '" + (dir / "f.gray").string() + "'");
+        "' -vf 'select=eq(n\\,20)' -frames:v 1 -f rawvideo -pix_fmt gray '" +
+        (dir / "f.gray").string() + "'");
   std::ifstream raw(dir / "f.gray", std::ios::binary);
   const std::string px((std::istreambuf_iterator<char>(raw)), {});
   ASSERT_EQ(px.size(), 384u * 576u);

@@ -12,8 +12,8 @@
 namespace plavis::stimuli {
 namespace {
 
-const std::vector<std::string> kKnown = {"a", "i", "u", "a~", "e", "b", "d", "g", "v", "z",
-                                         "Z", "R", "l", "m", "n", "p", "S"};
+const std::vector<std::string> kKnown = {"a", "i", "u", "a~", "e", "b", "d", "g", "v",
+                                         "z", "Z", "R", "l",  "m", "n", "p", "S"};
 
 TEST(Design, ExperimentOneHas186StimuliPerCondition) {
   // Thesis 5.4.1.1: 3 vowels × 10 consonants × 6 SNRs + 6 McGurk = 186 per visual condition.
@@ -60,6 +60,20 @@ TEST(Design, NoiseIsSharedAcrossConditionsAndDiffersAcrossSnrs) {
   EXPECT_EQ(distinct.size(), 186u);
 }
 
+TEST(Design, AsynchronySweep) {
+  core::Json j = {{"mcgurk_asynchrony_ms", {-30, 0, 170}}, {"snr_db", {0, 6}}};
+  const auto plan = PlanStimuli(ParseDesign(j, "d", kKnown));
+  // Per condition: 30 tokens × 2 SNRs + 3 asynchronies × 2 SNRs.
+  EXPECT_EQ(plan.size(), 3u * (60u + 6u));
+  int late = 0;
+  for (const auto& s : plan)
+    if (s.mcgurk && s.asynchrony_ms == 170) {
+      ++late;
+      EXPECT_NE(s.id.find("_async+170_"), std::string::npos) << s.id;
+    }
+  EXPECT_EQ(late, 3 * 2);
+}
+
 TEST(Design, ExperimentTwo) {
   const StimulusDesign d = ParseDesign(ExperimentTwoDesign(), "exp2", kKnown);
   EXPECT_EQ(PlanStimuli(d).size(), 30u * 3u);  // no McGurk, SNR {-24, -18, 0}
@@ -99,7 +113,8 @@ TEST(Landmarks, FromLabels) {
   tg.xmax = 0.7;
   corpora::Tier tier;
   tier.name = "phones";
-  tier.intervals = {{0, 0.1, ""}, {0.1, 0.3, "a"}, {0.3, 0.38, "b"}, {0.38, 0.6, "a"}, {0.6, 0.7, ""}};
+  tier.intervals = {
+      {0, 0.1, ""}, {0.1, 0.3, "a"}, {0.3, 0.38, "b"}, {0.38, 0.6, "a"}, {0.6, 0.7, ""}};
   tg.tiers.push_back(tier);
   const VcvLandmarks l = LandmarksFromLabels(tg, "aba");
   EXPECT_DOUBLE_EQ(l.first_vowel_onset_s, 0.1);
