@@ -15,3 +15,8 @@ if(PLAVIS_BUILD_TESTS)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(bench_quick PROPERTIES ENVIRONMENT "PLAVIS_BENCH_DIR=${PROJECT_BINARY_DIR}/bench-quick")
 endif()
+
+add_executable(stimuli_bench stimuli_bench.cc)
+target_link_libraries(stimuli_bench PRIVATE plavis::stimuli_set plavis::corpora_speaker
+  plavis::tracker_build benchmark::benchmark)
+target_include_directories(stimuli_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -63,3 +63,18 @@ session="$work/speaker-session"
 [[ -d "$session" ]] || "$plavis" speaker synth --out "$session" --quiet
 measure model_build taskset -c 0 "$plavis" model build "$session" --out "$work/speaker-model" --quiet
 echo "model build_seconds (inside the command, reading and writing excluded): $(grep -o '"build_seconds": [0-9.e-]*' "$work/speaker-model/build-report.json" | cut -d' ' -f2)"
+
+echo "== stimuli: renderers (384 × 576) and encoders, one thread, pinned to one core"
+LP_NUM_THREADS=1 taskset -c 0 "$build_dir/bench/stimuli_bench" --benchmark_min_time="$min_time"
+
+model="$work/speaker-model"
+if [[ "$quick" == "--quick" ]]; then
+  echo "== plavis stimuli build --quick, both cores"
+  set_args=(--quick)
+else
+  echo "== plavis stimuli build: experiment I (558 MP4 + the cross-fade), both cores"
+  set_args=()
+fi
+measure stimuli_build "$plavis" stimuli build "${set_args[@]}" --model "$model" --out "$work/stimuli-set" --quiet
+"$plavis" stimuli build "${set_args[@]}" --model "$model" --out "$work/stimuli-set" --quiet --json
+echo "files: $(( $(wc -l < "$work/stimuli-set/manifest.tsv") - 1 )) in the manifest"

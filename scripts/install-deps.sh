@@ -18,6 +18,7 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
   libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
   libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
+  ffmpeg                                                  # ffprobe: tests check files independently
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
   time util-linux                                         # /usr/bin/time, taskset (benchmarks)

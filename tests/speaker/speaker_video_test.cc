@@ -3,10 +3,10 @@
 // beads look. Expected values come from the options (σ, colours) and from projecting the
 // speaker's labelled points with the view's camera, not from the renderer.
 //
-// DISABLED_WriteDocImagesAndTimings renders docs/img/stimuli-*.png and prints frames/s:
+// DISABLED_WriteDocImagesAndTimings renders the styles as PNGs and prints frames/s:
 //   LP_NUM_THREADS=1 taskset -c 0 build/tests/speaker_tests --gtest_also_run_disabled_tests
 //     --gtest_filter='NaturalFilm.DISABLED_*'   (one line; PLAVIS_DOC_IMG=<folder>, default
-//     docs/img)
+//     /tmp/plavis-doc-img; docs/img/stimuli-styles.png is their montage, docs/STIMULI.md)
 
 #include "corpora/speaker/speaker_video.h"
 
@@ -249,7 +249,7 @@ void Save(const std::filesystem::path& dir, const std::string& name, const core:
 
 TEST(NaturalFilm, DISABLED_WriteDocImagesAndTimings) {
   const char* env = std::getenv("PLAVIS_DOC_IMG");
-  const std::filesystem::path dir = env ? env : "docs/img";
+  const std::filesystem::path dir = env ? env : "/tmp/plavis-doc-img";
   std::filesystem::create_directories(dir);
   NaturalFilm beads(Speaker(), {});
   NaturalOptions tele_options;
