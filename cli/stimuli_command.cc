@@ -299,7 +299,8 @@ void AddStimuliCommands(CLI::App& app) {
   r->add_option("--style", render->style, "plf | gouraud | textured")->capture_default_str();
   r->add_option("--layout", render->layout, "Point-light layout: pixel | classic")
       ->capture_default_str();
-  r->add_option("--audio", render->audio, "WAV to mux from the first frame")
+  r->add_option("--audio", render->audio,
+                "WAV to mux, on the trajectory's clock (its first sample at time 0)")
       ->check(CLI::ExistingFile);
   r->add_option("--yaw", render->yaw, "Face rotation about the vertical axis (°)")
       ->capture_default_str();
