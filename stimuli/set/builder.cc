@@ -57,18 +57,20 @@ void RunJobs(int count, int threads, core::Progress* progress, std::atomic<int>*
       }
     }
   };
+  std::atomic<int> running{0};
   auto worker = [&] {
     work();
     if (source) source->ReleaseThread();
+    --running;
   };
   std::vector<std::thread> pool;
   const int n = std::max(1, std::min(threads, count));
+  running = n;
   for (int t = 0; t < n; ++t) pool.emplace_back(worker);
-  while (true) {
-    bool all_done = next.load() >= count;
+  // Until every worker has stopped (all jobs done, or a job failed and the others stopped).
+  while (running.load() > 0) {
     if (progress) progress->Update(done_counter->load());
-    if (all_done) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (auto& t : pool) t.join();
   if (progress) progress->Update(done_counter->load());

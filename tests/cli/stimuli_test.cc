@@ -257,6 +257,17 @@ TEST(StimuliBuild, BadDesignIsRefusedAndNothingIsWritten) {
   EXPECT_NE(r.err.find("no-model"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "set"));
 
+  // An error inside a worker thread (the natural video's options are checked when its
+  // renderer is made) stops the build with the message, and leaves nothing.
+  r = testing::RunPlavis("stimuli build --quick --quiet --supersample 9 --out '" +
+                         (dir / "set").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("supersample = 9"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("expected 1 to 4"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "set"));
+  for (const auto& e : fs::directory_iterator(dir.path()))
+    EXPECT_EQ(e.path().filename().string().find("set.partial"), std::string::npos) << e.path();
+
   r = testing::RunPlavis("stimuli build --quick --out /proc/plavis-set");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/proc/plavis-set"), std::string::npos) << r.err;
