@@ -513,6 +513,9 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       // fps / natural_fps frames).
       const int n = static_cast<int>(b.size());
       const int hold = std::max<int>(1, n / static_cast<int>(a.size()));
+      if (a[0].width != b[0].width || a[0].height != b[0].height)
+        throw core::InputError("cross-fade: the natural and " + plf_name +
+                               " frames differ in size; set \"crossfade\": false");
       for (const auto& k : design.containers) {
         VideoEncoder encoder(ToContainer(k), b[0].width, b[0].height,
                              Rational{static_cast<int>(fps), 1}, VideoOptions{});
