@@ -250,8 +250,25 @@ async function main() {
     assert.equal(shown.passed[0].warning, kStrings.fr.warning_plf);
     assert.equal(shown.passed[1].ended, true, 'continue offered after the pre-video ended');
     assert.deepEqual([shown.session, shown.trial, shown.practiceBadge], ['plf', 0, true]);
-    fs.mkdirSync(path.dirname(kScreenshot), {recursive: true});
     const shotStart = Date.now();
+    // The look: the video at its natural size (384 x 576), centred; the progress bar's ARIA
+    // values after the 3 answers of nil.
+    const layout = await page.evaluate(() => {
+      const video = document.getElementById('video');
+      const box = video.getBoundingClientRect();
+      const bar = document.getElementById('progress');
+      return {
+        natural: [video.videoWidth, video.videoHeight],
+        shown: [box.width, box.height],
+        centreOffset: box.left + box.width / 2 - document.documentElement.clientWidth / 2,
+        aria: [bar.getAttribute('aria-valuenow'), bar.getAttribute('aria-valuemax')],
+      };
+    });
+    assert.deepEqual(layout.natural, [384, 576]);
+    assert.deepEqual(layout.shown, [384, 576]);
+    assert.ok(Math.abs(layout.centreOffset) <= 1, `video centre off by ${layout.centreOffset} px`);
+    assert.deepEqual(layout.aria, ['3', '6']);
+    fs.mkdirSync(path.dirname(kScreenshot), {recursive: true});
     await page.screenshot({path: kScreenshot});
     if (usingMock) {
       await api('POST', '/__mock/fail', null, {path: '/api/responses', status: 503, times: 1});
