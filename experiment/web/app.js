@@ -48,9 +48,7 @@
     language: 'fr',
     strings: {},
     token: null,
-    participant: null,
     responses: [],  // [{label, key, text?}]
-    current: null,  // the trial being shown (the /api/next object)
     answerable: false,
     resolveAnswer: null,
   };
@@ -533,16 +531,15 @@
       const next = await requestWithRetry('GET', '/api/next');
       updateProgress(next.progress);
       if (next.done) {
-        state.current = null;
         keepOnly(new Set());
         el.app.dataset.screen = 'done';
         showMessage(s('title'), [s('done')], null);
         el.messageContinue.hidden = true;
+        el.messageTitle.focus();
         el.app.dataset.screen = 'done';
         setStatus(s('done'));
         return;
       }
-      state.current = next;
       if (Array.isArray(next.responses) && state.responses.length === 0) {
         state.responses = next.responses;
         buildButtons();
@@ -581,6 +578,11 @@
               await requestWithRetry('POST', '/api/resume', JSON.stringify({token: typed}));
         } catch (error) {
           if (error instanceof HttpError && error.status < 500) {
+            try {
+              if (localStorage.getItem(storageKey()) === typed)
+                localStorage.removeItem(storageKey());
+            } catch (e) { /* storage disabled */
+            }
             el.startError.textContent = s('resume_failed');
             el.tokenInput.focus();
             return;
@@ -588,11 +590,12 @@
           throw error;
         }
       } else {
-        participant = await requestWithRetry(
-            'POST', '/api/participants', JSON.stringify({language: state.language}));
+        // Not retried automatically: a lost answer would leave a participant behind; a failure
+        // shows server_error and the participant presses the button again.
+        participant =
+            await request('POST', '/api/participants', JSON.stringify({language: state.language}));
       }
       state.token = participant.token;
-      state.participant = participant.participant;
       try {
         localStorage.setItem(storageKey(), participant.token);
       } catch (e) {

@@ -315,6 +315,12 @@ async function main() {
     await page2.waitForSelector('#app[data-ready="true"]');
     assert.equal(await page2.textContent('#start-button'), kStrings.en.start);
     assert.equal(await page2.inputValue('#token-input'), '', 'a fresh browser has no token');
+    await page2.fill('#token-input', 'f'.repeat(32));  // an unknown code: refused, said so
+    await page2.click('#start-button');
+    await page2.waitForFunction(
+        (text) => document.getElementById('start-error').textContent === text,
+        kStrings.en.resume_failed, {timeout: kTrialTimeoutMs});
+    assert.equal(await page2.evaluate(() => document.activeElement.id), 'token-input');
     await page2.fill('#token-input', token);
     await page2.click('#start-button');
     await page2.waitForSelector('#loading', {state: 'visible', timeout: kTrialTimeoutMs});
