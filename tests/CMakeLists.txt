@@ -30,7 +30,8 @@ endif()
 # for the target plavis_<name>.
 foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/gl:stimuli_gl"
              "stimuli/render:stimuli_render" "stimuli/audio:stimuli_audio" "stimuli/av:stimuli_av"
-             "stimuli/set:stimuli_set")
+             "stimuli/set:stimuli_set" "experiment/design:experiment_design"
+             "experiment/store:experiment_store" "experiment/server:experiment_server")
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 folder)
   list(GET pair 1 name)

@@ -1,0 +1,395 @@
+#include "experiment/design/design.h"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "core/random.h"
+
+namespace plavis::experiment {
+namespace {
+
+using core::Json;
+
+[[noreturn]] void Fail(std::string_view source, const std::string& key, const std::string& what) {
+  throw core::InputError(std::string(source) + ": '" + key + "': " + what);
+}
+
+std::string TypeName(const Json& j) { return j.type_name(); }
+
+std::string GetString(const Json& obj, const std::string& key, const std::string& path,
+                      std::string_view source, bool allow_empty = false) {
+  const Json& v = obj.at(key);
+  if (!v.is_string()) Fail(source, path, "expected a string, got " + TypeName(v));
+  std::string s = v.get<std::string>();
+  if (s.empty() && !allow_empty) Fail(source, path, "expected a non-empty string");
+  return s;
+}
+
+long long GetInt(const Json& obj, const std::string& key, const std::string& path,
+                 std::string_view source, long long lo, long long hi) {
+  const Json& v = obj.at(key);
+  if (!v.is_number_integer() && !v.is_number_unsigned())
+    Fail(source, path, "expected an integer, got " + (v.is_number() ? v.dump() : TypeName(v)));
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+    Fail(source, path, "expected an integer in " + std::to_string(lo) + " … " + std::to_string(hi));
+  const long long x = v.get<long long>();
+  if (x < lo || x > hi)
+    Fail(source, path,
+         "expected an integer in " + std::to_string(lo) + " … " + std::to_string(hi) + ", got " +
+             std::to_string(x));
+  return x;
+}
+
+void CheckKeys(const Json& obj, const std::set<std::string>& known, const std::string& path,
+               std::string_view source) {
+  for (const auto& [k, v] : obj.items()) {
+    if (!known.count(k)) {
+      std::string list;
+      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+      Fail(source, path.empty() ? k : path + "." + k, "unknown key (known: " + list + ")");
+    }
+  }
+}
+
+/// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mix.
+std::uint64_t Mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// Draws `count` stimuli from `pool` (indices into set.stimuli): without replacement, the pool
+/// refilled when exhausted; with `no_repeat`, never the same file as the previous one (`prev`,
+/// updated). Returns false at a dead end (every remaining stimulus equals the previous one).
+bool DrawSequence(core::Rng& rng, const std::vector<int>& pool, int count, bool no_repeat,
+                  const StimulusSet& set, int* prev, std::vector<int>* out) {
+  std::vector<int> remaining;
+  for (int k = 0; k < count; ++k) {
+    if (remaining.empty()) remaining = pool;
+    std::vector<int> allowed;  // positions in `remaining`
+    for (int i = 0; i < static_cast<int>(remaining.size()); ++i) {
+      if (!no_repeat || *prev < 0 || set.stimuli[remaining[i]].file != set.stimuli[*prev].file)
+        allowed.push_back(i);
+    }
+    if (allowed.empty()) return false;
+    const int pick = allowed[core::UniformIndex(rng, allowed.size())];
+    *prev = remaining[pick];
+    out->push_back(remaining[pick]);
+    remaining.erase(remaining.begin() + pick);
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<int> ExperimentDesign::ButtonOf(std::string_view label) const {
+  for (int i = 0; i < static_cast<int>(responses.size()); ++i)
+    if (responses[i].label == label) return i;
+  return std::nullopt;
+}
+
+std::optional<int> ExperimentDesign::SessionOf(std::string_view session) const {
+  for (int i = 0; i < static_cast<int>(sessions.size()); ++i)
+    if (sessions[i].name == session) return i;
+  return std::nullopt;
+}
+
+ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source) {
+  if (!json.is_object()) Fail(source, "(top level)", "expected a JSON object");
+  CheckKeys(json,
+            {"name", "stimulus_set", "container", "language", "seed", "order",
+             "no_repeat_consecutive", "break_every", "responses", "sessions", "strings"},
+            "", source);
+  ExperimentDesign d;
+  if (json.contains("name")) d.name = GetString(json, "name", "name", source);
+  if (json.contains("stimulus_set"))
+    d.stimulus_set = GetString(json, "stimulus_set", "stimulus_set", source);
+  if (json.contains("container")) d.container = GetString(json, "container", "container", source);
+  if (json.contains("language")) d.language = GetString(json, "language", "language", source);
+  if (json.contains("seed")) {
+    const Json& v = json.at("seed");
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0))
+      Fail(source, "seed", "expected a non-negative integer, got " + v.dump());
+    d.seed = v.get<std::uint64_t>();
+  }
+  if (json.contains("order")) {
+    const std::string o = GetString(json, "order", "order", source);
+    if (o == "fixed")
+      d.order = SessionOrder::kFixed;
+    else if (o == "latin_square")
+      d.order = SessionOrder::kLatinSquare;
+    else
+      Fail(source, "order", "expected \"fixed\" or \"latin_square\", got \"" + o + "\"");
+  }
+  if (json.contains("no_repeat_consecutive")) {
+    const Json& v = json.at("no_repeat_consecutive");
+    if (!v.is_boolean()) Fail(source, "no_repeat_consecutive", "expected true or false");
+    d.no_repeat_consecutive = v.get<bool>();
+  }
+  if (json.contains("break_every"))
+    d.break_every = static_cast<int>(GetInt(json, "break_every", "break_every", source, 0, 100000));
+
+  if (!json.contains("responses")) Fail(source, "responses", "missing (the response buttons)");
+  const Json& responses = json.at("responses");
+  if (!responses.is_array() || responses.size() < 2)
+    Fail(source, "responses", "expected an array of at least 2 buttons");
+  std::set<std::string> labels, keys;
+  for (std::size_t i = 0; i < responses.size(); ++i) {
+    const std::string path = "responses[" + std::to_string(i) + "]";
+    const Json& r = responses[i];
+    if (!r.is_object()) Fail(source, path, "expected an object {\"label\", \"key\"}");
+    CheckKeys(r, {"label", "key"}, path, source);
+    if (!r.contains("label")) Fail(source, path + ".label", "missing");
+    if (!r.contains("key")) Fail(source, path + ".key", "missing");
+    ResponseButton b{GetString(r, "label", path + ".label", source),
+                     GetString(r, "key", path + ".key", source)};
+    if (!labels.insert(b.label).second)
+      Fail(source, path + ".label", "duplicate label \"" + b.label + "\"");
+    if (!keys.insert(b.key).second) Fail(source, path + ".key", "duplicate key \"" + b.key + "\"");
+    d.responses.push_back(b);
+  }
+
+  if (!json.contains("sessions")) Fail(source, "sessions", "missing");
+  const Json& sessions = json.at("sessions");
+  if (!sessions.is_array() || sessions.empty())
+    Fail(source, "sessions", "expected a non-empty array of sessions");
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const std::string path = "sessions[" + std::to_string(i) + "]";
+    const Json& s = sessions[i];
+    if (!s.is_object()) Fail(source, path, "expected an object");
+    CheckKeys(s, {"name", "condition", "practice", "instructions", "pre_video", "warning"}, path,
+              source);
+    SessionSpec spec;
+    if (!s.contains("name")) Fail(source, path + ".name", "missing");
+    spec.name = GetString(s, "name", path + ".name", source);
+    spec.condition = s.contains("condition")
+                         ? GetString(s, "condition", path + ".condition", source)
+                         : spec.name;
+    if (s.contains("practice"))
+      spec.practice = static_cast<int>(GetInt(s, "practice", path + ".practice", source, 0, 1000));
+    if (s.contains("instructions"))
+      spec.instructions = GetString(s, "instructions", path + ".instructions", source);
+    if (s.contains("pre_video"))
+      spec.pre_video = GetString(s, "pre_video", path + ".pre_video", source);
+    if (s.contains("warning")) spec.warning = GetString(s, "warning", path + ".warning", source);
+    if (d.SessionOf(spec.name))
+      Fail(source, path + ".name", "duplicate session \"" + spec.name + "\"");
+    d.sessions.push_back(spec);
+  }
+
+  if (json.contains("strings")) {
+    const Json& st = json.at("strings");
+    if (!st.is_object())
+      Fail(source, "strings", "expected {\"<language>\": {\"<key>\": \"text\"}}");
+    for (const auto& [lang, table] : st.items()) {
+      if (!table.is_object()) Fail(source, "strings." + lang, "expected an object of strings");
+      for (const auto& [k, v] : table.items())
+        if (!v.is_string()) Fail(source, "strings." + lang + "." + k, "expected a string");
+    }
+    d.strings = st;
+  }
+  return d;
+}
+
+ExperimentDesign ReadExperimentDesign(const std::filesystem::path& path) {
+  const std::string text = core::ReadFile(path);
+  Json json;
+  try {
+    json = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw core::InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+  return ParseExperimentDesign(json, path.string());
+}
+
+Json ExperimentDesignToJson(const ExperimentDesign& d) {
+  Json j;
+  j["name"] = d.name;
+  j["stimulus_set"] = d.stimulus_set;
+  j["container"] = d.container;
+  j["language"] = d.language;
+  j["seed"] = d.seed;
+  j["order"] = d.order == SessionOrder::kFixed ? "fixed" : "latin_square";
+  j["no_repeat_consecutive"] = d.no_repeat_consecutive;
+  j["break_every"] = d.break_every;
+  j["responses"] = Json::array();
+  for (const auto& r : d.responses) j["responses"].push_back({{"label", r.label}, {"key", r.key}});
+  j["sessions"] = Json::array();
+  for (const auto& s : d.sessions) {
+    Json o = {{"name", s.name}, {"condition", s.condition}, {"practice", s.practice}};
+    if (!s.instructions.empty()) o["instructions"] = s.instructions;
+    if (!s.pre_video.empty()) o["pre_video"] = s.pre_video;
+    if (!s.warning.empty()) o["warning"] = s.warning;
+    j["sessions"].push_back(o);
+  }
+  j["strings"] = d.strings;
+  return j;
+}
+
+Json ExperimentOneJson() {
+  // SPEC.md 5 / thesis section 5.3: the 10 consonants of the French inventory used there, in
+  // SAMPA; keys j for /Z/ and r for /R/ (letters of a French keyboard that name the sound).
+  Json responses = Json::array();
+  const char* labels[] = {"b", "d", "g", "v", "z", "Z", "R", "l", "m", "n"};
+  const char* keys[] = {"b", "d", "g", "v", "z", "j", "r", "l", "m", "n"};
+  for (int i = 0; i < 10; ++i) responses.push_back({{"label", labels[i]}, {"key", keys[i]}});
+  return Json{{"name", "experiment-I"},
+              {"stimulus_set", "stimuli"},
+              {"container", "mp4"},
+              {"language", "fr"},
+              {"seed", core::kDefaultSeed},
+              {"order", "fixed"},
+              {"no_repeat_consecutive", true},
+              {"break_every", 0},
+              {"responses", responses},
+              {"sessions", Json::array({{{"name", "nil"},
+                                         {"condition", "nil"},
+                                         {"practice", 4},
+                                         {"instructions", "instructions_nil"}},
+                                        {{"name", "natural"},
+                                         {"condition", "natural"},
+                                         {"practice", 4},
+                                         {"instructions", "instructions_natural"}},
+                                        {{"name", "plf"},
+                                         {"condition", "plf"},
+                                         {"practice", 4},
+                                         {"instructions", "instructions_plf"},
+                                         {"pre_video", "crossfade-natural-plf.mp4"},
+                                         {"warning", "warning_plf"}}})}};
+}
+
+StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view container) {
+  const std::filesystem::path path = root / "manifest.json";
+  const std::string source = path.string();
+  const std::string text = core::ReadFile(path);
+  Json json;
+  try {
+    json = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw core::InputError(source + ": not valid JSON: " + e.what());
+  }
+  if (!json.is_object() || !json.contains("files") || !json["files"].is_array())
+    Fail(source, "files",
+         "expected the array of the set's files (a manifest of plavis stimuli build)");
+  StimulusSet set;
+  set.root = root;
+  const Json& files = json["files"];
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const Json& f = files[i];
+    const std::string path_i = "files[" + std::to_string(i) + "]";
+    if (!f.is_object()) Fail(source, path_i, "expected an object");
+    auto str = [&](const char* key) {
+      if (!f.contains(key)) Fail(source, path_i + "." + key, "missing");
+      return GetString(f, key, path_i + "." + key, source, /*allow_empty=*/true);
+    };
+    if (str("container") != container) continue;
+    Stimulus s;
+    s.file = str("file");
+    s.id = str("id");
+    s.condition = str("condition");
+    s.vowel = str("vowel");
+    s.audio_consonant = str("audio_consonant");
+    s.video_consonant = str("video_consonant");
+    if (!f.contains("snr_db") || !f["snr_db"].is_number())
+      Fail(source, path_i + ".snr_db", "expected a number of dB");
+    s.snr_db = f["snr_db"].get<double>();
+    if (s.file.empty() || s.file.find("..") != std::string::npos || s.file.front() == '/')
+      Fail(source, path_i + ".file",
+           "expected a relative path inside the set, got \"" + s.file + "\"");
+    set.stimuli.push_back(std::move(s));
+  }
+  if (json.contains("crossfade") && json["crossfade"].is_object() &&
+      json["crossfade"].contains(std::string(container))) {
+    const Json& c = json["crossfade"][std::string(container)];
+    if (c.is_object() && c.contains("file") && c["file"].is_string())
+      set.crossfade = c["file"].get<std::string>();
+  }
+  if (set.stimuli.empty())
+    Fail(source, "files", "no file with container \"" + std::string(container) + "\"");
+  return set;
+}
+
+void CheckDesignAgainstSet(const ExperimentDesign& design, const StimulusSet& set,
+                           std::string_view source) {
+  for (std::size_t i = 0; i < design.sessions.size(); ++i) {
+    const SessionSpec& s = design.sessions[i];
+    const std::string path = "sessions[" + std::to_string(i) + "]";
+    const bool any = std::any_of(set.stimuli.begin(), set.stimuli.end(),
+                                 [&](const Stimulus& x) { return x.condition == s.condition; });
+    if (!any) {
+      std::set<std::string> conditions;
+      for (const auto& x : set.stimuli) conditions.insert(x.condition);
+      std::string list;
+      for (const auto& c : conditions) list += (list.empty() ? "" : ", ") + c;
+      Fail(source, path + ".condition",
+           "no stimulus of condition \"" + s.condition + "\" in " + set.root.string() +
+               " (conditions: " + list + ")");
+    }
+    if (!s.pre_video.empty() &&
+        (s.pre_video.find("..") != std::string::npos || s.pre_video.front() == '/' ||
+         !std::filesystem::is_regular_file(set.root / s.pre_video)))
+      Fail(source, path + ".pre_video",
+           "expected a file of the stimulus set, \"" + (set.root / s.pre_video).string() +
+               "\" does not exist");
+  }
+}
+
+std::uint64_t ParticipantSeed(std::uint64_t design_seed, int index) {
+  return Mix64(design_seed ^ Mix64(static_cast<std::uint64_t>(index) + 0x9e3779b97f4a7c15ULL));
+}
+
+std::vector<int> SessionOrderFor(const ExperimentDesign& design, int index) {
+  const int n = static_cast<int>(design.sessions.size());
+  std::vector<int> order(n);
+  const int shift = design.order == SessionOrder::kLatinSquare ? ((index - 1) % n + n) % n : 0;
+  for (int k = 0; k < n; ++k) order[k] = (k + shift) % n;
+  return order;
+}
+
+std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                                          int index) {
+  core::Rng rng(ParticipantSeed(design.seed, index));
+  std::vector<PlannedTrial> plan;
+  const std::vector<int> order = SessionOrderFor(design, index);
+  int prev = -1;  // the previous trial's stimulus, across sessions too
+  for (int block = 0; block < static_cast<int>(order.size()); ++block) {
+    const SessionSpec& s = design.sessions[order[block]];
+    std::vector<int> pool;
+    for (int i = 0; i < static_cast<int>(set.stimuli.size()); ++i)
+      if (set.stimuli[i].condition == s.condition) pool.push_back(i);
+    if (pool.empty())
+      throw core::InputError("session \"" + s.name + "\": no stimulus of condition \"" +
+                             s.condition + "\"");
+    std::vector<int> drawn;
+    bool ok = false;
+    for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {
+      drawn.clear();
+      int p = prev;
+      ok = DrawSequence(rng, pool, s.practice, design.no_repeat_consecutive, set, &p, &drawn) &&
+           DrawSequence(rng, pool, static_cast<int>(pool.size()), design.no_repeat_consecutive, set,
+                        &p, &drawn);
+      if (ok) prev = p;
+    }
+    if (!ok)
+      throw core::InputError("session \"" + s.name + "\": no order of its " +
+                             std::to_string(pool.size()) +
+                             " stimuli avoids identical consecutive stimuli "
+                             "(no_repeat_consecutive); add stimuli or set it to false");
+    for (int t = 0; t < static_cast<int>(drawn.size()); ++t) {
+      PlannedTrial trial;
+      trial.position = static_cast<int>(plan.size());
+      trial.session_index = order[block];
+      trial.block = block;
+      trial.trial = t;
+      trial.practice = t < s.practice;
+      trial.stimulus = set.stimuli[drawn[t]];
+      plan.push_back(std::move(trial));
+    }
+  }
+  return plan;
+}
+
+}  // namespace plavis::experiment

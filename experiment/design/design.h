@@ -1,0 +1,127 @@
+#pragma once
+// The design of a perceptual experiment (issue 5, SPEC.md 5: sessions nil → natural → plf,
+// familiarisation, forced choice among the consonant buttons) and the plan of trials drawn
+// once per participant. The JSON format is docs/EXPERIMENT.md ("experiment.json").
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/json.h"
+
+namespace plavis::experiment {
+
+/// A response button: the label stored in the log (a SAMPA consonant) and its keyboard key.
+struct ResponseButton {
+  std::string label;
+  std::string key;
+};
+
+/// One session: which condition's stimuli, how many practice trials, and the string keys of
+/// what is shown before it.
+struct SessionSpec {
+  std::string name;
+  std::string condition;
+  int practice = 0;          ///< familiarisation trials before the scored ones
+  std::string instructions;  ///< string key ("instructions_nil"); empty = none
+  std::string pre_video;     ///< file of the stimulus set shown first; empty = none
+  std::string warning;       ///< string key; empty = none
+};
+
+/// How sessions are ordered across participants.
+enum class SessionOrder {
+  kFixed,        ///< the order of the design for everyone
+  kLatinSquare,  ///< rotated by the participant index (participant k starts with session k mod n)
+};
+
+/// The parsed experiment.json. Defaults are those of the thesis's experiment I.
+struct ExperimentDesign {
+  std::string name = "experiment";
+  std::string stimulus_set = "stimuli";  ///< folder relative to the experiment folder
+  std::string container = "mp4";         ///< which files of the manifest to serve
+  std::string language = "fr";           ///< default language of the participant texts
+  std::uint64_t seed = 20050704;
+  SessionOrder order = SessionOrder::kFixed;
+  bool no_repeat_consecutive = true;
+  int break_every = 0;  ///< a break screen every N answered trials; 0 = none
+  std::vector<ResponseButton> responses;
+  std::vector<SessionSpec> sessions;
+  core::Json strings = core::Json::object();  ///< per-language overrides {"fr": {...}}
+
+  /// The index of the button whose label is `label`, or nullopt.
+  std::optional<int> ButtonOf(std::string_view label) const;
+  /// The index of the session named `name`, or nullopt.
+  std::optional<int> SessionOf(std::string_view name) const;
+};
+
+/// Parses an experiment.json object. Throws core::InputError naming `source` and the key
+/// ("sessions[2].practice") and what was expected. Unknown keys are refused (a typo would
+/// otherwise silently fall back to a default).
+ExperimentDesign ParseExperimentDesign(const core::Json& json, std::string_view source);
+/// Reads and parses a file (errors name the file).
+ExperimentDesign ReadExperimentDesign(const std::filesystem::path& path);
+/// The design as JSON (every default filled in), parseable again.
+core::Json ExperimentDesignToJson(const ExperimentDesign& design);
+/// The thesis's experiment I (SPEC.md 5): the 10 consonants b d g v z Z R l m n, sessions nil,
+/// natural, plf with 4 practice trials each, the cross-fade before plf.
+core::Json ExperimentOneJson();
+
+/// A stimulus of the set: the manifest columns the runner uses and copies into the log.
+struct Stimulus {
+  std::string file;  ///< relative to the stimulus set ("nil/nil_aba_snr-24.mp4")
+  std::string id;
+  std::string condition;
+  std::string vowel;
+  std::string audio_consonant;
+  std::string video_consonant;
+  double snr_db = 0;
+};
+
+/// The files of a stimulus set built by `plavis stimuli build` (docs/STIMULI.md "The
+/// manifest") in one container.
+struct StimulusSet {
+  std::filesystem::path root;
+  std::vector<Stimulus> stimuli;  ///< the manifest's order
+  std::string crossfade;          ///< the manifest's cross-fade file, if any
+};
+
+/// Reads `<root>/manifest.json` and keeps the rows whose container is `container`. Throws
+/// InputError naming the manifest and the row/key when a needed field is missing or mistyped.
+StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view container);
+
+/// Checks a design against its stimulus set: every session's condition has stimuli, every
+/// pre_video is a file of the set, every response label is used as is. Throws InputError.
+void CheckDesignAgainstSet(const ExperimentDesign& design, const StimulusSet& set,
+                           std::string_view source);
+
+/// One planned trial of a participant.
+struct PlannedTrial {
+  int position = 0;       ///< 0-based over the participant's whole plan (the answering order)
+  int session_index = 0;  ///< index of the session in the design
+  int block = 0;          ///< 0-based rank of the session in this participant's order
+  int trial = 0;          ///< 0-based within the session: practice first, then scored trials
+  bool practice = false;
+  Stimulus stimulus;
+};
+
+/// The seed of participant `index`'s plan: SplitMix64 of the design seed and the index, so that
+/// nearby indices give unrelated streams (the contract's "hash(design seed, participant index)").
+std::uint64_t ParticipantSeed(std::uint64_t design_seed, int index);
+
+/// The order of the design's sessions for participant `index` (1-based, as p0001): fixed, or the
+/// Latin-square rotation starting with session (index − 1) mod n.
+std::vector<int> SessionOrderFor(const ExperimentDesign& design, int index);
+
+/// Draws the whole plan of participant `index` (1-based) with core::Rng seeded by
+/// ParticipantSeed: per session in SessionOrderFor's order, `practice` trials drawn from the
+/// session's condition without replacement (the pool refilled when exhausted), then every
+/// stimulus of the condition once, in random order. With no_repeat_consecutive, each draw is
+/// uniform among the remaining stimuli other than the previous one (a dead end restarts the
+/// session, up to 1000 times, then throws InputError: the session has too few distinct stimuli).
+std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                                          int index);
+
+}  // namespace plavis::experiment

@@ -1,0 +1,222 @@
+#include "experiment/design/design.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "core/error.h"
+#include "tests/test_util.h"
+
+namespace plavis::experiment {
+namespace {
+
+using core::Json;
+using testing::TempDir;
+using testing::WriteText;
+
+/// A manifest of `per_condition` stimuli per condition (nil, natural, plf), files
+/// "<cond>/<cond>_a<c>a.mp4" with consonants b, d, g, ... and SNR −6 dB.
+void WriteManifest(const std::filesystem::path& dir, int per_condition) {
+  const char* consonants[] = {"b", "d", "g", "v", "z", "Z", "R", "l", "m", "n"};
+  Json files = Json::array();
+  for (const char* cond : {"nil", "natural", "plf"}) {
+    for (int i = 0; i < per_condition; ++i) {
+      const std::string c = consonants[i];
+      for (const char* container : {"mp4", "webm"}) {
+        files.push_back({{"file", std::string(cond) + "/" + cond + "_a" + c + "a." + container},
+                         {"id", std::string(cond) + "_a" + c + "a"},
+                         {"condition", cond},
+                         {"container", container},
+                         {"vowel", "a"},
+                         {"audio_consonant", c},
+                         {"video_consonant", c},
+                         {"snr_db", -6}});
+      }
+    }
+  }
+  std::filesystem::create_directories(dir);
+  WriteText(dir / "manifest.json", Json{{"files", files}}.dump());
+}
+
+Json ThreeSessions(const std::string& order, int practice) {
+  Json j = ExperimentOneJson();
+  j["order"] = order;
+  for (auto& s : j["sessions"]) {
+    s["practice"] = practice;
+    s.erase("pre_video");
+  }
+  return j;
+}
+
+TEST(ExperimentDesign, ParsesExperimentOne) {
+  const ExperimentDesign d = ParseExperimentDesign(ExperimentOneJson(), "x");
+  ASSERT_EQ(d.responses.size(), 10u);
+  EXPECT_EQ(d.responses[5].label, "Z");
+  EXPECT_EQ(d.responses[5].key, "j");
+  ASSERT_EQ(d.sessions.size(), 3u);
+  EXPECT_EQ(d.sessions[2].pre_video, "crossfade-natural-plf.mp4");
+  EXPECT_EQ(d.sessions[2].warning, "warning_plf");
+  EXPECT_EQ(d.seed, 20050704u);
+  EXPECT_EQ(*d.ButtonOf("R"), 6);
+  EXPECT_FALSE(d.ButtonOf("x"));
+  // Round trip.
+  const ExperimentDesign again = ParseExperimentDesign(ExperimentDesignToJson(d), "y");
+  EXPECT_EQ(ExperimentDesignToJson(again), ExperimentDesignToJson(d));
+}
+
+TEST(ExperimentDesign, ErrorsNameTheKey) {
+  auto message = [](const Json& j) {
+    try {
+      ParseExperimentDesign(j, "exp.json");
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Json j = ExperimentOneJson();
+  j["sessions"][1]["practice"] = -1;
+  EXPECT_EQ(message(j),
+            "exp.json: 'sessions[1].practice': expected an integer in 0 … 1000, got -1");
+  j = ExperimentOneJson();
+  j["sesions"] = 1;
+  EXPECT_NE(message(j).find("'sesions': unknown key"), std::string::npos) << message(j);
+  j = ExperimentOneJson();
+  j["order"] = "random";
+  EXPECT_EQ(message(j),
+            "exp.json: 'order': expected \"fixed\" or \"latin_square\", got \"random\"");
+  j = ExperimentOneJson();
+  j["responses"][3]["label"] = "b";
+  EXPECT_EQ(message(j), "exp.json: 'responses[3].label': duplicate label \"b\"");
+  j = ExperimentOneJson();
+  j["responses"][0].erase("key");
+  EXPECT_EQ(message(j), "exp.json: 'responses[0].key': missing");
+  j = ExperimentOneJson();
+  j["break_every"] = "10";
+  EXPECT_EQ(message(j), "exp.json: 'break_every': expected an integer, got string");
+}
+
+TEST(ExperimentDesign, LatinSquareOfThreeSessionsGivesTheThreeRotations) {
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("latin_square", 0), "x");
+  EXPECT_EQ(SessionOrderFor(d, 1), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(SessionOrderFor(d, 2), (std::vector<int>{1, 2, 0}));
+  EXPECT_EQ(SessionOrderFor(d, 3), (std::vector<int>{2, 0, 1}));
+  EXPECT_EQ(SessionOrderFor(d, 4), (std::vector<int>{0, 1, 2}));
+  const ExperimentDesign f = ParseExperimentDesign(ThreeSessions("fixed", 0), "x");
+  EXPECT_EQ(SessionOrderFor(f, 2), (std::vector<int>{0, 1, 2}));
+}
+
+TEST(ExperimentDesign, PlanHasPracticeThenEveryStimulusOnce) {
+  TempDir dir;
+  WriteManifest(dir / "set", 6);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  ASSERT_EQ(set.stimuli.size(), 18u);  // 3 conditions × 6, webm rows left out
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("latin_square", 4), "x");
+  const std::vector<PlannedTrial> plan = PlanParticipant(d, set, 2);
+  ASSERT_EQ(plan.size(), 3u * (4 + 6));
+  // Participant 2 of a Latin square: natural, plf, nil.
+  const char* expected_sessions[] = {"natural", "plf", "nil"};
+  for (int k = 0; k < 30; ++k) {
+    const PlannedTrial& t = plan[k];
+    EXPECT_EQ(t.position, k);
+    EXPECT_EQ(t.block, k / 10);
+    EXPECT_EQ(d.sessions[t.session_index].name, expected_sessions[k / 10]);
+    EXPECT_EQ(t.trial, k % 10);
+    EXPECT_EQ(t.practice, k % 10 < 4);
+    EXPECT_EQ(t.stimulus.condition, expected_sessions[k / 10]);
+    EXPECT_EQ(t.stimulus.file.substr(t.stimulus.file.size() - 4), ".mp4");
+  }
+  for (int b = 0; b < 3; ++b) {
+    std::set<std::string> scored, practice;
+    for (int k = 0; k < 10; ++k) (k < 4 ? practice : scored).insert(plan[b * 10 + k].stimulus.file);
+    EXPECT_EQ(scored.size(), 6u);    // every stimulus once
+    EXPECT_EQ(practice.size(), 4u);  // drawn without replacement
+  }
+  for (int k = 1; k < 30; ++k) EXPECT_NE(plan[k].stimulus.file, plan[k - 1].stimulus.file);
+}
+
+TEST(ExperimentDesign, NoRepeatWithTwoStimuliAlternates) {
+  // Two stimuli per condition and 5 practice trials: without identical neighbours the only
+  // sequences are A B A B A | B A and B A B A B | A B.
+  TempDir dir;
+  WriteManifest(dir / "set", 2);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("fixed", 5), "x");
+  for (int index = 1; index <= 20; ++index) {
+    const std::vector<PlannedTrial> plan = PlanParticipant(d, set, index);
+    ASSERT_EQ(plan.size(), 21u);
+    for (int b = 0; b < 3; ++b) {
+      const std::string a = plan[b * 7].stimulus.file, other = plan[b * 7 + 1].stimulus.file;
+      ASSERT_NE(a, other);
+      for (int k = 0; k < 7; ++k)
+        EXPECT_EQ(plan[b * 7 + k].stimulus.file, k % 2 == 0 ? a : other) << index << " " << k;
+    }
+  }
+}
+
+TEST(ExperimentDesign, ImpossibleNoRepeatIsAnInputError) {
+  TempDir dir;
+  WriteManifest(dir / "set", 1);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("fixed", 1), "x");
+  EXPECT_THROW(PlanParticipant(d, set, 1), core::InputError);
+  Json j = ThreeSessions("fixed", 1);
+  j["no_repeat_consecutive"] = false;
+  EXPECT_EQ(PlanParticipant(ParseExperimentDesign(j, "x"), set, 1).size(), 6u);
+}
+
+TEST(ExperimentDesign, SameSeedSamePlanOtherIndexOtherPlan) {
+  TempDir dir;
+  WriteManifest(dir / "set", 10);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("fixed", 4), "x");
+  auto files = [&](int index) {
+    std::vector<std::string> out;
+    for (const auto& t : PlanParticipant(d, set, index)) out.push_back(t.stimulus.file);
+    return out;
+  };
+  EXPECT_EQ(files(3), files(3));
+  EXPECT_NE(files(3), files(4));  // 10! orders per session: equal by chance with p < 1e-6
+  EXPECT_NE(ParticipantSeed(20050704, 3), ParticipantSeed(20050704, 4));
+  EXPECT_NE(ParticipantSeed(20050704, 3), ParticipantSeed(20050705, 3));
+}
+
+TEST(ExperimentDesign, ManifestErrorsNameTheRow) {
+  TempDir dir;
+  std::filesystem::create_directories(dir / "set");
+  WriteText(dir / "set" / "manifest.json",
+            R"({"files": [{"file": "nil/a.mp4", "id": "a", "condition": "nil", "container": "mp4",
+                "vowel": "a", "audio_consonant": "b", "video_consonant": "b", "snr_db": "x"}]})");
+  try {
+    ReadStimulusSet(dir / "set", "mp4");
+    FAIL() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "set" / "manifest.json").string() +
+                                         ": 'files[0].snr_db': expected a number of dB");
+  }
+  EXPECT_THROW(ReadStimulusSet(dir / "set", "webm"), core::InputError);  // no webm row
+  EXPECT_THROW(ReadStimulusSet(dir / "nothing", "mp4"), core::InputError);
+}
+
+TEST(ExperimentDesign, CheckAgainstSetNamesMissingCondition) {
+  TempDir dir;
+  WriteManifest(dir / "set", 2);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  Json j = ThreeSessions("fixed", 0);
+  j["sessions"][1]["condition"] = "ground_truth";
+  try {
+    CheckDesignAgainstSet(ParseExperimentDesign(j, "e.json"), set, "e.json");
+    FAIL() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'sessions[1].condition': no stimulus of condition"),
+              std::string::npos)
+        << e.what();
+  }
+  j = ThreeSessions("fixed", 0);
+  j["sessions"][2]["pre_video"] = "../../etc/passwd";
+  EXPECT_THROW(CheckDesignAgainstSet(ParseExperimentDesign(j, "e.json"), set, "e.json"),
+               core::InputError);
+}
+
+}  // namespace
+}  // namespace plavis::experiment
