@@ -1,0 +1,121 @@
+#pragma once
+// The durable store of an experiment (issue 5, "Store and export"): participants, their plans
+// drawn once at creation, their responses and the page's events, in one SQLite file in WAL mode
+// with synchronous = FULL, so that a response is on disk before the server acknowledges it.
+// docs/EXPERIMENT.md gives the schema.
+
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/json.h"
+#include "experiment/design/design.h"
+#include "experiment/store/sqlite.h"
+
+namespace plavis::experiment {
+
+/// A participant as stored.
+struct Participant {
+  std::string id;     ///< "p0001", or "sim-0001" for a virtual participant
+  std::string token;  ///< the secret of their API calls (32 hex digits)
+  int index = 0;      ///< 1-based creation rank, shared by real and virtual participants
+  std::string language;
+  std::string created_at;
+  bool simulated = false;
+};
+
+/// A trial of a participant's stored plan.
+struct StoredTrial {
+  int position = 0;
+  std::string session;
+  int session_index = 0;
+  int block = 0;
+  int trial = 0;
+  bool practice = false;
+  Stimulus stimulus;
+};
+
+/// What the page sends for a trial (the contract's POST /api/responses).
+struct ResponseInput {
+  std::string session;
+  int trial = 0;
+  std::string response;
+  std::optional<double> rt_ms;
+  std::optional<double> rt_first_frame_ms;
+  std::string presented_at;
+  std::string answered_at;
+};
+
+/// The outcome of Store::Submit.
+enum class SubmitStatus {
+  kStored,        ///< new response, committed
+  kDuplicate,     ///< the same response for this trial was already stored: nothing written
+  kConflict,      ///< the trial has another response already: nothing written (HTTP 409)
+  kUnknownTrial,  ///< no such (session, trial) in the participant's plan (HTTP 400)
+  kOutOfOrder,    ///< not the participant's first unanswered trial (HTTP 400)
+};
+
+/// Answered and planned trials of a participant.
+struct ProgressCount {
+  int done = 0;
+  int total = 0;
+};
+
+/// Current time as ISO 8601 UTC with milliseconds ("2026-12-13T16:40:00.123Z").
+std::string NowIso8601();
+
+/// The columns of the response log, in order (FORMATS.md "Response log" + rt_first_frame_ms).
+const std::vector<std::string>& ResponseLogColumns();
+
+/// The store. Thread-safe: one connection, every call under a mutex (SQLite serialises writers
+/// anyway; the submit call is a few hundred microseconds plus the fsync).
+class Store {
+ public:
+  /// Opens or creates the database, sets WAL + synchronous = FULL and creates the schema.
+  /// Throws InputError naming the file when it cannot be opened or is not a plavis store.
+  explicit Store(const std::filesystem::path& path);
+
+  /// Creates a participant with the next index and stores their plan (PlanParticipant), in one
+  /// transaction. `token` must be unique (the server draws 128 random bits).
+  Participant CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                                const std::string& language, bool simulated,
+                                const std::string& token);
+  std::optional<Participant> FindByToken(const std::string& token);
+  std::vector<Participant> Participants();
+
+  /// The participant's plan in answering order.
+  std::vector<StoredTrial> Plan(const std::string& participant);
+  /// The first unanswered trial (the resume point), or nullopt when every trial is answered.
+  std::optional<StoredTrial> NextTrial(const std::string& participant);
+  ProgressCount Progress(const std::string& participant);
+
+  /// Stores a response in one transaction committed (fsync) before returning; idempotent on
+  /// (participant, session, trial) as SubmitStatus says. `correct` is computed from the
+  /// stimulus's audio consonant. The response label is not checked here (the server checks it
+  /// against the design's buttons).
+  SubmitStatus Submit(const std::string& participant, const ResponseInput& input,
+                      const std::string& received_at);
+
+  /// Stores a page event (stall, error, play, visibility, ...).
+  void AddEvent(const std::string& participant, const std::string& kind, const std::string& detail,
+                const std::string& at, const std::string& received_at);
+
+  int ResponseCount();
+  int EventCount();
+
+  /// The response log (tidy TSV, header first): one row per answered trial, participants in
+  /// creation order, trials in answering order. Empty rt fields for missing times.
+  std::string ExportTsv();
+
+ private:
+  std::mutex mutex_;
+  SqliteDb db_;
+};
+
+/// Writes `store`'s response log to `out` atomically (core::AtomicFile).
+void ExportResponseLog(Store& store, const std::filesystem::path& out);
+
+}  // namespace plavis::experiment

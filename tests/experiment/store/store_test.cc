@@ -1,0 +1,194 @@
+#include "experiment/store/store.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "tests/test_util.h"
+
+namespace plavis::experiment {
+namespace {
+
+using core::Json;
+using testing::TempDir;
+using testing::WriteText;
+
+/// One stimulus per condition ([aba] at −6 dB) and two sessions, nil with one practice trial
+/// and natural without: the plan is the same for everyone and known by hand —
+/// position 0 = (nil, 0, practice), 1 = (nil, 1), 2 = (natural, 0).
+struct Fixture {
+  TempDir dir;
+  ExperimentDesign design;
+  StimulusSet set;
+  Fixture() {
+    Json files = Json::array();
+    for (const char* cond : {"nil", "natural"})
+      files.push_back({{"file", std::string(cond) + "/" + cond + "_aba_snr-6.mp4"},
+                       {"id", std::string(cond) + "_aba_snr-6"},
+                       {"condition", cond},
+                       {"container", "mp4"},
+                       {"vowel", "a"},
+                       {"audio_consonant", "b"},
+                       {"video_consonant", cond == std::string("nil") ? "b" : "g"},
+                       {"snr_db", -6.5}});
+    std::filesystem::create_directories(dir / "set");
+    WriteText(dir / "set" / "manifest.json", Json{{"files", files}}.dump());
+    set = ReadStimulusSet(dir / "set", "mp4");
+    Json d = ExperimentOneJson();
+    d["no_repeat_consecutive"] = false;
+    d["sessions"] = Json::array({{{"name", "nil"}, {"condition", "nil"}, {"practice", 1}},
+                                 {{"name", "natural"}, {"condition", "natural"}}});
+    design = ParseExperimentDesign(d, "test");
+  }
+  std::filesystem::path db() const { return dir / "store.sqlite"; }
+};
+
+ResponseInput Answer(const std::string& session, int trial, const std::string& response) {
+  ResponseInput r;
+  r.session = session;
+  r.trial = trial;
+  r.response = response;
+  r.rt_ms = 812.4;
+  r.rt_first_frame_ms = 1630.2;
+  r.presented_at = "2026-12-13T16:40:00.123Z";
+  r.answered_at = "2026-12-13T16:40:01.753Z";
+  return r;
+}
+
+TEST(ExperimentStore, CreatesParticipantsWithTheirPlan) {
+  Fixture f;
+  Store store(f.db());
+  const Participant p = store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+  EXPECT_EQ(p.id, "p0001");
+  EXPECT_EQ(p.index, 1);
+  EXPECT_TRUE(
+      std::regex_match(p.created_at, std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")));
+  const Participant s = store.CreateParticipant(f.design, f.set, "en", true, "bb");
+  EXPECT_EQ(s.id, "sim-0002");
+  const std::vector<StoredTrial> plan = store.Plan("p0001");
+  ASSERT_EQ(plan.size(), 3u);
+  EXPECT_EQ(plan[0].session, "nil");
+  EXPECT_EQ(plan[0].trial, 0);
+  EXPECT_TRUE(plan[0].practice);
+  EXPECT_EQ(plan[1].session, "nil");
+  EXPECT_EQ(plan[1].trial, 1);
+  EXPECT_FALSE(plan[1].practice);
+  EXPECT_EQ(plan[2].session, "natural");
+  EXPECT_EQ(plan[2].block, 1);
+  EXPECT_EQ(plan[2].stimulus.file, "natural/natural_aba_snr-6.mp4");
+  EXPECT_EQ(plan[2].stimulus.video_consonant, "g");
+  EXPECT_EQ(store.FindByToken("bb")->id, "sim-0002");
+  EXPECT_FALSE(store.FindByToken("cc"));
+  EXPECT_THROW(store.CreateParticipant(f.design, f.set, "fr", false, "aa"), core::Error);
+  EXPECT_EQ(store.Participants().size(), 2u);  // the failed insert left nothing
+  EXPECT_EQ(store.Plan("p0003").size(), 0u);
+}
+
+TEST(ExperimentStore, ResponseSubmittedTwiceIsStoredOnce) {
+  Fixture f;
+  Store store(f.db());
+  store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r1"), SubmitStatus::kStored);
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r2"), SubmitStatus::kDuplicate);
+  EXPECT_EQ(store.ResponseCount(), 1);
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 0, "d"), "r3"), SubmitStatus::kConflict);
+  EXPECT_EQ(store.ResponseCount(), 1);
+  const std::string log = store.ExportTsv();
+  EXPECT_NE(log.find("\tb\t1\t812.4\t1\t"), std::string::npos) << log;  // the first answer kept
+  EXPECT_EQ(log.find("\td\t"), std::string::npos) << log;
+}
+
+TEST(ExperimentStore, RefusesUnknownAndOutOfOrderTrials) {
+  Fixture f;
+  Store store(f.db());
+  store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+  store.CreateParticipant(f.design, f.set, "fr", false, "bb");
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 1, "b"), "r"), SubmitStatus::kOutOfOrder);
+  EXPECT_EQ(store.Submit("p0001", Answer("natural", 0, "b"), "r"), SubmitStatus::kOutOfOrder);
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 2, "b"), "r"), SubmitStatus::kUnknownTrial);
+  EXPECT_EQ(store.Submit("p0001", Answer("plf", 0, "b"), "r"), SubmitStatus::kUnknownTrial);
+  EXPECT_EQ(store.Submit("p0009", Answer("nil", 0, "b"), "r"), SubmitStatus::kUnknownTrial);
+  EXPECT_EQ(store.ResponseCount(), 0);
+  // Another participant's answers do not move this one's resume point.
+  EXPECT_EQ(store.Submit("p0002", Answer("nil", 0, "b"), "r"), SubmitStatus::kStored);
+  EXPECT_EQ(store.NextTrial("p0001")->position, 0);
+  EXPECT_EQ(store.NextTrial("p0002")->position, 1);
+}
+
+TEST(ExperimentStore, ResumesAtTheFirstUnansweredTrial) {
+  Fixture f;
+  Store store(f.db());
+  store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+  EXPECT_EQ(store.Progress("p0001").done, 0);
+  EXPECT_EQ(store.Progress("p0001").total, 3);
+  ASSERT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r"), SubmitStatus::kStored);
+  ASSERT_EQ(store.Submit("p0001", Answer("nil", 1, "m"), "r"), SubmitStatus::kStored);
+  const auto next = store.NextTrial("p0001");
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->session, "natural");
+  EXPECT_EQ(next->trial, 0);
+  ASSERT_EQ(store.Submit("p0001", Answer("natural", 0, "g"), "r"), SubmitStatus::kStored);
+  EXPECT_FALSE(store.NextTrial("p0001"));
+  EXPECT_EQ(store.Progress("p0001").done, 3);
+}
+
+TEST(ExperimentStore, ExportColumnsAndValuesByHand) {
+  Fixture f;
+  Store store(f.db());
+  store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+  ResponseInput a = Answer("nil", 0, "b");
+  ASSERT_EQ(store.Submit("p0001", a, "r"), SubmitStatus::kStored);
+  ResponseInput b = Answer("nil", 1, "d");
+  b.rt_ms = 500;
+  b.rt_first_frame_ms.reset();
+  ASSERT_EQ(store.Submit("p0001", b, "r"), SubmitStatus::kStored);
+  ASSERT_EQ(store.Submit("p0001", Answer("natural", 0, "g"), "r"), SubmitStatus::kStored);
+  const std::string t1 = "2026-12-13T16:40:00.123Z", t2 = "2026-12-13T16:40:01.753Z";
+  const std::string expected =
+      "participant\tsession\tblock\ttrial\tcondition\tstimulus\tvowel\taudio_consonant\t"
+      "video_consonant\tsnr_db\tresponse\tcorrect\trt_ms\tpractice\tpresented_at\tanswered_at\t"
+      "rt_first_frame_ms\n"
+      "p0001\tnil\t0\t0\tnil\tnil/nil_aba_snr-6.mp4\ta\tb\tb\t-6.5\tb\t1\t812.4\t1\t" +
+      t1 + "\t" + t2 + "\t1630.2\n" +
+      "p0001\tnil\t0\t1\tnil\tnil/nil_aba_snr-6.mp4\ta\tb\tb\t-6.5\td\t0\t500\t0\t" + t1 + "\t" +
+      t2 + "\t\n" +
+      "p0001\tnatural\t1\t0\tnatural\tnatural/natural_aba_snr-6.mp4\ta\tb\tg\t-6.5\tg\t0\t812.4\t"
+      "0\t" +
+      t1 + "\t" + t2 + "\t1630.2\n";
+  EXPECT_EQ(store.ExportTsv(), expected);
+  ExportResponseLog(store, f.dir / "out" / "log.tsv");
+  EXPECT_EQ(core::ReadFile(f.dir / "out" / "log.tsv"), expected);
+}
+
+TEST(ExperimentStore, ReopeningKeepsEverything) {
+  Fixture f;
+  std::string before;
+  {
+    Store store(f.db());
+    store.CreateParticipant(f.design, f.set, "fr", false, "aa");
+    ASSERT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r"), SubmitStatus::kStored);
+    store.AddEvent("p0001", "stall", "waiting 2 s", "2026-12-13T16:40:00.000Z", "r");
+    before = store.ExportTsv();
+    // WAL mode: the commit went to the write-ahead log next to the database.
+    EXPECT_TRUE(std::filesystem::exists(f.dir / "store.sqlite-wal"));
+  }
+  Store store(f.db());
+  EXPECT_EQ(store.ExportTsv(), before);
+  EXPECT_EQ(store.EventCount(), 1);
+  EXPECT_EQ(store.FindByToken("aa")->id, "p0001");
+  EXPECT_EQ(store.NextTrial("p0001")->position, 1);
+  EXPECT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r"), SubmitStatus::kDuplicate);
+  EXPECT_EQ(store.CreateParticipant(f.design, f.set, "fr", false, "bb").id, "p0002");
+}
+
+TEST(ExperimentStore, NotADatabaseIsAnInputError) {
+  TempDir dir;
+  WriteText(dir / "store.sqlite", "this is not SQLite, but long enough to be read as a header...");
+  EXPECT_THROW(Store(dir / "store.sqlite"), core::InputError);
+}
+
+}  // namespace
+}  // namespace plavis::experiment
