@@ -1,0 +1,106 @@
+#pragma once
+// The experiment's HTTP server (issue 5, docs/EXPERIMENT.md "HTTP API"): the participant page,
+// the stimuli (MIME types, Range requests) and the JSON API of the contract, on cpp-httplib,
+// over the durable store. Every handler answers JSON errors {"error": "..."} and never lets an
+// exception escape: bad input is a 4xx, a bug or a disk failure a 500, and the server goes on.
+
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/json.h"
+#include "experiment/design/design.h"
+#include "experiment/store/store.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace plavis::experiment {
+
+/// The page's files compiled into the executable (experiment/web, by plavis_embed_files): the
+/// bytes of `key` (a path under experiment/web, "index.html", "strings/fr.json"), or nullopt.
+std::optional<std::string_view> WebFile(std::string_view key);
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";          ///< loopback unless told otherwise (issue 5)
+  int port = 8080;                         ///< 0 = any free port (tests)
+  std::size_t max_body_bytes = 16 * 1024;  ///< larger requests get 413
+  int preload = 3;                         ///< stimulus URLs sent ahead in /api/next
+  /// Worker threads. A keep-alive connection holds a worker until it closes or idles for
+  /// keep_alive_s, so this bounds the number of browsers served at once.
+  int threads = 64;
+  int keep_alive_s = 5;
+  /// Throws InputError naming the option when a value is out of range.
+  void Check() const;
+};
+
+/// 128 random bits from /dev/urandom as 32 lowercase hex digits. Throws core::Error when
+/// /dev/urandom cannot be read.
+std::string RandomToken();
+
+/// The Content-Type of a file by its extension (video/mp4, video/webm, audio/wav, text/html, ...;
+/// application/octet-stream otherwise).
+std::string MimeTypeOf(const std::filesystem::path& path);
+
+/// The file `relative` (as in a URL path, already percent-decoded) under `root`, or nullopt when
+/// it is not a regular file inside `root`: ".." and "." segments, empty segments, absolute
+/// paths, backslashes, NUL and symbolic links that lead outside are all refused.
+std::optional<std::filesystem::path> ResolveInside(const std::filesystem::path& root,
+                                                   std::string_view relative);
+
+/// An experiment folder served over HTTP (the contract's experiment folder: experiment.json, the
+/// stimulus set it names, store.sqlite created next to them).
+class ExperimentServer {
+ public:
+  /// Reads the design and the stimulus set, checks them against each other, opens (or creates)
+  /// the store and draws the admin token. Throws InputError naming the file and key.
+  ExperimentServer(const std::filesystem::path& experiment_dir, ServerOptions options);
+  ~ExperimentServer();
+  ExperimentServer(const ExperimentServer&) = delete;
+  ExperimentServer& operator=(const ExperimentServer&) = delete;
+
+  /// Binds host:port and returns the port (the one chosen when options.port = 0). Throws
+  /// InputError when the address cannot be bound.
+  int Bind();
+  /// Serves until Stop() (from another thread or a signal-handling thread). Needs Bind().
+  void Run();
+  void Stop();
+
+  const std::string& admin_token() const { return admin_token_; }
+  const ExperimentDesign& design() const { return design_; }
+  Store& store() { return *store_; }
+  /// The languages a participant may choose: the shipped string files, the design's overrides
+  /// and the design's default language.
+  const std::vector<std::string>& languages() const { return languages_; }
+  /// The participant texts of `language`: the shipped strings/<language>.json, overridden key
+  /// by key by the design's "strings". Throws InputError for an unknown language.
+  core::Json Strings(const std::string& language) const;
+
+ private:
+  void Routes();
+  std::optional<Participant> Authenticate(const std::string& authorization);
+  const std::vector<StoredTrial>& PlanOf(const std::string& participant);
+  core::Json NextJson(const Participant& p);
+  core::Json ParticipantJson(const Participant& p, bool with_progress);
+
+  std::filesystem::path dir_;
+  ServerOptions options_;
+  ExperimentDesign design_;
+  StimulusSet set_;
+  std::unique_ptr<Store> store_;
+  std::string admin_token_;
+  std::vector<std::string> languages_;
+  std::unique_ptr<httplib::Server> http_;
+  std::mutex cache_mutex_;
+  std::map<std::string, Participant> by_token_;
+  std::map<std::string, std::vector<StoredTrial>> plans_;
+};
+
+}  // namespace plavis::experiment
