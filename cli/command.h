@@ -22,4 +22,7 @@ void AddStimuliCommands(CLI::App& app);
 /// `plavis speaker record`: an utterance of the virtual speaker (added to `speaker`).
 void AddSpeakerRecordCommand(CLI::App& speaker);
 
+/// `plavis serve`, `plavis export`, `plavis experiment init`: the experiment runner.
+void AddExperimentCommands(CLI::App& app);
+
 }  // namespace plavis::cli

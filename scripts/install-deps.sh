@@ -19,6 +19,8 @@ packages=(
   libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
   libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
   ffmpeg                                                  # ffprobe: tests check files independently
+  libsqlite3-dev                                          # the experiment's response store
+  libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the experiment's HTTP server (+ its pkg-config deps)
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
   time util-linux                                         # /usr/bin/time, taskset (benchmarks)

@@ -42,6 +42,11 @@ foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/
   endif()
 endforeach()
 
+# The experiment server's tests also run `plavis serve` as a child process (fault test).
+if(TARGET experiment_server_tests)
+  add_dependencies(experiment_server_tests plavis)
+endif()
+
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
 plavis_add_test(NAME cli_tests SOURCES ${PLAVIS_CLI_TESTS} DEPS plavis::analysis nlohmann_json::nlohmann_json)

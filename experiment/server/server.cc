@@ -354,6 +354,7 @@ void ExperimentServer::Routes() {
   httplib::Server& s = *http_;
   s.set_payload_max_length(options_.max_body_bytes);
   s.set_keep_alive_timeout(options_.keep_alive_s);
+  s.set_keep_alive_max_count(1000);
   const int threads = options_.threads;
   s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   // Every error without a body (404 of an unknown route, 413 of the body limit, 400 of a bad
@@ -555,6 +556,7 @@ void ExperimentServer::Routes() {
           if (**fd < 0) throw HttpError{404, "cannot open " + relative};
           const std::size_t size = std::filesystem::file_size(*file);
           res.set_header("Cache-Control", "no-cache");
+          res.set_header("Accept-Ranges", "bytes");
           res.set_content_provider(
               size, MimeTypeOf(*file),
               [fd](std::size_t offset, std::size_t length, httplib::DataSink& sink) {

@@ -1,0 +1,179 @@
+// `plavis serve`, `plavis export` and `plavis experiment init`: the experiment runner of issue 5
+// (docs/EXPERIMENT.md). Each command parses its options and calls the experiment library.
+#include <pthread.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "cli/command.h"
+#include "core/atomic_output.h"
+#include "core/error.h"
+#include "experiment/design/design.h"
+#include "experiment/server/server.h"
+#include "experiment/store/store.h"
+
+namespace plavis::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Json;
+
+// ---- serve ----------------------------------------------------------------------------------
+
+struct ServeArgs {
+  std::string dir;
+  experiment::ServerOptions options;
+};
+
+void RunServe(const ServeArgs& args) {
+  // SIGINT / SIGTERM stop the server cleanly: blocked here (inherited by the server's threads)
+  // and received by one thread with sigwait, which calls Stop() outside any signal handler.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  experiment::ExperimentServer server(args.dir, args.options);
+  const int port = server.Bind();
+  std::fprintf(stderr, "plavis serve: %s: %zu participants, %d responses stored in %s\n",
+               server.design().name.c_str(), server.store().Participants().size(),
+               server.store().ResponseCount(), (fs::path(args.dir) / "store.sqlite").c_str());
+  if (!experiment::WebFile("index.html"))
+    std::fprintf(stderr,
+                 "plavis serve: warning: this executable holds no participant page "
+                 "(experiment/web/index.html was missing at build time): GET / answers 404\n");
+  std::fprintf(stderr, "plavis serve: listening on http://%s:%d/\n", args.options.host.c_str(),
+               port);
+  std::fprintf(stderr, "plavis serve: admin token: %s\n", server.admin_token().c_str());
+  std::fflush(stderr);
+
+  std::atomic<bool> signalled = false;
+  std::thread stopper([&server, &signalled, signals] {
+    int received = 0;
+    sigwait(&signals, &received);
+    signalled = true;
+    server.Stop();
+  });
+  server.Run();
+  // Run() returns after Stop(), or when the listening socket failed: then wake the stopper.
+  if (!signalled) pthread_kill(stopper.native_handle(), SIGTERM);
+  stopper.join();
+  std::fprintf(stderr, "plavis serve: stopped; %d responses stored\n",
+               server.store().ResponseCount());
+}
+
+// ---- export ---------------------------------------------------------------------------------
+
+struct ExportArgs {
+  std::string dir;
+  std::string out;
+};
+
+void RunExport(const ExportArgs& args) {
+  const fs::path db = fs::path(args.dir) / "store.sqlite";
+  if (!fs::is_regular_file(db))
+    throw core::InputError(db.string() +
+                           ": no store (it is created by plavis serve on its first start)");
+  core::PrepareOutputParent(args.out);
+  experiment::Store store(db);
+  experiment::ExportResponseLog(store, args.out);
+  std::fprintf(stderr, "wrote %s: %d responses of %zu participants\n", args.out.c_str(),
+               store.ResponseCount(), store.Participants().size());
+}
+
+// ---- experiment init ------------------------------------------------------------------------
+
+struct InitArgs {
+  std::string dir;
+  std::string stimuli;
+  std::string order = "fixed";
+  int break_every = 0;
+  bool force = false;
+};
+
+void RunInit(const InitArgs& args) {
+  const fs::path dir = args.dir;
+  const fs::path design_path = dir / "experiment.json";
+  if (fs::exists(design_path) && !args.force)
+    throw core::InputError(design_path.string() + ": exists already (--force replaces it)");
+  if (!fs::is_regular_file(fs::path(args.stimuli) / "manifest.json"))
+    throw core::InputError("--stimuli: " + args.stimuli +
+                           " is not a stimulus set (no manifest.json; build one with plavis "
+                           "stimuli build)");
+  fs::create_directories(dir);
+  Json design = experiment::ExperimentOneJson();
+  // The set's path relative to the experiment folder, as the contract stores it.
+  design["stimulus_set"] =
+      fs::relative(fs::absolute(args.stimuli), fs::absolute(dir)).lexically_normal().string();
+  design["order"] = args.order;
+  design["break_every"] = args.break_every;
+  const experiment::ExperimentDesign parsed =
+      experiment::ParseExperimentDesign(design, design_path.string());
+  const experiment::StimulusSet set =
+      experiment::ReadStimulusSet(dir / parsed.stimulus_set, parsed.container);
+  // The plf session's pre-video is the set's cross-fade, whatever its name.
+  for (auto& s : design["sessions"])
+    if (s.contains("pre_video")) {
+      if (set.crossfade.empty())
+        s.erase("pre_video");
+      else
+        s["pre_video"] = set.crossfade;
+    }
+  experiment::CheckDesignAgainstSet(experiment::ParseExperimentDesign(design, design_path.string()),
+                                    set, design_path.string());
+  core::WriteFileAtomically(design_path, design.dump(2) + "\n");
+  std::fprintf(stderr, "wrote %s: %s, %zu stimuli of %s\n", design_path.c_str(),
+               parsed.name.c_str(), set.stimuli.size(), set.root.c_str());
+}
+
+}  // namespace
+
+void AddExperimentCommands(CLI::App& app) {
+  auto serve = std::make_shared<ServeArgs>();
+  auto* s = app.add_subcommand(
+      "serve",
+      "Serve an experiment folder to participants (page, stimuli, JSON API, SQLite store)");
+  s->add_option("EXPERIMENT_DIR", serve->dir, "Folder with experiment.json and its stimulus set")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  s->add_option("--host", serve->options.host, "Address to bind (loopback unless told otherwise)")
+      ->capture_default_str();
+  s->add_option("--port", serve->options.port, "Port (0 = any free port, printed at start-up)")
+      ->capture_default_str();
+  s->add_option("--threads", serve->options.threads,
+                "Worker threads (browsers served at once, keep-alive included)")
+      ->capture_default_str();
+  s->callback([serve] { RunServe(*serve); });
+
+  auto exp = std::make_shared<ExportArgs>();
+  auto* e = app.add_subcommand("export",
+                               "Write an experiment's response log (the input of "
+                               "plavis analyze log)");
+  e->add_option("EXPERIMENT_DIR", exp->dir, "Folder served by plavis serve")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  e->add_option("--out", exp->out, "Response log to write (TSV)")->required();
+  e->callback([exp] { RunExport(*exp); });
+
+  auto* experiment = app.add_subcommand("experiment", "Experiment folders");
+  experiment->require_subcommand(1);
+  auto init = std::make_shared<InitArgs>();
+  auto* i = experiment->add_subcommand(
+      "init", "Write DIR/experiment.json: the thesis's experiment I over a stimulus set");
+  i->add_option("DIR", init->dir, "Experiment folder to create or complete")->required();
+  i->add_option("--stimuli", init->stimuli, "Stimulus set built by plavis stimuli build")
+      ->required();
+  i->add_option("--order", init->order, "Session order: fixed | latin_square")
+      ->capture_default_str();
+  i->add_option("--break-every", init->break_every, "A break every N trials (0 = none)")
+      ->capture_default_str();
+  i->add_flag("--force", init->force, "Replace an existing experiment.json");
+  i->callback([init] { RunInit(*init); });
+}
+
+}  // namespace plavis::cli

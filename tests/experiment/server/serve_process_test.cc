@@ -1,0 +1,281 @@
+// `plavis serve` as a child process on a real stimulus set (plavis stimuli build --quick):
+// SIGKILL in the middle of sessions and a restart lose no acknowledged response, and every
+// participant resumes at the right trial; `plavis export` is read by `plavis analyze log`.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/atomic_output.h"
+#include "core/json.h"
+#include "experiment/design/design.h"
+#include "tests/test_util.h"
+// clang-format off
+#include <httplib.h>  // after Eigen (test_util.h): <resolv.h>'s macro _res
+// clang-format on
+
+namespace plavis::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Json;
+using testing::RunPlavis;
+using testing::TempDir;
+
+std::string PlavisBinary() {
+  const char* bin = std::getenv("PLAVIS_BIN");
+  return bin != nullptr ? bin : PLAVIS_BIN_PATH;
+}
+
+/// `plavis serve DIR --port 0` in a child process; the port and the admin token are read from
+/// its start-up lines on stderr.
+class ServeProcess {
+ public:
+  ServeProcess(const fs::path& dir, const fs::path& log) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      if (!std::freopen(log.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
+        _exit(127);
+      const std::string bin = PlavisBinary();
+      execl(bin.c_str(), "plavis", "serve", dir.c_str(), "--port", "0", "--threads", "8",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    const std::regex listening(R"(listening on http://127\.0\.0\.1:(\d+)/)");
+    const std::regex token(R"(admin token: ([0-9a-f]{32}))");
+    for (int k = 0; k < 200 && (port_ == 0 || admin_.empty()); ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const std::string text = core::ReadFile(log);
+      std::smatch m;
+      if (std::regex_search(text, m, listening)) port_ = std::stoi(m[1]);
+      if (std::regex_search(text, m, token)) admin_ = m[1];
+    }
+  }
+  ~ServeProcess() {
+    if (pid_ > 0) Signal(SIGKILL);
+  }
+  int port() const { return port_; }
+  const std::string& admin() const { return admin_; }
+  /// Sends a signal and waits for the child; returns its exit code (−signal when killed).
+  int Signal(int sig) {
+    kill(pid_, sig);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string admin_;
+};
+
+httplib::Headers Bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
+
+struct Answer {
+  std::string session;
+  int trial;
+  std::string response;
+  bool operator<(const Answer& o) const {
+    return std::tie(session, trial, response) < std::tie(o.session, o.trial, o.response);
+  }
+};
+
+const char* kLabels[] = {"b", "d", "g", "v", "z", "Z", "R", "l", "m", "n"};
+
+/// Answers up to `count` trials (GET /api/next, then POST /api/responses) and records the
+/// acknowledged ones. Returns at the first failed call (the server was killed).
+void AnswerTrials(int port, const std::string& token, int count, std::vector<Answer>* acked,
+                  std::atomic<int>* acked_count = nullptr) {
+  httplib::Client c("127.0.0.1", port);
+  c.set_connection_timeout(2);
+  for (int k = 0; k < count; ++k) {
+    auto next = c.Get("/api/next", Bearer(token));
+    if (!next || next->status != 200) return;
+    const Json n = Json::parse(next->body);
+    if (n["done"] == true) return;
+    Answer a{n["session"], n["trial"], kLabels[(acked->size() * 7) % 10]};
+    const Json body = {{"session", a.session},
+                       {"trial", a.trial},
+                       {"response", a.response},
+                       {"rt_ms", 700 + a.trial},
+                       {"presented_at", "2026-12-13T16:40:00.000Z"},
+                       {"answered_at", "2026-12-13T16:40:00.700Z"}};
+    auto r = c.Post("/api/responses", Bearer(token), body.dump(), "application/json");
+    if (!r || r->status != 200) return;
+    acked->push_back(a);
+    if (acked_count) ++*acked_count;
+  }
+}
+
+/// The answers of the response log, per participant.
+std::map<std::string, std::set<Answer>> LogAnswers(const std::string& tsv, int* rows,
+                                                   int* practice_rows) {
+  std::map<std::string, std::set<Answer>> out;
+  std::istringstream in(tsv);
+  std::string line;
+  std::getline(in, line);  // header
+  *rows = 0;
+  *practice_rows = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, '\t')) f.push_back(field);
+    // participant session block trial condition stimulus vowel audio video snr response
+    // correct rt practice ...
+    out[f[0]].insert(Answer{f[1], std::stoi(f[3]), f[10]});
+    ++*rows;
+    *practice_rows += f[13] == "1";
+  }
+  return out;
+}
+
+class ServeProcessTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    shared_ = new TempDir;
+    const auto r = RunPlavis("stimuli build --quick --quiet --out '" +
+                             (shared_->path() / "stimuli").string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete shared_;
+    shared_ = nullptr;
+  }
+  static fs::path Set() { return shared_->path() / "stimuli"; }
+  static TempDir* shared_;
+};
+TempDir* ServeProcessTest::shared_ = nullptr;
+
+TEST_F(ServeProcessTest, InitWritesExperimentOneOverTheSet) {
+  TempDir dir;
+  auto r = RunPlavis("experiment init '" + (dir / "exp").string() + "' --stimuli '" +
+                     Set().string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ExperimentDesign d = ReadExperimentDesign(dir / "exp" / "experiment.json");
+  EXPECT_EQ(d.name, "experiment-I");
+  EXPECT_EQ(fs::weakly_canonical(dir / "exp" / d.stimulus_set), fs::weakly_canonical(Set()));
+  EXPECT_EQ(d.sessions[2].pre_video, "crossfade-natural-plf.mp4");
+  // The quick set: a × {b, g} × {−6, +6} dB + McGurk at both SNRs = 6 stimuli per condition.
+  const StimulusSet set = ReadStimulusSet(dir / "exp" / d.stimulus_set, "mp4");
+  EXPECT_EQ(set.stimuli.size(), 18u);
+  r = RunPlavis("experiment init '" + (dir / "exp").string() + "' --stimuli '" + Set().string() +
+                "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("exists already"), std::string::npos) << r.err;
+  r = RunPlavis("experiment init '" + (dir / "x").string() + "' --stimuli '" +
+                (dir / "nothing").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a stimulus set"), std::string::npos) << r.err;
+  r = RunPlavis("export '" + (dir / "exp").string() + "' --out '" + (dir / "l.tsv").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no store"), std::string::npos) << r.err;
+}
+
+TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
+  TempDir dir;
+  const fs::path exp = dir / "exp";
+  ASSERT_EQ(RunPlavis("experiment init '" + exp.string() + "' --stimuli '" + Set().string() + "'")
+                .exit_code,
+            0);
+  const ExperimentDesign design = ReadExperimentDesign(exp / "experiment.json");
+  const StimulusSet set = ReadStimulusSet(exp / design.stimulus_set, design.container);
+  const int total = 3 * (4 + 6);  // 3 sessions × (4 practice + 6 stimuli)
+
+  std::map<std::string, std::string> tokens;  // participant → token
+  std::map<std::string, std::vector<Answer>> acked;
+  {
+    ServeProcess first(exp, dir / "serve1.log");
+    ASSERT_GT(first.port(), 0) << core::ReadFile(dir / "serve1.log");
+    httplib::Client c("127.0.0.1", first.port());
+    for (int k = 0; k < 3; ++k) {
+      auto r = c.Post("/api/participants", R"({"language": "fr"})", "application/json");
+      ASSERT_TRUE(r);
+      ASSERT_EQ(r->status, 201) << r->body;
+      const Json p = Json::parse(r->body);
+      tokens[p["participant"]] = p["token"];
+    }
+    ASSERT_EQ(tokens.size(), 3u);
+    AnswerTrials(first.port(), tokens["p0001"], 12, &acked["p0001"]);  // into session 2
+    AnswerTrials(first.port(), tokens["p0002"], 5, &acked["p0002"]);
+    ASSERT_EQ(acked["p0001"].size(), 12u);
+    ASSERT_EQ(acked["p0002"].size(), 5u);
+    // p0003 answers as fast as it can while the server is killed.
+    std::atomic<int> count = 0;
+    std::thread third(
+        [&] { AnswerTrials(first.port(), tokens["p0003"], total, &acked["p0003"], &count); });
+    while (count < 8) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_EQ(first.Signal(SIGKILL), -SIGKILL);
+    third.join();
+    ASSERT_GE(acked["p0003"].size(), 8u);
+    ASSERT_LT(acked["p0003"].size(), static_cast<std::size_t>(total));  // killed mid-way
+  }
+
+  ServeProcess second(exp, dir / "serve2.log");
+  ASSERT_GT(second.port(), 0) << core::ReadFile(dir / "serve2.log");
+  httplib::Client c("127.0.0.1", second.port());
+  auto exported = c.Get("/api/admin/export", Bearer(second.admin()));
+  ASSERT_EQ(exported->status, 200);
+  int rows = 0, practice_rows = 0;
+  const auto logged = LogAnswers(exported->body, &rows, &practice_rows);
+  for (const auto& [participant, answers] : acked) {
+    for (const Answer& a : answers)
+      EXPECT_TRUE(logged.at(participant).count(a))
+          << participant << " " << a.session << "/" << a.trial << " acknowledged but lost";
+    // At most the one request in flight at the kill was stored without its acknowledgement.
+    const std::size_t stored = logged.at(participant).size();
+    EXPECT_GE(stored, answers.size());
+    EXPECT_LE(stored, answers.size() + 1);
+    // The resume point is the plan's next trial (the plan drawn by the design library).
+    auto resumed =
+        c.Post("/api/resume", Json{{"token", tokens[participant]}}.dump(), "application/json");
+    ASSERT_EQ(resumed->status, 200);
+    EXPECT_EQ(Json::parse(resumed->body)["progress"]["done"], stored);
+    const Json next = Json::parse(c.Get("/api/next", Bearer(tokens[participant]))->body);
+    const int index = std::stoi(participant.substr(1));
+    const PlannedTrial expected = PlanParticipant(design, set, index).at(stored);
+    EXPECT_EQ(next["session"], design.sessions[expected.session_index].name) << participant;
+    EXPECT_EQ(next["trial"], expected.trial) << participant;
+    EXPECT_EQ(next["stimulus"], expected.stimulus.file) << participant;
+  }
+  EXPECT_EQ(logged.at("p0001").size(), 12u);
+  EXPECT_EQ(logged.at("p0002").size(), 5u);
+
+  // p0001 finishes on the restarted server.
+  std::vector<Answer> rest;
+  AnswerTrials(second.port(), tokens["p0001"], total, &rest);
+  EXPECT_EQ(rest.size(), static_cast<std::size_t>(total - 12));
+  EXPECT_EQ(Json::parse(c.Get("/api/next", Bearer(tokens["p0001"]))->body)["done"], true);
+
+  // `plavis export` beside the running server (WAL: readers do not block it) gives the same
+  // log as the admin endpoint, and `plavis analyze log` reads it.
+  auto r = RunPlavis("export '" + exp.string() + "' --out '" + (dir / "log.tsv").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string tsv = core::ReadFile(dir / "log.tsv");
+  EXPECT_EQ(tsv, c.Get("/api/admin/export", Bearer(second.admin()))->body);
+  LogAnswers(tsv, &rows, &practice_rows);
+  r = RunPlavis("analyze log '" + (dir / "log.tsv").string() + "' --out '" +
+                (dir / "analysis").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json summary = Json::parse(core::ReadFile(dir / "analysis" / "summary.json"));
+  EXPECT_EQ(summary["input"]["rows"], rows);
+  EXPECT_EQ(summary["input"]["practice_excluded"], practice_rows);
+  EXPECT_EQ(summary["input"]["participants"], 3);
+  EXPECT_EQ(second.Signal(SIGTERM), 0);  // a clean stop
+}
+
+}  // namespace
+}  // namespace plavis::experiment
