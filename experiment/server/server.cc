@@ -355,6 +355,10 @@ void ExperimentServer::Routes() {
   s.set_payload_max_length(options_.max_body_bytes);
   s.set_keep_alive_timeout(options_.keep_alive_s);
   s.set_keep_alive_max_count(1000);
+  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle's algorithm and the
+  // client's delayed ACK add ~40 ms to every answer (measured: submit median 44 ms without,
+  // 0.6 ms with; docs/EXPERIMENT.md).
+  s.set_tcp_nodelay(true);
   const int threads = options_.threads;
   s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   // Every error without a body (404 of an unknown route, 413 of the body limit, 400 of a bad
