@@ -2,12 +2,14 @@
 // (docs/EXPERIMENT.md). Each command parses its options and calls the experiment library.
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "cli/command.h"
 #include "core/atomic_output.h"
@@ -91,6 +93,8 @@ void RunExport(const ExportArgs& args) {
 struct InitArgs {
   std::string dir;
   std::string stimuli;
+  int experiment = 1;
+  std::vector<std::string> conditions;
   std::string order = "fixed";
   int break_every = 0;
   bool force = false;
@@ -105,8 +109,18 @@ void RunInit(const InitArgs& args) {
     throw core::InputError("--stimuli: " + args.stimuli +
                            " is not a stimulus set (no manifest.json; build one with plavis "
                            "stimuli build)");
+  if (args.experiment != 1 && args.experiment != 2)
+    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
   fs::create_directories(dir);
-  Json design = experiment::ExperimentOneJson();
+  std::vector<std::string> conditions = args.conditions;
+  if (args.experiment == 2 && conditions.empty()) {
+    // Every condition of the set, in the manifest's order.
+    for (const auto& s : experiment::ReadStimulusSet(args.stimuli, "mp4").stimuli)
+      if (std::find(conditions.begin(), conditions.end(), s.condition) == conditions.end())
+        conditions.push_back(s.condition);
+  }
+  Json design = args.experiment == 1 ? experiment::ExperimentOneJson()
+                                     : experiment::ExperimentTwoJson(conditions);
   // The set's path relative to the experiment folder, as the contract stores it.
   design["stimulus_set"] =
       fs::relative(fs::absolute(args.stimuli), fs::absolute(dir)).lexically_normal().string();
@@ -164,10 +178,16 @@ void AddExperimentCommands(CLI::App& app) {
   experiment->require_subcommand(1);
   auto init = std::make_shared<InitArgs>();
   auto* i = experiment->add_subcommand(
-      "init", "Write DIR/experiment.json: the thesis's experiment I over a stimulus set");
+      "init", "Write DIR/experiment.json: the thesis's experiment I or II over a stimulus set");
   i->add_option("DIR", init->dir, "Experiment folder to create or complete")->required();
   i->add_option("--stimuli", init->stimuli, "Stimulus set built by plavis stimuli build")
       ->required();
+  i->add_option("--experiment", init->experiment,
+                "1: sessions nil, natural, plf; 2: one session mixing --conditions")
+      ->capture_default_str();
+  i->add_option("--conditions", init->conditions,
+                "Experiment 2: the conditions to mix (default: every condition of the set)")
+      ->delimiter(',');
   i->add_option("--order", init->order, "Session order: fixed | latin_square")
       ->capture_default_str();
   i->add_option("--break-every", init->break_every, "A break every N trials (0 = none)")

@@ -19,13 +19,17 @@ using core::Json;
 
 std::string TypeName(const Json& j) { return j.type_name(); }
 
-std::string GetString(const Json& obj, const std::string& key, const std::string& path,
-                      std::string_view source, bool allow_empty = false) {
-  const Json& v = obj.at(key);
+std::string StringValue(const Json& v, const std::string& path, std::string_view source,
+                        bool allow_empty = false) {
   if (!v.is_string()) Fail(source, path, "expected a string, got " + TypeName(v));
   std::string s = v.get<std::string>();
   if (s.empty() && !allow_empty) Fail(source, path, "expected a non-empty string");
   return s;
+}
+
+std::string GetString(const Json& obj, const std::string& key, const std::string& path,
+                      std::string_view source, bool allow_empty = false) {
+  return StringValue(obj.at(key), path, source, allow_empty);
 }
 
 long long GetInt(const Json& obj, const std::string& key, const std::string& path,
@@ -160,14 +164,26 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
     const std::string path = "sessions[" + std::to_string(i) + "]";
     const Json& s = sessions[i];
     if (!s.is_object()) Fail(source, path, "expected an object");
-    CheckKeys(s, {"name", "condition", "practice", "instructions", "pre_video", "warning"}, path,
-              source);
+    CheckKeys(
+        s, {"name", "condition", "conditions", "practice", "instructions", "pre_video", "warning"},
+        path, source);
     SessionSpec spec;
     if (!s.contains("name")) Fail(source, path + ".name", "missing");
     spec.name = GetString(s, "name", path + ".name", source);
-    spec.condition = s.contains("condition")
-                         ? GetString(s, "condition", path + ".condition", source)
-                         : spec.name;
+    if (s.contains("condition") && s.contains("conditions"))
+      Fail(source, path, "give \"condition\" or \"conditions\", not both");
+    if (s.contains("conditions")) {
+      const Json& list = s.at("conditions");
+      if (!list.is_array() || list.empty())
+        Fail(source, path + ".conditions", "expected a non-empty array of condition names");
+      for (std::size_t k = 0; k < list.size(); ++k)
+        spec.conditions.push_back(
+            StringValue(list[k], path + ".conditions[" + std::to_string(k) + "]", source));
+    } else {
+      spec.conditions = {s.contains("condition")
+                             ? GetString(s, "condition", path + ".condition", source)
+                             : spec.name};
+    }
     if (s.contains("practice"))
       spec.practice = static_cast<int>(GetInt(s, "practice", path + ".practice", source, 0, 1000));
     if (s.contains("instructions"))
@@ -219,7 +235,12 @@ Json ExperimentDesignToJson(const ExperimentDesign& d) {
   for (const auto& r : d.responses) j["responses"].push_back({{"label", r.label}, {"key", r.key}});
   j["sessions"] = Json::array();
   for (const auto& s : d.sessions) {
-    Json o = {{"name", s.name}, {"condition", s.condition}, {"practice", s.practice}};
+    Json o = {{"name", s.name}};
+    if (s.conditions.size() == 1)
+      o["condition"] = s.conditions[0];
+    else
+      o["conditions"] = s.conditions;
+    o["practice"] = s.practice;
     if (!s.instructions.empty()) o["instructions"] = s.instructions;
     if (!s.pre_video.empty()) o["pre_video"] = s.pre_video;
     if (!s.warning.empty()) o["warning"] = s.warning;
@@ -259,6 +280,17 @@ Json ExperimentOneJson() {
                                          {"instructions", "instructions_plf"},
                                          {"pre_video", "crossfade-natural-plf.mp4"},
                                          {"warning", "warning_plf"}}})}};
+}
+
+Json ExperimentTwoJson(const std::vector<std::string>& conditions) {
+  Json j = ExperimentOneJson();
+  j["name"] = "experiment-II";
+  j["break_every"] = 50;
+  j["sessions"] = Json::array({{{"name", "plf"},
+                                {"conditions", conditions},
+                                {"practice", 4},
+                                {"instructions", "instructions_plf"}}});
+  return j;
 }
 
 StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view container) {
@@ -317,16 +349,21 @@ void CheckDesignAgainstSet(const ExperimentDesign& design, const StimulusSet& se
   for (std::size_t i = 0; i < design.sessions.size(); ++i) {
     const SessionSpec& s = design.sessions[i];
     const std::string path = "sessions[" + std::to_string(i) + "]";
-    const bool any = std::any_of(set.stimuli.begin(), set.stimuli.end(),
-                                 [&](const Stimulus& x) { return x.condition == s.condition; });
-    if (!any) {
-      std::set<std::string> conditions;
-      for (const auto& x : set.stimuli) conditions.insert(x.condition);
-      std::string list;
-      for (const auto& c : conditions) list += (list.empty() ? "" : ", ") + c;
-      Fail(source, path + ".condition",
-           "no stimulus of condition \"" + s.condition + "\" in " + set.root.string() +
-               " (conditions: " + list + ")");
+    for (std::size_t k = 0; k < s.conditions.size(); ++k) {
+      const std::string& condition = s.conditions[k];
+      const bool any = std::any_of(set.stimuli.begin(), set.stimuli.end(),
+                                   [&](const Stimulus& x) { return x.condition == condition; });
+      if (!any) {
+        std::set<std::string> conditions;
+        for (const auto& x : set.stimuli) conditions.insert(x.condition);
+        std::string list;
+        for (const auto& c : conditions) list += (list.empty() ? "" : ", ") + c;
+        Fail(source,
+             path + (s.conditions.size() == 1 ? ".condition"
+                                              : ".conditions[" + std::to_string(k) + "]"),
+             "no stimulus of condition \"" + condition + "\" in " + set.root.string() +
+                 " (conditions: " + list + ")");
+      }
     }
     if (!s.pre_video.empty() &&
         (s.pre_video.find("..") != std::string::npos || s.pre_video.front() == '/' ||
@@ -359,10 +396,11 @@ std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const 
     const SessionSpec& s = design.sessions[order[block]];
     std::vector<int> pool;
     for (int i = 0; i < static_cast<int>(set.stimuli.size()); ++i)
-      if (set.stimuli[i].condition == s.condition) pool.push_back(i);
+      if (std::find(s.conditions.begin(), s.conditions.end(), set.stimuli[i].condition) !=
+          s.conditions.end())
+        pool.push_back(i);
     if (pool.empty())
-      throw core::InputError("session \"" + s.name + "\": no stimulus of condition \"" +
-                             s.condition + "\"");
+      throw core::InputError("session \"" + s.name + "\": no stimulus of its conditions");
     std::vector<int> drawn;
     bool ok = false;
     for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {

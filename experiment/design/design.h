@@ -20,15 +20,16 @@ struct ResponseButton {
   std::string key;
 };
 
-/// One session: which condition's stimuli, how many practice trials, and the string keys of
-/// what is shown before it.
+/// One session: which conditions' stimuli (one for experiment I's sessions, several mixed for
+/// experiment II's single session), how many practice trials, and the string keys of what is
+/// shown before it.
 struct SessionSpec {
   std::string name;
-  std::string condition;
-  int practice = 0;          ///< familiarisation trials before the scored ones
-  std::string instructions;  ///< string key ("instructions_nil"); empty = none
-  std::string pre_video;     ///< file of the stimulus set shown first; empty = none
-  std::string warning;       ///< string key; empty = none
+  std::vector<std::string> conditions;  ///< JSON "condition": "nil" or "conditions": [...]
+  int practice = 0;                     ///< familiarisation trials before the scored ones
+  std::string instructions;             ///< string key ("instructions_nil"); empty = none
+  std::string pre_video;                ///< file of the stimulus set shown first; empty = none
+  std::string warning;                  ///< string key; empty = none
 };
 
 /// How sessions are ordered across participants.
@@ -68,6 +69,10 @@ core::Json ExperimentDesignToJson(const ExperimentDesign& design);
 /// The thesis's experiment I (SPEC.md 5): the 10 consonants b d g v z Z R l m n, sessions nil,
 /// natural, plf with 4 practice trials each, the cross-fade before plf.
 core::Json ExperimentOneJson();
+/// The thesis's experiment II (SPEC.md 5, thesis 5.5): one session mixing the point-light
+/// conditions `conditions` (ground truth and trackers) in a random order, 4 practice trials,
+/// a break every 50 trials.
+core::Json ExperimentTwoJson(const std::vector<std::string>& conditions = {"ground_truth"});
 
 /// A stimulus of the set: the manifest columns the runner uses and copies into the log.
 struct Stimulus {
@@ -117,8 +122,8 @@ std::vector<int> SessionOrderFor(const ExperimentDesign& design, int index);
 
 /// Draws the whole plan of participant `index` (1-based) with core::Rng seeded by
 /// ParticipantSeed: per session in SessionOrderFor's order, `practice` trials drawn from the
-/// session's condition without replacement (the pool refilled when exhausted), then every
-/// stimulus of the condition once, in random order. With no_repeat_consecutive, each draw is
+/// session's conditions without replacement (the pool refilled when exhausted), then every
+/// stimulus of the conditions once, in random order. With no_repeat_consecutive, each draw is
 /// uniform among the remaining stimuli other than the previous one (a dead end restarts the
 /// session, up to 1000 times, then throws InputError: the session has too few distinct stimuli).
 std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const StimulusSet& set,

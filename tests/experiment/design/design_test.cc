@@ -181,6 +181,39 @@ TEST(ExperimentDesign, SameSeedSamePlanOtherIndexOtherPlan) {
   EXPECT_NE(ParticipantSeed(20050704, 3), ParticipantSeed(20050705, 3));
 }
 
+TEST(ExperimentDesign, ExperimentTwoMixesConditionsInOneSession) {
+  TempDir dir;
+  WriteManifest(dir / "set", 5);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  const ExperimentDesign d =
+      ParseExperimentDesign(ExperimentTwoJson({"natural", "plf"}), "experiment II");
+  ASSERT_EQ(d.sessions.size(), 1u);
+  EXPECT_EQ(d.sessions[0].conditions, (std::vector<std::string>{"natural", "plf"}));
+  EXPECT_EQ(d.break_every, 50);
+  const std::vector<PlannedTrial> plan = PlanParticipant(d, set, 1);
+  ASSERT_EQ(plan.size(), 4u + 10u);  // 4 practice + 5 natural + 5 plf, no nil
+  std::map<std::string, int> per_condition;
+  for (int k = 4; k < 14; ++k) ++per_condition[plan[k].stimulus.condition];
+  EXPECT_EQ(per_condition, (std::map<std::string, int>{{"natural", 5}, {"plf", 5}}));
+  EXPECT_EQ(plan[13].trial, 13);
+  // Round trip keeps the list; both keys at once are refused.
+  EXPECT_EQ(ExperimentDesignToJson(ParseExperimentDesign(ExperimentDesignToJson(d), "y")),
+            ExperimentDesignToJson(d));
+  Json j = ExperimentTwoJson();
+  j["sessions"][0]["condition"] = "plf";
+  EXPECT_THROW(ParseExperimentDesign(j, "x"), core::InputError);
+  j = ExperimentTwoJson({"ground_truth", "tex_lin"});
+  try {
+    CheckDesignAgainstSet(ParseExperimentDesign(j, "e.json"), set, "e.json");
+    FAIL() << "no error";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'sessions[0].conditions[0]': no stimulus of condition "
+                                         "\"ground_truth\""),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ExperimentDesign, ManifestErrorsNameTheRow) {
   TempDir dir;
   std::filesystem::create_directories(dir / "set");
