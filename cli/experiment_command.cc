@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -54,14 +55,19 @@ void RunServe(const ServeArgs& args) {
   std::fprintf(stderr, "plavis serve: admin token: %s\n", server.admin_token().c_str());
   std::fflush(stderr);
 
-  std::atomic<bool> signalled = false;
-  std::thread stopper([&server, &signalled, signals] {
+  std::atomic<bool> signalled = false, returned = false;
+  std::thread stopper([&server, &signalled, &returned, signals] {
     int received = 0;
     sigwait(&signals, &received);
     signalled = true;
-    server.Stop();
+    // Stop() before Run() has started listening would be lost: repeat until Run() returns.
+    while (!returned) {
+      server.Stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   });
   server.Run();
+  returned = true;
   // Run() returns after Stop(), or when the listening socket failed: then wake the stopper.
   if (!signalled) pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();

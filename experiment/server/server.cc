@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <httplib.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,7 +33,9 @@ Fd OpenReadOnly(const std::filesystem::path& path) {
 
 void SendJson(httplib::Response& res, int status, const Json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  // Invalid UTF-8 (a percent-decoded path echoed in a message) is replaced, never thrown: this
+  // also runs inside httplib's error handler, where an exception would end the process.
+  res.set_content(body.dump(-1, ' ', false, Json::error_handler_t::replace), "application/json");
 }
 
 void SendError(httplib::Response& res, int status, const std::string& message) {
@@ -355,6 +358,13 @@ void ExperimentServer::Routes() {
   s.set_payload_max_length(options_.max_body_bytes);
   s.set_keep_alive_timeout(options_.keep_alive_s);
   s.set_keep_alive_max_count(1000);
+  // SO_REUSEADDR only: a restarted server binds at once despite connections in TIME_WAIT, but
+  // without httplib's default SO_REUSEPORT a second server can never share the port (and the
+  // store) with a running one.
+  s.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   // Headers and body go out in separate writes: without TCP_NODELAY, Nagle's algorithm and the
   // client's delayed ACK add ~40 ms to every answer (measured: submit median 44 ms without,
   // 0.6 ms with; docs/EXPERIMENT.md).
@@ -559,6 +569,25 @@ void ExperimentServer::Routes() {
           auto fd = std::make_shared<Fd>(OpenReadOnly(*file));
           if (**fd < 0) throw HttpError{404, "cannot open " + relative};
           const std::size_t size = std::filesystem::file_size(*file);
+          // httplib 0.11 neither clamps a range's end to the file (RFC 7233 2.1: "bytes=990-2000"
+          // of a 1000-byte file means 990-999) nor refuses a range starting past the end; it
+          // would promise more bytes than the provider has. The ranges are normalised here; the
+          // Request is httplib's own non-const object, passed to handlers as const.
+          auto& ranges = const_cast<httplib::Ranges&>(req.ranges);
+          httplib::Ranges satisfiable;
+          for (auto [first, last] : ranges) {
+            const auto n = static_cast<ssize_t>(size);
+            if (first < 0 ? (last <= 0 || n == 0) : first >= n) continue;
+            if (first >= 0 && (last < 0 || last >= n)) last = n - 1;
+            satisfiable.emplace_back(first, last);
+          }
+          if (!ranges.empty() && satisfiable.empty()) {
+            ranges.clear();  // or httplib would apply them to the error's body
+            res.set_header("Content-Range", "bytes */" + std::to_string(size));
+            throw HttpError{416, "range not satisfiable: " + relative + " has " +
+                                     std::to_string(size) + " bytes"};
+          }
+          ranges = satisfiable;
           res.set_header("Cache-Control", "no-cache");
           res.set_header("Accept-Ranges", "bytes");
           res.set_content_provider(

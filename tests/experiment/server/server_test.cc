@@ -84,6 +84,7 @@ class Running {
   }
   ExperimentServer& server() { return server_; }
   httplib::Client Client() const { return httplib::Client("127.0.0.1", port_); }
+  int port() const { return port_; }
 
  private:
   ExperimentServer server_;
@@ -310,6 +311,15 @@ TEST(ExperimentServer, StimuliWithMimeAndRange) {
   auto tail = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=990-"}});
   ASSERT_EQ(tail->status, 206);
   EXPECT_EQ(tail->body, FakeBytes(1000).substr(990));
+  auto overlong = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=995-2000"}});
+  ASSERT_TRUE(overlong);
+  ASSERT_EQ(overlong->status, 206);    // RFC 7233 2.1: the end is clamped to the last byte
+  EXPECT_EQ(overlong->body, "HIJKL");  // bytes 995 … 999: 'A' + (995 … 999) mod 26 = H … L
+  EXPECT_EQ(overlong->get_header_value("Content-Range"), "bytes 995-999/1000");
+  auto beyond = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=2000-3000"}});
+  ASSERT_TRUE(beyond);
+  EXPECT_EQ(beyond->status, 416);
+  EXPECT_TRUE(Json::parse(beyond->body).contains("error")) << beyond->body;
   EXPECT_EQ(MimeTypeOf("a/b.webm"), "video/webm");
   EXPECT_EQ(MimeTypeOf("a/b.WAV"), "audio/wav");
 }
@@ -322,7 +332,8 @@ TEST(ExperimentServer, PathsLeavingTheSetAre404) {
   for (const std::string path :
        {"/stimuli/../experiment.json", "/stimuli/nil/../../secret.txt",
         "/stimuli/%2e%2e/secret.txt", "/stimuli/nil/link.mp4", "/stimuli//etc/passwd",
-        "/stimuli/nil/missing.mp4", "/stimuli/nil", "/static/../experiment.json", "/nothing"}) {
+        "/stimuli/nil/missing.mp4", "/stimuli/nil", "/static/../experiment.json", "/nothing",
+        "/stimuli/%FF%FE.mp4", "/%C3%28", "/api/%FF"}) {
     auto r = c.Get(path);
     ASSERT_TRUE(r) << path;
     EXPECT_EQ(r->status, 404) << path;
@@ -331,6 +342,19 @@ TEST(ExperimentServer, PathsLeavingTheSetAre404) {
   EXPECT_FALSE(ResolveInside(dir.path() / "stimuli", "nil/link.mp4"));
   EXPECT_TRUE(ResolveInside(dir.path() / "stimuli", "nil/nil_aba.mp4"));
   EXPECT_FALSE(ResolveInside(dir.path() / "stimuli", "nil/./nil_aba.mp4"));
+}
+
+TEST(ExperimentServer, PortInUseIsAnInputError) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  const int port = run.port();
+  const auto r =
+      testing::RunPlavis("serve '" + dir.path().string() + "' --port " + std::to_string(port));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot listen on 127.0.0.1:" + std::to_string(port)), std::string::npos)
+      << r.err;
+  EXPECT_EQ(run.Client().Get("/api/config")->status, 200);  // the first server is unharmed
 }
 
 TEST(ExperimentServer, TokensAre128RandomBits) {
