@@ -1,7 +1,12 @@
 #include "experiment/server/server.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <thread>
 
 // test_util.h brings Eigen, which must come before httplib.h: httplib includes <resolv.h>,
@@ -355,6 +360,67 @@ TEST(ExperimentServer, PortInUseIsAnInputError) {
   EXPECT_NE(r.err.find("cannot listen on 127.0.0.1:" + std::to_string(port)), std::string::npos)
       << r.err;
   EXPECT_EQ(run.Client().Get("/api/config")->status, 200);  // the first server is unharmed
+}
+
+TEST(ExperimentServer, SimultaneousDoubleSubmitsAreStoredOnce) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
+  std::atomic<int> fresh = 0, duplicates = 0, others = 0;
+  std::vector<std::thread> clicks;
+  for (int k = 0; k < 8; ++k) {
+    clicks.emplace_back([&] {
+      httplib::Client own = run.Client();
+      auto r = Submit(own, token, Answer("nil", 0, "b"));
+      if (r && r->status == 200)
+        ++(Body(r)["duplicate"] == true ? duplicates : fresh);
+      else
+        ++others;
+    });
+  }
+  for (auto& t : clicks) t.join();
+  EXPECT_EQ(fresh, 1);
+  EXPECT_EQ(duplicates, 7);
+  EXPECT_EQ(others, 0);
+  EXPECT_EQ(run.server().store().ResponseCount(), 1);
+}
+
+TEST(ExperimentServer, GarbageOnTheSocketDoesNotStopTheServer) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  const std::vector<std::string> garbage = {
+      "\x00\x01\x02\xff\r\n\r\n",
+      "GET\r\n\r\n",
+      "GET /api/next HTTP/9.9\r\n\r\n",
+      "POST /api/responses HTTP/1.1\r\nContent-Length: -5\r\n\r\n",
+      "POST /api/responses HTTP/1.1\r\nContent-Length: 99999999999999999999\r\n\r\n",
+      "POST /api/responses HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n",
+      "GET /" + std::string(20000, 'a') + " HTTP/1.1\r\n\r\n",
+      "GET / HTTP/1.1\r\nX: " + std::string(20000, 'b') + "\r\n\r\n",
+      "GET /stimuli/nil/nil_aba.mp4 HTTP/1.1\r\nRange: bytes=-0\r\n\r\n",
+      "GET /stimuli/nil/nil_aba.mp4 HTTP/1.1\r\nRange: bytes=999999999999999999999-\r\n\r\n"};
+  for (const std::string& bytes : garbage) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(run.port()));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+    EXPECT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
+              static_cast<ssize_t>(bytes.size()));
+    ::shutdown(fd, SHUT_WR);
+    char buffer[4096];
+    while (::recv(fd, buffer, sizeof buffer, 0) > 0) {
+    }
+    ::close(fd);
+  }
+  auto r = run.Client().Get("/api/config");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
 }
 
 TEST(ExperimentServer, TokensAre128RandomBits) {
