@@ -30,7 +30,8 @@ endif()
 # for the target plavis_<name>.
 foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/gl:stimuli_gl"
              "stimuli/render:stimuli_render" "stimuli/audio:stimuli_audio" "stimuli/av:stimuli_av"
-             "stimuli/set:stimuli_set")
+             "stimuli/set:stimuli_set" "experiment/design:experiment_design"
+             "experiment/store:experiment_store" "experiment/server:experiment_server")
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 folder)
   list(GET pair 1 name)
@@ -40,6 +41,11 @@ foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/
       DEPS plavis::${name} nlohmann_json::nlohmann_json)
   endif()
 endforeach()
+
+# The experiment server's tests also run `plavis serve` as a child process (fault test).
+if(TARGET experiment_server_tests)
+  add_dependencies(experiment_server_tests plavis)
+endif()
 
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
