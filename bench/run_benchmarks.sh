@@ -78,3 +78,6 @@ fi
 measure stimuli_build "$plavis" stimuli build "${set_args[@]}" --model "$model" --out "$work/stimuli-set" --quiet
 "$plavis" stimuli build "${set_args[@]}" --model "$model" --out "$work/stimuli-set" --quiet --json
 echo "files: $(( $(wc -l < "$work/stimuli-set/manifest.tsv") - 1 )) in the manifest"
+
+echo "== experiment server: SIMULATED participants at once, submit latency (bench/load_bench.sh)"
+bash "$(dirname "$0")/load_bench.sh" "$build_dir" $quick

@@ -25,4 +25,7 @@ void AddSpeakerRecordCommand(CLI::App& speaker);
 /// `plavis serve`, `plavis export`, `plavis experiment init`: the experiment runner.
 void AddExperimentCommands(CLI::App& app);
 
+/// `plavis simulate`: virtual participants through a running `plavis serve`.
+void AddSimulateCommand(CLI::App& app);
+
 }  // namespace plavis::cli

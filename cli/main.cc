@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   plavis::cli::AddSpeakerCommands(app);
   plavis::cli::AddStimuliCommands(app);
   plavis::cli::AddExperimentCommands(app);
+  plavis::cli::AddSimulateCommand(app);
 
   // An unknown first word gets a message that lists the commands (CLI11 would only say that a
   // subcommand is required).

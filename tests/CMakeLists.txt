@@ -31,7 +31,8 @@ endif()
 foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/gl:stimuli_gl"
              "stimuli/render:stimuli_render" "stimuli/audio:stimuli_audio" "stimuli/av:stimuli_av"
              "stimuli/set:stimuli_set" "experiment/design:experiment_design"
-             "experiment/store:experiment_store" "experiment/server:experiment_server")
+             "experiment/store:experiment_store" "experiment/server:experiment_server"
+             "experiment/simulate:experiment_simulate")
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 folder)
   list(GET pair 1 name)
@@ -45,6 +46,11 @@ endforeach()
 # The experiment server's tests also run `plavis serve` as a child process (fault test).
 if(TARGET experiment_server_tests)
   add_dependencies(experiment_server_tests plavis)
+endif()
+# The virtual participants are tested against an in-process server, and `plavis analyze log`.
+if(TARGET experiment_simulate_tests)
+  target_link_libraries(experiment_simulate_tests PRIVATE plavis::experiment_server)
+  add_dependencies(experiment_simulate_tests plavis)
 endif()
 
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
