@@ -8,6 +8,8 @@
 #      labels → demo-out/speaker-model/build-report.html
 #   4. the stimuli of experiment I from the virtual speaker (558 MP4 files: nil, natural, plf),
 #      and one utterance recorded and rendered → demo-out/stimuli/manifest.tsv
+#   5. the experiment served (plavis serve), 17 SIMULATED participants answering through the
+#      HTTP API, the response log exported and analysed → demo-out/experiment/report/report.html
 # Usage: scripts/demo.sh BUILD_DIR [--quick]
 set -euo pipefail
 build_dir="${1:-build}"
@@ -44,6 +46,28 @@ else
   "$plavis" stimuli build --model "$out/speaker-model" --out "$out/stimuli"
 fi
 
+echo "== plavis serve + simulate (17 SIMULATED participants) + export + analyze log"
+exp="$out/experiment"
+rm -rf "$exp"
+"$plavis" experiment init "$exp" --stimuli "$out/stimuli"
+"$plavis" serve "$exp" --port 0 2>"$out/serve.log" &
+server_pid=$!
+trap 'kill $server_pid 2>/dev/null || true' EXIT
+port=""
+for _ in $(seq 100); do
+  port=$(sed -n 's|.*listening on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$out/serve.log")
+  [[ -n "$port" ]] && break
+  sleep 0.1
+done
+[[ -n "$port" ]] || { cat "$out/serve.log" >&2; exit 1; }
+"$plavis" simulate --server "http://127.0.0.1:$port" --participants 17 --concurrency 17 --seed 20050704
+kill "$server_pid"; wait "$server_pid" 2>/dev/null || true
+trap - EXIT
+"$plavis" export "$exp" --out "$exp/responses.tsv"
+"$plavis" analyze log "$exp/responses.tsv" --out "$exp/report" --bootstrap "$bootstrap"
+
 echo
-echo "Open $out/thesis/report.html, $out/simulated/report.html and $out/speaker-model/build-report.html;"
+echo "Open $out/thesis/report.html, $out/simulated/report.html, $out/speaker-model/build-report.html"
+echo "and $exp/report/report.html (the served experiment, simulated participants);"
 echo "the stimuli are in $out/stimuli (manifest.tsv lists every file with its SNR and A/V offset)."
+echo "To run the experiment with people: $plavis serve $exp   (then open the printed URL)"

@@ -24,6 +24,8 @@ packages=(
   libgtest-dev libgmock-dev                               # tests
   libbenchmark-dev                                        # micro-benchmarks
   time util-linux                                         # /usr/bin/time, taskset (benchmarks)
+  curl python3                                            # the load benchmark's checks of the export
+  chromium nodejs                                         # the browser test (playwright-core from npm)
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(r-base-core hyperfine)
@@ -35,6 +37,12 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
+# npm: Debian's package, unless a Node.js distribution that brings its own npm is installed.
+if ! command -v npm >/dev/null 2>&1; then
+  if ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
+    missing+=(npm)
+  fi
+fi
 if [[ ${#missing[@]} -eq 0 ]]; then
   exit 0
 fi

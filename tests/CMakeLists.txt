@@ -64,3 +64,10 @@ add_test(NAME demo_quick
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/demo.sh ${PROJECT_BINARY_DIR} --quick
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(demo_quick PROPERTIES ENVIRONMENT "PLAVIS_DEMO_OUT=${PROJECT_BINARY_DIR}/demo-quick")
+
+# The participant page in Debian's chromium (playwright-core from npm) against `plavis serve`:
+# scripts/browser-test.sh (api.test.js, then session.test.js clicked through end to end).
+add_test(NAME browser_session
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/browser-test.sh ${PROJECT_BINARY_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(browser_session PROPERTIES TIMEOUT 600)

@@ -337,8 +337,10 @@ Json ExperimentServer::NextJson(const Participant& p) {
          session.pre_video.empty() ? Json(nullptr) : Json(StimulusUrl(session.pre_video))},
         {"warning", text(session.warning)}};
   }
-  const bool pause = design_.break_every > 0 && count.done > 0 &&
-                     count.done % design_.break_every == 0 && next->trial != 0;
+  // A break before every break_every-th trial of a session (counted within the session, as
+  // the page shows it: contract, "Page needs").
+  const bool pause =
+      design_.break_every > 0 && next->trial > 0 && next->trial % design_.break_every == 0;
   return Json{{"done", false},
               {"session", next->session},
               {"session_index", next->block},
@@ -506,17 +508,22 @@ void ExperimentServer::Routes() {
               req.has_param("language") ? req.get_param_value("language") : design_.language;
           SendJson(res, 200, Strings(language));
         }));
-  s.Get("/api/config", Guard([this](const httplib::Request&, httplib::Response& res) {
-          Json buttons = Json::array();
-          for (const auto& b : design_.responses)
-            buttons.push_back({{"label", b.label}, {"key", b.key}});
-          SendJson(res, 200,
-                   Json{{"name", design_.name},
-                        {"language", design_.language},
-                        {"languages", languages_},
-                        {"responses", buttons},
-                        {"break_every", design_.break_every}});
-        }));
+  // The design as the page needs it (no token): GET /api/design, and /api/config (the same).
+  const auto design_handler = Guard([this](const httplib::Request&, httplib::Response& res) {
+    Json buttons = Json::array();
+    for (const auto& b : design_.responses) buttons.push_back({{"label", b.label}, {"key", b.key}});
+    Json sessions = Json::array();
+    for (const auto& x : design_.sessions) sessions.push_back(x.name);
+    SendJson(res, 200,
+             Json{{"name", design_.name},
+                  {"language", design_.language},
+                  {"languages", languages_},
+                  {"responses", buttons},
+                  {"break_every", design_.break_every},
+                  {"sessions", sessions}});
+  });
+  s.Get("/api/design", design_handler);
+  s.Get("/api/config", design_handler);
   s.Get("/api/admin/status",
         Guard([this, admin](const httplib::Request& req, httplib::Response& res) {
           admin(req);
@@ -614,7 +621,37 @@ int ExperimentServer::Bind() {
                            std::to_string(options_.port) +
                            " (address in use, or not an address of this machine)");
   options_.port = port;
+  WidenListenBacklog(port);
   return port;
+}
+
+void ExperimentServer::WidenListenBacklog(int port) {
+  // Debian's compiled cpp-httplib 0.11 listens with a backlog of 5 (CPPHTTPLIB_LISTEN_BACKLOG
+  // is fixed when the library is built): a burst of new connections — 100 participants
+  // starting at once — overflows the queue and each overflow costs a TCP retransmission
+  // (about 1 s) on the client. httplib keeps its socket private, so find it: the listening
+  // socket of this process bound to `port`; listen() on it again only raises its backlog.
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    int fd = -1;
+    try {
+      fd = std::stoi(entry.path().filename().string());
+    } catch (const std::exception&) {
+      continue;
+    }
+    int listening = 0;
+    socklen_t length = sizeof listening;
+    if (getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &length) != 0 || !listening)
+      continue;
+    sockaddr_storage address{};
+    socklen_t address_length = sizeof address;
+    if (getsockname(fd, reinterpret_cast<sockaddr*>(&address), &address_length) != 0) continue;
+    int bound = -1;
+    if (address.ss_family == AF_INET)
+      bound = ntohs(reinterpret_cast<const sockaddr_in*>(&address)->sin_port);
+    else if (address.ss_family == AF_INET6)
+      bound = ntohs(reinterpret_cast<const sockaddr_in6*>(&address)->sin6_port);
+    if (bound == port) ::listen(fd, options_.listen_backlog);
+  }
 }
 
 void ExperimentServer::Run() { http_->listen_after_bind(); }

@@ -37,6 +37,8 @@ struct ServerOptions {
   /// keep_alive_s, so this bounds the number of browsers served at once.
   int threads = 64;
   int keep_alive_s = 5;
+  /// Pending connections the kernel queues before accept (Debian's httplib uses 5).
+  int listen_backlog = 1024;
   /// Throws InputError naming the option when a value is out of range.
   void Check() const;
 };
@@ -84,6 +86,7 @@ class ExperimentServer {
   core::Json Strings(const std::string& language) const;
 
  private:
+  void WidenListenBacklog(int port);
   void Routes();
   std::optional<Participant> Authenticate(const std::string& authorization);
   const std::vector<StoredTrial>& PlanOf(const std::string& participant);

@@ -24,7 +24,9 @@ const kStrings = {
   fr: JSON.parse(fs.readFileSync(path.join(kRoot, 'experiment/web/strings/fr.json'), 'utf8')),
   en: JSON.parse(fs.readFileSync(path.join(kRoot, 'experiment/web/strings/en.json'), 'utf8')),
 };
-const kScreenshot = path.join(kRoot, 'docs', 'img', 'experiment-page.png');
+// docs/img/experiment-page.png when run by hand; ctest writes it into the build folder.
+const kScreenshot =
+    process.env.PLAVIS_SCREENSHOT || path.join(kRoot, 'docs', 'img', 'experiment-page.png');
 const kChromium = process.env.PLAVIS_CHROMIUM || '/usr/bin/chromium';
 const kThinkMs = 300;    // the test waits this long after the buttons are enabled
 const kRtSlackMs = 400;  // Playwright's own latency between "wait" and the click landing
