@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -63,6 +64,22 @@ TEST(ExperimentDesign, ParsesExperimentOne) {
   // Round trip.
   const ExperimentDesign again = ParseExperimentDesign(ExperimentDesignToJson(d), "y");
   EXPECT_EQ(ExperimentDesignToJson(again), ExperimentDesignToJson(d));
+}
+
+TEST(ExperimentDesign, ShippedExamplesParse) {
+  // experiment/examples: the thesis's experiment I (3 sessions nil, natural, plf, the
+  // cross-fade before plf) and experiment II (one session mixing conditions, with breaks).
+  const std::filesystem::path dir =
+      std::filesystem::path(PLAVIS_TEST_DATA_DIR) / ".." / ".." / "experiment" / "examples";
+  const ExperimentDesign one = ReadExperimentDesign(dir / "experiment-I.json");
+  ASSERT_EQ(one.sessions.size(), 3u);
+  EXPECT_EQ(one.sessions[0].conditions, std::vector<std::string>{"nil"});
+  EXPECT_EQ(one.sessions[2].pre_video, "crossfade-natural-plf.mp4");
+  EXPECT_EQ(one.responses.size(), 10u);
+  const ExperimentDesign two = ReadExperimentDesign(dir / "experiment-II.json");
+  ASSERT_EQ(two.sessions.size(), 1u);
+  EXPECT_EQ(two.sessions[0].conditions.size(), 2u);
+  EXPECT_GT(two.break_every, 0);
 }
 
 TEST(ExperimentDesign, ErrorsNameTheKey) {
