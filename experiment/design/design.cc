@@ -164,9 +164,10 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
     const std::string path = "sessions[" + std::to_string(i) + "]";
     const Json& s = sessions[i];
     if (!s.is_object()) Fail(source, path, "expected an object");
-    CheckKeys(
-        s, {"name", "condition", "conditions", "practice", "instructions", "pre_video", "warning"},
-        path, source);
+    CheckKeys(s,
+              {"name", "condition", "conditions", "practice", "blocks", "instructions", "pre_video",
+               "warning"},
+              path, source);
     SessionSpec spec;
     if (!s.contains("name")) Fail(source, path + ".name", "missing");
     spec.name = GetString(s, "name", path + ".name", source);
@@ -186,6 +187,8 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
     }
     if (s.contains("practice"))
       spec.practice = static_cast<int>(GetInt(s, "practice", path + ".practice", source, 0, 1000));
+    if (s.contains("blocks"))
+      spec.blocks = static_cast<int>(GetInt(s, "blocks", path + ".blocks", source, 1, 100));
     if (s.contains("instructions"))
       spec.instructions = GetString(s, "instructions", path + ".instructions", source);
     if (s.contains("pre_video"))
@@ -241,6 +244,7 @@ Json ExperimentDesignToJson(const ExperimentDesign& d) {
     else
       o["conditions"] = s.conditions;
     o["practice"] = s.practice;
+    if (s.blocks != 1) o["blocks"] = s.blocks;
     if (!s.instructions.empty()) o["instructions"] = s.instructions;
     if (!s.pre_video.empty()) o["pre_video"] = s.pre_video;
     if (!s.warning.empty()) o["warning"] = s.warning;
@@ -391,9 +395,10 @@ std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const 
   core::Rng rng(ParticipantSeed(design.seed, index));
   std::vector<PlannedTrial> plan;
   const std::vector<int> order = SessionOrderFor(design, index);
-  int prev = -1;  // the previous trial's stimulus, across sessions too
-  for (int block = 0; block < static_cast<int>(order.size()); ++block) {
-    const SessionSpec& s = design.sessions[order[block]];
+  int prev = -1;        // the previous trial's stimulus, across sessions too
+  int first_block = 0;  // the block number of the session's first block
+  for (int rank = 0; rank < static_cast<int>(order.size()); ++rank) {
+    const SessionSpec& s = design.sessions[order[rank]];
     std::vector<int> pool;
     for (int i = 0; i < static_cast<int>(set.stimuli.size()); ++i)
       if (std::find(s.conditions.begin(), s.conditions.end(), set.stimuli[i].condition) !=
@@ -416,16 +421,20 @@ std::vector<PlannedTrial> PlanParticipant(const ExperimentDesign& design, const 
                              std::to_string(pool.size()) +
                              " stimuli avoids identical consecutive stimuli "
                              "(no_repeat_consecutive); add stimuli or set it to false");
+    const int scored = static_cast<int>(drawn.size()) - s.practice;
     for (int t = 0; t < static_cast<int>(drawn.size()); ++t) {
       PlannedTrial trial;
       trial.position = static_cast<int>(plan.size());
-      trial.session_index = order[block];
-      trial.block = block;
+      trial.session_index = order[rank];
+      // Scored trial u of n falls in block ⌊u · blocks / n⌋; practice in the first block.
+      const int u = t - s.practice;
+      trial.block = first_block + (u <= 0 || scored <= 0 ? 0 : u * s.blocks / scored);
       trial.trial = t;
       trial.practice = t < s.practice;
       trial.stimulus = set.stimuli[drawn[t]];
       plan.push_back(std::move(trial));
     }
+    first_block += s.blocks;
   }
   return plan;
 }

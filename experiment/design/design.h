@@ -30,6 +30,9 @@ struct SessionSpec {
   std::string instructions;             ///< string key ("instructions_nil"); empty = none
   std::string pre_video;                ///< file of the stimulus set shown first; empty = none
   std::string warning;                  ///< string key; empty = none
+  /// The session's scored trials split into this many consecutive blocks of near-equal size
+  /// (the practice trials belong to the first); a break screen between blocks.
+  int blocks = 1;
 };
 
 /// How sessions are ordered across participants.
@@ -106,8 +109,10 @@ void CheckDesignAgainstSet(const ExperimentDesign& design, const StimulusSet& se
 struct PlannedTrial {
   int position = 0;       ///< 0-based over the participant's whole plan (the answering order)
   int session_index = 0;  ///< index of the session in the design
-  int block = 0;          ///< 0-based rank of the session in this participant's order
-  int trial = 0;          ///< 0-based within the session: practice first, then scored trials
+  /// 0-based block in this participant's sequence: sessions in their order, each split into
+  /// its `blocks` (with one block per session, the rank of the session in the order).
+  int block = 0;
+  int trial = 0;  ///< 0-based within the session: practice first, then scored trials
   bool practice = false;
   Stimulus stimulus;
 };

@@ -338,12 +338,19 @@ Json ExperimentServer::NextJson(const Participant& p) {
         {"warning", text(session.warning)}};
   }
   // A break before every break_every-th trial of a session (counted within the session, as
-  // the page shows it: contract, "Page needs").
-  const bool pause =
-      design_.break_every > 0 && next->trial > 0 && next->trial % design_.break_every == 0;
+  // the page shows it: contract, "Page needs"), and between the blocks of a session.
+  const bool new_block = next->position > 0 &&
+                         plan[next->position - 1].session_index == next->session_index &&
+                         plan[next->position - 1].block != next->block;
+  const bool pause = new_block || (design_.break_every > 0 && next->trial > 0 &&
+                                   next->trial % design_.break_every == 0);
+  // The session's rank in this participant's order.
+  int rank = 0;
+  for (int k = 1; k <= next->position; ++k)
+    rank += plan[k].session_index != plan[k - 1].session_index;
   return Json{{"done", false},
               {"session", next->session},
-              {"session_index", next->block},
+              {"session_index", rank},
               {"sessions", design_.sessions.size()},
               {"trial", next->trial},
               {"practice", next->practice},
@@ -640,8 +647,7 @@ void ExperimentServer::WidenListenBacklog(int port) {
     }
     int listening = 0;
     socklen_t length = sizeof listening;
-    if (getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &length) != 0 || !listening)
-      continue;
+    if (getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &length) != 0 || !listening) continue;
     sockaddr_storage address{};
     socklen_t address_length = sizeof address;
     if (getsockname(fd, reinterpret_cast<sockaddr*>(&address), &address_length) != 0) continue;

@@ -152,6 +152,29 @@ TEST(ExperimentDesign, PlanHasPracticeThenEveryStimulusOnce) {
   for (int k = 1; k < 30; ++k) EXPECT_NE(plan[k].stimulus.file, plan[k - 1].stimulus.file);
 }
 
+TEST(ExperimentDesign, BlocksSplitTheScoredTrials) {
+  // Session 1 (nil): 2 practice + 6 scored in 3 blocks: scored trial u of 6 is in block
+  // ⌊3u / 6⌋ = 0 0 1 1 2 2, practice in block 0; the next sessions (one block each) are
+  // blocks 3 and 4.
+  TempDir dir;
+  WriteManifest(dir / "set", 6);
+  const StimulusSet set = ReadStimulusSet(dir / "set", "mp4");
+  Json j = ThreeSessions("fixed", 2);
+  j["sessions"][0]["blocks"] = 3;
+  const ExperimentDesign d = ParseExperimentDesign(j, "x");
+  EXPECT_EQ(d.sessions[0].blocks, 3);
+  const std::vector<PlannedTrial> plan = PlanParticipant(d, set, 1);
+  ASSERT_EQ(plan.size(), 3u * 8u);
+  const int expected[] = {0, 0, 0, 0, 1, 1, 2, 2};
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(plan[k].block, expected[k]) << k;
+  for (int k = 8; k < 16; ++k) EXPECT_EQ(plan[k].block, 3) << k;
+  for (int k = 16; k < 24; ++k) EXPECT_EQ(plan[k].block, 4) << k;
+  j["sessions"][0]["blocks"] = 0;
+  EXPECT_THROW(ParseExperimentDesign(j, "x"), core::InputError);
+  // Round trip keeps it.
+  EXPECT_EQ(ParseExperimentDesign(ExperimentDesignToJson(d), "y").sessions[0].blocks, 3);
+}
+
 TEST(ExperimentDesign, NoRepeatWithTwoStimuliAlternates) {
   // Two stimuli per condition and 5 practice trials: without identical neighbours the only
   // sequences are A B A B A | B A and B A B A B | A B.

@@ -203,6 +203,30 @@ TEST(ExperimentServer, BreakEveryNTrials) {
   EXPECT_EQ(progress, (Json{{"done", 4}, {"total", 8}, {"session", "nil"}}));
 }
 
+TEST(ExperimentServer, BreakBetweenBlocks) {
+  // nil: 2 practice + 3 scored trials in 3 blocks, so trials 0-4 are in blocks 0 0 0 1 2
+  // (scored trial u of 3 in block ⌊3u / 3⌋): breaks before trials 3 and 4 only; the next
+  // session starts with its own screen.
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Json d = Json::parse(core::ReadFile(dir / "experiment.json"));
+  d["break_every"] = 0;
+  d["sessions"][0]["blocks"] = 3;
+  WriteText(dir / "experiment.json", d.dump(2));
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
+  const bool expected[] = {false, false, false, true, true};
+  for (int t = 0; t < 5; ++t) {
+    EXPECT_EQ(Body(c.Get("/api/next", Bearer(token)))["break"], expected[t]) << t;
+    ASSERT_EQ(Submit(c, token, Answer("nil", t, "b"))->status, 200);
+  }
+  const Json n = Body(c.Get("/api/next", Bearer(token)));
+  EXPECT_EQ(n["session"], "natural");
+  EXPECT_EQ(n["session_index"], 1);
+  EXPECT_EQ(n["break"], false);
+}
+
 TEST(ExperimentServer, BadRequestsAre4xxAndStoreNothing) {
   TempDir dir;
   WriteExperiment(dir.path());
