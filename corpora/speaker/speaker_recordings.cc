@@ -60,7 +60,8 @@ stimuli::TokenSpeech VirtualRecordings::Speech(const std::string& token) {
   return s;
 }
 
-Take VirtualRecordings::Record(const std::string& token, double t0_s, int frames, double fps) {
+Take VirtualRecordings::Record(const std::string& token, double t0_s, int frames, double fps,
+                               bool with_ground_truth) {
   const stimuli::TokenSpeech speech = Speech(token);
   ArticulationOptions art = options_.articulation;
   art.fps = fps;
@@ -70,6 +71,7 @@ Take VirtualRecordings::Record(const std::string& token, double t0_s, int frames
   take.controls = ControlTrack(phones, frames / fps, art);
   take.controls.resize(frames, take.controls.empty() ? TargetOf("rest") : take.controls.back());
   take.postures = ArticulateTrack(*speaker_, take.controls, TokenSeed(options_.seed, token));
+  if (!with_ground_truth) return take;
   std::vector<Eigen::Matrix3Xd> observed;
   observed.reserve(frames);
   for (const auto& p : take.postures) {
@@ -89,7 +91,7 @@ std::vector<core::Image> VirtualRecordings::Video(const std::string& token,
                                                   double t0_s, int frames, double fps) {
   const auto id = std::this_thread::get_id();
   if (condition.kind == stimuli::ConditionSpec::Kind::kNatural) {
-    const Take take = Record(token, t0_s, frames, fps);
+    const Take take = Record(token, t0_s, frames, fps, /*with_ground_truth=*/false);
     NaturalFilm* film;
     {
       std::lock_guard lock(mutex_);

@@ -60,8 +60,10 @@ class VirtualRecordings final : public stimuli::RecordingSource {
   void ReleaseThread() override;
   std::string Describe() const override;
 
-  /// The world's take of `token` (its articulation timed on its labels) and its ground truth.
-  Take Record(const std::string& token, double t0_s, int frames, double fps);
+  /// The world's take of `token` (its articulation timed on its labels) and, unless
+  /// `with_ground_truth` is false (the natural video needs only the postures), its ground truth.
+  Take Record(const std::string& token, double t0_s, int frames, double fps,
+              bool with_ground_truth = true);
 
  private:
   std::shared_ptr<const VirtualSpeaker> speaker_;
