@@ -13,6 +13,7 @@
 // whose macro _res would rename a parameter of Eigen's templates.
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "tests/experiment/running_server.h"
 #include "tests/test_util.h"
 // clang-format off
 #include <httplib.h>
@@ -70,31 +71,11 @@ void WriteExperiment(const std::filesystem::path& dir) {
   WriteText(dir / "experiment.json", d.dump(2));
 }
 
-/// A server on a free loopback port, in a thread, for the duration of a test.
-class Running {
+/// The shared fixture, with the httplib client these tests use.
+class Running : public testing::RunningServer {
  public:
-  explicit Running(const std::filesystem::path& dir)
-      : server_(dir, [] {
-          ServerOptions o;
-          o.port = 0;
-          o.threads = 4;
-          return o;
-        }()) {
-    port_ = server_.Bind();
-    thread_ = std::thread([this] { server_.Run(); });
-  }
-  ~Running() {
-    server_.Stop();
-    thread_.join();
-  }
-  ExperimentServer& server() { return server_; }
-  httplib::Client Client() const { return httplib::Client("127.0.0.1", port_); }
-  int port() const { return port_; }
-
- private:
-  ExperimentServer server_;
-  int port_ = 0;
-  std::thread thread_;
+  using RunningServer::RunningServer;
+  httplib::Client Client() const { return httplib::Client("127.0.0.1", port()); }
 };
 
 httplib::Headers Bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }

@@ -19,6 +19,7 @@
 #include "core/json.h"
 #include "core/text.h"
 #include "experiment/server/server.h"
+#include "tests/experiment/running_server.h"
 #include "tests/test_util.h"
 // clang-format off
 #include <httplib.h>  // after Eigen (test_util.h): <resolv.h>'s macro _res
@@ -165,30 +166,10 @@ void WriteExperiment(const fs::path& dir) {
   WriteText(dir / "experiment.json", d.dump(2));
 }
 
-/// A server on a free loopback port, in a thread, for the duration of a test.
-class Running {
+/// The shared fixture with 8 worker threads (several virtual participants at once).
+class Running : public testing::RunningServer {
  public:
-  explicit Running(const fs::path& dir)
-      : server_(dir, [] {
-          ServerOptions o;
-          o.port = 0;
-          o.threads = 8;
-          return o;
-        }()) {
-    port_ = server_.Bind();
-    thread_ = std::thread([this] { server_.Run(); });
-  }
-  ~Running() {
-    server_.Stop();
-    thread_.join();
-  }
-  ExperimentServer& server() { return server_; }
-  std::string Url() const { return "http://127.0.0.1:" + std::to_string(port_); }
-
- private:
-  ExperimentServer server_;
-  int port_ = 0;
-  std::thread thread_;
+  explicit Running(const fs::path& dir) : RunningServer(dir, 8) {}
 };
 
 /// The export's rows as maps column → value.
