@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string_view>
 
 namespace plavis::core {
 
@@ -41,6 +42,18 @@ inline double Gaussian(Rng& rng) {
   const double u1 = 1.0 - UniformUnit(rng);  // in (0, 1]: log is finite
   const double u2 = UniformUnit(rng);
   return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+}
+
+/// FNV-1a offset basis (the usual start of Fnv1a).
+inline constexpr std::uint64_t kFnv1aBasis = 1469598103934665603ULL;
+/// 64-bit FNV-1a of `text` from `basis`: derives reproducible seeds from names (a token, an
+/// SNR) and a design seed, the same on every platform.
+inline std::uint64_t Fnv1a(std::string_view text, std::uint64_t basis = kFnv1aBasis) {
+  for (unsigned char c : text) {
+    basis ^= c;
+    basis *= 1099511628211ULL;
+  }
+  return basis;
 }
 
 }  // namespace plavis::core

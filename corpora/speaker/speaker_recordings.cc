@@ -4,18 +4,15 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "stimuli/audio/activity.h"
 
 namespace plavis::speaker {
 namespace {
 
 std::uint64_t TokenSeed(std::uint64_t seed, const std::string& token) {
-  std::uint64_t h = 1469598103934665603ULL ^ seed;
-  for (unsigned char c : token) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h | 1;  // never 0 (0 = the canonical posture without variability)
+  // Never 0 (0 = the canonical posture without variability).
+  return core::Fnv1a(token, core::kFnv1aBasis ^ seed) | 1;
 }
 
 }  // namespace

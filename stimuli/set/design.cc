@@ -7,6 +7,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/random.h"
 
 namespace plavis::stimuli {
 namespace {
@@ -15,14 +16,6 @@ using Json = core::Json;
 
 [[noreturn]] void Bad(std::string_view source, std::string_view key, const std::string& what) {
   throw core::InputError(std::string(source) + ": '" + std::string(key) + "': " + what);
-}
-
-std::uint64_t Fnv1a(std::string_view text, std::uint64_t hash = 1469598103934665603ULL) {
-  for (unsigned char c : text) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
-  return hash;
 }
 
 std::string SnrTag(double snr) {
@@ -388,7 +381,7 @@ std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
           s.audio_consonant = s.video_consonant = k;
           s.snr_db = snr;
           s.id = c.name + "_" + token + "_snr" + SnrTag(snr);
-          s.noise_seed = Fnv1a(token + "@" + SnrTag(snr), d.seed);
+          s.noise_seed = core::Fnv1a(token + "@" + SnrTag(snr), d.seed);
           out.push_back(s);
         }
       }
@@ -413,7 +406,7 @@ std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
             std::snprintf(asy, sizeof asy, "_async%+04.0f", async);
           s.id = c.name + "_mcgurk-A" + m.audio_token + "-V" + m.video_token + asy + "_snr" +
                  SnrTag(snr);
-          s.noise_seed = Fnv1a(
+          s.noise_seed = core::Fnv1a(
               "mcgurk:" + m.audio_token + "/" + m.video_token + asy + "@" + SnrTag(snr), d.seed);
           out.push_back(s);
         }
