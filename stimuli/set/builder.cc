@@ -88,7 +88,6 @@ struct TokenTimeline {
   std::size_t speech_start = 0;  ///< where the speech starts on the timeline, samples
 };
 
-std::string ContainerExt(const std::string& c) { return c == "webm" ? ".webm" : ".mp4"; }
 Container ToContainer(const std::string& c) {
   return c == "webm" ? Container::kWebm : Container::kMp4;
 }
@@ -460,7 +459,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
               .second;
       rows.push_back({&s,
                       k,
-                      s.condition + "/" + s.id + ContainerExt(k),
+                      s.condition + "/" + s.id + "." + k,  // the design's names are the extensions
                       &variants[variant_of_key.at(AudioKey(s))],
                       first,
                       {},
@@ -533,7 +532,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
           }
           encoder.Add(img);
         }
-        const std::string file = "crossfade-natural-" + plf_name + ContainerExt(k);
+        const std::string file = "crossfade-natural-" + plf_name + "." + k;
         AudioInput input{clean.samples.data(), clean.samples.size(), clean.sample_rate, 0.0};
         WriteStimulus(root / file, encoder.Finish(), &input, AudioOptions{});
         ++summary.files;
