@@ -1,24 +1,33 @@
 #!/usr/bin/env bash
 # The one entry point that needs nothing but bash on a fresh Debian 12 machine:
-#   bash run.sh demo    install what is missing, build, run the demo on the embedded default
-#   bash run.sh test    install what is missing, build, run the whole test suite (ctest)
+#   bash run.sh demo    install what the demo needs, build `plavis` alone, run the demo
+#   bash run.sh test    install what is missing (test tools too), build everything, run ctest
 #   bash run.sh bench   install what is missing (with base R), build, run the benchmarks
-#   bash run.sh build   install what is missing, build only
+#   bash run.sh build   install what is missing, build everything
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 what="${1:-demo}"
 shift || true
 
 case "$what" in
+  demo) bash scripts/install-deps.sh --demo ;;
   bench) bash scripts/install-deps.sh --bench ;;
-  demo|test|build) bash scripts/install-deps.sh ;;
+  test|build) bash scripts/install-deps.sh ;;
   *) echo "usage: bash run.sh demo|test|bench|build" >&2; exit 2 ;;
 esac
 
 build_dir="${PLAVIS_BUILD_DIR:-build}"
 jobs="$(nproc 2>/dev/null || echo 2)"
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build_dir" -j "$jobs"
+if [[ "$what" == demo ]]; then
+  # The demo needs only the executable: no test suite, no benchmarks (and not their packages).
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DPLAVIS_BUILD_TESTS=OFF \
+    -DPLAVIS_BUILD_BENCH=OFF >/dev/null
+  cmake --build "$build_dir" -j "$jobs" --target plavis
+else
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DPLAVIS_BUILD_TESTS=ON \
+    -DPLAVIS_BUILD_BENCH=ON >/dev/null
+  cmake --build "$build_dir" -j "$jobs"
+fi
 
 case "$what" in
   demo) bash scripts/demo.sh "$build_dir" "$@" ;;

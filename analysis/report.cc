@@ -447,6 +447,21 @@ std::string SafeName(std::string name) {
 }
 }  // namespace
 
+std::vector<std::string> TopLevelSvgs(const std::string& html) {
+  std::vector<std::string> figures;
+  int depth = 0;
+  std::size_t start = 0;
+  for (std::size_t i = html.find('<'); i != std::string::npos; i = html.find('<', i + 1)) {
+    if (html.compare(i, 4, "<svg") == 0 &&
+        (i + 4 == html.size() || html[i + 4] == ' ' || html[i + 4] == '>')) {
+      if (depth++ == 0) start = i;
+    } else if (html.compare(i, 6, "</svg>") == 0 && depth > 0 && --depth == 0) {
+      figures.push_back(html.substr(start, i + 6 - start) + "\n");
+    }
+  }
+  return figures;
+}
+
 void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_orientation) {
   core::AtomicDirectory out(dir);
   const fs::path& stage = out.staging();
@@ -470,7 +485,15 @@ void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_ori
     }
   }
   core::WriteFileAtomically(stage / "summary.json", summary.dump(2) + "\n");
-  core::WriteFileAtomically(stage / "report.html", RenderReport(summary));
+  const std::string html = RenderReport(summary);
+  core::WriteFileAtomically(stage / "report.html", html);
+  // The report's figures as standalone SVG files too (figures/01.svg, … in the page's order),
+  // for slides and for pages that link the report (the demo's index).
+  const std::vector<std::string> figures = TopLevelSvgs(html);
+  if (!figures.empty()) fs::create_directories(stage / "figures");
+  for (std::size_t k = 0; k < figures.size(); ++k) {
+    core::WriteFileAtomically(stage / "figures" / core::Format("%02zu.svg", k + 1), figures[k]);
+  }
   out.Commit();
 }
 

@@ -13,9 +13,14 @@ plavis="$build_dir/cli/plavis"
 rm -rf "$work"
 mkdir -p "$work"
 cd "$root/tests/browser"
-if [[ ! -d node_modules/playwright-core ]]; then
-  npm install --no-audit --no-fund --loglevel=error
+# The pinned playwright-core (package.json: 1.61.1, the last one whose engines accept Debian 12's
+# Node.js 18); a node_modules left by another version is replaced.
+pinned=$(node -p "require('./package.json').dependencies['playwright-core']")
+installed=$(node -p "try { require('./node_modules/playwright-core/package.json').version } catch (e) { '' }")
+if [[ "$installed" != "$pinned" ]]; then
+  npm ci --no-audit --no-fund --loglevel=error
 fi
+echo "browser test: Node.js $(node --version), playwright-core $pinned, $(chromium --version 2>/dev/null || echo 'chromium ?')"
 server_pid=""
 stop_server() { [[ -n "$server_pid" ]] && kill "$server_pid" 2>/dev/null && wait "$server_pid" || true; server_pid=""; }
 trap stop_server EXIT

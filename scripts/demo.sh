@@ -17,6 +17,7 @@ quick="${2:-}"
 plavis="$build_dir/cli/plavis"
 out="${PLAVIS_DEMO_OUT:-demo-out}"
 mkdir -p "$out"
+source "$(dirname "$0")/demo-index.sh"
 bootstrap=2000
 [[ "$quick" == "--quick" ]] && bootstrap=200
 
@@ -66,7 +67,9 @@ trap - EXIT
 "$plavis" export "$exp" --out "$exp/responses.tsv"
 "$plavis" analyze log "$exp/responses.tsv" --out "$exp/report" --bootstrap "$bootstrap"
 
+write_index "$out"
 echo
+echo "Open $out/index.html: it links every report below, each with a picture."
 echo "Open $out/thesis/report.html, $out/simulated/report.html, $out/speaker-model/build-report.html"
 echo "and $exp/report/report.html (the served experiment, simulated participants);"
 echo "the stimuli are in $out/stimuli (manifest.tsv lists every file with its SNR and A/V offset)."

@@ -1,10 +1,20 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package plavis needs to build, test and benchmark, from bash alone
-# (a minimal Debian has no compiler, make, cmake or pkg-config). Idempotent: does nothing when
-# everything is present. Needs root (or sudo).
-#   scripts/install-deps.sh          build + test dependencies
-#   scripts/install-deps.sh --bench  also what the benchmarks compare against (base R, hyperfine)
+# Installs the Debian 12 packages plavis needs, from bash alone (a minimal Debian has no
+# compiler, make, cmake or pkg-config). Idempotent: does nothing when everything is present.
+# Needs root (or sudo). Three profiles, each a superset of the one before:
+#   scripts/install-deps.sh --demo   what `plavis` needs to build and run (bash run.sh demo)
+#   scripts/install-deps.sh          + the test suite's tools: GoogleTest, ffprobe, the browser
+#                                      test's chromium and Node.js (bash run.sh test)
+#   scripts/install-deps.sh --bench  + what the benchmarks compare against (base R, hyperfine)
 set -euo pipefail
+
+profile=test
+case "${1:-}" in
+  --demo) profile=demo ;;
+  --bench) profile=bench ;;
+  "" | --test) ;;
+  *) echo "usage: scripts/install-deps.sh [--demo|--test|--bench]" >&2; exit 2 ;;
+esac
 
 packages=(
   build-essential cmake pkg-config git ca-certificates   # toolchain
@@ -18,16 +28,20 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
   libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
   libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
-  ffmpeg                                                  # ffprobe: tests check files independently
   libsqlite3-dev                                          # the experiment's response store
   libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the experiment's HTTP server (+ its pkg-config deps)
-  libgtest-dev libgmock-dev                               # tests
-  libbenchmark-dev                                        # micro-benchmarks
-  time util-linux                                         # /usr/bin/time, taskset (benchmarks)
-  curl python3                                            # the load benchmark's checks of the export
-  chromium nodejs                                         # the browser test (playwright-core from npm)
 )
-if [[ "${1:-}" == "--bench" ]]; then
+if [[ $profile != demo ]]; then
+  packages+=(
+    ffmpeg                                                # ffprobe: tests check files independently
+    libgtest-dev libgmock-dev                             # tests
+    libbenchmark-dev                                      # micro-benchmarks (their --quick run is a test)
+    time util-linux                                       # /usr/bin/time, taskset (benchmarks)
+    curl python3                                          # the load benchmark's checks of the export
+    chromium nodejs                                       # the browser test (playwright-core from npm)
+  )
+fi
+if [[ $profile == bench ]]; then
   packages+=(r-base-core hyperfine)
 fi
 
@@ -38,7 +52,7 @@ for p in "${packages[@]}"; do
   fi
 done
 # npm: Debian's package, unless a Node.js distribution that brings its own npm is installed.
-if ! command -v npm >/dev/null 2>&1; then
+if [[ $profile != demo ]] && ! command -v npm >/dev/null 2>&1; then
   if ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
     missing+=(npm)
   fi
@@ -47,7 +61,7 @@ if [[ ${#missing[@]} -eq 0 ]]; then
   exit 0
 fi
 
-echo "install-deps: installing ${missing[*]}" >&2
+echo "install-deps ($profile): installing ${missing[*]}" >&2
 sudo=""
 if [[ $(id -u) -ne 0 ]]; then
   if command -v sudo >/dev/null 2>&1; then sudo="sudo"; else

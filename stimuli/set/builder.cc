@@ -491,6 +491,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
 
   // 5. The cross-fade natural → plf of one utterance, with its clean speech.
   Json crossfade = nullptr;
+  Json preview = nullptr;
   if (design.crossfade && crossfade_frames.count("natural")) {
     std::string plf_name;
     for (const auto& c : design.conditions)
@@ -543,6 +544,16 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
                         {"fade", "natural for the first quarter, linear over the middle half"},
                         {"sha256", Sha256Hex(root / file)}};
       }
+      // A picture of the set for people: the middle frame of the utterance, natural | plf.
+      const core::Image& pb = b[n / 2];
+      const core::Image& pa = a[std::min<std::size_t>((n / 2) / hold, a.size() - 1)];
+      core::Image sheet(pa.width + pb.width, std::max(pa.height, pb.height));
+      for (int y = 0; y < pa.height; ++y)
+        for (int x = 0; x < pa.width; ++x) sheet.at(x, y) = pa.at(x, y);
+      for (int y = 0; y < pb.height; ++y)
+        for (int x = 0; x < pb.width; ++x) sheet.at(pa.width + x, y) = pb.at(x, y);
+      core::WritePng(root / "preview.png", sheet);
+      preview = "preview.png";
     }
   }
 
@@ -634,6 +645,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   manifest["frame_size"] = {frame_w, frame_h};
   manifest["files"] = files;
   manifest["crossfade"] = crossfade;
+  manifest["preview"] = preview;
   manifest["checks"] = {
       {"max_snr_error_db", summary.max_snr_error_db},
       {"max_av_offset_error_ms",

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "tests/test_util.h"
@@ -113,6 +114,17 @@ TEST(AnalyzeTables, EmbeddedThesisReport) {
   EXPECT_TRUE(fs::exists(dir / "rep" / "report.html"));
   EXPECT_TRUE(fs::exists(dir / "rep" / "summary.json"));
   EXPECT_TRUE(fs::exists(dir / "rep" / "confusion" / "plf.tsv"));
+  // The report's figures as files: per condition its confusion heatmap, then per condition
+  // its tree (3 + 3); each one a standalone SVG.
+  EXPECT_TRUE(fs::exists(dir / "rep" / "figures" / "01.svg"));
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(dir / "rep" / "figures")) {
+    ++figures;
+    std::ifstream in(e.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u) << e.path();
+  }
+  EXPECT_EQ(figures, 6);
   ASSERT_EQ(j["conditions"].size(), 3u);
   EXPECT_NEAR(j["conditions"][2]["measures"]["T"].get<double>(), 0.511947973801029, 1e-13);
   // Pooled Sumby-Pollack (tests/r/measures.R).

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/image.h"
 #include "tests/test_util.h"
 
 namespace plavis {
@@ -144,6 +145,36 @@ TEST_F(QuickSet, HasEveryFileOfTheDesign) {
   EXPECT_EQ(wavs, 6);
   EXPECT_TRUE(fs::exists(Set() / "manifest.tsv"));
   EXPECT_TRUE(fs::exists(Set() / "crossfade-natural-plf.mp4"));
+}
+
+TEST_F(QuickSet, PreviewShowsTheNaturalAndThePointLightFace) {
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  EXPECT_EQ(Manifest()["preview"], "preview.png");
+  // Side by side at the stimuli's own size (ffprobe of a natural file: 384 × 576).
+  const std::string size =
+      Shell("ffprobe -v error -select_streams v:0 -show_entries stream=width,height -of csv=p=0 '" +
+            (Set() / "natural" / "natural_aba_snr-06.mp4").string() + "'");
+  ASSERT_EQ(size, "384,576\n");
+  const core::Image p = core::ReadPng(Set() / "preview.png");
+  ASSERT_EQ(p.width, 2 * 384);
+  ASSERT_EQ(p.height, 576);
+  // Left: the lit natural face on its backdrop (no black pixel); right: white points on black
+  // (most pixels exactly black, a few hundred bright ones).
+  int left_black = 0, right_black = 0, right_bright = 0;
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      const core::Rgb c = p.at(x, y);
+      const bool black = c.r == 0 && c.g == 0 && c.b == 0;
+      if (x < 384)
+        left_black += black;
+      else {
+        right_black += black;
+        right_bright += c.r > 128 && c.g > 128 && c.b > 128;
+      }
+    }
+  EXPECT_EQ(left_black, 0);
+  EXPECT_GT(right_black, 384 * 576 * 9 / 10);
+  EXPECT_GT(right_bright, 200);
 }
 
 TEST_F(QuickSet, SnrAndSyncAreExact) {
