@@ -22,6 +22,9 @@ void AddStimuliCommands(CLI::App& app);
 /// `plavis speaker record`: an utterance of the virtual speaker (added to `speaker`).
 void AddSpeakerRecordCommand(CLI::App& speaker);
 
+/// `plavis evaluate`: tracked trajectories against a ground truth (tracker/eval).
+void AddEvaluateCommand(CLI::App& app);
+
 /// `plavis serve`, `plavis export`, `plavis experiment init`: the experiment runner.
 void AddExperimentCommands(CLI::App& app);
 

@@ -98,8 +98,7 @@ TEST(FrameSource, FolderErrorsNameTheFiles) {
 }
 
 /// Writes frames 0..n−1 as PNGs and encodes them with the ffmpeg tool.
-void Encode(const testing::TempDir& dir, int n, const std::string& args,
-            const std::string& name) {
+void Encode(const testing::TempDir& dir, int n, const std::string& args, const std::string& name) {
   std::filesystem::create_directories(dir / "png");
   for (int k = 0; k < n; ++k) {
     core::WritePng(dir.path() / "png" / (std::to_string(k) + ".png"), Pattern(k));

@@ -18,10 +18,10 @@ TEST(Penalty, IsZeroInsideGammaAndGrowsAsTheThesisWrites) {
   EXPECT_EQ(PenaltyTerm(0), 0);
   EXPECT_EQ(PenaltyTerm(2.999), 0);
   EXPECT_EQ(PenaltyTerm(-2.5), 0);
-  EXPECT_EQ(PenaltyTerm(3), 0);                             // e^0 − 1
-  EXPECT_NEAR(PenaltyTerm(4), 0.2 * (M_E - 1), 1e-15);      // 0.343656365691809
-  EXPECT_NEAR(PenaltyTerm(-4), 0.34365636569180906, 1e-15);  // symmetric in x
-  EXPECT_NEAR(PenaltyTerm(5), 0.2 * (std::exp(4.0) - 1), 1e-13);  // 10.7196300066
+  EXPECT_EQ(PenaltyTerm(3), 0);                                      // e^0 − 1
+  EXPECT_NEAR(PenaltyTerm(4), 0.2 * (M_E - 1), 1e-15);               // 0.343656365691809
+  EXPECT_NEAR(PenaltyTerm(-4), 0.34365636569180906, 1e-15);          // symmetric in x
+  EXPECT_NEAR(PenaltyTerm(5), 0.2 * (std::exp(4.0) - 1), 1e-13);     // 10.7196300066
   EXPECT_NEAR(PenaltyTerm(3.5), 0.2 * (std::exp(0.25) - 1), 1e-15);  // 0.0568050833
 }
 

@@ -33,8 +33,8 @@ std::optional<unsigned long long> FrameNumber(const fs::path& file) {
   const auto last = std::find_if(stem.rbegin(), stem.rend(),
                                  [](unsigned char c) { return std::isdigit(c) != 0; });
   if (last == stem.rend()) return std::nullopt;
-  const auto first = std::find_if(last, stem.rend(),
-                                  [](unsigned char c) { return std::isdigit(c) == 0; });
+  const auto first =
+      std::find_if(last, stem.rend(), [](unsigned char c) { return std::isdigit(c) == 0; });
   std::string digits(first.base(), last.base());
   digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
   if (digits.size() > 18) return std::nullopt;

@@ -37,7 +37,8 @@ class FrameSource {
   /// Throws core::InputError naming the path when it does not exist, is a video OpenCV cannot
   /// open or decode, or a folder with no image, an image without a number, two images with
   /// the same number (both named); and bad options.
-  static FrameSource Open(const std::filesystem::path& path, const FrameSourceOptions& options = {});
+  static FrameSource Open(const std::filesystem::path& path,
+                          const FrameSourceOptions& options = {});
 
   FrameSource(FrameSource&&) noexcept;
   FrameSource& operator=(FrameSource&&) noexcept;
@@ -71,8 +72,8 @@ class FrameSource {
   std::filesystem::path path_;
   std::vector<std::filesystem::path> files_;
   std::unique_ptr<cv::VideoCapture> video_;
-  cv::Mat bgr_;          // decoding buffer
-  cv::Mat first_;        // the first video frame, decoded by Open (RGB), until Next returns it
+  cv::Mat bgr_;    // decoding buffer
+  cv::Mat first_;  // the first video frame, decoded by Open (RGB), until Next returns it
   bool has_first_ = false;
   int width_ = 0, height_ = 0;
   std::optional<int> frame_count_;

@@ -28,8 +28,8 @@ void NelderMeadOptions::Check(int dimension) const {
     BadOption("reflection", core::Format("expected ρ > 0, got %g", reflection));
   }
   if (!(expansion > 1) || !(expansion > reflection) || !std::isfinite(expansion)) {
-    BadOption("expansion", core::Format("expected χ > 1 and χ > ρ = %g, got %g", reflection,
-                                        expansion));
+    BadOption("expansion",
+              core::Format("expected χ > 1 and χ > ρ = %g, got %g", reflection, expansion));
   }
   if (!(contraction > 0 && contraction < 1)) {
     BadOption("contraction", core::Format("expected 0 < γ < 1, got %g", contraction));
@@ -56,7 +56,8 @@ void NelderMeadOptions::Check(int dimension) const {
     }
   }
   if (initial_steps.empty() && (!std::isfinite(default_step) || default_step == 0)) {
-    BadOption("default_step", core::Format("expected a finite non-zero step, got %g", default_step));
+    BadOption("default_step",
+              core::Format("expected a finite non-zero step, got %g", default_step));
   }
 }
 

@@ -17,9 +17,9 @@ namespace plavis::tracker {
 /// outlive the call it is passed to. A NaN cost counts as +∞ (the point is never accepted).
 class CostFunctionRef {
  public:
-  template <typename F, typename = std::enable_if_t<
-                            !std::is_same_v<std::remove_cvref_t<F>, CostFunctionRef> &&
-                            !std::is_function_v<std::remove_reference_t<F>>>>
+  template <typename F,
+            typename = std::enable_if_t<!std::is_same_v<std::remove_cvref_t<F>, CostFunctionRef> &&
+                                        !std::is_function_v<std::remove_reference_t<F>>>>
   CostFunctionRef(F&& f)  // NOLINT(google-explicit-constructor): passed as an argument
       : call_([](const Target& target, const double* x) -> double {
           return (*static_cast<std::remove_reference_t<F>*>(target.object))(x);

@@ -44,8 +44,7 @@ double TrackingCost(double squared_norm, std::int64_t count, const double* alpha
 }
 
 double TrackingCost(const Eigen::Ref<const Eigen::VectorXd>& residual,
-                    const Eigen::Ref<const Eigen::VectorXd>& alpha,
-                    const PenaltyOptions& options) {
+                    const Eigen::Ref<const Eigen::VectorXd>& alpha, const PenaltyOptions& options) {
   return TrackingCost(residual.squaredNorm(), residual.size(), alpha.data(),
                       static_cast<int>(alpha.size()), options);
 }
