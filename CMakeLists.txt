@@ -23,6 +23,20 @@ find_package(CLI11 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math and Boost.Random
 find_package(PNG REQUIRED)
+# Image processing of the tracker (issue 10): Debian's OpenCV 4.6, only the modules used. The
+# module packages (libopencv-{core,imgproc,imgcodecs,videoio}-dev) ship no CMake or pkg-config
+# file (those come with the libopencv-dev metapackage, which pulls all of OpenCV): without
+# one, the headers and the four libraries are found directly, as the same imported targets.
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs videoio)
+if(NOT OpenCV_FOUND)
+  find_path(PLAVIS_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  foreach(module core imgproc imgcodecs videoio)
+    find_library(PLAVIS_OPENCV_${module} opencv_${module} REQUIRED)
+    add_library(opencv_${module} SHARED IMPORTED)
+    set_target_properties(opencv_${module} PROPERTIES IMPORTED_LOCATION ${PLAVIS_OPENCV_${module}}
+      INTERFACE_INCLUDE_DIRECTORIES ${PLAVIS_OPENCV_INCLUDE})
+  endforeach()
+endif()
 # The stimuli module and the speaker's speech (issue 4): found with pkg-config, each as an
 # imported target PkgConfig::<NAME>.
 find_package(PkgConfig REQUIRED)

@@ -1,5 +1,5 @@
-# tracker/model (layer 4) and tracker/build, tracker/fit (layer 5); eval/ comes with the
-# tracker issue.
+# tracker/model (layer 4), tracker/build, tracker/fit (layer 5) and tracker/appearance (layer 6);
+# eval/ comes with the tracker issue.
 file(GLOB PLAVIS_TRACKER_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cc)
 plavis_add_library(NAME tracker_model
   SOURCES ${PLAVIS_TRACKER_MODEL_SOURCES}
@@ -19,4 +19,17 @@ if(PLAVIS_TRACKER_FIT_SOURCES)
   plavis_add_library(NAME tracker_fit
     SOURCES ${PLAVIS_TRACKER_FIT_SOURCES}
     DEPS plavis::tracker_model plavis::tracker_build)
+endif()
+
+# tracker/appearance: the appearance models of chapter 2 (texture space, Gaussian-derivative
+# descriptors, robust regression, point selection) and the pieces the tracker calls per frame.
+# Above tracker/build and tracker/fit (DLT calibration, triangulation, the model's inversion);
+# OpenCV for colour planes, separable filters and image files.
+file(GLOB PLAVIS_TRACKER_APPEARANCE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/appearance/*.cc)
+if(PLAVIS_TRACKER_APPEARANCE_SOURCES)
+  plavis_add_library(NAME tracker_appearance
+    SOURCES ${PLAVIS_TRACKER_APPEARANCE_SOURCES}
+    DEPS plavis::tracker_fit plavis::tracker_build plavis::tracker_model plavis::analysis
+         opencv_core opencv_imgproc opencv_imgcodecs)
 endif()

@@ -1,0 +1,237 @@
+#include "tracker/appearance/texture_space.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace plavis::tracker {
+
+namespace {
+
+/// The front-most front-facing triangle at every grid centre (orthographic along z).
+struct Raster {
+  std::vector<int> triangle;  // per grid cell, -1 = none
+  std::vector<float> depth;
+  std::vector<std::array<double, 3>> weights;
+};
+
+void RasteriseTriangle(const TextureSpace& s, const std::array<Eigen::Vector3d, 3>& v, int t,
+                       Raster* raster) {
+  const double x_lo = std::min({v[0].x(), v[1].x(), v[2].x()});
+  const double x_hi = std::max({v[0].x(), v[1].x(), v[2].x()});
+  const double y_lo = std::min({v[0].y(), v[1].y(), v[2].y()});
+  const double y_hi = std::max({v[0].y(), v[1].y(), v[2].y()});
+  const int c0 = std::max(0, static_cast<int>(std::ceil((x_lo - s.x0) / s.texel_mm)));
+  const int c1 = std::min(s.width - 1, static_cast<int>(std::floor((x_hi - s.x0) / s.texel_mm)));
+  const int r0 = std::max(0, static_cast<int>(std::ceil((s.y0 - y_hi) / s.texel_mm)));
+  const int r1 = std::min(s.height - 1, static_cast<int>(std::floor((s.y0 - y_lo) / s.texel_mm)));
+  // Barycentric weights from the signed areas (edge functions) in the x-y plane.
+  const auto area = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                       const Eigen::Vector2d& c) {
+    return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  };
+  const Eigen::Vector2d a = v[0].head<2>(), b = v[1].head<2>(), c = v[2].head<2>();
+  const double total = area(a, b, c);  // > 0: front-facing (checked by the caller)
+  for (int r = r0; r <= r1; ++r) {
+    for (int col = c0; col <= c1; ++col) {
+      const Eigen::Vector2d p(s.x0 + col * s.texel_mm, s.y0 - r * s.texel_mm);
+      const std::array<double, 3> w = {area(p, b, c) / total, area(a, p, c) / total,
+                                        area(a, b, p) / total};
+      if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
+      const double z = w[0] * v[0].z() + w[1] * v[1].z() + w[2] * v[2].z();
+      const std::size_t cell = static_cast<std::size_t>(r) * s.width + col;
+      if (raster->triangle[cell] >= 0 && raster->depth[cell] >= z) continue;
+      raster->triangle[cell] = t;
+      raster->depth[cell] = static_cast<float>(z);
+      raster->weights[cell] = w;
+    }
+  }
+}
+
+}  // namespace
+
+std::string TextureSpaceOptions::Check() const {
+  if (!(texel_mm >= 0.05 && texel_mm <= 20)) {
+    return core::Format("texture space: texel_mm = %g, expected in [0.05, 20] mm", texel_mm);
+  }
+  return {};
+}
+
+TextureSpace BuildTextureSpace(const ShapeModel& model, const FaceMesh& mesh,
+                               const TextureSpaceOptions& options) {
+  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  const Eigen::Matrix3Xd x0 = model.SynthesizePoints(Eigen::VectorXd::Zero(
+      static_cast<Eigen::Index>(model.parameter_names().size())));  // the neutral posture
+  // The front-facing triangles of the reference shape.
+  std::vector<int> front;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (const int i : mesh.triangles[t]) {
+      if (i < 0 || i >= model.point_count()) {
+        throw core::InputError(core::Format("texture space: mesh triangle %zu indexes point %d of "
+                                            "a model of %d points",
+                                            t, i, model.point_count()));
+      }
+    }
+    const auto& [i, j, k] = mesh.triangles[t];
+    const Eigen::Vector3d n = (x0.col(j) - x0.col(i)).cross(x0.col(k) - x0.col(i));
+    if (n.z() > 0) front.push_back(static_cast<int>(t));
+  }
+  if (front.empty()) throw core::InputError("texture space: the mesh has no front-facing triangle");
+
+  TextureSpace s;
+  s.texel_mm = options.texel_mm;
+  s.point_count = model.point_count();
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  for (const int t : front) {
+    for (const int i : mesh.triangles[t]) {
+      x_lo = std::min(x_lo, x0(0, i)), x_hi = std::max(x_hi, x0(0, i));
+      y_lo = std::min(y_lo, x0(1, i)), y_hi = std::max(y_hi, x0(1, i));
+    }
+  }
+  s.x0 = std::floor(x_lo / s.texel_mm) * s.texel_mm;
+  s.y0 = std::ceil(y_hi / s.texel_mm) * s.texel_mm;
+  s.width = static_cast<int>(std::floor((x_hi - s.x0) / s.texel_mm)) + 1;
+  s.height = static_cast<int>(std::floor((s.y0 - y_lo) / s.texel_mm)) + 1;
+
+  Raster raster;
+  const std::size_t cells = static_cast<std::size_t>(s.width) * s.height;
+  raster.triangle.assign(cells, -1);
+  raster.depth.assign(cells, 0.f);
+  raster.weights.resize(cells);
+  for (const int t : front) {
+    const auto& [i, j, k] = mesh.triangles[t];
+    RasteriseTriangle(s, {x0.col(i), x0.col(j), x0.col(k)}, t, &raster);
+  }
+
+  // Texels grouped by triangle (in the mesh's order), row-major within a triangle.
+  std::vector<std::size_t> order;
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    if (raster.triangle[cell] >= 0) order.push_back(cell);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return raster.triangle[a] < raster.triangle[b];
+  });
+  int previous = -1;
+  for (const std::size_t cell : order) {
+    const int t = raster.triangle[cell];
+    if (t != previous) {
+      s.triangle_begin.push_back(s.texel_count());
+      s.triangles.push_back(mesh.triangles[t]);
+      previous = t;
+    }
+    s.col.push_back(static_cast<std::int32_t>(cell % s.width));
+    s.row.push_back(static_cast<std::int32_t>(cell / s.width));
+    s.triangle.push_back(static_cast<std::int32_t>(s.triangles.size() - 1));
+    for (const double w : raster.weights[cell]) s.weights.push_back(static_cast<float>(w));
+  }
+  s.triangle_begin.push_back(s.texel_count());
+  return s;
+}
+
+const char* TextureSamplingName(TextureSampling sampling) {
+  return sampling == TextureSampling::kNearest ? "nearest" : "bilinear";
+}
+
+TextureSampling ParseTextureSampling(const std::string& name, const std::string& what) {
+  if (name == "nearest") return TextureSampling::kNearest;
+  if (name == "bilinear") return TextureSampling::kBilinear;
+  throw core::InputError(what + ": '" + name + "', expected nearest or bilinear");
+}
+
+TextureSampler::TextureSampler(const TextureSpace& space, TextureSampling sampling)
+    : space_(&space),
+      sampling_(sampling),
+      projected_(3 * static_cast<std::size_t>(space.point_count)),
+      facing_(space.triangles.size()) {}
+
+int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points,
+                                  const Matrix34& P, const RigidMotion& pose, float* out_rgb,
+                                  std::uint8_t* out_mask) {
+  const TextureSpace& s = *space_;
+  if (image.empty() || image.type() != CV_8UC3) {
+    throw core::InputError("texture sampling: expected an 8-bit 3-channel (BGR) image");
+  }
+  if (points.cols() != s.point_count) {
+    throw core::InputError(core::Format("texture sampling: a posture of %ld points for a texture "
+                                        "space over %d",
+                                        static_cast<long>(points.cols()), s.point_count));
+  }
+  // Skull frame → pixels in one 3 × 4 matrix, signed so that depth > 0 in front (eq. 1.4-1.5).
+  const Eigen::Matrix3d rotation = pose.Rotation();
+  const Eigen::Matrix3d m = P.leftCols<3>();
+  const double sign = m.determinant() > 0 ? 1.0 : -1.0;
+  const Eigen::Matrix3d q = sign * m * rotation;
+  const Eigen::Vector3d q4 = sign * (m * pose.t + P.col(3));
+  // The camera centre in the skull frame, for the facing test of the triangles.
+  const Eigen::Vector3d centre_world = -m.inverse() * P.col(3);
+  const Eigen::Vector3d centre = rotation.transpose() * (centre_world - pose.t);
+  for (int i = 0; i < s.point_count; ++i) {
+    const Eigen::Vector3d h = q * points.col(i) + q4;
+    projected_[3 * i] = static_cast<float>(h.x());
+    projected_[3 * i + 1] = static_cast<float>(h.y());
+    projected_[3 * i + 2] = static_cast<float>(h.z());
+  }
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const auto& [i, j, k] = s.triangles[t];
+    const Eigen::Vector3d a = points.col(i);
+    const Eigen::Vector3d n = (points.col(j) - a).cross(points.col(k) - a);
+    facing_[t] = n.dot(centre - a) > 0;
+  }
+
+  const int w = image.cols, h = image.rows;
+  const std::size_t step = image.step;
+  const std::uint8_t* pixels = image.data;
+  const bool nearest = sampling_ == TextureSampling::kNearest;
+  int support = 0;
+  for (std::size_t t = 0; t < s.triangles.size(); ++t) {
+    const int begin = s.triangle_begin[t], end = s.triangle_begin[t + 1];
+    if (!facing_[t]) {
+      std::fill(out_mask + begin, out_mask + end, std::uint8_t{0});
+      std::fill(out_rgb + 3 * begin, out_rgb + 3 * end, 0.f);
+      continue;
+    }
+    const float* ha = &projected_[3 * s.triangles[t][0]];
+    const float* hb = &projected_[3 * s.triangles[t][1]];
+    const float* hc = &projected_[3 * s.triangles[t][2]];
+    for (int texel = begin; texel < end; ++texel) {
+      const float* wt = &s.weights[3 * texel];
+      const float hx = wt[0] * ha[0] + wt[1] * hb[0] + wt[2] * hc[0];
+      const float hy = wt[0] * ha[1] + wt[1] * hb[1] + wt[2] * hc[1];
+      const float hz = wt[0] * ha[2] + wt[1] * hb[2] + wt[2] * hc[2];
+      float* rgb = out_rgb + 3 * texel;
+      out_mask[texel] = 0;
+      rgb[0] = rgb[1] = rgb[2] = 0.f;
+      if (!(hz > 0)) continue;
+      const float u = hx / hz, v = hy / hz;
+      if (nearest) {
+        const float fu = std::floor(u + 0.5f), fv = std::floor(v + 0.5f);
+        if (!(fu >= 0 && fu < w && fv >= 0 && fv < h)) continue;
+        const std::uint8_t* p = pixels + static_cast<int>(fv) * step + 3 * static_cast<int>(fu);
+        rgb[0] = p[2], rgb[1] = p[1], rgb[2] = p[0];
+      } else {
+        if (!(u >= 0 && u <= w - 1 && v >= 0 && v <= h - 1)) continue;
+        const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+        const int du = u0 + 1 < w ? 3 : 0;
+        const std::size_t dv = v0 + 1 < h ? step : 0;
+        const float fu = u - u0, fv = v - v0;
+        const float w00 = (1 - fu) * (1 - fv), w01 = fu * (1 - fv), w10 = (1 - fu) * fv,
+                    w11 = fu * fv;
+        const std::uint8_t* p = pixels + v0 * step + 3 * u0;
+        for (int c = 0; c < 3; ++c) {
+          rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
+        }
+      }
+      out_mask[texel] = 1;
+      ++support;
+    }
+  }
+  return support;
+}
+
+}  // namespace plavis::tracker
