@@ -1,4 +1,5 @@
-# tracker/model (layer 4) and tracker/build, tracker/fit, tracker/track, tracker/eval (layer 5).
+# tracker/model (layer 4); tracker/build, tracker/fit, tracker/eval (layer 5);
+# tracker/appearance (layer 6); tracker/track (layer 7).
 file(GLOB PLAVIS_TRACKER_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/*.cc)
 plavis_add_library(NAME tracker_model
   SOURCES ${PLAVIS_TRACKER_MODEL_SOURCES}
@@ -20,18 +21,6 @@ if(PLAVIS_TRACKER_FIT_SOURCES)
     DEPS plavis::tracker_model plavis::tracker_build)
 endif()
 
-# tracker/track: tracking from video by analysis-by-synthesis (thesis chapter 3): the
-# Nelder-Mead optimiser, the penalty and cost of eq. 3.9-3.10, the frame source (OpenCV:
-# cv::VideoCapture with the FFmpeg backend, cv::imread for numbered images, colour conversion).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-file(GLOB PLAVIS_TRACKER_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/track/*.cc)
-if(PLAVIS_TRACKER_TRACK_SOURCES)
-  plavis_add_library(NAME tracker_track
-    SOURCES ${PLAVIS_TRACKER_TRACK_SOURCES}
-    DEPS plavis::core Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
-  target_include_directories(plavis_tracker_track SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-endif()
-
 # tracker/eval: the objective evaluation of tracks against a ground truth (thesis chapter 4):
 # 3D RMS errors, lip descriptors, acoustic centres, geometric confusion trees, the report.
 file(GLOB PLAVIS_TRACKER_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cc)
@@ -39,4 +28,28 @@ if(PLAVIS_TRACKER_EVAL_SOURCES)
   plavis_add_library(NAME tracker_eval
     SOURCES ${PLAVIS_TRACKER_EVAL_SOURCES}
     DEPS plavis::tracker_model plavis::analysis plavis::corpora_labels)
+endif()
+
+# tracker/appearance: the appearance models of chapter 2 (texture space, Gaussian-derivative
+# descriptors, robust regression, point selection) and the pieces the tracker calls per frame.
+# Above tracker/build and tracker/fit (DLT calibration, triangulation, the model's inversion);
+# OpenCV for colour planes, separable filters and image files.
+file(GLOB PLAVIS_TRACKER_APPEARANCE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/appearance/*.cc)
+if(PLAVIS_TRACKER_APPEARANCE_SOURCES)
+  plavis_add_library(NAME tracker_appearance
+    SOURCES ${PLAVIS_TRACKER_APPEARANCE_SOURCES}
+    DEPS plavis::tracker_fit plavis::tracker_build plavis::tracker_model plavis::analysis
+         opencv_core opencv_imgproc opencv_imgcodecs)
+endif()
+
+# tracker/track: tracking from video by analysis-by-synthesis (thesis chapter 3): the
+# Nelder-Mead optimiser, the penalty and cost of eq. 3.9-3.10, the frame source (OpenCV:
+# cv::VideoCapture with the FFmpeg backend, cv::imread for numbered images, colour conversion).
+file(GLOB PLAVIS_TRACKER_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/track/*.cc)
+if(PLAVIS_TRACKER_TRACK_SOURCES)
+  plavis_add_library(NAME tracker_track
+    SOURCES ${PLAVIS_TRACKER_TRACK_SOURCES}
+    DEPS plavis::tracker_appearance plavis::core Eigen3::Eigen
+         opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 endif()
