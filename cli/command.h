@@ -22,6 +22,9 @@ void AddStimuliCommands(CLI::App& app);
 /// `plavis speaker record`: an utterance of the virtual speaker (added to `speaker`).
 void AddSpeakerRecordCommand(CLI::App& speaker);
 
+/// `plavis track`: 3D face movements from a video (tracker/track).
+void AddTrackCommand(CLI::App& app);
+
 /// `plavis evaluate`: tracked trajectories against a ground truth (tracker/eval).
 void AddEvaluateCommand(CLI::App& app);
 

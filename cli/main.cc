@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   plavis::cli::AddModelCommands(app);
   plavis::cli::AddSpeakerCommands(app);
   plavis::cli::AddStimuliCommands(app);
+  plavis::cli::AddTrackCommand(app);
   plavis::cli::AddEvaluateCommand(app);
   plavis::cli::AddExperimentCommands(app);
   plavis::cli::AddSimulateCommand(app);

@@ -1,0 +1,99 @@
+// `plavis track`: 3D face movements from a video by analysis-by-synthesis (thesis chapter 3;
+// tracker/track/track_video.h).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/command.h"
+#include "tracker/track/track_video.h"
+
+namespace plavis::cli {
+namespace {
+
+struct TrackArgs {
+  std::string video, model, appearance = "tex_lin", calibration, out;
+  std::string pose = "estimated", prediction = "previous", sampling;
+  tracker::TrackOptions options;
+  bool json = false;
+};
+
+void RunTrack(TrackArgs& args) {
+  tracker::TrackOptions& o = args.options;
+  o.kind = tracker::ParseAppearanceKind(args.appearance, "--appearance");
+  o.pose = tracker::ParsePoseMode(args.pose, "--pose");
+  o.prediction = tracker::ParsePrediction(args.prediction, "--prediction");
+  if (!args.sampling.empty())
+    o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
+  const tracker::TrackResult r = tracker::TrackVideo(args.video, args.model, args.calibration, o);
+  tracker::WriteTrajectory(r.trajectory, args.out);
+  std::fprintf(stderr,
+               "tracked %zu frames with %s in %.2f s (%.1f frames/s), %.0f evaluations per frame "
+               "(median; p95 %.0f), ε median %.4g, camera RMS %.2f px → %s\n",
+               r.trajectory.frames.size(), args.appearance.c_str(), r.seconds, r.frames_per_second,
+               r.evals_median, r.evals_p95, r.cost_median, r.calibration.rms_px, args.out.c_str());
+  if (args.json) std::cout << tracker::TrackSummaryJson(r) << "\n";
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  tracker::TrackOptions& o = args->options;
+  auto* t = app.add_subcommand(
+      "track",
+      "Track the 7 articulatory parameters (and the head pose) in every frame of a video by "
+      "fitting the speaker's shape and appearance models (thesis chapter 3)");
+  t->add_option("VIDEO", args->video,
+                "A video OpenCV reads (MP4, WebM, AVI…) or a folder of "
+                "numbered images")
+      ->required();
+  t->add_option("--model", args->model,
+                "Model folder with its appearance models (plavis "
+                "appearance build)")
+      ->required();
+  t->add_option("--appearance", args->appearance, "tex_lin, tex_cst, la_lin or la_cst")
+      ->capture_default_str();
+  t->add_option("--look", o.look, "Appearance models of this look: beads or teleconference")
+      ->capture_default_str();
+  t->add_option("--calibration", args->calibration,
+                "The camera's calibration folder: object.tsv and labels.tsv of the calibration "
+                "object filmed by the same camera (e.g. TAKE/calibration)")
+      ->required();
+  t->add_option("--pose", args->pose,
+                "estimated (head pose every frame) or fixed (estimated on the first frame, then "
+                "held: a head rest)")
+      ->capture_default_str();
+  t->add_option("--prediction", args->prediction,
+                "Start of each frame's search: previous (the previous estimate, as the thesis) "
+                "or velocity (plus the last change)")
+      ->capture_default_str();
+  t->add_option("--texture-sampling", args->sampling,
+                "Texture models: nearest or bilinear (default: as the model was built)");
+  t->add_option("--max-evals", o.optimiser.max_evaluations,
+                "Nelder-Mead: evaluations per frame at most (N)")
+      ->capture_default_str();
+  t->add_option("--delta-a", o.optimiser.delta_a, "Nelder-Mead stop: relative cost spread (δa)")
+      ->capture_default_str();
+  t->add_option("--delta-r", o.optimiser.delta_r, "Nelder-Mead stop: cost spread (δr)")
+      ->capture_default_str();
+  t->add_option("--delta-d", o.optimiser.delta_d, "Nelder-Mead stop: simplex size (δd)")
+      ->capture_default_str();
+  t->add_option("--step-alpha", o.steps.alpha_sigma, "Initial simplex step of each α (σ)")
+      ->capture_default_str();
+  t->add_option("--step-mm", o.steps.translation_mm, "Initial simplex step of each translation")
+      ->capture_default_str();
+  t->add_option("--step-deg", o.steps.rotation_deg, "Initial simplex step of each rotation")
+      ->capture_default_str();
+  t->add_option("--lambda", o.penalty.lambda, "Penalty λ (eq. 3.10)")->capture_default_str();
+  t->add_option("--gamma", o.penalty.gamma, "Penalty γ (eq. 3.10), in σ")->capture_default_str();
+  t->add_option("--max-frames", o.max_frames, "Track only the first N frames (0 = all)")
+      ->capture_default_str();
+  t->add_option("--out", args->out, "Trajectory TSV to write (docs/TRAJECTORIES.md)")->required();
+  t->add_flag("--json", args->json,
+              "Print frames, frames_per_second, evals_per_frame {mean, median, p95}, cost_median");
+  t->add_flag("--quiet", o.quiet, "No progress bar");
+  t->callback([args] { RunTrack(*args); });
+}
+
+}  // namespace plavis::cli

@@ -1,0 +1,317 @@
+#include "tracker/track/track_video.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <unordered_map>
+
+#include "analysis/plot.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "core/progress.h"
+#include "core/text.h"
+#include "tracker/appearance/tsv_table.h"
+#include "tracker/track/frame_cost.h"
+#include "tracker/track/frame_source.h"
+
+namespace plavis::tracker {
+namespace fs = std::filesystem;
+
+const char* PoseModeName(PoseMode mode) { return mode == PoseMode::kFixed ? "fixed" : "estimated"; }
+
+PoseMode ParsePoseMode(const std::string& name, const std::string& what) {
+  if (name == "estimated") return PoseMode::kEstimated;
+  if (name == "fixed") return PoseMode::kFixed;
+  throw core::InputError(what + ": '" + name + "', expected estimated or fixed");
+}
+
+const char* PredictionName(Prediction prediction) {
+  return prediction == Prediction::kVelocity ? "velocity" : "previous";
+}
+
+Prediction ParsePrediction(const std::string& name, const std::string& what) {
+  if (name == "previous") return Prediction::kPrevious;
+  if (name == "velocity") return Prediction::kVelocity;
+  throw core::InputError(what + ": '" + name + "', expected previous or velocity");
+}
+
+std::string TrackOptions::Check() const {
+  if (look != "beads" && look != "teleconference")
+    return "--look: '" + look + "', expected beads or teleconference";
+  if (roi_margin_px < 0) return "roi margin: expected ≥ 0 px";
+  if (max_frames < 0) return "max frames: expected ≥ 0";
+  if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
+    return "initial simplex steps: expected > 0";
+  return "";
+}
+
+std::vector<Correspondence> ReadCalibrationFolder(const fs::path& dir) {
+  if (!fs::is_directory(dir))
+    throw core::InputError(dir.string() +
+                           ": no such calibration folder (expected object.tsv "
+                           "and labels.tsv, docs/FORMATS.md)");
+  const TsvTable object(dir / "object.tsv", {"bead", "x", "y", "z"});
+  std::unordered_map<std::string, Eigen::Vector3d> beads;
+  for (std::size_t r = 0; r < object.size(); ++r) {
+    const Eigen::Vector3d x(object.Number(r, "x"), object.Number(r, "y"), object.Number(r, "z"));
+    if (!beads.emplace(object.At(r, "bead"), x).second)
+      object.Fail(r, "bead", "duplicate bead '" + object.At(r, "bead") + "'");
+  }
+  const TsvTable labels(dir / "labels.tsv", {"bead", "u", "v"});
+  std::vector<Correspondence> out;
+  for (std::size_t r = 0; r < labels.size(); ++r) {
+    const auto it = beads.find(labels.At(r, "bead"));
+    if (it == beads.end())
+      labels.Fail(r, "bead", "unknown bead '" + labels.At(r, "bead") + "' (not in object.tsv)");
+    out.push_back(
+        {it->first, it->second, Eigen::Vector2d(labels.Number(r, "u"), labels.Number(r, "v"))});
+  }
+  if (out.size() < 6)
+    throw core::InputError(labels.name() + ": " + std::to_string(out.size()) +
+                           " labelled beads, the DLT needs at least 6 (eq. 1.6)");
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The models a run needs, loaded once (immutable during the run).
+struct LoadedModels {
+  ShapeModel shape;
+  std::optional<TextureModel> texture;
+  std::optional<LocalAppearanceModel> local;
+  RigidMotion start_pose;  ///< the pose of the reference image in training.tsv
+};
+
+/// The pose of the appearance model's reference viseme in MODEL/appearance/<look>/training.tsv
+/// (the speaker sits as when the appearance was filmed: the start of the first frame's search).
+RigidMotion ReferencePose(const fs::path& look_dir, const std::string& viseme) {
+  const TsvTable training(look_dir / "training.tsv",
+                          {"viseme", "split", "tx", "ty", "tz", "rx", "ry", "rz"});
+  for (std::size_t r = 0; r < training.size(); ++r) {
+    if (training.At(r, "viseme") != viseme) continue;
+    RigidMotion pose;
+    pose.t = {training.Number(r, "tx"), training.Number(r, "ty"), training.Number(r, "tz")};
+    constexpr double kRad = M_PI / 180;
+    pose.r = {training.Number(r, "rx") * kRad, training.Number(r, "ry") * kRad,
+              training.Number(r, "rz") * kRad};
+    return pose;
+  }
+  throw core::InputError(training.name() + ": no row for the reference viseme '" + viseme + "'");
+}
+
+LoadedModels LoadModels(const fs::path& model_dir, const TrackOptions& options) {
+  LoadedModels m{LoadShapeModel(model_dir), {}, {}, {}};
+  const fs::path dir = AppearanceModelDir(model_dir, options.look, options.kind);
+  std::string reference;
+  if (IsTextureKind(options.kind)) {
+    m.texture = LoadTextureModel(dir, m.shape);
+    reference = m.texture->reference_viseme;
+  } else {
+    m.local = LoadLocalAppearanceModel(dir, m.shape);
+    reference = m.local->reference_viseme;
+  }
+  m.start_pose = ReferencePose(dir.parent_path(), reference);
+  return m;
+}
+
+/// The analysed camera, by DLT on the take's own images of the calibration object; the frame
+/// size must be the calibration image's when the folder has one.
+CalibrationResult CalibrateCamera(const fs::path& calibration_dir, const FrameSource& frames) {
+  CalibrationResult c =
+      Calibrate("calibration " + calibration_dir.string(), ReadCalibrationFolder(calibration_dir));
+  const fs::path image = calibration_dir / "image.png";
+  if (fs::exists(image)) {
+    const cv::Mat calib = cv::imread(image.string(), cv::IMREAD_UNCHANGED);
+    if (!calib.empty() && (calib.cols != frames.width() || calib.rows != frames.height())) {
+      throw core::InputError(core::Format(
+          "%s: frames of %d × %d px, but the calibration image %s is %d × %d: the video was "
+          "not filmed by the calibrated camera",
+          frames.path().c_str(), frames.width(), frames.height(), image.c_str(), calib.cols,
+          calib.rows));
+    }
+  }
+  return c;
+}
+
+/// Bounding box of the projected face at p, grown by `margin`, clipped to the image.
+cv::Rect FaceBox(const ShapeModel& shape, const Eigen::VectorXd& alpha, const RigidMotion& pose,
+                 const Matrix34& P, int width, int height, int margin) {
+  const Eigen::Matrix3Xd points = shape.SynthesizePoints(alpha);
+  std::vector<float> uv(2 * points.cols());
+  ProjectPoints(P, pose, points, uv.data());
+  float u0 = 1e30f, v0 = 1e30f, u1 = -1e30f, v1 = -1e30f;
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!std::isfinite(uv[2 * i])) continue;
+    u0 = std::min(u0, uv[2 * i]);
+    u1 = std::max(u1, uv[2 * i]);
+    v0 = std::min(v0, uv[2 * i + 1]);
+    v1 = std::max(v1, uv[2 * i + 1]);
+  }
+  const cv::Rect box(cv::Point(static_cast<int>(std::floor(u0)) - margin,
+                               static_cast<int>(std::floor(v0)) - margin),
+                     cv::Point(static_cast<int>(std::ceil(u1)) + margin + 1,
+                               static_cast<int>(std::ceil(v1)) + margin + 1));
+  const cv::Rect clipped = box & cv::Rect(0, 0, width, height);
+  if (clipped.empty())
+    throw core::InputError("tracker: the face's projection left the image (track lost)");
+  return clipped;
+}
+
+/// One frame's search: the cost of the chosen appearance model over that frame.
+class FrameFitter {
+ public:
+  FrameFitter(const LoadedModels& models, const Matrix34& P, const TrackOptions& options,
+              bool with_pose)
+      : models_(&models),
+        P_(P),
+        options_(options),
+        layout_{static_cast<int>(models.shape.parameter_names().size()), with_pose} {
+    NelderMeadOptions nm = options.optimiser;
+    nm.initial_steps = options.steps.Steps(layout_.alpha_count, with_pose);
+    solver_ = std::make_unique<NelderMead>(layout_.size(), nm);
+    if (models.texture) {
+      texture_ = std::make_unique<TextureCost>(models.shape, *models.texture, P, layout_,
+                                               options.sampling.value_or(models.texture->sampling),
+                                               options.penalty);
+    } else {
+      local_ = std::make_unique<LocalAppearanceCost>(models.shape, *models.local, P, layout_,
+                                                     options.penalty);
+      filter_options_ = models.local->filter;
+      filter_ = std::make_unique<LocalFilter>(filter_options_);
+    }
+  }
+
+  /// Minimises ε over `bgr` from (alpha, pose); the pose is held when not estimated.
+  NelderMeadResult Fit(const cv::Mat& bgr, const Eigen::VectorXd& alpha, const RigidMotion& pose) {
+    if (texture_) {
+      texture_->SetFrame(&bgr);
+      texture_->SetFixedPose(pose);
+      return solver_->Minimize(*texture_, layout_.Pack(alpha, pose));
+    }
+    // The descriptors of the frame, once, over the face's box at the start (section 3.5).
+    const cv::Rect roi =
+        FaceBox(models_->shape, alpha, pose, P_, bgr.cols, bgr.rows, options_.roi_margin_px);
+    filter_->FilterFrame(bgr, roi, &planes_);
+    local_->SetFrame(&planes_);
+    local_->SetFixedPose(pose);
+    return solver_->Minimize(*local_, layout_.Pack(alpha, pose));
+  }
+
+  const ParameterLayout& layout() const { return layout_; }
+
+ private:
+  const LoadedModels* models_;
+  Matrix34 P_;
+  TrackOptions options_;
+  ParameterLayout layout_;
+  std::unique_ptr<NelderMead> solver_;
+  std::unique_ptr<TextureCost> texture_;
+  std::unique_ptr<LocalAppearanceCost> local_;
+  LocalFilterOptions filter_options_;
+  std::unique_ptr<LocalFilter> filter_;
+  DescriptorPlanes planes_;
+};
+
+void Summarise(TrackResult* r) {
+  const int n = static_cast<int>(r->evaluations.size());
+  if (n == 0) return;
+  std::vector<double> evals(r->evaluations.begin(), r->evaluations.end());
+  std::sort(evals.begin(), evals.end());
+  double sum = 0;
+  for (double e : evals) sum += e;
+  r->evals_mean = sum / n;
+  r->evals_median = analysis::plot::Quantile(evals, 0.5);
+  r->evals_p95 = analysis::plot::Quantile(evals, 0.95);
+  std::vector<double> costs;
+  for (const auto& f : r->trajectory.frames)
+    if (std::isfinite(f.cost)) costs.push_back(f.cost);
+  std::sort(costs.begin(), costs.end());
+  r->cost_median = costs.empty() ? NAN : analysis::plot::Quantile(costs, 0.5);
+  r->frames_per_second = r->seconds > 0 ? n / r->seconds : 0;
+}
+
+}  // namespace
+
+TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
+                       const fs::path& calibration_dir, const TrackOptions& options) {
+  if (const std::string e = options.Check(); !e.empty()) throw core::InputError(e);
+  options.penalty.Check();
+  const auto t0 = Clock::now();
+  // 1. The models, the frames and the analysed camera.
+  const LoadedModels models = LoadModels(model_dir, options);
+  FrameSource frames = FrameSource::Open(video);
+  TrackResult result;
+  result.calibration = CalibrateCamera(calibration_dir, frames);
+  const Matrix34& P = result.calibration.P;
+  const double fps = frames.fps().value_or(50.0);
+  int total = frames.frame_count().value_or(0);
+  if (options.max_frames > 0 && (total == 0 || total > options.max_frames))
+    total = options.max_frames;
+
+  // 2. The fitters: (α, t, r) on the first frame; then the same, or α alone with the pose held.
+  FrameFitter first_fitter(models, P, options, true);
+  std::optional<FrameFitter> alpha_fitter;
+  if (options.pose == PoseMode::kFixed) alpha_fitter.emplace(models, P, options, false);
+  const int k = first_fitter.layout().alpha_count;
+  result.trajectory.parameters = models.shape.parameter_names();
+
+  // 3. Frame by frame, warm-started (SPEC.md §3).
+  core::Progress progress("track " + std::string(AppearanceKindName(options.kind)), total,
+                          options.quiet);
+  cv::Mat rgb, bgr;
+  Eigen::VectorXd alpha = Eigen::VectorXd::Zero(k), previous_alpha = alpha;
+  RigidMotion pose = models.start_pose, previous_pose = pose;
+  int index = 0;
+  while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(rgb)) {
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    Eigen::VectorXd start_alpha = alpha;
+    RigidMotion start_pose = pose;
+    if (options.prediction == Prediction::kVelocity && index >= 2) {
+      start_alpha = 2 * alpha - previous_alpha;
+      start_pose.t = 2 * pose.t - previous_pose.t;
+      start_pose.r = 2 * pose.r - previous_pose.r;
+    }
+    FrameFitter& fitter = (index > 0 && alpha_fitter) ? *alpha_fitter : first_fitter;
+    const NelderMeadResult fit = fitter.Fit(bgr, start_alpha, start_pose);
+    previous_alpha = alpha;
+    previous_pose = pose;
+    alpha = fit.x.head(k);
+    pose = fitter.layout().Pose(fit.x.data(), start_pose);
+    TrajectoryFrame f;
+    f.time_s = index / fps;
+    f.frame = index;
+    f.alpha = alpha;
+    f.pose = pose;
+    f.cost = fit.f;
+    f.evals = fit.evaluations;
+    result.trajectory.frames.push_back(f);
+    result.evaluations.push_back(fit.evaluations);
+    result.frames_at_budget += fit.stop == NelderMeadStop::kMaxEvaluations;
+    progress.Update(++index);
+  }
+  progress.Finish();
+  if (index == 0) throw core::InputError(video.string() + ": no frame to track");
+  result.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  Summarise(&result);
+  return result;
+}
+
+std::string TrackSummaryJson(const TrackResult& r) {
+  core::Json j;
+  j["frames"] = r.trajectory.frames.size();
+  j["seconds"] = r.seconds;
+  j["frames_per_second"] = r.frames_per_second;
+  j["evals_per_frame"] = {{"mean", r.evals_mean}, {"median", r.evals_median}, {"p95", r.evals_p95}};
+  j["cost_median"] = r.cost_median;
+  j["frames_at_budget"] = r.frames_at_budget;
+  j["calibration_rms_px"] = r.calibration.rms_px;
+  return j.dump(2);
+}
+
+}  // namespace plavis::tracker

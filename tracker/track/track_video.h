@@ -1,0 +1,90 @@
+#pragma once
+// Tracking a video frame by frame (thesis chapter 3): for each frame, the control vector
+// p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1), the first frame
+// from the neutral posture (α = 0), every next frame warm-started from the previous estimate
+// (SPEC.md §3). The camera is calibrated by DLT on the take's images of the calibration object
+// (never a true camera); the start pose is the pose of the appearance model's reference image.
+// Output: a parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the
+// evaluations spent.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tracker/appearance/appearance_model.h"
+#include "tracker/build/calibration.h"
+#include "tracker/model/camera.h"
+#include "tracker/model/shape_model.h"
+#include "tracker/model/trajectory.h"
+#include "tracker/track/nelder_mead.h"
+#include "tracker/track/penalty.h"
+
+namespace plavis::tracker {
+
+enum class PoseMode {
+  kEstimated,  ///< (α, t, r) every frame (13 parameters)
+  kFixed,      ///< (α, t, r) on the first frame, then α alone with that pose held (a head rest)
+};
+/// "estimated" / "fixed"; ParsePoseMode throws InputError naming `what` otherwise.
+const char* PoseModeName(PoseMode mode);
+PoseMode ParsePoseMode(const std::string& name, const std::string& what);
+
+/// The start of each frame's search after the first.
+enum class Prediction {
+  kPrevious,  ///< the previous frame's estimate (the thesis)
+  kVelocity,  ///< the previous estimate plus the last frame-to-frame change (constant velocity)
+};
+const char* PredictionName(Prediction prediction);
+Prediction ParsePrediction(const std::string& name, const std::string& what);
+
+struct TrackOptions {
+  AppearanceKind kind = AppearanceKind::kTexLin;
+  std::string look = "beads";
+  PoseMode pose = PoseMode::kEstimated;
+  Prediction prediction = Prediction::kPrevious;
+  NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
+  TrackingSimplexSteps steps;   ///< the initial simplex around each start
+  PenaltyOptions penalty;       ///< λ, γ of eq. 3.10
+  /// Texture models: how the analysed image is sampled; unset = as the model was built.
+  std::optional<TextureSampling> sampling;
+  /// Local appearance: the filtered region is the bounding box of the face's projection at the
+  /// frame's start, grown by this many pixels (the search moves the points within it).
+  int roi_margin_px = 24;
+  /// Frames to track (0 = all).
+  int max_frames = 0;
+  bool quiet = false;
+  /// Empty when valid; else the option at fault and what is expected.
+  std::string Check() const;
+};
+
+/// What a tracking run did.
+struct TrackResult {
+  Trajectory trajectory;
+  CalibrationResult calibration;  ///< of the analysed camera
+  double seconds = 0;             ///< end to end: decoding, filtering, fitting
+  double frames_per_second = 0;
+  std::vector<int> evaluations;  ///< per frame
+  double evals_mean = 0, evals_median = 0, evals_p95 = 0;
+  double cost_median = 0;
+  int frames_at_budget = 0;  ///< frames whose search stopped at max_evaluations
+};
+
+/// The calibration object's beads and their labels in one camera's image:
+/// DIR/object.tsv (`bead x y z`) and DIR/labels.tsv (`bead u v`) (docs/FORMATS.md). Throws
+/// InputError naming the file and line of anything missing or inconsistent.
+std::vector<Correspondence> ReadCalibrationFolder(const std::filesystem::path& dir);
+
+/// Tracks `video` (any video OpenCV reads, or a folder of numbered images) with the shape
+/// model of `model_dir` and its appearance model options.kind of options.look, the camera
+/// calibrated from `calibration_dir`. Progress on stderr unless options.quiet. Throws
+/// InputError naming the file at fault: an unreadable video, a model folder without that
+/// appearance model or look, a frame size that does not match the calibration images.
+TrackResult TrackVideo(const std::filesystem::path& video, const std::filesystem::path& model_dir,
+                       const std::filesystem::path& calibration_dir, const TrackOptions& options);
+
+/// TrackResult as the JSON `plavis track --json` prints: frames, frames_per_second,
+/// evals_per_frame {mean, median, p95}, cost_median, frames_at_budget, calibration_rms_px.
+std::string TrackSummaryJson(const TrackResult& result);
+
+}  // namespace plavis::tracker
