@@ -14,6 +14,8 @@
 #include "core/json.h"
 #include "corpora/speaker/recording_session.h"
 #include "corpora/speaker/speaker_recordings.h"
+#include "corpora/speaker/speaker_take.h"
+#include "corpora/speaker/tracking_camera.h"
 #include "stimuli/audio/audio.h"
 #include "stimuli/av/stimulus_writer.h"
 #include "stimuli/set/builder.h"
@@ -56,7 +58,9 @@ LoadedModel LoadOrBuildModel(const std::string& dir, bool quiet) {
   } cleanup{tmp};
   if (!quiet) std::fprintf(stderr, "no --model: building the virtual speaker's default model\n");
   const speaker::VirtualSpeaker person;
-  speaker::RecordSession(person, speaker::StudioOptions{}, tmp / "session", true);
+  speaker::StudioOptions studio;
+  studio.tracking = false;  // the model needs the four views only
+  speaker::RecordSession(person, studio, tmp / "session", true);
   tracker::BuildOptions options;
   options.quiet = true;
   tracker::BuildResult result = tracker::BuildModel(tracker::ReadSession(tmp / "session"), options);
@@ -64,12 +68,6 @@ LoadedModel LoadOrBuildModel(const std::string& dir, bool quiet) {
   m.mesh = tracker::BuildFaceMesh(*m.model);
   m.description = "the virtual speaker's default model (built from its default session)";
   return m;
-}
-
-speaker::NaturalOptions::Look ParseLook(const std::string& look) {
-  if (look == "beads") return speaker::NaturalOptions::Look::kBeads;
-  if (look == "teleconference") return speaker::NaturalOptions::Look::kTeleconference;
-  throw core::InputError("--look: expected beads or teleconference, got '" + look + "'");
 }
 
 stimuli::PointLightOptions::Layout ParseLayout(const std::string& layout) {
@@ -110,7 +108,7 @@ void RunBuild(const BuildArgs& args) {
   }
   const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
   speaker::RecordingOptions ro;
-  ro.natural.look = ParseLook(args.look);
+  ro.natural.look = speaker::ParseLook(args.look, "--look");
   ro.natural.supersample = args.supersample;
   ro.plf.point_light.layout = ParseLayout(args.layout);
   auto person = std::make_shared<const speaker::VirtualSpeaker>();
@@ -203,52 +201,32 @@ void RunRender(const RenderArgs& args) {
 }
 
 struct RecordArgs {
-  std::string token = "aba";
-  std::string out;
   std::string model;
   std::string look = "beads";
-  double fps = 50;
-  double lead_s = 0.25;
+  speaker::TakeOptions take;
+  std::string out;
+  bool no_video = false;
   bool quiet = false;
 };
 
 void RunRecord(const RecordArgs& args) {
-  if (!(args.fps >= 1 && args.fps <= 120 && args.fps == std::floor(args.fps)))
-    throw core::InputError("--fps: expected a whole number of frames per second in [1, 120]");
-  if (!(args.lead_s >= 0 && args.lead_s <= 5)) throw core::InputError("--lead: expected 0 … 5 s");
+  speaker::TakeOptions take = args.take;
+  take.video = !args.no_video;
+  take.Check();
+  speaker::RecordingOptions ro;
+  ro.natural.look = speaker::ParseLook(args.look, "--look");
   core::PrepareOutputParent(args.out);
   const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
-  speaker::RecordingOptions ro;
-  ro.natural.look = ParseLook(args.look);
   auto person = std::make_shared<const speaker::VirtualSpeaker>();
   speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
-  const stimuli::TokenSpeech speech = source.Speech(args.token);
-  // The take covers the speech and `lead` of silence on both sides; the trajectory's times
-  // are speech times (0 = the audio's first sample), so it starts at −lead.
-  const int frames =
-      static_cast<int>(std::ceil((speech.audio.duration_s() + 2 * args.lead_s) * args.fps - 1e-9));
-  const speaker::Take take = source.Record(args.token, -args.lead_s, frames, args.fps);
-  core::AtomicDirectory dir(args.out);
-  const fs::path root = dir.staging();
-  stimuli::WriteWav(root / "speech.wav", speech.audio);
-  corpora::WriteTextGrid(root / "speech.TextGrid", speech.labels);
-  tracker::WriteTrajectory(take.ground_truth, root / "ground_truth.tsv");
-  // The natural video with the clean speech, starting at −lead like the trajectory.
-  stimuli::ConditionSpec natural{"natural", stimuli::ConditionSpec::Kind::kNatural, ""};
-  const auto images = source.Video(args.token, natural, -args.lead_s, frames, args.fps);
-  stimuli::VideoEncoder encoder(stimuli::Container::kMp4, images[0].width, images[0].height,
-                                {static_cast<int>(args.fps), 1});
-  for (const auto& f : images) encoder.Add(f);
-  stimuli::AudioInput input{speech.audio.samples.data(), speech.audio.samples.size(),
-                            speech.audio.sample_rate, args.lead_s};
-  stimuli::WriteStimulus(root / "natural.mp4", encoder.Finish(), &input);
-  dir.Commit();
-  double worst = 0;
-  for (const auto& f : take.ground_truth.frames) worst = std::max(worst, f.cost);
+  const speaker::TakeSummary s = speaker::WriteTake(source, take, args.out, args.quiet);
   std::fprintf(stderr,
-               "wrote %s: speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv (%d frames at "
-               "%.0f Hz, inversion RMS ≤ %.2f mm), natural.mp4 (simulated speaker)\n",
-               args.out.c_str(), speech.audio.duration_s(), frames, args.fps, worst);
+               "wrote %s in %.1f s: speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv and "
+               "%s (%d frames at %.0f Hz, inversion RMS ≤ %.2f mm), calibration/ (%d beads "
+               "labelled), look %s (simulated speaker)\n",
+               args.out.c_str(), s.seconds, s.duration_s, take.video ? "natural.mp4" : "no video",
+               s.frames, take.fps, s.worst_inversion_rms_mm, s.calibration_labels,
+               args.look.c_str());
 }
 
 }  // namespace
@@ -313,14 +291,21 @@ void AddSpeakerRecordCommand(CLI::App& speaker) {
   auto args = std::make_shared<RecordArgs>();
   auto* rec = speaker.add_subcommand(
       "record", "Record an utterance of the virtual speaker: speech, labels, ground truth, video");
-  rec->add_option("TOKEN", args->token, "A VCV logatome in SAMPA (aba, uZu) or a French sentence")
+  rec->add_option("TOKEN", args->take.token,
+                  "A VCV logatome in SAMPA (aba, uZu) or a French sentence")
       ->capture_default_str();
-  rec->add_option("--out", args->out, "Folder to write")->required();
+  rec->add_option("--out", args->out, "Folder to write (docs/FORMATS.md, 'An utterance')")
+      ->required();
   rec->add_option("--model", args->model, "Speaker model folder; default: the virtual speaker's");
-  rec->add_option("--look", args->look, "beads | teleconference")->capture_default_str();
-  rec->add_option("--fps", args->fps, "Frame rate of the take (Hz)")->capture_default_str();
-  rec->add_option("--lead", args->lead_s, "Silence before and after the speech (s)")
+  rec->add_option("--look", args->look,
+                  "beads | teleconference: the look and the tracking camera that films it")
       ->capture_default_str();
+  rec->add_option("--fps", args->take.fps,
+                  "Frame rate of the take: ground_truth.tsv and natural.mp4 (Hz)")
+      ->capture_default_str();
+  rec->add_option("--lead", args->take.lead_s, "Silence before and after the speech (s)")
+      ->capture_default_str();
+  rec->add_flag("--no-video", args->no_video, "Skip natural.mp4 (everything else is written)");
   rec->add_flag("--quiet", args->quiet, "No progress messages");
   rec->callback([args] { RunRecord(*args); });
 }

@@ -12,6 +12,7 @@
 #include "core/progress.h"
 #include "core/random.h"
 #include "core/text.h"
+#include "corpora/speaker/tracking_camera.h"
 #include "tracker/model/point_groups.h"
 
 namespace plavis::speaker {
@@ -92,6 +93,9 @@ bool StudioOptions::Check(std::string* error) const {
                 std::to_string(calibration_beads));
   if (!(min_facing > -1 && min_facing < 1)) return fail("min_facing: expected a cosine in (-1, 1)");
   if (visemes.empty()) return fail("visemes: the list is empty");
+  if (tracking_supersample < 1 || tracking_supersample > 4)
+    return fail("tracking_supersample: expected 1 to 4, got " +
+                std::to_string(tracking_supersample));
   return true;
 }
 
@@ -206,6 +210,7 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
   truth_poses << "viseme\ttx\tty\ttz\trx\try\trz\n";
   truth_controls << "viseme\tjaw_open_deg\tjaw_protrusion_mm\tlip_rounding\tlip_protrusion_mm\t"
                     "lower_lip_raise_mm\tupper_lip_raise_mm\tsmile\tlarynx_mm\n";
+  std::vector<FilmedViseme> filmed;  // for the tracking camera
   core::Progress progress("filming visemes", static_cast<std::int64_t>(options.visemes.size()),
                           quiet);
   for (std::size_t v = 0; v < options.visemes.size(); ++v) {
@@ -258,6 +263,7 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
         }
       }
     }
+    if (options.tracking) filmed.push_back({name, posture, pose});
     progress.Update(static_cast<std::int64_t>(v + 1));
   }
   progress.Finish();
@@ -266,20 +272,7 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
   core::WriteFileAtomically(stage / "truth" / "points3d.tsv", truth_points.str());
   core::WriteFileAtomically(stage / "truth" / "head_poses.tsv", truth_poses.str());
   core::WriteFileAtomically(stage / "truth" / "controls.tsv", truth_controls.str());
-  std::ostringstream truth_cameras;
-  truth_cameras << "camera\twidth\theight";
-  for (int r = 1; r <= 3; ++r) {
-    for (int c = 1; c <= 4; ++c) truth_cameras << "\tP" << r << c;
-  }
-  truth_cameras << "\n";
-  for (const auto& camera : cameras) {
-    truth_cameras << camera.name << "\t" << camera.width << "\t" << camera.height;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) truth_cameras << "\t" << core::FormatNumber(camera.P(r, c));
-    }
-    truth_cameras << "\n";
-  }
-  core::WriteFileAtomically(stage / "truth" / "cameras.tsv", truth_cameras.str());
+  core::WriteFileAtomically(stage / "truth" / "cameras.tsv", CameraTable(cameras));
 
   core::Json session;
   session["format"] = "plavis-session-1";
@@ -296,6 +289,17 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
         {{"name", camera.name}, {"width", camera.width}, {"height", camera.height}});
   }
   session["cameras"] = camera_list;
+  if (options.tracking) {
+    core::Json tracking = core::Json::object();
+    for (const auto look : TrackingLooks()) {
+      const tracker::Camera camera = TrackingCamera(look);
+      tracking[LookName(look)] = {{"name", camera.name},
+                                  {"width", camera.width},
+                                  {"height", camera.height},
+                                  {"folder", "tracking/" + LookName(look)}};
+    }
+    session["tracking_cameras"] = tracking;
+  }
   session["files"] = {
       {"points.tsv", "the labelled points and their groups"},
       {"calibration/object.tsv",
@@ -305,7 +309,15 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
       {"labels.tsv", "every point's labels in the views where it is visible (px)"},
       {"truth/",
        "ground truth for checking only: cameras, 3D points (skull frame), head poses, controls"}};
+  if (options.tracking) {
+    session["files"]["tracking/<look>/"] =
+        "the tracking camera (one camera fixed in the world frame), look beads or "
+        "teleconference: calibration/ (object.tsv, labels.tsv, image.png), visemes.tsv, "
+        "images/ (every viseme filmed at its posture and head pose)";
+    session["files"]["truth/tracking/<look>/camera.tsv"] = "the true tracking camera";
+  }
   core::WriteFileAtomically(stage / "session.json", session.dump(2) + "\n");
+  if (options.tracking) FilmTrackingCamera(speaker, options, filmed, stage, quiet);
   out.Commit();
 }
 

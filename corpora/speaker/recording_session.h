@@ -31,6 +31,12 @@ struct StudioOptions {
   /// seen a little past the grazing angle of the surface under it.
   double min_facing = -0.1;
   std::vector<std::string> visemes = ThesisVisemes();
+  /// Also film every viseme with the tracking camera in both looks (tracking_camera.h;
+  /// `plavis speaker synth --no-tracking` turns it off).
+  bool tracking = true;
+  /// The tracking camera's images are rendered at this multiple of their size and
+  /// box-filtered down (NaturalOptions::supersample, 1 … 4).
+  int tracking_supersample = 2;
   bool Check(std::string* error) const;
 };
 

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "corpora/speaker/tracking_camera.h"
 #include "stimuli/audio/activity.h"
 
 namespace plavis::speaker {
@@ -68,14 +69,19 @@ Take VirtualRecordings::Record(const std::string& token, double t0_s, int frames
   take.controls = ControlTrack(phones, frames / fps, art);
   take.controls.resize(frames, take.controls.empty() ? TargetOf("rest") : take.controls.back());
   take.postures = ArticulateTrack(*speaker_, take.controls, TokenSeed(options_.seed, token));
+  take.head_poses.assign(frames, tracker::RigidMotion{});
   if (!with_ground_truth) return take;
+  // The world's 3D points in the world frame (as a lab triangulates them).
   std::vector<Eigen::Matrix3Xd> observed;
   observed.reserve(frames);
-  for (const auto& p : take.postures) {
+  for (int k = 0; k < frames; ++k) {
+    const Eigen::Matrix3d r = take.head_poses[k].Rotation();
+    const Eigen::Vector3d& t = take.head_poses[k].t;
     Eigen::Matrix3Xd o(3, model_->point_count());
     for (int i = 0; i < model_->point_count(); ++i)
-      o.col(i) = model_to_world_[i] >= 0 ? p.points.col(model_to_world_[i]).eval()
-                                         : Eigen::Vector3d::Constant(std::nan(""));
+      o.col(i) = model_to_world_[i] >= 0
+                     ? (r * take.postures[k].points.col(model_to_world_[i]) + t).eval()
+                     : Eigen::Vector3d::Constant(std::nan(""));
     observed.push_back(std::move(o));
   }
   take.ground_truth = tracker::GroundTruthTrajectory(*model_, observed, fps, options_.smoothing);
@@ -89,16 +95,11 @@ std::vector<core::Image> VirtualRecordings::Video(const std::string& token,
   const auto id = std::this_thread::get_id();
   if (condition.kind == stimuli::ConditionSpec::Kind::kNatural) {
     const Take take = Record(token, t0_s, frames, fps, /*with_ground_truth=*/false);
-    NaturalFilm* film;
-    {
-      std::lock_guard lock(mutex_);
-      auto& slot = natural_[id];
-      if (!slot) slot = std::make_unique<NaturalFilm>(*speaker_, options_.natural);
-      film = slot.get();
-    }
+    NaturalFilm& film = Natural();
     std::vector<core::Image> out;
     out.reserve(frames);
-    for (int k = 0; k < frames; ++k) out.push_back(film->Frame(take.postures[k], k));
+    for (int k = 0; k < frames; ++k)
+      out.push_back(film.Frame(InWorld(take.postures[k], take.head_poses[k]), k));
     return out;
   }
   if (condition.kind != stimuli::ConditionSpec::Kind::kPointLight)
@@ -125,6 +126,13 @@ std::vector<core::Image> VirtualRecordings::Video(const std::string& token,
                              " s)");
   }
   return stimuli::RenderTrajectoryFrames(*renderer, trajectory, t0_s, frames, fps);
+}
+
+NaturalFilm& VirtualRecordings::Natural() {
+  std::lock_guard lock(mutex_);
+  auto& slot = natural_[std::this_thread::get_id()];
+  if (!slot) slot = std::make_unique<NaturalFilm>(*speaker_, options_.natural);
+  return *slot;
 }
 
 void VirtualRecordings::ReleaseThread() {

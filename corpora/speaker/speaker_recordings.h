@@ -41,9 +41,13 @@ struct RecordingOptions {
 
 /// One take of an utterance on a timeline: frame k at speech time t0 + k / fps.
 struct Take {
-  std::vector<Controls> controls;    ///< the world's controls per frame
-  std::vector<Posture> postures;     ///< the world's geometry per frame (skull frame)
-  tracker::Trajectory ground_truth;  ///< the model inverted on the postures' points, smoothed
+  std::vector<Controls> controls;  ///< the world's controls per frame
+  std::vector<Posture> postures;   ///< the world's geometry per frame (skull frame)
+  /// The head pose of every frame, X_world = R(r) X_skull + t (identity: the head rest).
+  std::vector<tracker::RigidMotion> head_poses;
+  /// The model inverted on the postures' points in the WORLD frame (moved by head_poses),
+  /// smoothed: its pose columns are the head pose in the world frame.
+  tracker::Trajectory ground_truth;
 };
 
 class VirtualRecordings final : public stimuli::RecordingSource {
@@ -64,6 +68,11 @@ class VirtualRecordings final : public stimuli::RecordingSource {
   /// `with_ground_truth` is false (the natural video needs only the postures), its ground truth.
   Take Record(const std::string& token, double t0_s, int frames, double fps,
               bool with_ground_truth = true);
+
+  /// This thread's natural camera (the look's tracking camera, tracking_camera.h): frame k of
+  /// a take is Natural().Frame(InWorld(take.postures[k], take.head_poses[k]), k).
+  NaturalFilm& Natural();
+  const RecordingOptions& options() const { return options_; }
 
  private:
   std::shared_ptr<const VirtualSpeaker> speaker_;

@@ -276,8 +276,16 @@ core::Image NaturalFilm::Frame(const Posture& posture, int frame_index) {
     mesh_.vertices.col(i) = vertices.col(source_[i]);
     mesh_.normals.col(i) = normals.col(source_[i]);
   }
-  core::Image image = Downsample(
-      renderer_->Textured(mesh_, options_.lighting, VisibleBeads(posture)), options_.supersample);
+  return Develop(renderer_->Textured(mesh_, options_.lighting, VisibleBeads(posture)), frame_index);
+}
+
+core::Image NaturalFilm::Shoot(const stimuli::RenderMesh& mesh,
+                               const std::vector<stimuli::Bead>& beads, int frame_index) {
+  return Develop(renderer_->Textured(mesh, options_.lighting, beads), frame_index);
+}
+
+core::Image NaturalFilm::Develop(const core::Image& rendered, int frame_index) {
+  core::Image image = Downsample(rendered, options_.supersample);
   if (options_.camera_noise > 0) {
     // The frame's own stream: (seed, frame index) → a distinct mt19937_64 seed.
     core::Rng rng(options_.seed ^

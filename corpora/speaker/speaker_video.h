@@ -65,9 +65,15 @@ class NaturalFilm {
   /// mesh is not the speaker's.
   core::Image Frame(const Posture& posture, int frame_index);
 
+  /// Any other object (e.g. the calibration object) filmed by the same camera, with the same
+  /// lighting, supersampling and camera noise (seeded by (seed, frame_index)).
+  core::Image Shoot(const stimuli::RenderMesh& mesh, const std::vector<stimuli::Bead>& beads,
+                    int frame_index);
+
   /// The beads of a posture drawn in kBeads: those whose normal faces the camera.
   std::vector<stimuli::Bead> VisibleBeads(const Posture& posture) const;
   const stimuli::View& view() const { return view_; }
+  const NaturalOptions& options() const { return options_; }
   const core::Image& texture() const { return texture_; }
 
  private:
@@ -79,6 +85,8 @@ class NaturalFilm {
   std::vector<int> source_;        // original vertex of each duplicated vertex
   std::vector<int> bead_indices_;  // speaker points in the "bead" group
   std::unique_ptr<stimuli::Renderer> renderer_;
+  /// Box-filters a supersampled rendering down and adds the camera noise of a frame.
+  core::Image Develop(const core::Image& rendered, int frame_index);
   /// round(σ · Φ⁻¹((k + ½) / 65536)) for the camera noise: v + offset = round(v + σ g) for an
   /// 8-bit value v, without rounding each pixel in floating point.
   std::vector<std::int16_t> noise_offsets_;

@@ -24,8 +24,9 @@ class ModelBuild : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
-    speaker::RecordSession(speaker::VirtualSpeaker(), speaker::StudioOptions{},
-                           dir_->path() / "session", true);
+    speaker::StudioOptions studio;
+    studio.tracking = false;  // the four views only (the tracking camera: tracking_camera_test)
+    speaker::RecordSession(speaker::VirtualSpeaker(), studio, dir_->path() / "session", true);
     session_ = new tracker::SessionData(tracker::ReadSession(dir_->path() / "session"));
     tracker::BuildOptions options;
     options.quiet = true;

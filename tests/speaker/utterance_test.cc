@@ -164,7 +164,9 @@ class UtteranceInversion : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
-    RecordSession(VirtualSpeaker(), StudioOptions{}, *dir_ / "session", true);
+    StudioOptions studio;
+    studio.tracking = false;  // the model needs the four views only
+    RecordSession(VirtualSpeaker(), studio, *dir_ / "session", true);
     session_ = new tracker::SessionData(tracker::ReadSession(*dir_ / "session"));
     tracker::BuildOptions options;
     options.quiet = true;
