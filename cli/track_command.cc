@@ -89,6 +89,12 @@ void AddTrackCommand(CLI::App& app) {
   t->add_option("--gamma", o.penalty.gamma, "Penalty γ (eq. 3.10), in σ")->capture_default_str();
   t->add_option("--max-frames", o.max_frames, "Track only the first N frames (0 = all)")
       ->capture_default_str();
+  t->add_option("--start-time", o.start_time_s,
+                "Time of the first frame on the trajectory's clock, s (a take of plavis speaker "
+                "record: its take.json's t0_s, e.g. -0.25)")
+      ->capture_default_str();
+  t->add_option("--fps", o.fps,
+                "Frame rate of a folder of images (default 50; a video has its own)");
   t->add_option("--out", args->out, "Trajectory TSV to write (docs/TRAJECTORIES.md)")->required();
   t->add_flag("--json", args->json,
               "Print frames, frames_per_second, evals_per_frame {mean, median, p95}, cost_median");

@@ -1,5 +1,6 @@
 #include "tracker/track/frame_cost.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 

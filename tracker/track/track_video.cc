@@ -44,6 +44,8 @@ std::string TrackOptions::Check() const {
     return "--look: '" + look + "', expected beads or teleconference";
   if (roi_margin_px < 0) return "roi margin: expected ≥ 0 px";
   if (max_frames < 0) return "max frames: expected ≥ 0";
+  if (!std::isfinite(start_time_s)) return "--start-time: expected a finite number of seconds";
+  if (fps && !(*fps > 0 && std::isfinite(*fps))) return "--fps: expected > 0";
   if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
     return "initial simplex steps: expected > 0";
   return "";
@@ -245,11 +247,13 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   const auto t0 = Clock::now();
   // 1. The models, the frames and the analysed camera.
   const LoadedModels models = LoadModels(model_dir, options);
-  FrameSource frames = FrameSource::Open(video);
+  FrameSourceOptions source_options;
+  source_options.folder_fps = options.fps;
+  FrameSource frames = FrameSource::Open(video, source_options);
   TrackResult result;
   result.calibration = CalibrateCamera(calibration_dir, frames);
   const Matrix34& P = result.calibration.P;
-  const double fps = frames.fps().value_or(50.0);
+  const double fps = frames.fps().value_or(options.fps.value_or(50.0));
   int total = frames.frame_count().value_or(0);
   if (options.max_frames > 0 && (total == 0 || total > options.max_frames))
     total = options.max_frames;
@@ -284,7 +288,7 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
     alpha = fit.x.head(k);
     pose = fitter.layout().Pose(fit.x.data(), start_pose);
     TrajectoryFrame f;
-    f.time_s = index / fps;
+    f.time_s = options.start_time_s + index / fps;
     f.frame = index;
     f.alpha = alpha;
     f.pose = pose;

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,13 @@ struct TrackOptions {
   int roi_margin_px = 24;
   /// Frames to track (0 = all).
   int max_frames = 0;
+  /// Time of the video's first frame on the trajectory's clock (s): frame k is at
+  /// start_time_s + k / fps. A take of `plavis speaker record` starts `--lead` before its
+  /// speech (take.json's t0_s, −0.25 s by default), so that its ground truth and its track
+  /// share the audio's clock.
+  double start_time_s = 0;
+  /// The frame rate of a folder of images (a video has its own); unset: 50 Hz for a folder.
+  std::optional<double> fps;
   bool quiet = false;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;

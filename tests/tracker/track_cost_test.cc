@@ -1,0 +1,176 @@
+// The tracker's cost ε(p) (eq. 3.5-3.10) on hand-made models, cameras and images whose every
+// value is computed by hand in the comments.
+#include "tracker/track/frame_cost.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/core.hpp>
+
+namespace plavis::tracker {
+namespace {
+
+/// A camera at the world origin looking along +z: u = (100 x + 50 z) / z, v = (100 y + 40 z) / z.
+Matrix34 HandCamera() {
+  Matrix34 P;
+  P << 100, 0, 50, 0, 0, 100, 40, 0, 0, 0, 1, 0;
+  return P;
+}
+
+TEST(ParameterLayout, PacksAlphaThenTranslationThenRotation) {
+  const ParameterLayout with{2, true}, without{2, false};
+  EXPECT_EQ(with.size(), 8);
+  EXPECT_EQ(without.size(), 2);
+  RigidMotion pose;
+  pose.t = {1, 2, 3};
+  pose.r = {0.1, 0.2, 0.3};
+  const Eigen::VectorXd p = with.Pack(Eigen::Vector2d(5, 6), pose);
+  ASSERT_EQ(p.size(), 8);
+  EXPECT_EQ(p[0], 5);
+  EXPECT_EQ(p[2], 1);
+  EXPECT_EQ(p[7], 0.3);
+  const RigidMotion back = with.Pose(p.data(), RigidMotion{});
+  EXPECT_EQ(back.t, pose.t);
+  EXPECT_EQ(back.r, pose.r);
+  // Without the pose in p, the fixed one is returned.
+  EXPECT_EQ(without.Pose(p.data(), pose).t, pose.t);
+}
+
+TEST(ProjectPoints, ProjectsThePosedPointsAndFlagsPointsBehind) {
+  // Skull (1, 2, 0) moved by t = (0, 0, 10): world (1, 2, 10) → u = (100 + 500) / 10 = 60,
+  // v = (200 + 400) / 10 = 60.
+  Eigen::Matrix3Xd x(3, 2);
+  x << 1, 0, 2, 0, 0, -20;
+  RigidMotion pose;
+  pose.t = {0, 0, 10};
+  float uv[4];
+  EXPECT_FALSE(ProjectPoints(HandCamera(), pose, x, uv));  // the second is at z = −10
+  EXPECT_FLOAT_EQ(uv[0], 60);
+  EXPECT_FLOAT_EQ(uv[1], 60);
+  EXPECT_TRUE(std::isnan(uv[2]));
+  x(2, 1) = 5;  // now at z = 15: u = 50, v = 40
+  EXPECT_TRUE(ProjectPoints(HandCamera(), pose, x, uv));
+  EXPECT_FLOAT_EQ(uv[2], 50);
+  EXPECT_FLOAT_EQ(uv[3], 40);
+}
+
+/// Two points at z = 10 in the skull frame (identity pose), one parameter moving the first
+/// point's x by 1 mm per σ: point 0 projects to u = 50 + 10 α, v = 40; point 1 to (60, 40).
+ShapeModel TwoPointModel() {
+  std::vector<ModelPoint> points = {{"a", {"bead"}}, {"b", {"bead"}}};
+  Eigen::VectorXd mean(6);
+  mean << 0, 0, 10, 1, 0, 10;
+  Eigen::MatrixXd modes = Eigen::MatrixXd::Zero(6, 1);
+  modes(0, 0) = 1;
+  return ShapeModel(points, mean, modes, {"p"});
+}
+
+TEST(LocalAppearanceCost, IsTheNormOfTheDescriptorDifferenceOverItsSizePlusThePenalty) {
+  const ShapeModel shape = TwoPointModel();
+  LocalAppearanceModel model;
+  model.kind = AppearanceKind::kLaLin;
+  model.parameters = {"p"};
+  model.points = {0, 1};
+  model.point_names = {"a", "b"};
+  model.la0 = Eigen::VectorXf::Zero(16);
+  model.mla = Eigen::MatrixXf::Zero(16, 1);
+  // Plane c holds c + 0.01 u (linear in u, so bilinear sampling is exact).
+  DescriptorPlanes planes;
+  planes.roi = cv::Rect(0, 0, 100, 100);
+  for (int c = 0; c < kDescriptorSize; ++c) {
+    planes.planes[c] = cv::Mat(100, 100, CV_32F);
+    for (int y = 0; y < 100; ++y)
+      for (int x = 0; x < 100; ++x) planes.planes[c].at<float>(y, x) = c + 0.01f * x;
+  }
+  LocalAppearanceCost cost(shape, model, HandCamera(), ParameterLayout{1, false});
+  cost.SetFrame(&planes);
+  EXPECT_EQ(cost.residual_size(), 16);
+  // α = 0: e = (c + 0.5) for point 0 and (c + 0.6) for point 1, c = 0 … 7.
+  // Σ (c + 0.5)² = 140 + 28 + 2 = 170; Σ (c + 0.6)² = 140 + 33.6 + 2.88 = 176.48;
+  // ε = sqrt(346.48) / 16 (eq. 3.9), no penalty below γ = 3.
+  double p = 0;
+  EXPECT_NEAR(cost(&p), std::sqrt(346.48) / 16, 1e-5);
+  // α = 4: point 0 at u = 90, e = c + 0.9: Σ = 140 + 50.4 + 6.48 = 196.88; ρ(4) = 0.2 (e − 1).
+  p = 4;
+  EXPECT_NEAR(cost(&p), std::sqrt(196.88 + 176.48) / 16 + 0.2 * (std::exp(1.0) - 1), 1e-5);
+  // The model's prediction is subtracted (eq. 3.8): LA0 = the descriptors at α = 0 → ε = 0.
+  for (int c = 0; c < 8; ++c) {
+    model.la0[c] = c + 0.5f;
+    model.la0[8 + c] = c + 0.6f;
+  }
+  LocalAppearanceCost exact(shape, model, HandCamera(), ParameterLayout{1, false});
+  exact.SetFrame(&planes);
+  p = 0;
+  EXPECT_NEAR(exact(&p), 0, 1e-6);
+  // M_LA follows point 0's move: 0.1 per σ on every component → ε = 0 at α = 2 too.
+  for (int c = 0; c < 8; ++c) model.mla(c, 0) = 0.1f;
+  LocalAppearanceCost linear(shape, model, HandCamera(), ParameterLayout{1, false});
+  linear.SetFrame(&planes);
+  p = 2;
+  EXPECT_NEAR(linear(&p), 0, 1e-5);
+}
+
+/// A 10 mm square in the skull plane z = 0, its normal +z, seen from a camera 50 mm in front
+/// of it: the pose turns it by π about y (normal −z, towards the camera at the origin) and
+/// moves it to z = 50.
+struct Square {
+  ShapeModel shape = [] {
+    std::vector<ModelPoint> points = {{"a", {}}, {"b", {}}, {"c", {}}, {"d", {}}};
+    Eigen::VectorXd mean(12);
+    mean << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 0;
+    return ShapeModel(points, mean, Eigen::MatrixXd::Zero(12, 1), {"p"});
+  }();
+  FaceMesh mesh{{{0, 1, 2}, {0, 2, 3}}};
+  RigidMotion pose = [] {
+    RigidMotion m;
+    m.t = {5, 5, 50};
+    m.r = {0, M_PI, 0};
+    return m;
+  }();
+};
+
+TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
+  Square sq;
+  TextureModel model;
+  model.kind = AppearanceKind::kTexCst;
+  model.parameters = {"p"};
+  model.space = BuildTextureSpace(sq.shape, sq.mesh);
+  const int m = model.space.texel_count();
+  ASSERT_GT(m, 50);  // 1 mm texels over 100 mm²
+  model.valid.assign(m, 1);
+  model.t0.resize(3 * m);
+  model.mt.resize(3 * m, 0);
+  // The analysed image: (B, G, R) = (180, 120, 60) everywhere, so RGB / L = (0.5, 1, 1.5).
+  const cv::Mat image(120, 160, CV_8UC3, cv::Scalar(180, 120, 60));
+  // T0 = (30, 60, 90) per texel: the same normalised colour → e = 0.
+  for (int t = 0; t < m; ++t) model.t0.segment<3>(3 * t) = Eigen::Vector3f(30, 60, 90);
+  {
+    TextureCost cost(sq.shape, model, HandCamera(), ParameterLayout{1, false},
+                     TextureSampling::kNearest);
+    cost.SetFrame(&image);
+    cost.SetFixedPose(sq.pose);
+    const double p = 0;
+    EXPECT_NEAR(cost(&p), 0, 1e-6);
+    EXPECT_EQ(cost.residual_size(), 3 * m);  // every texel faces the camera and is in view
+  }
+  // T0 = (90, 60, 30): normalised (1.5, 1, 0.5), e = (−1, 0, 1) per texel: ‖e‖² = 2 m over
+  // N_e = 3 m; with half the texels not modelled, m/2 of them.
+  for (int t = 0; t < m; ++t) model.t0.segment<3>(3 * t) = Eigen::Vector3f(90, 60, 30);
+  for (int t = 0; t < m; t += 2) model.valid[t] = 0;
+  const int kept = m / 2;
+  TextureCost cost(sq.shape, model, HandCamera(), ParameterLayout{1, false},
+                   TextureSampling::kNearest);
+  cost.SetFrame(&image);
+  cost.SetFixedPose(sq.pose);
+  const double p = 0;
+  EXPECT_NEAR(cost(&p), std::sqrt(2.0 * kept) / (3.0 * kept), 1e-6);
+  EXPECT_EQ(cost.residual_size(), 3 * kept);
+  // Seen from behind (no turn), no texel faces the camera: ε = +∞.
+  RigidMotion behind = sq.pose;
+  behind.r = {0, 0, 0};
+  cost.SetFixedPose(behind);
+  EXPECT_TRUE(std::isinf(cost(&p)));
+}
+
+}  // namespace
+}  // namespace plavis::tracker
