@@ -13,6 +13,8 @@ file(GLOB PLAVIS_ANALYSIS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/an
 plavis_add_test(NAME analysis_tests SOURCES ${PLAVIS_ANALYSIS_TESTS} DEPS plavis::analysis)
 
 file(GLOB PLAVIS_TRACKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/*_test.cc)
+# tracker/appearance's tests (tests/tracker/appearance_*_test.cc) have their own binary below.
+list(FILTER PLAVIS_TRACKER_TESTS EXCLUDE REGEX "/appearance_[^/]*_test\\.cc$")
 set(PLAVIS_TRACKER_TEST_DEPS plavis::tracker_model)
 if(TARGET plavis_tracker_build)
   list(APPEND PLAVIS_TRACKER_TEST_DEPS plavis::tracker_build)
@@ -24,6 +26,15 @@ if(TARGET plavis_corpora_speaker)
   plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS}
     DEPS plavis::corpora_speaker plavis::tracker_build plavis::tracker_fit nlohmann_json::nlohmann_json)
   add_dependencies(speaker_tests plavis)
+endif()
+
+# The appearance models (issue 10); its CLI test runs `plavis appearance build` on a session
+# filmed by the virtual studio, so it may use the speaker module too.
+file(GLOB PLAVIS_APPEARANCE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/appearance_*_test.cc)
+if(TARGET plavis_tracker_appearance AND PLAVIS_APPEARANCE_TESTS)
+  plavis_add_test(NAME tracker_appearance_tests SOURCES ${PLAVIS_APPEARANCE_TESTS}
+    DEPS plavis::tracker_appearance plavis::corpora_speaker nlohmann_json::nlohmann_json)
+  add_dependencies(tracker_appearance_tests plavis)
 endif()
 
 # One test binary per module subfolder added with the stimuli issue: tests/<folder>/*_test.cc

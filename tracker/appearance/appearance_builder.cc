@@ -43,8 +43,8 @@ Json TrainingJson(const TrainingSet& set) {
           {"split_rule",
            "every 5th viseme of visemes.tsv from the 3rd (positions 2, 7, 12, ...), the next "
            "one when it is the reference, until 20 % are held out"},
-          {"inversion_rms_mm", {{"median", FiniteMedian(rms)},
-                                {"max", *std::max_element(rms.begin(), rms.end())}}},
+          {"inversion_rms_mm",
+           {{"median", FiniteMedian(rms)}, {"max", *std::max_element(rms.begin(), rms.end())}}},
           {"max_missing_points", missing},
           {"studio_calibration_rms_px", studio}};
 }
@@ -63,7 +63,8 @@ std::string AppearanceBuildOptions::Check() const {
                         min_present_fraction);
   }
   if (points_per_parameter < 1)
-    return core::Format("appearance: points_per_parameter = %d, expected >= 1", points_per_parameter);
+    return core::Format("appearance: points_per_parameter = %d, expected >= 1",
+                        points_per_parameter);
   if (!(sigma_px >= 0) || !std::isfinite(sigma_px))
     return core::Format("--sigma: %g px, expected >= 0 (0: from the camera's scale)", sigma_px);
   if (!(truncation_error > 0 && truncation_error < 1))
@@ -75,7 +76,8 @@ std::string AppearanceBuildOptions::Check() const {
 
 std::vector<cv::Mat> ReadTrainingImages(const TrainingSet& set, bool quiet) {
   std::vector<cv::Mat> images;
-  core::Progress progress("reading training images", static_cast<std::int64_t>(set.visemes.size()), quiet);
+  core::Progress progress("reading training images", static_cast<std::int64_t>(set.visemes.size()),
+                          quiet);
   for (const TrainingViseme& v : set.visemes) {
     cv::Mat image = cv::imread(v.image.string(), cv::IMREAD_COLOR);
     if (image.empty()) throw core::InputError(v.image.string() + ": not a readable image");

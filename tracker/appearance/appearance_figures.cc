@@ -7,7 +7,9 @@ namespace plavis::tracker {
 
 namespace {
 
-std::uint8_t Byte(double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
+std::uint8_t Byte(double v) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+}
 
 template <typename Colour>
 core::Image Draw(const TextureSpace& space, const std::vector<std::uint8_t>& valid, int scale,
@@ -62,7 +64,8 @@ core::Image Tile(const std::vector<core::Image>& images, int columns, int gap,
   columns = std::max(1, std::min<int>(columns, static_cast<int>(images.size())));
   const int rows = (static_cast<int>(images.size()) + columns - 1) / columns;
   int cell_w = 0, cell_h = 0;
-  for (const auto& i : images) cell_w = std::max(cell_w, i.width), cell_h = std::max(cell_h, i.height);
+  for (const auto& i : images)
+    cell_w = std::max(cell_w, i.width), cell_h = std::max(cell_h, i.height);
   core::Image out(columns * cell_w + (columns - 1) * gap, rows * cell_h + (rows - 1) * gap,
                   background);
   for (std::size_t k = 0; k < images.size(); ++k) {

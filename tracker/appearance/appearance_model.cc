@@ -41,7 +41,8 @@ std::string FloatBytes(const float* data, std::size_t count) {
   std::string out(count * 4, '\0');
   std::memcpy(out.data(), data, count * 4);
   if constexpr (std::endian::native == std::endian::big) {
-    for (std::size_t i = 0; i < out.size(); i += 4) std::swap(out[i], out[i + 3]), std::swap(out[i + 1], out[i + 2]);
+    for (std::size_t i = 0; i < out.size(); i += 4)
+      std::swap(out[i], out[i + 3]), std::swap(out[i + 1], out[i + 2]);
   }
   return out;
 }
@@ -52,7 +53,8 @@ void ReadFloats(const fs::path& path, std::size_t count, float* out) {
                                         path.string().c_str(), bytes.size(), count * 4, count));
   }
   if constexpr (std::endian::native == std::endian::big) {
-    for (std::size_t i = 0; i < bytes.size(); i += 4) std::swap(bytes[i], bytes[i + 3]), std::swap(bytes[i + 1], bytes[i + 2]);
+    for (std::size_t i = 0; i < bytes.size(); i += 4)
+      std::swap(bytes[i], bytes[i + 3]), std::swap(bytes[i + 1], bytes[i + 2]);
   }
   std::memcpy(out, bytes.data(), bytes.size());
   for (std::size_t i = 0; i < count; ++i) {
@@ -73,7 +75,8 @@ class Meta {
     if (!json_.is_object()) throw core::InputError(name_ + ": expected a JSON object");
   }
   const Json& Field(const Json& object, const std::string& key, const std::string& where) const {
-    if (!object.contains(key)) throw core::InputError(name_ + ": missing field '" + where + key + "'");
+    if (!object.contains(key))
+      throw core::InputError(name_ + ": missing field '" + where + key + "'");
     return object[key];
   }
   std::string String(const Json& o, const std::string& key, const std::string& where = "") const {
@@ -120,7 +123,9 @@ void ReadCommon(const Meta& meta, const ShapeModel& shape, bool texture, Appeara
     parameters->push_back(name.get<std::string>());
   }
   if (*parameters != shape.parameter_names())
-    meta.Fail("parameters", "the shape model's parameters (" + std::to_string(shape.parameter_names().size()) + " names in its order)");
+    meta.Fail("parameters", "the shape model's parameters (" +
+                                std::to_string(shape.parameter_names().size()) +
+                                " names in its order)");
   *reference = meta.String(j, "reference_viseme");
 }
 
@@ -143,10 +148,14 @@ const char* TruncationName(TruncationRule r) {
 
 const char* AppearanceKindName(AppearanceKind kind) {
   switch (kind) {
-    case AppearanceKind::kTexLin: return "tex_lin";
-    case AppearanceKind::kTexCst: return "tex_cst";
-    case AppearanceKind::kLaLin: return "la_lin";
-    case AppearanceKind::kLaCst: return "la_cst";
+    case AppearanceKind::kTexLin:
+      return "tex_lin";
+    case AppearanceKind::kTexCst:
+      return "tex_cst";
+    case AppearanceKind::kLaLin:
+      return "la_lin";
+    case AppearanceKind::kLaCst:
+      return "la_cst";
   }
   return "?";
 }
@@ -175,9 +184,12 @@ void SaveTextureModel(const TextureModel& model, const fs::path& dir) {
   fs::create_directories(dir);
   const TextureSpace& s = model.space;
   Json j = CommonJson(model.kind, model.look, model.parameters, model.reference_viseme);
-  j["texture"] = {{"texel_mm", s.texel_mm},   {"width", s.width},
-                  {"height", s.height},       {"x0", s.x0},
-                  {"y0", s.y0},               {"texels", s.texel_count()},
+  j["texture"] = {{"texel_mm", s.texel_mm},
+                  {"width", s.width},
+                  {"height", s.height},
+                  {"x0", s.x0},
+                  {"y0", s.y0},
+                  {"texels", s.texel_count()},
                   {"triangles", s.triangles.size()},
                   {"sampling", TextureSamplingName(model.sampling)},
                   {"channels", {"R", "G", "B"}}};
@@ -221,7 +233,8 @@ TextureModel LoadTextureModel(const fs::path& dir, const ShapeModel& shape) {
   m.sampling = ParseTextureSampling(meta.String(tex, "sampling", "texture."),
                                     meta.name() + ": field 'texture.sampling'");
 
-  const TsvTable table(dir / "texels.tsv", {"col", "row", "i", "j", "k", "w0", "w1", "w2", "valid"});
+  const TsvTable table(dir / "texels.tsv",
+                       {"col", "row", "i", "j", "k", "w0", "w1", "w2", "valid"});
   if (static_cast<int>(table.size()) != texels) {
     throw core::InputError(core::Format("%s: %zu texels, expected %d (appearance.json)",
                                         table.name().c_str(), table.size(), texels));
@@ -236,7 +249,8 @@ TextureModel LoadTextureModel(const fs::path& dir, const ShapeModel& shape) {
       const std::string column(1, "ijk"[c]);
       const long long v = table.Integer(r, column);
       if (v < 0 || v >= shape.point_count())
-        table.Fail(r, column, "expected a point index in [0, " + std::to_string(shape.point_count()) + ")");
+        table.Fail(r, column,
+                   "expected a point index in [0, " + std::to_string(shape.point_count()) + ")");
       tri[c] = static_cast<int>(v);
     }
     if (s.triangles.empty() || s.triangles.back() != tri) {
@@ -263,15 +277,18 @@ TextureModel LoadTextureModel(const fs::path& dir, const ShapeModel& shape) {
 
   const Json& data = meta.Field(meta.json(), "data", "");
   const Json& planes = meta.Field(data, "planes", "data.");
-  const std::size_t expected_planes = m.kind == AppearanceKind::kTexLin ? 1 + m.parameters.size() : 1;
+  const std::size_t expected_planes =
+      m.kind == AppearanceKind::kTexLin ? 1 + m.parameters.size() : 1;
   if (!planes.is_array() || planes.size() != expected_planes)
     meta.Fail("data.planes", std::to_string(expected_planes) + " names (T0 then the parameters)");
-  if (meta.String(data, "file", "data.") != "texture.f32") meta.Fail("data.file", "\"texture.f32\"");
+  if (meta.String(data, "file", "data.") != "texture.f32")
+    meta.Fail("data.file", "\"texture.f32\"");
   const Eigen::Index n = 3 * static_cast<Eigen::Index>(texels);
   std::vector<float> all(static_cast<std::size_t>(n) * expected_planes);
   ReadFloats(dir / "texture.f32", all.size(), all.data());
   m.t0 = Eigen::Map<Eigen::VectorXf>(all.data(), n);
-  m.mt = Eigen::Map<Eigen::MatrixXf>(all.data() + n, n, static_cast<Eigen::Index>(expected_planes - 1));
+  m.mt = Eigen::Map<Eigen::MatrixXf>(all.data() + n, n,
+                                     static_cast<Eigen::Index>(expected_planes - 1));
   return m;
 }
 
@@ -279,14 +296,15 @@ void SaveLocalAppearanceModel(const LocalAppearanceModel& model, const fs::path&
   fs::create_directories(dir);
   Json j = CommonJson(model.kind, model.look, model.parameters, model.reference_viseme);
   const LocalFilterOptions& f = model.filter;
-  j["local"] = {{"sigma_px", f.sigma_px},
-                {"px_per_mm", model.px_per_mm},
-                {"truncation_error", f.truncation_error},
-                {"truncation", TruncationName(f.truncation)},
-                {"filter_size", MakeGaussianTaps(f.sigma_px, f.truncation_error, f.truncation).size()},
-                {"colour", {{"a_r", f.colour.a_r}, {"a_g", f.colour.a_g}, {"a_b", f.colour.a_b}}},
-                {"components", kDescriptorNames},
-                {"points", model.points.size()}};
+  j["local"] = {
+      {"sigma_px", f.sigma_px},
+      {"px_per_mm", model.px_per_mm},
+      {"truncation_error", f.truncation_error},
+      {"truncation", TruncationName(f.truncation)},
+      {"filter_size", MakeGaussianTaps(f.sigma_px, f.truncation_error, f.truncation).size()},
+      {"colour", {{"a_r", f.colour.a_r}, {"a_g", f.colour.a_g}, {"a_b", f.colour.a_b}}},
+      {"components", kDescriptorNames},
+      {"points", model.points.size()}};
   j["data"] = {{"file", "descriptors.tsv"}};
   core::WriteFileAtomically(dir / "appearance.json", j.dump(2) + "\n");
 
@@ -351,8 +369,8 @@ LocalAppearanceModel LoadLocalAppearanceModel(const fs::path& dir, const ShapeMo
     const long long index = table.Integer(r, "index");
     if (index < 0 || index >= shape.point_count() ||
         shape.points()[index].name != table.At(r, "point")) {
-      table.Fail(r, "index", "expected the index of point '" + table.At(r, "point") +
-                                 "' in the shape model");
+      table.Fail(r, "index",
+                 "expected the index of point '" + table.At(r, "point") + "' in the shape model");
     }
     if (c == 0) {
       m.points.push_back(static_cast<int>(index));

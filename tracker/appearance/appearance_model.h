@@ -72,8 +72,7 @@ struct LocalAppearanceModel {
 /// atomic): appearance.json, plus texels.tsv and texture.f32 (texture) or descriptors.tsv
 /// (local appearance). Throws core::Error when a file cannot be written.
 void SaveTextureModel(const TextureModel& model, const std::filesystem::path& dir);
-void SaveLocalAppearanceModel(const LocalAppearanceModel& model,
-                              const std::filesystem::path& dir);
+void SaveLocalAppearanceModel(const LocalAppearanceModel& model, const std::filesystem::path& dir);
 
 /// Reads a model folder written by the savers (exact round trip). Throws InputError naming
 /// the file (and line, field) of anything inconsistent with the format or with `shape`

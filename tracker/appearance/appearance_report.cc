@@ -64,10 +64,10 @@ std::string VarianceRows(const Json& section, const std::vector<std::string>& na
 std::string TextureSection(const Json& t, const std::vector<std::string>& names,
                            const ThesisLook& thesis) {
   std::string h = "<h2>Texture models (section 2.2)</h2><p>" + Number(t["texels"], 0) +
-                  " texels of " + Number(t["texel_mm"], 2) + " mm on a " +
-                  Number(t["grid"][0], 0) + " × " + Number(t["grid"][1], 0) +
-                  " frontal grid of the neutral posture (" + Number(t["valid_texels"], 0) +
-                  " modelled), sampled " + t["sampling"].get<std::string>() +
+                  " texels of " + Number(t["texel_mm"], 2) + " mm on a " + Number(t["grid"][0], 0) +
+                  " × " + Number(t["grid"][1], 0) + " frontal grid of the neutral posture (" +
+                  Number(t["valid_texels"], 0) + " modelled), sampled " +
+                  t["sampling"].get<std::string>() +
                   "; one warp of an image into texture space takes " +
                   Number(t["sample_texture_us"], 0) + " µs.</p>";
   h += "<h3>Eigen-visemes (table 2.1)</h3><table><thead><tr><th></th>";
@@ -75,52 +75,58 @@ std::string TextureSection(const Json& t, const std::vector<std::string>& names,
   h += "</tr></thead><tbody><tr><td>this build (%)</td>";
   for (const Json& p : t["eigen_visemes"]["percent"]) h += "<td>" + Number(p, 1) + "</td>";
   h += "</tr><tr><td>cumulative (%)</td>";
-  for (const Json& p : t["eigen_visemes"]["cumulative_percent"]) h += "<td>" + Number(p, 1) + "</td>";
+  for (const Json& p : t["eigen_visemes"]["cumulative_percent"])
+    h += "<td>" + Number(p, 1) + "</td>";
   h += "</tr><tr class=\"note\"><td>thesis (%)</td>";
   for (const double e : thesis.eigen) h += "<td>" + core::Format("%.1f", e) + "</td>";
   h += "</tr></tbody></table>";
   h += "<div class=\"figs\">" +
-       Figure("fig2.1-warp.png", "Fig. 2.1: a training image and its texture (viseme [a] when "
-                                 "filmed)") +
+       Figure("fig2.1-warp.png",
+              "Fig. 2.1: a training image and its texture (viseme [a] when "
+              "filmed)") +
        Figure("fig2.3-eigenvisemes.png",
               "Fig. 2.3: the first ten eigen-visemes, left to right and top to bottom, "
               "normalised vectorially (grey = 0)") +
-       Figure("fig2.7-tex-lin.png", "Fig. 2.7: tex_lin: T0, then the modes of jaw1, lips1, "
-                                    "lips2, lips3, lips4, jaw2, lar1 (normalised vectorially)") +
+       Figure("fig2.7-tex-lin.png",
+              "Fig. 2.7: tex_lin: T0, then the modes of jaw1, lips1, "
+              "lips2, lips3, lips4, jaw2, lar1 (normalised vectorially)") +
        Figure("fig2.5-texture-variance.png",
               "Fig. 2.5: variance of the training textures per texel (left) and of the residual "
               "after tex_lin (right), same grey scale") +
        Figure("tex-cst.png", "tex_cst: the reference image's texture") +
-       Figure("fig2.6-texture-rms.svg", "Fig. 2.6: RMS deviation of the textures from their "
-                                        "mean and residual after tex_lin, per viseme") +
+       Figure("fig2.6-texture-rms.svg",
+              "Fig. 2.6: RMS deviation of the textures from their "
+              "mean and residual after tex_lin, per viseme") +
        "</div>";
   (void)names;
   return h;
 }
 
 std::string LocalSection(const Json& l) {
-  std::string h = "<h2>Local appearance models (section 2.3)</h2><p>σ0 = " +
-                  Number(l["sigma_px"], 4) + " px (the camera's " + Number(l["px_per_mm"], 3) +
-                  " px/mm at the face; the thesis: 5.4174 px for its teleconference framing), " +
-                  "filters of " + Number(l["filter_size"], 0) +
-                  " taps (truncation rule: " + l["truncation"].get<std::string>() +
-                  "); filtering the face's box of " + Number(l["filter_roi_pixels"], 0) +
-                  " px takes " + Number(l["filter_frame_ms"], 2) + " ms. " +
-                  Number(l["selected_count"], 0) + " points selected of " +
-                  Number(l["candidates"], 0) + " candidates (thesis: 51).</p>";
+  std::string h =
+      "<h2>Local appearance models (section 2.3)</h2><p>σ0 = " + Number(l["sigma_px"], 4) +
+      " px (the camera's " + Number(l["px_per_mm"], 3) +
+      " px/mm at the face; the thesis: 5.4174 px for its teleconference framing), " +
+      "filters of " + Number(l["filter_size"], 0) +
+      " taps (truncation rule: " + l["truncation"].get<std::string>() +
+      "); filtering the face's box of " + Number(l["filter_roi_pixels"], 0) + " px takes " +
+      Number(l["filter_frame_ms"], 2) + " ms. " + Number(l["selected_count"], 0) +
+      " points selected of " + Number(l["candidates"], 0) + " candidates (thesis: 51).</p>";
   h += "<table><thead><tr><th>parameter</th><th>its 20 best points, best first</th></tr></thead>"
        "<tbody>";
   for (const auto& [p, list] : l["selected_per_parameter"].items()) {
     std::string names;
     for (const Json& n : list) names += (names.empty() ? "" : ", ") + n.get<std::string>();
-    h += "<tr><td>" + p + "</td><td style=\"text-align:left\">" + plot::Escape(names) + "</td></tr>";
+    h +=
+        "<tr><td>" + p + "</td><td style=\"text-align:left\">" + plot::Escape(names) + "</td></tr>";
   }
   h += "</tbody></table><div class=\"figs\">" +
        Figure("fig2.11-selected-points.png",
               "Fig. 2.11: the points of the model seen in the reference image (small dots) and "
               "those selected for the local appearance model (large discs)") +
-       Figure("local-rms.svg", "RMS deviation of the descriptors from their mean and residual "
-                               "after la_lin, per viseme") +
+       Figure("local-rms.svg",
+              "RMS deviation of the descriptors from their mean and residual "
+              "after la_lin, per viseme") +
        "</div>";
   return h;
 }
@@ -138,18 +144,24 @@ std::string RenderAppearanceReport(const AppearanceBuild& build) {
   const Json& training = r["training"];
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>plavis appearance "
-      "models: " + plot::Escape(look) + "</title><style>" + std::string(kStyle) +
+      "models: " +
+      plot::Escape(look) + "</title><style>" + std::string(kStyle) +
       "</style></head><body>\n<h1>Appearance models: look \"" + plot::Escape(look) + "\"</h1>";
   h += "<p>Session " + plot::Escape(r["session"].get<std::string>()) + ", model " +
        plot::Escape(r["model"].get<std::string>()) + "; built in " +
        Number(r["seconds"]["total"], 1) + " s.</p>";
   h += "<h2>Training material</h2><table><tbody><tr><td>tracking camera, DLT reprojection RMS "
-       "(px)</td><td>" + Number(r["camera"]["calibration_rms_px"], 3) + "</td></tr><tr><td>"
-       "visemes (train / test)</td><td>" + std::to_string(training["train"].size()) + " / " +
-       std::to_string(training["test"].size()) + "</td></tr><tr><td>reference image (tex_cst, "
-       "la_cst)</td><td>" + plot::Escape(training["reference_viseme"].get<std::string>()) +
+       "(px)</td><td>" +
+       Number(r["camera"]["calibration_rms_px"], 3) +
+       "</td></tr><tr><td>"
+       "visemes (train / test)</td><td>" +
+       std::to_string(training["train"].size()) + " / " + std::to_string(training["test"].size()) +
+       "</td></tr><tr><td>reference image (tex_cst, "
+       "la_cst)</td><td>" +
+       plot::Escape(training["reference_viseme"].get<std::string>()) +
        "</td></tr><tr><td>shape model inverted on the triangulated points, RMS median / max "
-       "(mm)</td><td>" + Number(training["inversion_rms_mm"]["median"], 3) + " / " +
+       "(mm)</td><td>" +
+       Number(training["inversion_rms_mm"]["median"], 3) + " / " +
        Number(training["inversion_rms_mm"]["max"], 3) + "</td></tr></tbody></table>";
   std::string test;
   for (const Json& v : training["test"]) test += (test.empty() ? "" : ", ") + v.get<std::string>();

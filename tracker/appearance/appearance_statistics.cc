@@ -170,7 +170,8 @@ PointSelection SelectPoints(const ExplainedVariance& explained, int components,
                             const std::vector<std::uint8_t>& candidate, int per_parameter) {
   const Eigen::Index p = explained.per_parameter.rows();
   const int points = static_cast<int>(candidate.size());
-  if (components < 1 || explained.per_parameter.cols() != static_cast<Eigen::Index>(points) * components)
+  if (components < 1 ||
+      explained.per_parameter.cols() != static_cast<Eigen::Index>(points) * components)
     throw core::InputError("point selection: the explained variances do not match the points");
   PointSelection out;
   out.scores = Eigen::MatrixXd::Zero(p, points);

@@ -85,8 +85,8 @@ std::array<std::array<double, 3>, 3> ColourWeights::Matrix() const {
 std::string ColourWeights::Check() const {
   for (const double a : {a_r, a_g, a_b}) {
     if (!(a > 0 && a < 1)) {
-      return core::Format("colour weights: aR = %g, aG = %g, aB = %g, expected each in (0, 1)",
-                          a_r, a_g, a_b);
+      return core::Format("colour weights: aR = %g, aG = %g, aB = %g, expected each in (0, 1)", a_r,
+                          a_g, a_b);
     }
   }
   if (std::abs(a_r + a_g + a_b - 1) > 1e-6) {
@@ -110,8 +110,8 @@ double LocalAppearanceSigma(double px_per_mm, double reference_px_per_mm) {
   if (!(px_per_mm > 0) || !(reference_px_per_mm > 0) || !std::isfinite(px_per_mm) ||
       !std::isfinite(reference_px_per_mm)) {
     throw core::InputError(core::Format(
-        "local appearance: scale %g px/mm (reference %g px/mm), expected finite and > 0",
-        px_per_mm, reference_px_per_mm));
+        "local appearance: scale %g px/mm (reference %g px/mm), expected finite and > 0", px_per_mm,
+        reference_px_per_mm));
   }
   return kThesisSigmaPx * px_per_mm / reference_px_per_mm;
 }
@@ -178,8 +178,8 @@ void LocalFilter::FilterFrame(const cv::Mat& image, cv::Rect roi, DescriptorPlan
                                                      {2, &k0_, &k1_}}};
   for (int k = 0; k < kDescriptorSize; ++k) {
     const cv::Mat source = ycc[passes[k].channel](roi);
-    cv::sepFilter2D(source, out->planes[k], CV_32F, *passes[k].kx, *passes[k].ky,
-                    cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
+    cv::sepFilter2D(source, out->planes[k], CV_32F, *passes[k].kx, *passes[k].ky, cv::Point(-1, -1),
+                    0, cv::BORDER_REFLECT_101);
   }
 }
 
@@ -196,8 +196,7 @@ int SampleDescriptors(const DescriptorPlanes& planes, const float* uv, int count
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
     const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
     const float fx = x - x0, fy = y - y0;
-    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy,
-                w11 = fx * fy;
+    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
     float* d = out + kDescriptorSize * p;
     for (int k = 0; k < kDescriptorSize; ++k) {
       const cv::Mat& m = planes.planes[k];

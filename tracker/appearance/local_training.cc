@@ -24,9 +24,7 @@ bool Wants(const AppearanceBuildOptions& o, AppearanceKind k) {
   return std::find(o.kinds.begin(), o.kinds.end(), k) != o.kinds.end();
 }
 
-Eigen::Vector3d CameraCentre(const Matrix34& P) {
-  return -P.leftCols<3>().inverse() * P.col(3);
-}
+Eigen::Vector3d CameraCentre(const Matrix34& P) { return -P.leftCols<3>().inverse() * P.col(3); }
 
 /// Descriptors of every model point in every image: n × 8N, presence per component.
 struct DescriptorData {
@@ -48,15 +46,15 @@ std::vector<std::uint8_t> FacingPoints(const Eigen::Matrix3Xd& points, const Fac
   }
   std::vector<std::uint8_t> facing(points.cols(), 0);
   for (Eigen::Index p = 0; p < points.cols(); ++p) {
-    facing[p] = normals.col(p).squaredNorm() > 0 &&
-                normals.col(p).dot(centre_in_skull - points.col(p)) > 0;
+    facing[p] =
+        normals.col(p).squaredNorm() > 0 && normals.col(p).dot(centre_in_skull - points.col(p)) > 0;
   }
   return facing;
 }
 
 DescriptorData DescribeAll(const TrainingSet& set, const std::vector<cv::Mat>& images,
-                           const ShapeModel& shape, const FaceMesh& mesh,
-                           const LocalFilter& filter, bool quiet) {
+                           const ShapeModel& shape, const FaceMesh& mesh, const LocalFilter& filter,
+                           bool quiet) {
   const int n = static_cast<int>(set.visemes.size()), points = shape.point_count();
   DescriptorData out{Eigen::MatrixXf(n, kDescriptorSize * points),
                      PresenceMask::Zero(n, kDescriptorSize * points), 0, 0};
@@ -126,14 +124,19 @@ core::Image SelectionFigure(const TrainingSet& set, const cv::Mat& image, const 
                        static_cast<float>(kScale * (x->y() + 0.5) - 0.5));
   };
   constexpr int kShift = 4, kOne = 1 << kShift;  // sub-pixel centres for cv::circle
-  const auto fixed = [&](cv::Point2f p) { return cv::Point(cvRound(p.x * kOne), cvRound(p.y * kOne)); };
+  const auto fixed = [&](cv::Point2f p) {
+    return cv::Point(cvRound(p.x * kOne), cvRound(p.y * kOne));
+  };
   for (int p = 0; p < shape.point_count(); ++p) {
     if (data.present(set.reference, kDescriptorSize * p))
-      cv::circle(big, fixed(at(p)), 2 * kOne, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA, kShift);
+      cv::circle(big, fixed(at(p)), 2 * kOne, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA,
+                 kShift);
   }
   for (const int p : selected) {
-    cv::circle(big, fixed(at(p)), 6 * kOne, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA, kShift);
-    cv::circle(big, fixed(at(p)), 5 * kOne, cv::Scalar(0, 140, 255), cv::FILLED, cv::LINE_AA, kShift);
+    cv::circle(big, fixed(at(p)), 6 * kOne, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA,
+               kShift);
+    cv::circle(big, fixed(at(p)), 5 * kOne, cv::Scalar(0, 140, 255), cv::FILLED, cv::LINE_AA,
+               kShift);
   }
   return FromBgr(big);
 }
@@ -173,10 +176,10 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   if (!want_lin && !want_cst) return;
   const auto& names = shape.parameter_names();
   const Inversion& ref = set.visemes[set.reference].inversion;
-  const double px_per_mm =
-      ScaleAtPoints(set.camera.P, PosedPoints(shape, ref.alpha, ref.pose));
+  const double px_per_mm = ScaleAtPoints(set.camera.P, PosedPoints(shape, ref.alpha, ref.pose));
   LocalFilterOptions filter_options;
-  filter_options.sigma_px = options.sigma_px > 0 ? options.sigma_px : LocalAppearanceSigma(px_per_mm);
+  filter_options.sigma_px =
+      options.sigma_px > 0 ? options.sigma_px : LocalAppearanceSigma(px_per_mm);
   filter_options.truncation_error = options.truncation_error;
   filter_options.truncation = options.truncation;
   filter_options.colour = options.colour;
@@ -185,7 +188,8 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
 
   // Candidates: seen in enough training images and in the reference image.
   const int points = shape.point_count();
-  const int needed = std::max(1, static_cast<int>(std::ceil(options.min_present_fraction * set.train.size())));
+  const int needed =
+      std::max(1, static_cast<int>(std::ceil(options.min_present_fraction * set.train.size())));
   std::vector<std::uint8_t> candidate(points, 0);
   std::vector<int> candidates;
   for (int p = 0; p < points; ++p) {
@@ -194,7 +198,8 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
     candidate[p] = seen >= needed && data.present(set.reference, kDescriptorSize * p);
     if (candidate[p]) candidates.push_back(p);
   }
-  if (candidates.empty()) throw core::InputError("local appearance: no model point is seen in the training images");
+  if (candidates.empty())
+    throw core::InputError("local appearance: no model point is seen in the training images");
 
   // Eq. 2.9 for every candidate by IRLS, then the selection on the training data.
   const Eigen::MatrixXd a_train = TrainingAlphas(set, set.train);
@@ -204,9 +209,9 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   const RobustRegressionResult fit =
       FitRobustRegression(RegressionDesign(a_train), d_train, p_train, options.regression);
   const ExplainedVariance explained = ExplainedByEachParameter(a_train, d_train, p_train);
-  const PointSelection selection = SelectPoints(explained, kDescriptorSize,
-                                                std::vector<std::uint8_t>(candidates.size(), 1),
-                                                options.points_per_parameter);
+  const PointSelection selection =
+      SelectPoints(explained, kDescriptorSize, std::vector<std::uint8_t>(candidates.size(), 1),
+                   options.points_per_parameter);
 
   LocalAppearanceModel lin;
   lin.kind = AppearanceKind::kLaLin;
@@ -244,25 +249,28 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   Json per = Json::object();
   for (std::size_t k = 0; k < names.size(); ++k) {
     Json list = Json::array();
-    for (const int s : selection.per_parameter[k]) list.push_back(shape.points()[candidates[s]].name);
+    for (const int s : selection.per_parameter[k])
+      list.push_back(shape.points()[candidates[s]].name);
     per[names[k]] = list;
   }
   report["selected_per_parameter"] = per;
-  report["variance_explained"]["train"] = VarianceJson(
-      VarianceExplained(a_train, data.d(set.train, selected_columns),
-                        data.present(set.train, selected_columns), beta), names);
+  report["variance_explained"]["train"] =
+      VarianceJson(VarianceExplained(a_train, data.d(set.train, selected_columns),
+                                     data.present(set.train, selected_columns), beta),
+                   names);
   if (!set.test.empty()) {
     report["variance_explained"]["test"] = VarianceJson(
         VarianceExplained(TrainingAlphas(set, set.test), data.d(set.test, selected_columns),
-                          data.present(set.test, selected_columns), beta), names);
+                          data.present(set.test, selected_columns), beta),
+        names);
   }
   const Eigen::MatrixXf d_selected = data.d(Eigen::all, selected_columns);
-  report["residual_rms"] = ResidualRmsReport(
-      set, d_selected, data.present(Eigen::all, selected_columns), PredictAll(set, lin),
-      PredictAll(set, cst), {},
-      {"la_lin", "la_cst", "RMS of the descriptors per viseme", "RMS over the selected points' descriptors",
-       "local-rms.svg"},
-      out);
+  report["residual_rms"] =
+      ResidualRmsReport(set, d_selected, data.present(Eigen::all, selected_columns),
+                        PredictAll(set, lin), PredictAll(set, cst), {},
+                        {"la_lin", "la_cst", "RMS of the descriptors per viseme",
+                         "RMS over the selected points' descriptors", "local-rms.svg"},
+                        out);
   out->png.emplace_back("fig2.11-selected-points.png",
                         SelectionFigure(set, images[set.reference], shape, data, lin.points));
   out->report["local"] = std::move(report);

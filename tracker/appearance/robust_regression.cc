@@ -13,8 +13,8 @@ namespace plavis::tracker {
 namespace {
 
 constexpr int kMaxCoefficients = 16;
-using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCoefficients,
-                                  kMaxCoefficients>;
+using SmallMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCoefficients, kMaxCoefficients>;
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCoefficients, 1>;
 
 double Median(std::vector<double>& v, std::size_t n) {
@@ -50,7 +50,8 @@ bool Solve(const Design& x, const Workspace& ws, std::size_t count, SmallVector*
     b.noalias() += (w * ws.values[k]) * row.transpose();
   }
   const Eigen::LDLT<SmallMatrix> ldlt(a);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * a.diagonal().maxCoeff()))
+  if (ldlt.info() != Eigen::Success ||
+      !(ldlt.vectorD().minCoeff() > 1e-12 * a.diagonal().maxCoeff()))
     return false;
   *beta = ldlt.solve(b);
   return beta->allFinite();
@@ -66,8 +67,8 @@ double Weight(double u, const RobustRegressionOptions& o) {
 }
 
 /// IRLS for one response; returns the iterations spent.
-int FitOne(const Design& x, Workspace& ws, std::size_t count,
-           const RobustRegressionOptions& o, SmallVector* beta) {
+int FitOne(const Design& x, Workspace& ws, std::size_t count, const RobustRegressionOptions& o,
+           SmallVector* beta) {
   const Eigen::Index p = x.cols();
   std::fill(ws.weights.begin(), ws.weights.begin() + static_cast<std::ptrdiff_t>(count), 1.0);
   if (!Solve(x, ws, count, beta)) {
@@ -121,14 +122,14 @@ RobustRegressionResult FitRobustRegression(const Eigen::MatrixXd& x, const Eigen
   if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
   const Eigen::Index n = x.rows(), p = x.cols(), q = y.cols();
   if (p < 1 || p > kMaxCoefficients) {
-    throw core::InputError(core::Format(
-        "robust regression: %ld coefficients, expected 1 to %d", static_cast<long>(p),
-        kMaxCoefficients));
+    throw core::InputError(core::Format("robust regression: %ld coefficients, expected 1 to %d",
+                                        static_cast<long>(p), kMaxCoefficients));
   }
   if (y.rows() != n) {
-    throw core::InputError(core::Format("robust regression: %ld samples of responses for %ld rows "
-                                        "of the design",
-                                        static_cast<long>(y.rows()), static_cast<long>(n)));
+    throw core::InputError(
+        core::Format("robust regression: %ld samples of responses for %ld rows "
+                     "of the design",
+                     static_cast<long>(y.rows()), static_cast<long>(n)));
   }
   if (present.size() != 0 && (present.rows() != n || present.cols() != q)) {
     throw core::InputError("robust regression: the presence mask does not match the responses");

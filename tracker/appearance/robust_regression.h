@@ -37,13 +37,12 @@ struct RobustRegressionOptions {
 /// residual of the present samples at each iteration; the start is the ordinary least-squares
 /// fit. Throws InputError for mismatched sizes or bad options.
 struct RobustRegressionResult {
-  Eigen::MatrixXd beta;                      ///< p × q
+  Eigen::MatrixXd beta;                           ///< p × q
   Eigen::Matrix<std::int32_t, 1, -1> iterations;  ///< per response
   Eigen::Matrix<std::int32_t, 1, -1> samples;     ///< present samples per response
 };
-RobustRegressionResult FitRobustRegression(
-    const Eigen::MatrixXd& x, const Eigen::MatrixXf& y,
-    const Eigen::Matrix<std::uint8_t, -1, -1>& present = {},
-    const RobustRegressionOptions& options = {});
+RobustRegressionResult FitRobustRegression(const Eigen::MatrixXd& x, const Eigen::MatrixXf& y,
+                                           const Eigen::Matrix<std::uint8_t, -1, -1>& present = {},
+                                           const RobustRegressionOptions& options = {});
 
 }  // namespace plavis::tracker

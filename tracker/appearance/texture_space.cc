@@ -42,7 +42,7 @@ void RasteriseTriangle(const TextureSpace& s, const std::array<Eigen::Vector3d, 
     for (int col = c0; col <= c1; ++col) {
       const Eigen::Vector2d p(s.x0 + col * s.texel_mm, s.y0 - r * s.texel_mm);
       const std::array<double, 3> w = {area(p, b, c) / total, area(a, p, c) / total,
-                                        area(a, b, p) / total};
+                                       area(a, b, p) / total};
       if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
       const double z = w[0] * v[0].z() + w[1] * v[1].z() + w[2] * v[2].z();
       const std::size_t cell = static_cast<std::size_t>(r) * s.width + col;
@@ -73,9 +73,10 @@ TextureSpace BuildTextureSpace(const ShapeModel& model, const FaceMesh& mesh,
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     for (const int i : mesh.triangles[t]) {
       if (i < 0 || i >= model.point_count()) {
-        throw core::InputError(core::Format("texture space: mesh triangle %zu indexes point %d of "
-                                            "a model of %d points",
-                                            t, i, model.point_count()));
+        throw core::InputError(
+            core::Format("texture space: mesh triangle %zu indexes point %d of "
+                         "a model of %d points",
+                         t, i, model.point_count()));
       }
     }
     const auto& [i, j, k] = mesh.triangles[t];
@@ -158,9 +159,10 @@ int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& 
     throw core::InputError("texture sampling: expected an 8-bit 3-channel (BGR) image");
   }
   if (points.cols() != s.point_count) {
-    throw core::InputError(core::Format("texture sampling: a posture of %ld points for a texture "
-                                        "space over %d",
-                                        static_cast<long>(points.cols()), s.point_count));
+    throw core::InputError(
+        core::Format("texture sampling: a posture of %ld points for a texture "
+                     "space over %d",
+                     static_cast<long>(points.cols()), s.point_count));
   }
   // Skull frame → pixels in one 3 × 4 matrix, signed so that depth > 0 in front (eq. 1.4-1.5).
   const Eigen::Matrix3d rotation = pose.Rotation();
@@ -209,19 +211,24 @@ int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& 
       rgb[0] = rgb[1] = rgb[2] = 0.f;
       if (!(hz > 0)) continue;
       const float u = hx / hz, v = hy / hz;
+      // The support: the nearest pixel is in the image (both modes, so that it does not
+      // depend on the sampling).
+      const float fu = std::floor(u + 0.5f), fv = std::floor(v + 0.5f);
+      if (!(fu >= 0 && fu < w && fv >= 0 && fv < h)) continue;
       if (nearest) {
-        const float fu = std::floor(u + 0.5f), fv = std::floor(v + 0.5f);
-        if (!(fu >= 0 && fu < w && fv >= 0 && fv < h)) continue;
         const std::uint8_t* p = pixels + static_cast<int>(fv) * step + 3 * static_cast<int>(fu);
         rgb[0] = p[2], rgb[1] = p[1], rgb[2] = p[0];
       } else {
-        if (!(u >= 0 && u <= w - 1 && v >= 0 && v <= h - 1)) continue;
-        const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+        // Within half a pixel of the border the border pixels are repeated.
+        const float cu = std::clamp(u, 0.f, static_cast<float>(w - 1));
+        const float cv = std::clamp(v, 0.f, static_cast<float>(h - 1));
+        const int u0 = std::min(static_cast<int>(cu), w - 1),
+                  v0 = std::min(static_cast<int>(cv), h - 1);
         const int du = u0 + 1 < w ? 3 : 0;
         const std::size_t dv = v0 + 1 < h ? step : 0;
-        const float fu = u - u0, fv = v - v0;
-        const float w00 = (1 - fu) * (1 - fv), w01 = fu * (1 - fv), w10 = (1 - fu) * fv,
-                    w11 = fu * fv;
+        const float au = cu - u0, av = cv - v0;
+        const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
+                    w11 = au * av;
         const std::uint8_t* p = pixels + v0 * step + 3 * u0;
         for (int c = 0; c < 3; ++c) {
           rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];

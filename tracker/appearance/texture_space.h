@@ -59,10 +59,12 @@ struct TextureSpace {
 TextureSpace BuildTextureSpace(const ShapeModel& model, const FaceMesh& mesh,
                                const TextureSpaceOptions& options = {});
 
-/// How an image is read at a texel's projection.
+/// How an image is read at a texel's projection (u, v), pixel centres at integers. Either way
+/// the texel is in the support when its nearest pixel is in the image: −0.5 ≤ u < W − 0.5,
+/// −0.5 ≤ v < H − 0.5.
 enum class TextureSampling {
-  kNearest,   ///< the nearest pixel (the thesis, section 2.2.1.1); support −0.5 ≤ u < W − 0.5
-  kBilinear,  ///< the 2 × 2 nearest pixels, weighted; support 0 ≤ u ≤ W − 1 (same for v)
+  kNearest,   ///< the nearest pixel (the thesis, section 2.2.1.1)
+  kBilinear,  ///< the 2 × 2 nearest pixels, weighted (border pixels repeated half a pixel out)
 };
 /// "nearest" / "bilinear"; ParseTextureSampling throws InputError naming `what` otherwise.
 const char* TextureSamplingName(TextureSampling sampling);
@@ -89,7 +91,7 @@ class TextureSampler {
  private:
   const TextureSpace* space_;
   TextureSampling sampling_;
-  std::vector<float> projected_;    // 3 per vertex: homogeneous image coordinates
+  std::vector<float> projected_;      // 3 per vertex: homogeneous image coordinates
   std::vector<std::uint8_t> facing_;  // per triangle
 };
 

@@ -34,7 +34,6 @@ double FiniteMedian(std::vector<double> v) {
   return analysis::plot::Quantile(v, 0.5);
 }
 
-
 namespace {
 
 bool Wants(const AppearanceBuildOptions& o, AppearanceKind k) {
@@ -82,7 +81,6 @@ Json Table(const VarianceTable& t, const std::vector<std::string>& names) {
   return j;
 }
 
-
 using RowMajorF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// T(α) of every viseme (n × 3m).
@@ -95,10 +93,10 @@ Eigen::MatrixXf PredictAll(const TrainingSet& set, const TextureModel& model) {
 
 }  // namespace
 
-Json ResidualRmsReport(const TrainingSet& set, const Eigen::MatrixXf& y, const PresenceMask& present,
-                       const Eigen::MatrixXf& lin, const Eigen::MatrixXf& cst,
-                       const std::vector<std::uint8_t>& use, const ResidualFigure& figure,
-                       AppearanceBuild* out) {
+Json ResidualRmsReport(const TrainingSet& set, const Eigen::MatrixXf& y,
+                       const PresenceMask& present, const Eigen::MatrixXf& lin,
+                       const Eigen::MatrixXf& cst, const std::vector<std::uint8_t>& use,
+                       const ResidualFigure& figure, AppearanceBuild* out) {
   Eigen::RowVectorXf mean(y.cols());
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
     double sum = 0;
@@ -142,7 +140,8 @@ namespace {
 
 /// Fig. 2.5: per texel, the training data's variance and the residual variance after
 /// tex_lin (summed over R, G, B), on one grey scale (white = the 99th percentile of the data's).
-core::Image VarianceFigure(const TrainingSet& set, const TextureData& data, const TextureModel& lin) {
+core::Image VarianceFigure(const TrainingSet& set, const TextureData& data,
+                           const TextureModel& lin) {
   const int m = lin.space.texel_count();
   const Eigen::MatrixXf predicted = PredictAll(set, lin);
   std::vector<double> before(m, 0), after(m, 0);
@@ -185,8 +184,9 @@ void TextureFigures(const TrainingSet& set, const std::vector<cv::Mat>& images,
   const Eigen::RowVectorXf texture = data.y.row(example);
   std::vector<std::uint8_t> shown(m);
   for (int t = 0; t < m; ++t) shown[t] = data.present(example, 3 * t);
-  out->png.emplace_back("fig2.1-warp.png",
-                        Tile({FromBgr(images[example]), TextureImage(space, texture.data(), shown, 2)}, 2));
+  out->png.emplace_back(
+      "fig2.1-warp.png",
+      Tile({FromBgr(images[example]), TextureImage(space, texture.data(), shown, 2)}, 2));
   std::vector<core::Image> tiles;
   for (Eigen::Index k = 0; k < eigen.directions.cols(); ++k)
     tiles.push_back(SignedTextureImage(space, eigen.directions.col(k).data(), lin.valid, 1));
@@ -274,12 +274,11 @@ void TrainTextureModels(const TrainingSet& set, const std::vector<cv::Mat>& imag
                                 data.present(set.test, Eigen::all), fit.beta, valid_channels),
               names);
   }
-  report["residual_rms"] =
-      ResidualRmsReport(set, data.y, data.present, PredictAll(set, lin), PredictAll(set, cst),
-                        valid_channels,
-                        {"tex_lin", "tex_cst", "RMS of the texture per viseme (fig. 2.6)",
-                         "RMS over the texel channels (0-255)", "fig2.6-texture-rms.svg"},
-                        out);
+  report["residual_rms"] = ResidualRmsReport(
+      set, data.y, data.present, PredictAll(set, lin), PredictAll(set, cst), valid_channels,
+      {"tex_lin", "tex_cst", "RMS of the texture per viseme (fig. 2.6)",
+       "RMS over the texel channels (0-255)", "fig2.6-texture-rms.svg"},
+      out);
   TextureFigures(set, images, data, lin, cst, eigen, out);
   out->report["texture"] = std::move(report);
   if (want_lin) out->tex_lin = std::move(lin);

@@ -65,10 +65,9 @@ LookFolder ReadLookFolder(const fs::path& dir, const SessionData& session) {
   return out;
 }
 
-/// The held-out visemes: positions offset, offset + stride, … of visemes.tsv (the next
-/// position when one is the reference), then the next passes (offset + 1, …) while fewer than
-/// round(fraction × n) are held out; at least one viseme besides the reference is kept.
-std::vector<bool> HoldOut(int n, int reference, const TrainingSetOptions& o) {
+}  // namespace
+
+std::vector<bool> HeldOutVisemes(int n, int reference, const TrainingSetOptions& o) {
   const int wanted = std::min(n - 2, static_cast<int>(std::lround(o.test_fraction * n)));
   std::vector<bool> test(n, false);
   int count = 0;
@@ -83,8 +82,6 @@ std::vector<bool> HoldOut(int n, int reference, const TrainingSetOptions& o) {
   }
   return test;
 }
-
-}  // namespace
 
 void CheckLookName(const std::string& look, const std::string& what) {
   if (look != "beads" && look != "teleconference") {
@@ -134,8 +131,8 @@ TriangulatedSession TriangulateSession(const SessionData& session, const ShapeMo
     of_model[i] = it->second;
   }
   // 3. Each point of each viseme (eq. 1.7); seen in fewer than two views: missing (NaN).
-  core::Progress progress("triangulating visemes", static_cast<std::int64_t>(session.visemes.size()),
-                          quiet);
+  core::Progress progress("triangulating visemes",
+                          static_cast<std::int64_t>(session.visemes.size()), quiet);
   for (std::size_t v = 0; v < session.visemes.size(); ++v) {
     std::vector<std::vector<Observation>> views(session.points.size());
     for (const Label& l : session.labels[v]) views[l.point].push_back({&cameras[l.camera], l.uv});
@@ -166,8 +163,8 @@ TrainingSet BuildTrainingSet(const fs::path& session_dir, const ShapeModel& mode
   TrainingSet set;
   set.look = look;
   // The tracking camera by DLT on its own images of the calibration object.
-  set.calibration = Calibrate("tracking camera '" + look + "'", folder.calibration,
-                              options.calibration);
+  set.calibration =
+      Calibrate("tracking camera '" + look + "'", folder.calibration, options.calibration);
   set.camera.name = look;
   set.camera.P = set.calibration.P;
   const cv::Mat first = cv::imread(folder.images.front().string(), cv::IMREAD_COLOR);
@@ -180,15 +177,16 @@ TrainingSet BuildTrainingSet(const fs::path& session_dir, const ShapeModel& mode
   TriangulatedSession triangulated =
       TriangulateSession(session, model, options.calibration, options.quiet);
   set.studio_calibration = std::move(triangulated.calibration);
-  core::Progress progress("inverting the shape model", static_cast<std::int64_t>(session.visemes.size()),
-                          options.quiet);
+  core::Progress progress("inverting the shape model",
+                          static_cast<std::int64_t>(session.visemes.size()), options.quiet);
   for (std::size_t v = 0; v < session.visemes.size(); ++v) {
     TrainingViseme t;
     t.name = session.visemes[v];
     t.image = fs::absolute(folder.images[v]);
     t.missing_points = triangulated.missing[v];
     try {
-      t.inversion = InvertShapeModel(model, triangulated.world_points[v], nullptr, options.inversion);
+      t.inversion =
+          InvertShapeModel(model, triangulated.world_points[v], nullptr, options.inversion);
     } catch (const core::InputError& e) {
       throw core::InputError("viseme '" + t.name + "': " + e.what());
     }
@@ -214,7 +212,7 @@ TrainingSet BuildTrainingSet(const fs::path& session_dir, const ShapeModel& mode
       if (norm < best) best = norm, set.reference = v;
     }
   }
-  const std::vector<bool> test = HoldOut(n, set.reference, options);
+  const std::vector<bool> test = HeldOutVisemes(n, set.reference, options);
   for (int v = 0; v < n; ++v) {
     set.visemes[v].test = test[v];
     (test[v] ? set.test : set.train).push_back(v);

@@ -51,13 +51,21 @@ struct TrainingViseme {
 
 struct TrainingSet {
   std::string look;
-  Camera camera;                    ///< the calibrated tracking camera (name = the look)
-  CalibrationResult calibration;    ///< of that camera
+  Camera camera;                  ///< the calibrated tracking camera (name = the look)
+  CalibrationResult calibration;  ///< of that camera
   std::vector<CalibrationResult> studio_calibration;  ///< of the session's four views
   std::vector<TrainingViseme> visemes;                ///< in visemes.tsv's order
-  int reference = -1;  ///< index of the reference viseme in `visemes` (never held out)
+  int reference = -1;            ///< index of the reference viseme in `visemes` (never held out)
   std::vector<int> train, test;  ///< indices into `visemes`
 };
+
+/// The held-out visemes of n (section 4.2.1): positions test_offset, test_offset + test_stride,
+/// … of visemes.tsv (the next position when one is the reference), then the next passes
+/// (test_offset + 1, …) while fewer than round(test_fraction × n) are held out; the reference
+/// and at least one other viseme are always trained on. The thesis does not say which 20 % it
+/// held out; visemes.tsv lists the vowels, then each consonant in its contexts, so a stride of
+/// 5 (coprime with the 3 contexts) draws evenly from every class.
+std::vector<bool> HeldOutVisemes(int n, int reference, const TrainingSetOptions& options);
 
 /// Reads SESSION/ and SESSION/tracking/<look>/ and builds the training set of that look.
 /// Shows progress on stderr unless options.quiet. Throws InputError naming the file, line or

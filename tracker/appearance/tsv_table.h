@@ -27,8 +27,7 @@ class TsvTable {
   double Number(std::size_t row, const std::string& column) const;
   long long Integer(std::size_t row, const std::string& column) const;
   /// Throws InputError("<file>:<line>: column '<column>': <what>").
-  [[noreturn]] void Fail(std::size_t row, const std::string& column,
-                         const std::string& what) const;
+  [[noreturn]] void Fail(std::size_t row, const std::string& column, const std::string& what) const;
   const std::string& name() const { return name_; }
 
  private:
