@@ -16,6 +16,9 @@ void AddSpeakerCommands(CLI::App& app);
 /// `plavis model ...`: building and looking at a speaker's shape model.
 void AddModelCommands(CLI::App& app);
 
+/// `plavis appearance build`: the appearance models of a look (tracker/appearance).
+void AddAppearanceCommands(CLI::App& app);
+
 /// `plavis stimuli build|design` and `plavis render`: stimulus sets and trajectory videos.
 void AddStimuliCommands(CLI::App& app);
 

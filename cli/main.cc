@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   // The subcommand table, one entry per module, in layer order.
   plavis::cli::AddAnalyzeCommands(app);
   plavis::cli::AddModelCommands(app);
+  plavis::cli::AddAppearanceCommands(app);
   plavis::cli::AddSpeakerCommands(app);
   plavis::cli::AddStimuliCommands(app);
   plavis::cli::AddExperimentCommands(app);

@@ -167,4 +167,17 @@ void WriteAppearanceFolder(const AppearanceBuild& build, const fs::path& model_d
   out.Commit();
 }
 
+Json BuildAppearanceModels(const fs::path& session, const fs::path& model_dir,
+                           const AppearanceBuildOptions& options) {
+  if (!fs::is_regular_file(model_dir / "model.json")) {
+    throw core::InputError(
+        "--model " + model_dir.string() +
+        ": not a model folder (no model.json; build one with plavis model build)");
+  }
+  core::PrepareOutputParent(model_dir / "appearance" / options.look);
+  AppearanceBuild build = BuildAppearance(session, model_dir, options);
+  WriteAppearanceFolder(build, model_dir);
+  return std::move(build.report);
+}
+
 }  // namespace plavis::tracker

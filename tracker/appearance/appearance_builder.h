@@ -67,6 +67,12 @@ AppearanceBuild BuildAppearance(const std::filesystem::path& session,
 /// and .html, figures/. Throws core::Error when it cannot be written.
 void WriteAppearanceFolder(const AppearanceBuild& build, const std::filesystem::path& model_dir);
 
+/// BuildAppearance, then WriteAppearanceFolder: what `plavis appearance build` runs. Returns
+/// the report (appearance-report.json).
+core::Json BuildAppearanceModels(const std::filesystem::path& session,
+                                 const std::filesystem::path& model_dir,
+                                 const AppearanceBuildOptions& options = {});
+
 /// The report page (figures referenced under figures/).
 std::string RenderAppearanceReport(const AppearanceBuild& build);
 

@@ -54,6 +54,24 @@ void RasteriseTriangle(const TextureSpace& s, const std::array<Eigen::Vector3d, 
   }
 }
 
+/// (u, v) and h_z of `count` texels of one triangle whose vertices project to the homogeneous
+/// a, b, c: h = w0 a + w1 b + w2 c. Kept apart so that the compiler vectorises it.
+void ProjectTexels(const float* __restrict w0, const float* __restrict w1,
+                   const float* __restrict w2, int count, const float* a, const float* b,
+                   const float* c, float* __restrict u, float* __restrict v, float* __restrict z) {
+  const float ax = a[0], ay = a[1], az = a[2], bx = b[0], by = b[1], bz = b[2], cx = c[0],
+              cy = c[1], cz = c[2];
+  for (int x = 0; x < count; ++x) {
+    const float hx = w0[x] * ax + w1[x] * bx + w2[x] * cx;
+    const float hy = w0[x] * ay + w1[x] * by + w2[x] * cy;
+    const float hz = w0[x] * az + w1[x] * bz + w2[x] * cz;
+    const float inverse = 1.f / hz;
+    u[x] = hx * inverse;
+    v[x] = hy * inverse;
+    z[x] = hz;
+  }
+}
+
 }  // namespace
 
 std::string TextureSpaceOptions::Check() const {
@@ -149,7 +167,16 @@ TextureSampler::TextureSampler(const TextureSpace& space, TextureSampling sampli
     : space_(&space),
       sampling_(sampling),
       projected_(3 * static_cast<std::size_t>(space.point_count)),
-      facing_(space.triangles.size()) {}
+      facing_(space.triangles.size()),
+      u_(space.texel_count()),
+      v_(space.texel_count()),
+      z_(space.texel_count()) {
+  for (int t = 0; t < space.texel_count(); ++t) {
+    w0_.push_back(space.weights[3 * t]);
+    w1_.push_back(space.weights[3 * t + 1]);
+    w2_.push_back(space.weights[3 * t + 2]);
+  }
+}
 
 int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points,
                                   const Matrix34& P, const RigidMotion& pose, float* out_rgb,
@@ -186,57 +213,70 @@ int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& 
     facing_[t] = n.dot(centre - a) > 0;
   }
 
-  const int w = image.cols, h = image.rows;
-  const std::size_t step = image.step;
-  const std::uint8_t* pixels = image.data;
-  const bool nearest = sampling_ == TextureSampling::kNearest;
-  int support = 0;
+  // Pass 1 (vectorisable): each texel's projection, perspective-exact since P is linear in
+  // homogeneous coordinates: h = Σ w_k h_k, (u, v) = (h_x, h_y) / h_z, kept with h_z (> 0 in
+  // front of the camera; 0 on a triangle facing away).
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
     const int begin = s.triangle_begin[t], end = s.triangle_begin[t + 1];
     if (!facing_[t]) {
-      std::fill(out_mask + begin, out_mask + end, std::uint8_t{0});
-      std::fill(out_rgb + 3 * begin, out_rgb + 3 * end, 0.f);
+      std::fill(z_.begin() + begin, z_.begin() + end, 0.f);
       continue;
     }
     const float* ha = &projected_[3 * s.triangles[t][0]];
     const float* hb = &projected_[3 * s.triangles[t][1]];
     const float* hc = &projected_[3 * s.triangles[t][2]];
-    for (int texel = begin; texel < end; ++texel) {
-      const float* wt = &s.weights[3 * texel];
-      const float hx = wt[0] * ha[0] + wt[1] * hb[0] + wt[2] * hc[0];
-      const float hy = wt[0] * ha[1] + wt[1] * hb[1] + wt[2] * hc[1];
-      const float hz = wt[0] * ha[2] + wt[1] * hb[2] + wt[2] * hc[2];
-      float* rgb = out_rgb + 3 * texel;
-      out_mask[texel] = 0;
-      rgb[0] = rgb[1] = rgb[2] = 0.f;
-      if (!(hz > 0)) continue;
-      const float u = hx / hz, v = hy / hz;
-      // The support: the nearest pixel is in the image (both modes, so that it does not
-      // depend on the sampling).
-      const float fu = std::floor(u + 0.5f), fv = std::floor(v + 0.5f);
-      if (!(fu >= 0 && fu < w && fv >= 0 && fv < h)) continue;
-      if (nearest) {
-        const std::uint8_t* p = pixels + static_cast<int>(fv) * step + 3 * static_cast<int>(fu);
-        rgb[0] = p[2], rgb[1] = p[1], rgb[2] = p[0];
-      } else {
-        // Within half a pixel of the border the border pixels are repeated.
-        const float cu = std::clamp(u, 0.f, static_cast<float>(w - 1));
-        const float cv = std::clamp(v, 0.f, static_cast<float>(h - 1));
-        const int u0 = std::min(static_cast<int>(cu), w - 1),
-                  v0 = std::min(static_cast<int>(cv), h - 1);
-        const int du = u0 + 1 < w ? 3 : 0;
-        const std::size_t dv = v0 + 1 < h ? step : 0;
-        const float au = cu - u0, av = cv - v0;
-        const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
-                    w11 = au * av;
-        const std::uint8_t* p = pixels + v0 * step + 3 * u0;
-        for (int c = 0; c < 3; ++c) {
-          rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
-        }
+    ProjectTexels(w0_.data() + begin, w1_.data() + begin, w2_.data() + begin, end - begin, ha, hb,
+                  hc, u_.data() + begin, v_.data() + begin, z_.data() + begin);
+  }
+
+  // Pass 2: the support (the nearest pixel is in the image, whatever the sampling, so that
+  // the support does not depend on it) and the image's values there.
+  const int w = image.cols, h = image.rows;
+  const float u_end = w - 0.5f, v_end = h - 0.5f;
+  const std::size_t step = image.step;
+  const std::uint8_t* pixels = image.data;
+  const int texels = s.texel_count();
+  int support = 0;
+  if (sampling_ == TextureSampling::kNearest) {
+    for (int x = 0; x < texels; ++x) {
+      const float u = u_[x], v = v_[x];
+      float* rgb = out_rgb + 3 * x;
+      const bool inside = z_[x] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end;
+      out_mask[x] = inside;
+      if (!inside) {
+        rgb[0] = rgb[1] = rgb[2] = 0.f;
+        continue;
       }
-      out_mask[texel] = 1;
+      // u + 0.5 > 0 here: truncation is the floor.
+      const std::uint8_t* p =
+          pixels + static_cast<int>(v + 0.5f) * step + 3 * static_cast<int>(u + 0.5f);
+      rgb[0] = p[2], rgb[1] = p[1], rgb[2] = p[0];
       ++support;
     }
+    return support;
+  }
+  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
+  for (int x = 0; x < texels; ++x) {
+    float u = u_[x], v = v_[x];
+    float* rgb = out_rgb + 3 * x;
+    const bool inside = z_[x] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end;
+    out_mask[x] = inside;
+    if (!inside) {
+      rgb[0] = rgb[1] = rgb[2] = 0.f;
+      continue;
+    }
+    // Within half a pixel of the border the border pixels are repeated.
+    u = std::min(std::max(u, 0.f), u_max);
+    v = std::min(std::max(v, 0.f), v_max);
+    const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+    const int du = u0 + 1 < w ? 3 : 0;
+    const std::size_t dv = v0 + 1 < h ? step : 0;
+    const float au = u - u0, av = v - v0;
+    const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av, w11 = au * av;
+    const std::uint8_t* p = pixels + v0 * step + 3 * u0;
+    for (int c = 0; c < 3; ++c)
+      rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
+    ++support;
   }
   return support;
 }

@@ -93,6 +93,8 @@ class TextureSampler {
   TextureSampling sampling_;
   std::vector<float> projected_;      // 3 per vertex: homogeneous image coordinates
   std::vector<std::uint8_t> facing_;  // per triangle
+  std::vector<float> w0_, w1_, w2_;   // the texels' weights, one array each (vectorisable)
+  std::vector<float> u_, v_, z_;      // per texel: where it projects, its depth's sign
 };
 
 }  // namespace plavis::tracker
