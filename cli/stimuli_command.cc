@@ -201,6 +201,7 @@ void RunRender(const RenderArgs& args) {
 }
 
 struct RecordArgs {
+  speaker::HeadMotionOptions head_motion;
   std::string model;
   std::string look = "beads";
   speaker::TakeOptions take;
@@ -215,6 +216,8 @@ void RunRecord(const RecordArgs& args) {
   take.Check();
   speaker::RecordingOptions ro;
   ro.natural.look = speaker::ParseLook(args.look, "--look");
+  ro.head_motion = args.head_motion;
+  ro.head_motion.Check();
   core::PrepareOutputParent(args.out);
   const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
   auto person = std::make_shared<const speaker::VirtualSpeaker>();
@@ -304,6 +307,15 @@ void AddSpeakerRecordCommand(CLI::App& speaker) {
                   "Frame rate of the take: ground_truth.tsv and natural.mp4 (Hz)")
       ->capture_default_str();
   rec->add_option("--lead", args->take.lead_s, "Silence before and after the speech (s)")
+      ->capture_default_str();
+  rec->add_option("--head-motion-mm", args->head_motion.translation_mm,
+                  "Head motion over the take: σ of each translation (mm; 0 = head rest)")
+      ->capture_default_str();
+  rec->add_option("--head-motion-deg", args->head_motion.rotation_deg,
+                  "Head motion over the take: σ of each rotation angle (°; 0 = head rest)")
+      ->capture_default_str();
+  rec->add_option("--head-motion-seed", args->head_motion.seed,
+                  "Seed of the head motion (with the token)")
       ->capture_default_str();
   rec->add_flag("--no-video", args->no_video, "Skip natural.mp4 (everything else is written)");
   rec->add_flag("--quiet", args->quiet, "No progress messages");

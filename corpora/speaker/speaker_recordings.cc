@@ -35,6 +35,7 @@ VirtualRecordings::VirtualRecordings(std::shared_ptr<const VirtualSpeaker> speak
       model_(std::move(model)),
       mesh_(std::move(mesh)),
       options_(std::move(options)) {
+  options_.head_motion.Check();
   const auto& world = speaker_->points();
   for (const auto& p : model_->points()) {
     int found = -1;
@@ -69,7 +70,11 @@ Take VirtualRecordings::Record(const std::string& token, double t0_s, int frames
   take.controls = ControlTrack(phones, frames / fps, art);
   take.controls.resize(frames, take.controls.empty() ? TargetOf("rest") : take.controls.back());
   take.postures = ArticulateTrack(*speaker_, take.controls, TokenSeed(options_.seed, token));
-  take.head_poses.assign(frames, tracker::RigidMotion{});
+  std::vector<double> times(frames);
+  for (int k = 0; k < frames; ++k) times[k] = t0_s + k / fps;  // speech time
+  HeadMotionOptions motion = options_.head_motion;
+  motion.seed = TokenSeed(motion.seed, token);
+  take.head_poses = HeadMotion(motion, times);
   if (!with_ground_truth) return take;
   // The world's 3D points in the world frame (as a lab triangulates them).
   std::vector<Eigen::Matrix3Xd> observed;

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "corpora/speaker/head_motion.h"
 #include "corpora/speaker/speaker_video.h"
 #include "corpora/speaker/speech_audio.h"
 #include "corpora/speaker/utterance.h"
@@ -33,7 +34,10 @@ struct RecordingOptions {
   NaturalOptions natural;               ///< the natural video's look (beads or teleconference)
   stimuli::ModelVideoOptions plf;       ///< the point-light face (dense points, thesis view)
   ArticulationOptions articulation;     ///< the world's timing of targets
-  tracker::SmoothingOptions smoothing;  ///< of the ground truth (binomial [1 4 6 4 1] / 16)
+  tracker::SmoothingOptions smoothing;  ///< of the ground truth (binomial [1 2 1] / 4)
+  /// The head's motion over each take (none by default: the head rest). Each token draws its
+  /// own motion from (head_motion.seed, token).
+  HeadMotionOptions head_motion;
   /// Token-to-token variability of the world (the same utterance is never articulated twice
   /// alike); each token draws its own from (seed, token).
   std::uint64_t seed = 20050704;
@@ -43,7 +47,8 @@ struct RecordingOptions {
 struct Take {
   std::vector<Controls> controls;  ///< the world's controls per frame
   std::vector<Posture> postures;   ///< the world's geometry per frame (skull frame)
-  /// The head pose of every frame, X_world = R(r) X_skull + t (identity: the head rest).
+  /// The head pose of every frame, X_world = R(r) X_skull + t (RecordingOptions::head_motion;
+  /// identity with the head rest).
   std::vector<tracker::RigidMotion> head_poses;
   /// The model inverted on the postures' points in the WORLD frame (moved by head_poses),
   /// smoothed: its pose columns are the head pose in the world frame.

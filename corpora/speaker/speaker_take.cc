@@ -67,7 +67,17 @@ core::Json TakeJson(const VirtualRecordings& source, const TakeOptions& options,
   j["speech_duration_s"] = summary.duration_s;
   j["video"] = options.video;
   j["camera"] = {{"name", camera.name}, {"width", camera.width}, {"height", camera.height}};
-  j["head_motion"] = {{"translation_sd_mm", 0.0}, {"rotation_sd_deg", 0.0}};
+  const HeadMotionOptions& motion = ro.head_motion;
+  j["head_motion"] = {
+      {"translation_sd_mm", motion.translation_mm},
+      {"rotation_sd_deg", motion.rotation_deg},
+      {"band_hz", {motion.min_hz, motion.max_hz}},
+      {"components", motion.components},
+      {"pivot_mm", {motion.pivot.x(), motion.pivot.y(), motion.pivot.z()}},
+      {"seed", motion.seed},
+      {"model",
+       "per coordinate: σ √(2/K) Σ cos(2π f_k t + φ_k), f_k uniform in the band, about "
+       "the rest pose; rotations about the pivot (skull frame); docs/SPEAKER.md"}};
   j["seeds"] = {{"articulation", ro.seed},
                 {"camera_noise_and_skin", ro.natural.seed},
                 {"calibration_object", options.calibration_seed}};

@@ -127,6 +127,36 @@ TEST(SpeakerRecord, TheTakeIsFilmedByTheLooksTrackingCameraAtTheTakesRate) {
   EXPECT_EQ(image.height, 576);
 }
 
+TEST(SpeakerRecord, HeadMotionOptionsReachTheGroundTruthAndTakeJson) {
+  // σ = 2 mm per axis over the 1.3 s take: the ground truth's tx moves by more than 0.5 mm
+  // (with the head rest it stays within 0.25 mm, head_motion_test.cc); without video.
+  testing::TempDir dir;
+  const fs::path take = dir / "take";
+  const auto r = testing::RunPlavis(
+      "speaker record aba --quiet --no-video --head-motion-mm 2 --head-motion-deg 1 --out '" +
+      take.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(take / "natural.mp4"));
+  std::ifstream j(take / "take.json");
+  const json meta = json::parse(j);
+  EXPECT_EQ(meta["head_motion"]["translation_sd_mm"], 2.0);
+  EXPECT_EQ(meta["head_motion"]["rotation_sd_deg"], 1.0);
+  EXPECT_EQ(meta["video"], false);
+  const auto gt = ReadTsv(take / "ground_truth.tsv");
+  ASSERT_EQ(gt[0][9], "tx");
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t i = 1; i < gt.size(); ++i) {
+    lo = std::min(lo, Number(gt[i][9]));
+    hi = std::max(hi, Number(gt[i][9]));
+  }
+  EXPECT_GT(hi - lo, 0.5);
+  const auto bad = testing::RunPlavis("speaker record aba --quiet --head-motion-deg 30 --out '" +
+                                      (dir / "bad").string() + "'");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--head-motion-deg"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
 TEST(SpeakerRecord, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   testing::TempDir dir;
   const std::string out = " --quiet --out '" + (dir / "take").string() + "'";
