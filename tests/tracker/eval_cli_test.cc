@@ -85,7 +85,7 @@ TEST_F(EvaluateCommand, RejectsMismatchesNamingTheFilesAndWritesNothing) {
           Path("jaw.tsv") + " --labels " + Path("x.TextGrid") + " --out " + Path("out"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("x.TextGrid: the labels of tier 'phones' cover 0.000-0.200 s, but the "
-                       "video runs from 0.000 to 0.380 s"),
+                       "video runs from 0.000 to 0.380 s (beyond"),
             std::string::npos)
       << r.err;
   r = run("evaluate --truth " + Path("truth.tsv") + " --model " + Path("M") + " --track jaw" +

@@ -112,6 +112,12 @@ TEST(Evaluation, SamplesAtTheAcousticCentresAndBuildsTheTrees) {
   EXPECT_NEAR(even["rms_mm"]["median"].get<double>(), r, 1e-12);  // every centre is offset
   EXPECT_EQ(even["vowels"]["samples"], 2);
   EXPECT_EQ(even["consonants"]["samples"], 2);
+  EXPECT_EQ(even["per_phoneme"]["b"]["samples"], 2);
+  EXPECT_NEAR(even["per_phoneme"]["i"]["rms_mm"]["max"].get<double>(), r, 1e-12);
+  // The neutral posture at [i] (frame 6): Δα = (1.2, −0.6), da + 2db = 0 → 6 √0.1275.
+  EXPECT_NEAR(
+      e["neutral"]["acoustic_centres"]["per_phoneme"]["i"]["rms_mm"]["median"].get<double>(),
+      6 * std::sqrt(0.1275), 1e-12);
   // Vowel tree of the truth: one sample of [a] (frame 2) and one of [i] (frame 6): D = the
   // distance of the postures, Δα = (0.8, −0.4): √(24 · 0.64 + 6 · 0.16) = √16.32; ward.D2
   // merges two singletons at their distance.

@@ -30,10 +30,20 @@ std::vector<PhoneSample> SampleAcousticCentres(const corpora::TextGrid& grid,
   const double t0 = trajectory.frames.front().time_s;
   const double t_last = trajectory.frames.back().time_s;
   constexpr double kCover = 1e-3;  // s
-  if (tier->xmin > t0 + kCover || tier->xmax < t_last - kCover) {
+  const bool silent_start =
+      !tier->intervals.empty() && IsSilenceLabel(tier->intervals.front().text);
+  const bool silent_end = !tier->intervals.empty() && IsSilenceLabel(tier->intervals.back().text);
+  const double before = tier->xmin - t0, after = t_last - tier->xmax;
+  const bool start_ok =
+      before <= kCover || (silent_start && before <= options.max_silent_margin_s + kCover);
+  const bool end_ok =
+      after <= kCover || (silent_end && after <= options.max_silent_margin_s + kCover);
+  if (!start_ok || !end_ok) {
     throw core::InputError(core::Format(
-        "%s: the labels of tier '%s' cover %.3f-%.3f s, but the video runs from %.3f to %.3f s",
-        where.c_str(), options.tier.c_str(), tier->xmin, tier->xmax, t0, t_last));
+        "%s: the labels of tier '%s' cover %.3f-%.3f s, but the video runs from %.3f to %.3f s "
+        "(beyond the labels: at most %g s, next to a silent first or last interval)",
+        where.c_str(), options.tier.c_str(), tier->xmin, tier->xmax, t0, t_last,
+        options.max_silent_margin_s));
   }
   const int n = static_cast<int>(trajectory.frames.size());
   const double fps = n > 1 ? trajectory.FrameRate() : 0;

@@ -14,6 +14,10 @@ namespace plavis::tracker {
 
 struct AcousticCentreOptions {
   std::string tier = "phones";  ///< the interval tier of phoneme labels (SAMPA)
+  /// How far the video may run beyond the labels, on a side where the tier's first or last
+  /// interval is a silence (the unlabelled margin continues it): `plavis speaker record`'s
+  /// takes film `--lead` (0.25 s) of silence before and after the labelled speech.
+  double max_silent_margin_s = 1.0;
 };
 
 /// One phone of the labels, sampled at its acoustic centre.
@@ -32,7 +36,8 @@ struct PhoneSample {
 /// the trajectory's span (by more than half a frame) are left out.
 /// Throws core::InputError naming `source` when the tier is missing or not an interval tier,
 /// a label is not a phoneme (its interval number and text), or the tier does not cover the
-/// trajectory: [tier.xmin, tier.xmax] must contain [t_0, t_last] (within 1 ms).
+/// trajectory: [tier.xmin, tier.xmax] must contain [t_0, t_last] (within 1 ms), except for at
+/// most max_silent_margin_s on a side whose end interval is a silence.
 std::vector<PhoneSample> SampleAcousticCentres(const corpora::TextGrid& grid,
                                                std::string_view source,
                                                const Trajectory& trajectory,

@@ -110,10 +110,29 @@ SampleFrames FramesOf(const std::vector<PhoneSample>& phones) {
   return f;
 }
 
-Json CentresJson(const FrameSeries& s, const SampleFrames& f) {
+/// At the centres: all phones, vowels, consonants, and each phoneme (labels' order).
+Json CentresJson(const FrameSeries& s, const SampleFrames& f,
+                 const std::vector<PhoneSample>& phones) {
   Json j = ErrorSummary(s, &f.all);
   j["vowels"] = ErrorSummary(s, &f.vowels);
   j["consonants"] = ErrorSummary(s, &f.consonants);
+  std::vector<std::string> order;
+  std::vector<std::vector<int>> frames;
+  for (const PhoneSample& p : phones) {
+    const auto it = std::find(order.begin(), order.end(), p.phone);
+    if (it == order.end()) {
+      order.push_back(p.phone);
+      frames.push_back({p.frame});
+    } else {
+      frames[static_cast<std::size_t>(it - order.begin())].push_back(p.frame);
+    }
+  }
+  Json per = Json::object();
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Json e = ErrorSummary(s, &frames[i]);
+    per[order[i]] = {{"samples", e["samples"]}, {"rms_mm", e["rms_mm"]}, {"lip_mm", e["lip_mm"]}};
+  }
+  j["per_phoneme"] = per;
   return j;
 }
 
@@ -125,7 +144,7 @@ Json PerFrame(const FrameSeries& s) {
 }
 
 Json TrackJson(const Context& c, const NamedTrajectory& track, const FrameSeries& s,
-               const std::optional<SampleFrames>& samples) {
+               const std::optional<SampleFrames>& samples, const std::vector<PhoneSample>& phones) {
   Json j;
   j["file"] = track.file;
   j["frames"] = track.trajectory.frames.size();
@@ -149,7 +168,7 @@ Json TrackJson(const Context& c, const NamedTrajectory& track, const FrameSeries
   j["pose"] = {{"translation_mm", SummaryStats(s.translation)},
                {"rotation_deg", SummaryStats(s.rotation)},
                {"world_rms_mm", SummaryStats(s.world_rms)}};
-  if (samples) j["acoustic_centres"] = CentresJson(s, *samples);
+  if (samples) j["acoustic_centres"] = CentresJson(s, *samples, phones);
   j["per_frame"] = PerFrame(s);
   return j;
 }
@@ -186,6 +205,49 @@ void AddTrees(Json& trees, const std::string& name, const std::vector<Eigen::Vec
         labels, sampled, vowels ? options.vowel_classes : options.consonant_classes);
     trees[vowels ? "vowels" : "consonants"][name] = tree ? TreeJson(*tree) : Json(nullptr);
   }
+}
+
+Json TruthJson(const Context& c, const NamedTrajectory& named) {
+  const Trajectory& truth = named.trajectory;
+  const double fps = truth.frames.size() > 1 ? truth.FrameRate() : 0;
+  Json j = {{"file", named.file}, {"frames", truth.frames.size()}, {"fps", Number(fps)}};
+  std::vector<double> times;
+  for (const auto& f : truth.frames) times.push_back(f.time_s);
+  j["per_frame"]["time_s"] = times;
+  for (int d = 0; d < 4; ++d) {
+    std::vector<double> v;
+    for (const auto& l : c.truth_lips) v.push_back(l[d]);
+    j["per_frame"][kLipDescriptorKeys[d]] = v;
+  }
+  return j;
+}
+
+Json ModelJson(const Context& c, const std::string& folder) {
+  const char* keys[6] = {"corner_right", "corner_left", "inner_upper",
+                         "inner_lower",  "upper_front", "lower_front"};
+  Json landmarks;
+  for (int k = 0; k < 6; ++k) landmarks[keys[k]] = c.lips.names[static_cast<std::size_t>(k)];
+  return {{"folder", folder}, {"points", c.model.point_count()}, {"lip_landmarks", landmarks}};
+}
+
+Json LabelsJson(const EvaluationInput& input, const EvaluationOptions& options) {
+  if (!input.labels_file) return nullptr;
+  Json labels = {{"file", *input.labels_file}, {"tier", options.centres.tier}};
+  Json phones = Json::array(), intervals = Json::array();
+  for (const PhoneSample& p : input.phones) {
+    phones.push_back({{"phone", p.phone},
+                      {"vowel", p.vowel},
+                      {"start_s", p.start_s},
+                      {"end_s", p.end_s},
+                      {"centre_s", p.centre_s},
+                      {"frame", p.frame}});
+  }
+  for (const auto& i : input.intervals) {
+    intervals.push_back({{"start_s", i.start_s}, {"end_s", i.end_s}, {"text", i.text}});
+  }
+  labels["phones"] = phones;
+  labels["intervals"] = intervals;
+  return labels;
 }
 
 void CheckAgainstTruth(const NamedTrajectory& track, const NamedTrajectory& truth) {
@@ -251,34 +313,16 @@ Json Evaluate(const ShapeModel& model, const EvaluationInput& input,
 
   Json j;
   j["format"] = "plavis-evaluation-1";
-  const Trajectory& truth = input.truth.trajectory;
-  const double fps = truth.frames.size() > 1 ? truth.FrameRate() : 0;
-  Json truth_json = {
-      {"file", input.truth.file}, {"frames", truth.frames.size()}, {"fps", Number(fps)}};
-  std::vector<double> times;
-  for (const auto& f : truth.frames) times.push_back(f.time_s);
-  truth_json["per_frame"]["time_s"] = times;
-  for (int d = 0; d < 4; ++d) {
-    std::vector<double> v;
-    for (const auto& l : c.truth_lips) v.push_back(l[d]);
-    truth_json["per_frame"][kLipDescriptorKeys[d]] = v;
-  }
-  j["truth"] = truth_json;
-  const char* landmark_keys[6] = {"corner_right", "corner_left", "inner_upper",
-                                  "inner_lower",  "upper_front", "lower_front"};
-  Json landmarks;
-  for (int k = 0; k < 6; ++k)
-    landmarks[landmark_keys[k]] = c.lips.names[static_cast<std::size_t>(k)];
-  j["model"] = {{"folder", input.model_folder},
-                {"points", model.point_count()},
-                {"lip_landmarks", landmarks}};
-
+  j["truth"] = TruthJson(c, input.truth);
+  j["model"] = ModelJson(c, input.model_folder);
   // The neutral posture (α = 0, the tracker's start) with the truth's head pose.
-  Trajectory neutral = truth;
+  Trajectory neutral = input.truth.trajectory;
   for (auto& f : neutral.frames) f.alpha.setZero();
   const FrameSeries neutral_series = Compute(c, neutral);
   Json neutral_json = ErrorSummary(neutral_series, nullptr);
-  if (samples) neutral_json["acoustic_centres"] = CentresJson(neutral_series, *samples);
+  if (samples) {
+    neutral_json["acoustic_centres"] = CentresJson(neutral_series, *samples, input.phones);
+  }
   neutral_json["per_frame"] = {{"rms_mm", neutral_series.rms}};
   j["neutral"] = neutral_json;
   j["modelling"] = input.modelling_error_mm.empty()
@@ -287,32 +331,14 @@ Json Evaluate(const ShapeModel& model, const EvaluationInput& input,
                               {"rms_mm", SummaryStats(input.modelling_error_mm)},
                               {"values", input.modelling_error_mm}};
 
-  Json labels = nullptr;
-  if (input.labels_file) {
-    labels = {{"file", *input.labels_file}, {"tier", options.centres.tier}};
-    Json phones = Json::array(), intervals = Json::array();
-    for (const PhoneSample& p : input.phones) {
-      phones.push_back({{"phone", p.phone},
-                        {"vowel", p.vowel},
-                        {"start_s", p.start_s},
-                        {"end_s", p.end_s},
-                        {"centre_s", p.centre_s},
-                        {"frame", p.frame}});
-    }
-    for (const auto& i : input.intervals) {
-      intervals.push_back({{"start_s", i.start_s}, {"end_s", i.end_s}, {"text", i.text}});
-    }
-    labels["phones"] = phones;
-    labels["intervals"] = intervals;
-  }
-  j["labels"] = labels;
+  j["labels"] = LabelsJson(input, options);
 
   Json tracks = Json::object();
   Json trees = Json::object();
   if (samples) AddTrees(trees, "truth", c.postures, input.phones, options);
   for (const auto& t : input.tracks) {
     const FrameSeries s = Compute(c, t.trajectory);
-    tracks[t.name] = TrackJson(c, t, s, samples);
+    tracks[t.name] = TrackJson(c, t, s, samples, input.phones);
     if (samples) AddTrees(trees, t.name, s.postures, input.phones, options);
   }
   j["tracks"] = tracks;
