@@ -157,6 +157,54 @@ void NelderMead::Centroid() {
   centroid_ /= n_;
 }
 
+bool NelderMead::Iterate(CostFunctionRef cost, NelderMeadResult& result) {
+  const double rho = options_.reflection, chi = options_.expansion;
+  const double gamma = options_.contraction;
+  const int worst = order_[n_];
+  const double f1 = values_[order_[0]], fn = values_[order_[n_ - 1]], fw = values_[worst];
+  Centroid();
+  reflected_ = (1 + rho) * centroid_ - rho * vertices_.col(worst);  // eq. 3.11
+  double fr = 0;
+  if (!Evaluate(cost, reflected_, &fr)) return false;
+  if (f1 <= fr && fr < fn) {  // step 3: accept the reflection
+    vertices_.col(worst) = reflected_;
+    values_[worst] = fr;
+    ++result.reflections;
+  } else if (fr < f1) {                                   // step 4: expansion
+    trial_ = centroid_ + chi * (reflected_ - centroid_);  // eq. 3.12
+    double fe = 0;
+    if (!Evaluate(cost, trial_, &fe)) {
+      pending_reflection_ = true;  // x_r is better than every vertex: the result
+      pending_f_ = fr;
+      return false;
+    }
+    const bool expanded = fe < fr;
+    vertices_.col(worst) = expanded ? trial_ : reflected_;
+    values_[worst] = expanded ? fe : fr;
+    ++(expanded ? result.expansions : result.reflections);
+  } else {  // step 5: contraction, outside (ε_n ≤ ε_r < ε_{n+1}) or inside (ε_r ≥ ε_{n+1})
+    const bool outside = fr < fw;
+    if (outside) {
+      trial_ = centroid_ + gamma * (reflected_ - centroid_);  // eq. 3.13
+    } else {
+      trial_ = centroid_ - gamma * (centroid_ - vertices_.col(worst));  // eq. 3.14
+    }
+    double fc = 0;
+    if (!Evaluate(cost, trial_, &fc)) return false;
+    if (!(outside ? fc <= fr : fc < fw)) {  // step 6: shrink towards the best vertex
+      ShrinkAndSort(cost);
+      if (out_of_budget_) return false;
+      ++result.shrinks;
+      return true;
+    }
+    vertices_.col(worst) = trial_;
+    values_[worst] = fc;
+    ++(outside ? result.outside_contractions : result.inside_contractions);
+  }
+  InsertAccepted(worst);
+  return true;
+}
+
 NelderMeadResult NelderMead::Minimize(CostFunctionRef cost,
                                       const Eigen::Ref<const Eigen::VectorXd>& start) {
   if (start.size() != n_) {
@@ -166,6 +214,7 @@ NelderMeadResult NelderMead::Minimize(CostFunctionRef cost,
   NelderMeadResult result;
   evaluations_ = 0;
   out_of_budget_ = false;
+  pending_reflection_ = false;
   // The initial simplex (max_evaluations ≥ n + 1 was checked).
   for (int j = 0; j <= n_; ++j) {
     vertices_.col(j) = start;
@@ -175,74 +224,19 @@ NelderMeadResult NelderMead::Minimize(CostFunctionRef cost,
     order_[static_cast<std::size_t>(j)] = j;
   }
   SortInitial();
-
-  const double rho = options_.reflection, chi = options_.expansion;
-  const double gamma = options_.contraction;
-  bool converged = false;
-  bool pending = false;  // an expansion abandoned after a reflection better than every vertex
-  double pending_f = 0;
+  // Steps 1-2 (ordering is kept by Iterate) and 3-6 until a stopping rule holds.
+  result.stop = NelderMeadStop::kMaxEvaluations;
   while (true) {
     if (Converged()) {
-      converged = true;
+      result.stop = NelderMeadStop::kConverged;
       break;
     }
-    if (evaluations_ >= options_.max_evaluations) break;
-    const int worst = order_[n_];
-    const double f1 = values_[order_[0]], fn = values_[order_[n_ - 1]], fw = values_[worst];
-    Centroid();
-    reflected_ = (1 + rho) * centroid_ - rho * vertices_.col(worst);  // eq. 3.11
-    double fr = 0;
-    if (!Evaluate(cost, reflected_, &fr)) break;
-    if (f1 <= fr && fr < fn) {  // step 3: accept the reflection
-      vertices_.col(worst) = reflected_;
-      values_[worst] = fr;
-      ++result.reflections;
-    } else if (fr < f1) {                                   // step 4: expansion
-      trial_ = centroid_ + chi * (reflected_ - centroid_);  // eq. 3.12
-      double fe = 0;
-      if (!Evaluate(cost, trial_, &fe)) {
-        pending = true;
-        pending_f = fr;
-        break;
-      }
-      const bool expanded = fe < fr;
-      vertices_.col(worst) = expanded ? trial_ : reflected_;
-      values_[worst] = expanded ? fe : fr;
-      ++(expanded ? result.expansions : result.reflections);
-    } else {  // step 5: contraction, outside (ε_n ≤ ε_r < ε_{n+1}) or inside (ε_r ≥ ε_{n+1})
-      const bool outside = fr < fw;
-      if (outside) {
-        trial_ = centroid_ + gamma * (reflected_ - centroid_);  // eq. 3.13
-      } else {
-        trial_ = centroid_ - gamma * (centroid_ - vertices_.col(worst));  // eq. 3.14
-      }
-      double fc = 0;
-      if (!Evaluate(cost, trial_, &fc)) break;
-      if (outside ? fc <= fr : fc < fw) {
-        vertices_.col(worst) = trial_;
-        values_[worst] = fc;
-        ++(outside ? result.outside_contractions : result.inside_contractions);
-      } else {  // step 6: shrink towards the best vertex
-        ShrinkAndSort(cost);
-        if (out_of_budget_) break;
-        ++result.shrinks;
-        ++result.iterations;
-        continue;
-      }
-    }
-    InsertAccepted(worst);
+    if (evaluations_ >= options_.max_evaluations || !Iterate(cost, result)) break;
     ++result.iterations;
   }
-
-  result.stop = converged ? NelderMeadStop::kConverged : NelderMeadStop::kMaxEvaluations;
   result.evaluations = evaluations_;
-  if (pending) {
-    result.x = reflected_;
-    result.f = pending_f;
-  } else {
-    result.x = vertices_.col(order_[0]);
-    result.f = values_[order_[0]];
-  }
+  result.x = pending_reflection_ ? reflected_ : Eigen::VectorXd(vertices_.col(order_[0]));
+  result.f = pending_reflection_ ? pending_f_ : values_[order_[0]];
   return result;
 }
 

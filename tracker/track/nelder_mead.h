@@ -137,6 +137,8 @@ class NelderMead {
 
  private:
   bool Evaluate(CostFunctionRef cost, const Eigen::VectorXd& x, double* f);
+  /// Steps 3-6 of one iteration on the ordered simplex; false when the budget ran out in it.
+  bool Iterate(CostFunctionRef cost, NelderMeadResult& result);
   void SortInitial();
   void InsertAccepted(int slot);
   void ShrinkAndSort(CostFunctionRef cost);
@@ -152,6 +154,8 @@ class NelderMead {
   Eigen::VectorXd centroid_, reflected_, trial_;
   int evaluations_ = 0;
   bool out_of_budget_ = false;
+  bool pending_reflection_ = false;  // an expansion abandoned after an improving reflection
+  double pending_f_ = 0;
 };
 
 }  // namespace plavis::tracker
