@@ -18,6 +18,7 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
   libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
   libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
+  libopencv-dev                                           # the tracker: video decoding, images, filtering (OpenCV 4.6)
   ffmpeg                                                  # ffprobe: tests check files independently
   libsqlite3-dev                                          # the experiment's response store
   libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the experiment's HTTP server (+ its pkg-config deps)
