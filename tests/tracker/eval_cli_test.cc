@@ -97,3 +97,42 @@ TEST_F(EvaluateCommand, RejectsMismatchesNamingTheFilesAndWritesNothing) {
 
 }  // namespace
 }  // namespace plavis::tracker
+
+namespace plavis::tracker {
+namespace {
+
+// End to end on the virtual speaker (about 9 s): a take of [aba] recorded with a model built
+// from the studio, its ground truth evaluated as a track against itself with the take's own
+// labels, whose tier covers the speech only (the take films 0.25 s of silence before and
+// after it: accepted as unlabelled silence).
+TEST(EvaluateCommandOnATake, AcceptsTheTakesLabelsAndMeasuresTheWorldsLips) {
+  testing::TempDir dir;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(testing::RunPlavis("speaker synth --out " + d + "/S --quiet").exit_code, 0);
+  ASSERT_EQ(testing::RunPlavis("model build " + d + "/S --out " + d + "/M --quiet").exit_code, 0);
+  ASSERT_EQ(testing::RunPlavis("speaker record aba --model " + d + "/M --out " + d + "/T --quiet")
+                .exit_code,
+            0);
+  const auto r = testing::RunPlavis("evaluate --truth " + d + "/T/ground_truth.tsv --model " + d +
+                                    "/M --track self=" + d + "/T/ground_truth.tsv --labels " + d +
+                                    "/T/speech.TextGrid --out " + d + "/E --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const core::Json e = core::Json::parse(r.out);
+  EXPECT_EQ(e["tracks"]["self"]["rms_mm"]["max"].get<double>(), 0);
+  EXPECT_EQ(e["model"]["lip_landmarks"]["corner_right"], "lip_outer_00");  // corpora/speaker
+  EXPECT_EQ(e["model"]["lip_landmarks"]["inner_upper"], "lip_inner_03");
+  EXPECT_EQ(e["model"]["lip_landmarks"]["inner_lower"], "lip_inner_09");
+  const core::Json& phones = e["labels"]["phones"];
+  ASSERT_EQ(phones.size(), 3u);  // a b a
+  const core::Json& lips = e["truth"]["per_frame"];
+  // SPEC §7: mouth width about 50 mm at rest (the take starts at rest), opening about 20 mm
+  // on [a] (the world: 18.2 mm, TRAJECTORIES.md) and 0 for [b] (the world's lips touch; the
+  // model's worst viseme error is 0.81 mm RMS and B′ is the difference of two points).
+  EXPECT_NEAR(lips["A"][0].get<double>(), 50, 5);
+  EXPECT_GT(lips["B"][phones[0]["frame"].get<int>()].get<double>(), 12);
+  EXPECT_LT(lips["B"][phones[1]["frame"].get<int>()].get<double>(), 2);
+  EXPECT_GT(e["neutral"]["rms_mm"]["median"].get<double>(), 1);
+}
+
+}  // namespace
+}  // namespace plavis::tracker
