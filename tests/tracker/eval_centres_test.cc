@@ -74,14 +74,16 @@ std::string Error(const std::string& tier, double xmax, const std::string& inter
 }
 
 TEST(AcousticCentres, LabelsMustCoverTheVideoAndBePhonemes) {
-  // 40 frames run to 0.78 s, the labels to 0.72 s: allowed after the final silence '_' (the
-  // takes' --lead), up to 1 s; not after a phone, nor 1.26 s beyond (100 frames: 1.98 s).
+  // 40 frames run to 0.78 s, the labels to 0.72 s: 0.06 s outside the labels is allowed (up to
+  // 1 s on each side: the takes' --lead before and after their WAV), after a silence or a
+  // phone alike; 100 frames (to 1.98 s, 1.26 s beyond) are not.
   EXPECT_EQ(Error("phones", 0.72, kAbai, 6, 40), "no error");
   const std::string tail = "0\n0.36\n\"a\"\n0.36\n0.72\n\"i\"\n";
-  EXPECT_EQ(Error("phones", 0.72, tail, 2, 40),
+  EXPECT_EQ(Error("phones", 0.72, tail, 2, 40), "no error");
+  EXPECT_EQ(Error("phones", 0.72, tail, 2, 100),
             "x.TextGrid: the labels of tier 'phones' cover 0.000-0.720 s, but the video runs "
-            "from 0.000 to 0.780 s (beyond the labels: at most 1 s, next to a silent first or "
-            "last interval)");
+            "from 0.000 to 1.980 s (at most 1 s of the video may lie outside the labels on each "
+            "side)");
   EXPECT_NE(Error("phones", 0.72, kAbai, 6, 100).find("cover 0.000-0.720 s"), std::string::npos);
   EXPECT_EQ(Error("words", 0.72, kAbai, 6, 35),
             "x.TextGrid: no interval tier 'phones' (tiers: 'words')");

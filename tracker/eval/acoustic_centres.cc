@@ -30,18 +30,14 @@ std::vector<PhoneSample> SampleAcousticCentres(const corpora::TextGrid& grid,
   const double t0 = trajectory.frames.front().time_s;
   const double t_last = trajectory.frames.back().time_s;
   constexpr double kCover = 1e-3;  // s
-  const bool silent_start =
-      !tier->intervals.empty() && IsSilenceLabel(tier->intervals.front().text);
-  const bool silent_end = !tier->intervals.empty() && IsSilenceLabel(tier->intervals.back().text);
+  // Outside the tier's extent nothing was recorded (a take films --lead of silence before its
+  // WAV starts and after it ends): up to max_silent_margin_s of it on each side is accepted.
   const double before = tier->xmin - t0, after = t_last - tier->xmax;
-  const bool start_ok =
-      before <= kCover || (silent_start && before <= options.max_silent_margin_s + kCover);
-  const bool end_ok =
-      after <= kCover || (silent_end && after <= options.max_silent_margin_s + kCover);
-  if (!start_ok || !end_ok) {
+  if (before > options.max_silent_margin_s + kCover ||
+      after > options.max_silent_margin_s + kCover) {
     throw core::InputError(core::Format(
         "%s: the labels of tier '%s' cover %.3f-%.3f s, but the video runs from %.3f to %.3f s "
-        "(beyond the labels: at most %g s, next to a silent first or last interval)",
+        "(at most %g s of the video may lie outside the labels on each side)",
         where.c_str(), options.tier.c_str(), tier->xmin, tier->xmax, t0, t_last,
         options.max_silent_margin_s));
   }

@@ -14,9 +14,9 @@ namespace plavis::tracker {
 
 struct AcousticCentreOptions {
   std::string tier = "phones";  ///< the interval tier of phoneme labels (SAMPA)
-  /// How far the video may run beyond the labels, on a side where the tier's first or last
-  /// interval is a silence (the unlabelled margin continues it): `plavis speaker record`'s
-  /// takes film `--lead` (0.25 s) of silence before and after the labelled speech.
+  /// How far the video may run beyond the tier's extent on each side (nothing was recorded
+  /// there): `plavis speaker record`'s takes film `--lead` (0.25 s) before their WAV starts and
+  /// after it ends.
   double max_silent_margin_s = 1.0;
 };
 
@@ -37,7 +37,7 @@ struct PhoneSample {
 /// Throws core::InputError naming `source` when the tier is missing or not an interval tier,
 /// a label is not a phoneme (its interval number and text), or the tier does not cover the
 /// trajectory: [tier.xmin, tier.xmax] must contain [t_0, t_last] (within 1 ms), except for at
-/// most max_silent_margin_s on a side whose end interval is a silence.
+/// most max_silent_margin_s on each side.
 std::vector<PhoneSample> SampleAcousticCentres(const corpora::TextGrid& grid,
                                                std::string_view source,
                                                const Trajectory& trajectory,
