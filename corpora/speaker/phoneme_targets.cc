@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "core/error.h"
@@ -36,14 +37,33 @@ const std::map<std::string, Controls, std::less<>>& VowelTable() {
       {"e~", {8.5, -0.6, -0.3, 0, -0.8, 1.2, 0.1, 0.0}},
       {"o~", {6.5, -0.4, 0.85, 0.5, 0, -0.4, 0.2, -3.2}},
       {"9~", {8.0, -0.8, 0.5, 0, -0.5, 0.4, 0.0, -0.8}},
+      // Added for running speech (SPEC.md 7). The schwa [@] of French is a front rounded mid
+      // vowel, between [2] and [9] (Fougeron & Smith 1993): their mean, a little less rounded.
+      {"@", {6.5, 0.2, 0.6, 0, 0.0, 0.5, 0.1, -0.4}},
+      // The semi-vowels [j w H] are the vowels [i u y] made closer: the jaw higher (2 ° less,
+      // at least 1 °), the spreading or rounding a little stronger, the lips more protruded
+      // for the rounded ones.
+      {"j", {1.5, 1.0, -1.0, 0, 0.5, 0.8, 0.3, 0.4}},
+      {"w", {1.2, 1.2, 1.0, 1.0, 0.2, -1.0, 0.0, 1.3}},
+      {"H", {1.2, 1.4, 1.0, 1.5, 0.6, -0.4, 0.1, 2.4}},
   };
   return t;
 }
 
+// The 14 vowels and 18 consonants of the model's corpus (thesis section 1.5) ...
 const std::vector<std::string> kVowels = {"i", "e", "E", "a",  "o",  "O",  "u",
                                           "y", "2", "9", "a~", "e~", "o~", "9~"};
 const std::vector<std::string> kConsonants = {"p", "t", "k", "b", "d", "g", "f", "v", "s",
                                               "z", "S", "Z", "R", "l", "m", "n", "D", "T"};
+// ... and what else running speech needs (every phoneme espeak-ng's French voice produces,
+// speech_audio.cc): the schwa, the semi-vowels, the palatal and velar nasals.
+const std::vector<std::string> kSpeechVowels = {"@"};
+const std::vector<std::string> kSemivowels = {"j", "w", "H"};
+const std::vector<std::string> kSpeechConsonants = {"J", "N"};
+
+bool Contains(const std::vector<std::string>& list, std::string_view label) {
+  return std::find(list.begin(), list.end(), label) != list.end();
+}
 
 // The smile is not phonetic: the speaker smiled on some tokens (thesis fig. 1.5).
 const std::map<std::string, double, std::less<>>& Smiles() {
@@ -115,6 +135,15 @@ Controls Consonant(const Controls& v, char c) {
       k.lip_rounding = 0.9 * v.lip_rounding;
       k.jaw_protrusion_mm = 0.3 + 0.5 * v.jaw_protrusion_mm;
       break;
+    case 'J':  // palatal nasal: like [n] (SPEC.md 7), the tongue body up: jaw a little higher,
+               // lips a little spread (an [i]-like release)
+      k.jaw_open_deg = 2.4 + 0.25 * v.jaw_open_deg;
+      k.lip_rounding = 0.8 * v.lip_rounding - 0.1;
+      k.jaw_protrusion_mm = 0.3 + 0.5 * v.jaw_protrusion_mm;
+      break;
+    case 'N':  // velar nasal: like [g], the jaw following the vowel
+      k.jaw_open_deg = 0.6 + 0.8 * v.jaw_open_deg;
+      break;
     case 'l':
       k.jaw_open_deg = 3.0 + 0.4 * v.jaw_open_deg;
       k.lip_rounding = 0.9 * v.lip_rounding;
@@ -169,7 +198,11 @@ Controls Consonant(const Controls& v, char c) {
     case 'm':
     case 'n':
     case 'l':
+    case 'J':
       k.larynx_mm = v.larynx_mm - 1.6;
+      break;
+    case 'N':  // velar (raises, as [g]) and nasal (lowers, as [n])
+      k.larynx_mm = v.larynx_mm + 0.8;
       break;
     default:
       break;
@@ -183,7 +216,10 @@ std::string KnownList() {
   for (const auto& v : kVowels) s += " " + v;
   s += "; consonants";
   for (const auto& c : kConsonants) s += " " + c;
-  s += " (in symmetric VCV, e.g. 'aba', 'ufu', 'a~pa~'); silent postures rest, preph";
+  s += " (in symmetric VCV, e.g. 'aba', 'ufu', 'a~pa~'); in running speech also";
+  for (const auto* list : {&kSpeechVowels, &kSemivowels, &kSpeechConsonants})
+    for (const auto& p : *list) s += " " + p;
+  s += " (VCV: e.g. 'aJa', '@N@'); silent postures rest, preph";
   return s;
 }
 
@@ -193,9 +229,28 @@ const std::vector<std::string>& KnownPhonemes() {
   static const std::vector<std::string> all = [] {
     std::vector<std::string> v = kVowels;
     v.insert(v.end(), kConsonants.begin(), kConsonants.end());
+    for (const auto* list : {&kSpeechVowels, &kSemivowels, &kSpeechConsonants})
+      v.insert(v.end(), list->begin(), list->end());
     return v;
   }();
   return all;
+}
+
+std::optional<PhonemeClass> ClassOf(std::string_view phoneme) {
+  if (Contains(kVowels, phoneme) || Contains(kSpeechVowels, phoneme)) return PhonemeClass::kVowel;
+  if (Contains(kSemivowels, phoneme)) return PhonemeClass::kSemivowel;
+  if (Contains(kConsonants, phoneme) || Contains(kSpeechConsonants, phoneme))
+    return PhonemeClass::kConsonant;
+  return std::nullopt;
+}
+
+std::string ContextVowel(std::string_view phoneme) {
+  if (phoneme == "j") return "i";
+  if (phoneme == "w") return "u";
+  if (phoneme == "H") return "y";
+  if (ClassOf(phoneme) == PhonemeClass::kVowel) return std::string(phoneme);
+  throw core::InputError("ContextVowel: '" + std::string(phoneme) +
+                         "' is neither a vowel nor a semi-vowel");
 }
 
 Controls TargetOf(std::string_view viseme) {
@@ -204,15 +259,16 @@ Controls TargetOf(std::string_view viseme) {
   const auto& vowels = VowelTable();
   if (const auto it = vowels.find(viseme); it != vowels.end()) return it->second;
   // Symmetric VCV: V C V with the same vowel on both sides.
-  for (const auto& v : kVowels) {
-    const size_t n = v.size();
-    if (viseme.size() == 2 * n + 1 && viseme.substr(0, n) == v && viseme.substr(n + 1) == v) {
-      const char c = viseme[n];
-      if (std::find(kConsonants.begin(), kConsonants.end(), std::string(1, c)) !=
-          kConsonants.end()) {
-        Controls k = Consonant(vowels.find(v)->second, c);
-        k.smile += Smile(viseme);
-        return k;
+  for (const auto* list : {&kVowels, &kSpeechVowels}) {
+    for (const auto& v : *list) {
+      const size_t n = v.size();
+      if (viseme.size() == 2 * n + 1 && viseme.substr(0, n) == v && viseme.substr(n + 1) == v) {
+        const char c = viseme[n];
+        if (ClassOf(std::string(1, c)) == PhonemeClass::kConsonant) {
+          Controls k = Consonant(vowels.find(v)->second, c);
+          k.smile += Smile(viseme);
+          return k;
+        }
       }
     }
   }

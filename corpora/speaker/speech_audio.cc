@@ -29,7 +29,7 @@ struct PhonemeName {
   std::string_view espeak;
   std::string_view ipa;
 };
-constexpr std::array<PhonemeName, 39> kPhonemes = {{
+constexpr std::array<PhonemeName, 40> kPhonemes = {{
     {"a", "a", "a"}, {"e", "e", "e"},   {"E", "E", "ɛ"},   {"i", "i", "i"},   {"o", "o", "o"},
     {"O", "O", "ɔ"}, {"u", "u", "u"},   {"y", "y", "y"},   {"2", "Y", "ø"},   {"9", "W", "œ"},
     {"@", "@", "ə"}, {"a~", "A~", "ɑ̃"}, {"e~", "E~", "ɛ̃"}, {"o~", "O~", "ɔ̃"}, {"9~", "W~", "œ̃"},
@@ -37,9 +37,10 @@ constexpr std::array<PhonemeName, 39> kPhonemes = {{
     {"g", "g", "ɡ"}, {"f", "f", "f"},   {"v", "v", "v"},   {"s", "s", "s"},   {"z", "z", "z"},
     {"S", "S", "ʃ"}, {"Z", "Z", "ʒ"},   {"m", "m", "m"},   {"n", "n", "n"},   {"J", "n^", "ɲ"},
     {"N", "N", "ŋ"}, {"l", "l", "l"},   {"R", "r", "ʁ"},   {"j", "j", "j"},   {"w", "w", "w"},
-    {"T", "T", "θ"}, {"D", "D", "ð"},   {"a", "a", "ɑ"},   {"g", "g", "g"},
+    {"T", "T", "θ"}, {"D", "D", "ð"},   {"a", "a", "ɑ"},   {"g", "g", "g"},   {"H", "", "ɥ"},
 }};
-// (The last two rows only map IPA back: espeak-ng may spell /a/ as ɑ and ɡ as g in text mode.)
+// (The last three rows only map IPA back: espeak-ng may spell /a/ as ɑ and ɡ as g in text mode;
+// its French voice says [y] for /ɥ/ ("nuit" [nyi]) but another version or voice may not.)
 constexpr std::size_t kForwardRows = 37;
 
 // One espeak event, flattened so that it crosses the pipe from the synthesis process.
@@ -303,9 +304,10 @@ std::vector<Phone> PhonesOf(const RawSynthesis& raw, std::string_view text_for_e
         }
         phone.sampa = *sampa;
         phone.word = word;
-      } else {
-        word = -1;
       }
+      // A pause belongs to no word but does not end the current one: before a word with an
+      // h aspiré ("de hachis") espeak-ng puts a zero-length pause after the word's event and
+      // before its first phoneme.
       phones.push_back(phone);
     }
   }

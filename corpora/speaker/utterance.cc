@@ -9,15 +9,12 @@
 namespace plavis::speaker {
 namespace {
 
-enum class Kind { kSilence, kVowel, kConsonant };
-
-constexpr int kVowelCount = 14;  // KnownPhonemes(): the 14 vowels, then the consonants
+enum class Kind { kSilence, kVowel, kSemivowel, kConsonant };
 
 Kind KindOf(const TimedPhone& phone, std::size_t index) {
   if (phone.sampa.empty() || phone.sampa == "_") return Kind::kSilence;
-  const auto& known = KnownPhonemes();
-  const auto it = std::find(known.begin(), known.end(), phone.sampa);
-  if (it == known.end()) {
+  const std::optional<PhonemeClass> c = ClassOf(phone.sampa);
+  if (!c) {
     // TargetOf's message lists the known phonemes.
     try {
       TargetOf(phone.sampa);
@@ -28,7 +25,15 @@ Kind KindOf(const TimedPhone& phone, std::size_t index) {
     throw core::InputError(
         core::Format("phone %zu ('%s'): not a single phoneme", index + 1, phone.sampa.c_str()));
   }
-  return it - known.begin() < kVowelCount ? Kind::kVowel : Kind::kConsonant;
+  switch (*c) {
+    case PhonemeClass::kVowel:
+      return Kind::kVowel;
+    case PhonemeClass::kSemivowel:
+      return Kind::kSemivowel;
+    case PhonemeClass::kConsonant:
+      break;
+  }
+  return Kind::kConsonant;
 }
 
 struct Keyframe {
@@ -127,19 +132,24 @@ std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double
         break;
       }
       case Kind::kVowel:
+      case Kind::kSemivowel:
         keys.push_back({centre, TargetOf(p.sampa)});
         break;
       case Kind::kConsonant: {
-        // Context: the next vowel before a silence, else the previous one, else [9].
+        // Context: the next vowel or semi-vowel (its vowel: [twa] is rounded from the [t],
+        // as [utu]) before a silence, else the previous one, else [9].
+        const auto voiced = [&](std::size_t j) {
+          return kinds[j] == Kind::kVowel || kinds[j] == Kind::kSemivowel;
+        };
         std::string vowel;
         for (std::size_t j = i + 1; j < seq.size() && kinds[j] != Kind::kSilence; ++j) {
-          if (kinds[j] == Kind::kVowel) {
-            vowel = seq[j].sampa;
+          if (voiced(j)) {
+            vowel = ContextVowel(seq[j].sampa);
             break;
           }
         }
         for (std::size_t j = i; vowel.empty() && j-- > 0 && kinds[j] != Kind::kSilence;) {
-          if (kinds[j] == Kind::kVowel) vowel = seq[j].sampa;
+          if (voiced(j)) vowel = ContextVowel(seq[j].sampa);
         }
         if (vowel.empty()) vowel = "9";
         const Controls target = TargetOf(vowel + p.sampa + vowel);

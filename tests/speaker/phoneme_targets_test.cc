@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <iomanip>
@@ -41,7 +43,46 @@ TEST(PhonemeTargets, ThesisVisemesAreTheFourteenVowelsAndFiftyFourConsonants) {
   }
   EXPECT_EQ(in_context[0] + in_context[1] + in_context[2], 54);
   for (const auto& label : v) EXPECT_NO_THROW(TargetOf(label)) << label;
-  EXPECT_EQ(KnownPhonemes().size(), 14u + 18u);
+  // The corpus's 14 + 18, then what running speech adds: @, j w H, J N.
+  EXPECT_EQ(KnownPhonemes().size(), 14u + 18u + 1u + 3u + 2u);
+  for (const char* p : {"@", "j", "w", "H", "J", "N"}) {
+    EXPECT_NE(std::find(KnownPhonemes().begin(), KnownPhonemes().end(), p), KnownPhonemes().end());
+    EXPECT_EQ(std::count(v.begin(), v.end(), p), 0) << p;  // not in the model's corpus
+  }
+}
+
+TEST(PhonemeTargets, RunningSpeechPhonemesFollowTheirPhonetics) {
+  // SPEC.md 7 and the brief: the semi-vowels [j w H] as their vowels [i u y] but closer (a
+  // higher jaw) with the same lip shape (spread / rounded, at least as much); the schwa like
+  // [2] and [9]: rounded, its jaw between theirs; [J] like [n] (a small jaw opening, the lips
+  // from the vowel), [N] like [g] (following the vowel's jaw).
+  const std::pair<const char*, const char*> glides[] = {{"j", "i"}, {"w", "u"}, {"H", "y"}};
+  for (const auto& [glide, vowel] : glides) {
+    EXPECT_LT(TargetOf(glide).jaw_open_deg, TargetOf(vowel).jaw_open_deg) << glide;
+    EXPECT_GE(TargetOf(glide).jaw_open_deg, 1.0) << glide;
+    EXPECT_GE(std::abs(TargetOf(glide).lip_rounding), std::abs(TargetOf(vowel).lip_rounding))
+        << glide;
+    EXPECT_GT(TargetOf(glide).lip_rounding * TargetOf(vowel).lip_rounding, 0) << glide;
+    EXPECT_EQ(ClassOf(glide), PhonemeClass::kSemivowel);
+    EXPECT_EQ(ContextVowel(glide), vowel);
+  }
+  const Controls schwa = TargetOf("@");
+  EXPECT_GT(schwa.jaw_open_deg, TargetOf("2").jaw_open_deg);
+  EXPECT_LT(schwa.jaw_open_deg, TargetOf("9").jaw_open_deg);
+  EXPECT_GE(schwa.lip_rounding, 0.5);
+  EXPECT_EQ(ClassOf("@"), PhonemeClass::kVowel);
+  for (const char* v : {"i", "a", "u", "@"}) {
+    const std::string V(v);
+    // [J]: the jaw within 1° of [n]'s in the same context, lips close to the vowel's.
+    EXPECT_NEAR(TargetOf(V + "J" + V).jaw_open_deg, TargetOf(V + "n" + V).jaw_open_deg, 1.0) << v;
+    EXPECT_NEAR(TargetOf(V + "J" + V).lip_rounding, TargetOf(V).lip_rounding, 0.35) << v;
+    // [N]: the jaw of [g].
+    EXPECT_NEAR(TargetOf(V + "N" + V).jaw_open_deg, TargetOf(V + "g" + V).jaw_open_deg, 1e-12) << v;
+  }
+  EXPECT_EQ(ClassOf("J"), PhonemeClass::kConsonant);
+  EXPECT_EQ(ClassOf("N"), PhonemeClass::kConsonant);
+  EXPECT_FALSE(ClassOf("x").has_value());
+  EXPECT_THROW(ContextVowel("p"), core::InputError);
 }
 
 TEST(PhonemeTargets, UnknownLabelsThrowAndListTheKnownPhonemes) {
