@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/json.h"
 #include "corpora/speaker/recording_session.h"
+#include "corpora/speaker/sentences.h"
 #include "corpora/speaker/speaker_recordings.h"
 #include "corpora/speaker/speaker_take.h"
 #include "corpora/speaker/tracking_camera.h"
@@ -213,6 +214,7 @@ struct RecordArgs {
 void RunRecord(const RecordArgs& args) {
   speaker::TakeOptions take = args.take;
   take.video = !args.no_video;
+  if (take.sentence != 0) take.token = speaker::ThesisSentence(take.sentence, "--sentence").text;
   take.Check();
   speaker::RecordingOptions ro;
   ro.natural.look = speaker::ParseLook(args.look, "--look");
@@ -223,13 +225,14 @@ void RunRecord(const RecordArgs& args) {
   auto person = std::make_shared<const speaker::VirtualSpeaker>();
   speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
   const speaker::TakeSummary s = speaker::WriteTake(source, take, args.out, args.quiet);
-  std::fprintf(stderr,
-               "wrote %s in %.1f s: speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv and "
-               "%s (%d frames at %.0f Hz, inversion RMS ≤ %.2f mm), calibration/ (%d beads "
-               "labelled), look %s (simulated speaker)\n",
-               args.out.c_str(), s.seconds, s.duration_s, take.video ? "natural.mp4" : "no video",
-               s.frames, take.fps, s.worst_inversion_rms_mm, s.calibration_labels,
-               args.look.c_str());
+  std::fprintf(
+      stderr,
+      "wrote %s in %.1f s: \"%s\", speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv and "
+      "%s (%d frames at %.0f Hz, inversion RMS ≤ %.2f mm), calibration/ (%d beads "
+      "labelled), look %s (simulated speaker)\n",
+      args.out.c_str(), s.seconds, take.token.c_str(), s.duration_s,
+      take.video ? "natural.mp4" : "no video", s.frames, take.fps, s.worst_inversion_rms_mm,
+      s.calibration_labels, args.look.c_str());
 }
 
 }  // namespace
@@ -294,9 +297,13 @@ void AddSpeakerRecordCommand(CLI::App& speaker) {
   auto args = std::make_shared<RecordArgs>();
   auto* rec = speaker.add_subcommand(
       "record", "Record an utterance of the virtual speaker: speech, labels, ground truth, video");
-  rec->add_option("TOKEN", args->take.token,
-                  "A VCV logatome in SAMPA (aba, uZu) or a French sentence")
-      ->capture_default_str();
+  auto* token = rec->add_option("TOKEN", args->take.token,
+                                "A VCV logatome in SAMPA (aba, uZu) or a French sentence")
+                    ->capture_default_str();
+  rec->add_option("--sentence", args->take.sentence,
+                  "Record sentence N (1-77) of the thesis's appendix instead of TOKEN "
+                  "(corpora/data/sentences-fr.tsv)")
+      ->excludes(token);
   rec->add_option("--out", args->out, "Folder to write (docs/FORMATS.md, 'An utterance')")
       ->required();
   rec->add_option("--model", args->model, "Speaker model folder; default: the virtual speaker's");

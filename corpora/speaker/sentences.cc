@@ -64,18 +64,23 @@ const Sentence& ThesisSentence(int id, std::string_view option) {
 }
 
 std::vector<std::string> SentenceWords(std::string_view text) {
+  // Blank-separated tokens with their punctuation stripped; a token without a letter (a lone
+  // "?" or "–") is no word. Hyphens and apostrophes stay inside: espeak-ng reads "Tiens-toi"
+  // and "l'abbé" as one word each (its word events).
   std::vector<std::string> words;
-  std::string word;
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c >= 0x80 || std::isalnum(c)) {
-      word += ch;
-    } else if (!word.empty()) {
-      words.push_back(word);
-      word.clear();
+  for (std::string_view token : core::Split(text, ' ')) {
+    constexpr std::string_view kPunctuation = ".,;:!?\"()«»";
+    while (!token.empty() && kPunctuation.find(token.back()) != std::string_view::npos)
+      token.remove_suffix(1);
+    while (!token.empty() && kPunctuation.find(token.front()) != std::string_view::npos)
+      token.remove_prefix(1);
+    bool letter = false;
+    for (const char ch : token) {
+      const auto c = static_cast<unsigned char>(ch);
+      letter = letter || c >= 0x80 || std::isalpha(c);
     }
+    if (letter) words.emplace_back(token);
   }
-  if (!word.empty()) words.push_back(word);
   return words;
 }
 

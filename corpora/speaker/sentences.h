@@ -27,9 +27,10 @@ const Sentence& ThesisSentence(int id, std::string_view option = "--sentence");
 /// InputError naming `name`, the line and the field at fault.
 std::vector<Sentence> ParseSentences(std::string_view tsv, std::string_view name);
 
-/// The words of a sentence as the TextGrid's words tier counts them: maximal runs of letters
-/// (any non-ASCII byte counts as a letter, so accented letters do), split at blanks, hyphens,
-/// apostrophes and punctuation ("Tiens-toi assis." → Tiens, toi, assis; "l'as-tu" → l, as, tu).
+/// The words of a sentence as written: its blank-separated tokens without their punctuation
+/// (. , ; : ! ? quotes, brackets), tokens without a letter dropped; hyphens and apostrophes stay
+/// inside a word ("Tiens-toi assis." → Tiens-toi, assis; "Comment l'as-tu su?" → Comment,
+/// l'as-tu, su), as espeak-ng's word events (the TextGrid's words tier) count them.
 std::vector<std::string> SentenceWords(std::string_view text);
 
 }  // namespace plavis::speaker

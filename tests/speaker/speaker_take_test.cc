@@ -157,6 +157,24 @@ TEST(SpeakerRecord, HeadMotionOptionsReachTheGroundTruthAndTakeJson) {
   EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
+TEST(SpeakerRecord, SentenceNumbersSelectTheThesisSentences) {
+  // Sentence 72 of the appendix, which stopped on the schwa before the phonemes were added.
+  testing::TempDir dir;
+  const auto r = testing::RunPlavis("speaker record --sentence 72 --no-video --quiet --out '" +
+                                    (dir / "take").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream j(dir / "take" / "take.json");
+  const json meta = json::parse(j);
+  EXPECT_EQ(meta["sentence"], 72);
+  EXPECT_EQ(meta["kind"], "sentence");
+  EXPECT_EQ(meta["token"], "Annie s'ennuie loin de mes parents.");
+  std::ifstream tg(dir / "take" / "speech.TextGrid");
+  const std::string text((std::istreambuf_iterator<char>(tg)), {});
+  for (const char* word : {"\"Annie\"", "\"s'ennuie\"", "\"parents\""})
+    EXPECT_NE(text.find(word), std::string::npos) << word;
+  EXPECT_NE(text.find("text = \"@\""), std::string::npos);  // a schwa, articulated
+}
+
 TEST(SpeakerRecord, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   testing::TempDir dir;
   const std::string out = " --quiet --out '" + (dir / "take").string() + "'";
@@ -168,6 +186,12 @@ TEST(SpeakerRecord, BadOptionsAreRefusedBeforeAnythingIsWritten) {
   EXPECT_NE(r.err.find("--fps"), std::string::npos) << r.err;
   r = testing::RunPlavis("speaker record aba --fps 12.5" + out);
   EXPECT_EQ(r.exit_code, 2);
+  r = testing::RunPlavis("speaker record --sentence 78" + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--sentence: expected a sentence number from 1 to 77"), std::string::npos)
+      << r.err;
+  r = testing::RunPlavis("speaker record aba --sentence 3" + out);
+  EXPECT_NE(r.exit_code, 0);
   EXPECT_FALSE(fs::exists(dir / "take"));
 }
 
