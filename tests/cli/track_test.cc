@@ -1,0 +1,184 @@
+// End-to-end tests of `plavis track` as a lab runs it: the virtual speaker filmed, its shape and
+// appearance models built, a take recorded with its own calibration, the take's video tracked;
+// the error is recomputed here from the written trajectories with the shape model's own
+// X = X0 + M α (eq. 1.11), independently of plavis evaluate. And bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "tests/test_util.h"
+
+namespace plavis {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+/// A TSV file as rows of strings (header first).
+std::vector<std::vector<std::string>> ReadTsv(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> row;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, '\t');) row.push_back(f);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// Per frame, the RMS over all model points of X(α_track) − X(α_truth), skull frame (the
+/// thesis's 3D error, head motion left out: section 4.2.2.2), from mean.tsv and modes.tsv.
+std::vector<double> RmsPerFrame(const fs::path& model, const fs::path& truth,
+                                const fs::path& track) {
+  const auto modes = ReadTsv(model / "modes.tsv");  // coordinate, then one column per α
+  const auto a = ReadTsv(truth), b = ReadTsv(track);
+  EXPECT_EQ(a.size(), b.size());
+  const int k = static_cast<int>(modes[0].size()) - 1;
+  const int coordinates = static_cast<int>(modes.size()) - 1;
+  std::vector<double> rms;
+  for (std::size_t f = 1; f < std::min(a.size(), b.size()); ++f) {
+    double sum = 0;
+    for (int c = 0; c < coordinates; ++c) {
+      double d = 0;
+      for (int j = 0; j < k; ++j)  // α columns follow time_s and frame
+        d += std::stod(modes[c + 1][j + 1]) * (std::stod(b[f][2 + j]) - std::stod(a[f][2 + j]));
+      sum += d * d;
+    }
+    rms.push_back(std::sqrt(sum / (coordinates / 3)));
+  }
+  return rms;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+class TrackedTake : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    const std::string d = dir_->path().string();
+    for (const std::string& command :
+         {"speaker synth --quiet --out '" + d + "/S'",
+          "model build '" + d + "/S' --out '" + d + "/M'",
+          "appearance build '" + d + "/S' --model '" + d + "/M' --look beads --quiet",
+          "speaker record aba --model '" + d + "/M' --out '" + d + "/T'"}) {
+      const auto r = testing::RunPlavis(command);
+      ASSERT_EQ(r.exit_code, 0) << command << "\n" << r.err;
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path Dir() { return dir_->path(); }
+  static testing::CommandResult Track(const std::string& kind, const std::string& extra = "") {
+    const std::string d = Dir().string();
+    return testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
+                              "/M' --appearance " + kind + " --calibration '" + d +
+                              "/T/calibration' --start-time -0.25 --quiet --json --out '" + d +
+                              "/T/" + kind + ".tsv'" + extra);
+  }
+  static testing::TempDir* dir_;
+};
+testing::TempDir* TrackedTake::dir_ = nullptr;
+
+TEST_F(TrackedTake, TexLinTracksTheTakeWithinAMillimetre) {
+  const auto r = Track("tex_lin");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  // The take: 0.25 s + 0.83 s of [aba] + 0.25 s at 50 Hz = 67 frames (take.json).
+  std::ifstream take_in(Dir() / "T" / "take.json");
+  const json take = json::parse(take_in);
+  EXPECT_EQ(j["frames"], take["frames"]);
+  EXPECT_GT(j["evals_per_frame"]["median"].get<double>(), 14);  // more than the first simplex
+  const auto rows = ReadTsv(Dir() / "T" / "tex_lin.tsv");
+  const auto truth = ReadTsv(Dir() / "T" / "ground_truth.tsv");
+  ASSERT_EQ(rows.size(), truth.size());
+  for (std::size_t f = 1; f < rows.size(); ++f) EXPECT_EQ(rows[f][0], truth[f][0]) << f;  // times
+  const auto rms =
+      RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "T" / "tex_lin.tsv");
+  const double median = Median(rms);
+  EXPECT_LT(median, 1.0) << "tex_lin median 3D RMS";
+  EXPECT_LT(*std::max_element(rms.begin(), rms.end()), 3.0) << "no frame lost";
+  // The neutral posture (all α = 0) is much further: the track is not the mean face.
+  std::vector<double> neutral;
+  {
+    std::ofstream zero(Dir() / "zero.tsv");
+    zero << "time_s\tframe\tjaw1\tlips1\tlips2\tlips3\tlips4\tjaw2\tlar1\ttx\tty\ttz\trx\try\trz\t"
+            "cost\tevals\n";
+    for (std::size_t f = 1; f < truth.size(); ++f) {
+      zero << truth[f][0] << "\t" << truth[f][1];
+      for (int c = 2; c < 17; ++c) zero << "\t" << (c < 9 ? "0" : truth[f][c]);
+      zero << "\n";
+    }
+  }
+  neutral = RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "zero.tsv");
+  EXPECT_GT(Median(neutral), 2 * median);
+}
+
+TEST_F(TrackedTake, LaLinTracksWithTheFixedPoseToo) {
+  const auto r = Track("la_lin", " --pose fixed");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rms =
+      RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "T" / "la_lin.tsv");
+  EXPECT_LT(Median(rms), 3.0) << "la_lin median 3D RMS";
+  // With the pose held after the first frame, every row has the first row's pose.
+  const auto rows = ReadTsv(Dir() / "T" / "la_lin.tsv");
+  for (std::size_t f = 2; f < rows.size(); ++f)
+    for (int c = 9; c < 15; ++c) EXPECT_EQ(rows[f][c], rows[1][c]) << "frame " << f;
+}
+
+TEST_F(TrackedTake, BadInputIsAClearErrorAndWritesNothing) {
+  const std::string d = Dir().string();
+  const auto missing_kind = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
+                                               "/M' --look teleconference "
+                                               "--calibration '" +
+                                               d + "/T/calibration' --out '" + d + "/x.tsv'");
+  EXPECT_EQ(missing_kind.exit_code, 2);
+  EXPECT_NE(missing_kind.err.find("teleconference"), std::string::npos) << missing_kind.err;
+  EXPECT_NE(missing_kind.err.find("plavis appearance build"), std::string::npos)
+      << missing_kind.err;
+  const auto no_video =
+      testing::RunPlavis("track '" + d + "/nothing.mp4' --model '" + d + "/M' --calibration '" + d +
+                         "/T/calibration' --out '" + d + "/x.tsv'");
+  EXPECT_EQ(no_video.exit_code, 2);
+  EXPECT_NE(no_video.err.find("nothing.mp4"), std::string::npos) << no_video.err;
+  // A video from another camera than the calibration's: the session's teleconference
+  // calibration image is 384 × 576 too, so use frames of another size.
+  fs::create_directories(Dir() / "small");
+  testing::WriteText(Dir() / "small" / "bad.txt", "not a frame");
+  const auto bad_calibration =
+      testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d + "/M' --calibration '" +
+                         d + "/small' --out '" + d + "/x.tsv'");
+  EXPECT_EQ(bad_calibration.exit_code, 2);
+  EXPECT_NE(bad_calibration.err.find("object.tsv"), std::string::npos) << bad_calibration.err;
+  // The calibration of another camera (its image of another size than the video's frames).
+  fs::create_directories(Dir() / "othercam");
+  for (const char* f : {"object.tsv", "labels.tsv"})
+    fs::copy_file(Dir() / "T" / "calibration" / f, Dir() / "othercam" / f,
+                  fs::copy_options::overwrite_existing);
+  core::WritePng(Dir() / "othercam" / "image.png", core::Image(720, 576));
+  const auto other_camera =
+      testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d + "/M' --calibration '" +
+                         d + "/othercam' --out '" + d + "/x.tsv'");
+  EXPECT_EQ(other_camera.exit_code, 2);
+  EXPECT_NE(other_camera.err.find("384 × 576"), std::string::npos) << other_camera.err;
+  EXPECT_NE(other_camera.err.find("720 × 576"), std::string::npos) << other_camera.err;
+  const auto bad_option = Track("la_lin", " --pose loose");
+  EXPECT_EQ(bad_option.exit_code, 2);
+  EXPECT_NE(bad_option.err.find("--pose"), std::string::npos) << bad_option.err;
+  EXPECT_FALSE(fs::exists(Dir() / "x.tsv"));
+}
+
+}  // namespace
+}  // namespace plavis
