@@ -59,6 +59,16 @@ HEAD
       "[aba] spoken by the virtual speaker (espeak-ng), its ground truth rendered as the point-light face of section 5.2.3."
     section "The stimuli of experiment I" stimuli/manifest.tsv "stimuli/preview.png" \
       "Every stimulus (nil, natural, plf × VCV × SNR, McGurk) with its checked SNR and A/V offset in manifest.tsv; the picture is the middle frame of the cross-fade token, natural | point-light."
+    section "Appearance models of the speaker (chapter 2)" \
+      speaker-model/appearance/beads/appearance-report.html \
+      "speaker-model/appearance/beads/figures/fig2.11-selected-points.png" \
+      "Texture (tex_lin, tex_cst) and local-appearance (la_lin, la_cst) models learned from the 68 visemes filmed by the tracking camera; the points selected for la_lin."
+    section "[aba] tracked from its video, and the objective evaluation (chapters 3-4)" \
+      tracking/aba-evaluation/evaluation.html "tracking/aba-tex_lin.mp4" \
+      "The take's natural video tracked by analysis-by-synthesis with each appearance model (Nelder-Mead), evaluated against the ground truth: 3D error, lip descriptors at the acoustic centres. The video is the tex_lin track rendered as a point-light face."
+    section "The stimuli of experiment II (point-light faces from the tracks)" \
+      experiment2/stimuli/manifest.tsv "experiment2/stimuli/tex_lin/tex_lin_aba_snr+00.mp4" \
+      "Every VCV tracked with tex_lin, tex_cst and la_lin and rendered beside its ground truth, in noise (section 5.5)."
     section "The experiment served to simulated participants" experiment/report/report.html \
       "$(figure_of "$out/experiment/report" 'Identification rate')" \
       "plavis serve, 17 sim- participants answering through the HTTP API, the exported log analysed."
