@@ -1,6 +1,7 @@
 #include "tracker/track/frame_cost.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -20,20 +21,6 @@ void CheckParameters(const std::vector<std::string>& model_parameters, const Sha
     throw core::InputError(std::string(what) +
                            " model: its parameters are not the shape model's (built for "
                            "another model folder?)");
-  }
-}
-
-/// Intensity normalisation of section 3.2.1: a non-black colour divided by L = (R + G + B) / 3;
-/// black stays black.
-inline void Normalise(const float* rgb, float* out) {
-  const float sum = rgb[0] + rgb[1] + rgb[2];
-  if (sum > 0) {
-    const float k = 3.0f / sum;
-    out[0] = rgb[0] * k;
-    out[1] = rgb[1] * k;
-    out[2] = rgb[2] * k;
-  } else {
-    out[0] = out[1] = out[2] = 0.f;
   }
 }
 
@@ -158,21 +145,35 @@ double TextureCost::operator()(const double* p) {
                          mask_.data());
   model_->Predict(alpha_, predicted_.data());
   // e = I_a(S(p)) − I_s(p) on the intensity-normalised colours (eq. 3.4), over the texels of
-  // the support that the model holds.
-  double squared = 0;
-  std::int64_t count = 0;
+  // the support that the model holds. Written without branches (a texel outside is weighted
+  // 0) so that the compiler vectorises it.
   const std::size_t m = mask_.size();
-  for (std::size_t t = 0; t < m; ++t) {
-    if (!mask_[t] || !model_->valid[t]) continue;
-    float a[3], s[3];
-    Normalise(&sampled_[3 * t], a);
-    Normalise(&predicted_[3 * t], s);
-    for (int c = 0; c < 3; ++c) {
-      const double e = static_cast<double>(a[c]) - s[c];
-      squared += e * e;
+  const float* a = sampled_.data();
+  const float* s = predicted_.data();
+  const std::uint8_t* mask = mask_.data();
+  const std::uint8_t* valid = model_->valid.data();
+  float squared_f = 0;
+  std::int32_t texels = 0;
+  double squared = 0;
+  constexpr std::size_t kBlock = 1024;  // float partial sums, added up in double per block
+  for (std::size_t begin = 0; begin < m; begin += kBlock) {
+    const std::size_t end = std::min(m, begin + kBlock);
+    squared_f = 0;
+    for (std::size_t t = begin; t < end; ++t) {
+      const float w = static_cast<float>(mask[t] & valid[t]);
+      const float la = a[3 * t] + a[3 * t + 1] + a[3 * t + 2];
+      const float ls = s[3 * t] + s[3 * t + 1] + s[3 * t + 2];
+      const float ka = la > 0 ? 3.0f / la : 0.0f;  // non-black: RGB / L, L = (R + G + B) / 3
+      const float ks = ls > 0 ? 3.0f / ls : 0.0f;
+      const float e0 = a[3 * t] * ka - s[3 * t] * ks;
+      const float e1 = a[3 * t + 1] * ka - s[3 * t + 1] * ks;
+      const float e2 = a[3 * t + 2] * ka - s[3 * t + 2] * ks;
+      squared_f += w * (e0 * e0 + e1 * e1 + e2 * e2);
+      texels += mask[t] & valid[t];
     }
-    count += 3;
+    squared += squared_f;
   }
+  const std::int64_t count = 3 * static_cast<std::int64_t>(texels);
   residual_size_ = count;
   return TrackingCost(squared, count, alpha_.data(), layout_.alpha_count, penalty_);
 }
