@@ -189,12 +189,12 @@ void TextureFigures(const TrainingSet& set, const std::vector<cv::Mat>& images,
       Tile({FromBgr(images[example]), TextureImage(space, texture.data(), shown, 2)}, 2));
   std::vector<core::Image> tiles;
   for (Eigen::Index k = 0; k < eigen.directions.cols(); ++k)
-    tiles.push_back(SignedTextureImage(space, eigen.directions.col(k).data(), lin.valid, 1));
+    tiles.push_back(SignedTextureImage(space, eigen.directions.col(k).data(), lin.valid, 2));
   if (!tiles.empty()) out->png.emplace_back("fig2.3-eigenvisemes.png", Tile(tiles, 5));
   out->png.emplace_back("fig2.5-texture-variance.png", VarianceFigure(set, data, lin));
-  tiles = {TextureImage(space, lin.t0.data(), lin.valid, 1)};
+  tiles = {TextureImage(space, lin.t0.data(), lin.valid, 2)};
   for (Eigen::Index k = 0; k < lin.mt.cols(); ++k)
-    tiles.push_back(SignedTextureImage(space, lin.mt.col(k).data(), lin.valid, 1));
+    tiles.push_back(SignedTextureImage(space, lin.mt.col(k).data(), lin.valid, 2));
   out->png.emplace_back("fig2.7-tex-lin.png", Tile(tiles, 4));
   out->png.emplace_back("tex-cst.png", TextureImage(space, cst.t0.data(), cst.valid, 2));
 }

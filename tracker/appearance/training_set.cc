@@ -165,7 +165,7 @@ TrainingSet BuildTrainingSet(const fs::path& session_dir, const ShapeModel& mode
   // The tracking camera by DLT on its own images of the calibration object.
   set.calibration =
       Calibrate("tracking camera '" + look + "'", folder.calibration, options.calibration);
-  set.camera.name = look;
+  set.camera.name = "tracking_" + look;
   set.camera.P = set.calibration.P;
   const cv::Mat first = cv::imread(folder.images.front().string(), cv::IMREAD_COLOR);
   if (first.empty())

@@ -51,7 +51,7 @@ struct TrainingViseme {
 
 struct TrainingSet {
   std::string look;
-  Camera camera;                  ///< the calibrated tracking camera (name = the look)
+  Camera camera;  ///< the calibrated tracking camera, named tracking_<look> as in the truth
   CalibrationResult calibration;  ///< of that camera
   std::vector<CalibrationResult> studio_calibration;  ///< of the session's four views
   std::vector<TrainingViseme> visemes;                ///< in visemes.tsv's order
