@@ -27,9 +27,9 @@
 namespace plavis::tracker {
 
 struct TextureSpaceOptions {
-  /// Side of a texel on the reference shape's frontal view (mm). 1 mm gives about 17 000
-  /// texels on the virtual speaker's face: the texture of a posture is sampled in about
-  /// 60 µs (docs/APPEARANCE.md), which the tracker's 25 frames/s at ~300 evaluations needs.
+  /// Side of a texel on the reference shape's frontal view (mm). 1 mm gives 14 288 texels on
+  /// the virtual speaker's face, sampled in about 53 µs per posture on one core
+  /// (docs/APPEARANCE.md): what the tracker's 25 frames/s at ~300 evaluations per frame allows.
   double texel_mm = 1.0;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;

@@ -81,6 +81,28 @@ Json Table(const VarianceTable& t, const std::vector<std::string>& names) {
   return j;
 }
 
+/// FitRobustRegression over blocks of texel channels, with a progress bar.
+RobustRegressionResult FitInBlocks(const Eigen::MatrixXd& x, const Eigen::MatrixXf& y,
+                                   const PresenceMask& present,
+                                   const RobustRegressionOptions& options, bool quiet) {
+  constexpr Eigen::Index kBlock = 3 * 1024;
+  const Eigen::Index q = y.cols();
+  RobustRegressionResult out{Eigen::MatrixXd(x.cols(), q), Eigen::Matrix<std::int32_t, 1, -1>(q),
+                             Eigen::Matrix<std::int32_t, 1, -1>(q)};
+  core::Progress progress("robust regression of the texels", q, quiet);
+  for (Eigen::Index j = 0; j < q; j += kBlock) {
+    const Eigen::Index n = std::min(kBlock, q - j);
+    const RobustRegressionResult part =
+        FitRobustRegression(x, y.middleCols(j, n), present.middleCols(j, n), options);
+    out.beta.middleCols(j, n) = part.beta;
+    out.iterations.segment(j, n) = part.iterations;
+    out.samples.segment(j, n) = part.samples;
+    progress.Update(j + n);
+  }
+  progress.Finish();
+  return out;
+}
+
 using RowMajorF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// T(α) of every viseme (n × 3m).
@@ -225,10 +247,8 @@ void TrainTextureModels(const TrainingSet& set, const std::vector<cv::Mat>& imag
   }
 
   // tex_lin: eq. 2.2 by IRLS per texel and channel (footnote 16).
-  core::Progress progress("robust regression of the texels", 1, options.quiet);
   const RobustRegressionResult fit =
-      FitRobustRegression(RegressionDesign(a_train), y_train, p_train, options.regression);
-  progress.Finish();
+      FitInBlocks(RegressionDesign(a_train), y_train, p_train, options.regression, options.quiet);
   TextureModel lin;
   lin.kind = AppearanceKind::kTexLin;
   lin.look = set.look;

@@ -52,7 +52,7 @@ struct TrainingViseme {
 struct TrainingSet {
   std::string look;
   Camera camera;  ///< the calibrated tracking camera, named tracking_<look> as in the truth
-  CalibrationResult calibration;  ///< of that camera
+  CalibrationResult calibration;                      ///< of that camera
   std::vector<CalibrationResult> studio_calibration;  ///< of the session's four views
   std::vector<TrainingViseme> visemes;                ///< in visemes.tsv's order
   int reference = -1;            ///< index of the reference viseme in `visemes` (never held out)
