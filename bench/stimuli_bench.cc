@@ -26,7 +26,9 @@ struct Lab {
   Lab() {
     const auto dir = std::filesystem::temp_directory_path() / "plavis-bench-session";
     std::filesystem::remove_all(dir);
-    speaker::RecordSession(person, speaker::StudioOptions{}, dir, true);
+    speaker::StudioOptions studio;
+    studio.tracking = false;  // the stimuli need the four views only
+    speaker::RecordSession(person, studio, dir, true);
     tracker::BuildOptions options;
     options.quiet = true;
     model = std::make_unique<tracker::ShapeModel>(
