@@ -65,6 +65,8 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// One test (ctest runs every test in a process of its own, and the set-up films a session and
+// builds its models: about a minute on 2 cores), in three parts.
 class TrackedTake : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -80,6 +82,8 @@ class TrackedTake : public ::testing::Test {
     }
   }
   static void TearDownTestSuite() { delete dir_; }
+
+ public:
   static fs::path Dir() { return dir_->path(); }
   static testing::CommandResult Track(const std::string& kind, const std::string& extra = "") {
     const std::string d = Dir().string();
@@ -92,7 +96,12 @@ class TrackedTake : public ::testing::Test {
 };
 testing::TempDir* TrackedTake::dir_ = nullptr;
 
-TEST_F(TrackedTake, TexLinTracksTheTakeWithinAMillimetre) {
+fs::path Dir() { return TrackedTake::Dir(); }
+testing::CommandResult Track(const std::string& kind, const std::string& extra = "") {
+  return TrackedTake::Track(kind, extra);
+}
+
+void TexLinTracksTheTakeWithinAMillimetre() {
   const auto r = Track("tex_lin");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
@@ -126,7 +135,7 @@ TEST_F(TrackedTake, TexLinTracksTheTakeWithinAMillimetre) {
   EXPECT_GT(Median(neutral), 2 * median);
 }
 
-TEST_F(TrackedTake, LaLinTracksWithTheFixedPoseToo) {
+void LaLinTracksWithTheFixedPoseToo() {
   const auto r = Track("la_lin", " --pose fixed");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rms =
@@ -138,7 +147,7 @@ TEST_F(TrackedTake, LaLinTracksWithTheFixedPoseToo) {
     for (int c = 9; c < 15; ++c) EXPECT_EQ(rows[f][c], rows[1][c]) << "frame " << f;
 }
 
-TEST_F(TrackedTake, BadInputIsAClearErrorAndWritesNothing) {
+void BadInputIsAClearErrorAndWritesNothing() {
   const std::string d = Dir().string();
   const auto missing_kind = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
                                                "/M' --look teleconference "
@@ -178,6 +187,21 @@ TEST_F(TrackedTake, BadInputIsAClearErrorAndWritesNothing) {
   EXPECT_EQ(bad_option.exit_code, 2);
   EXPECT_NE(bad_option.err.find("--pose"), std::string::npos) << bad_option.err;
   EXPECT_FALSE(fs::exists(Dir() / "x.tsv"));
+}
+
+TEST_F(TrackedTake, TracksATakeWithTexLinAndLaLinAndRefusesBadInput) {
+  {
+    SCOPED_TRACE("tex_lin");
+    TexLinTracksTheTakeWithinAMillimetre();
+  }
+  {
+    SCOPED_TRACE("la_lin, fixed pose");
+    LaLinTracksWithTheFixedPoseToo();
+  }
+  {
+    SCOPED_TRACE("bad input");
+    BadInputIsAClearErrorAndWritesNothing();
+  }
 }
 
 }  // namespace
