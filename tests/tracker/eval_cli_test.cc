@@ -79,13 +79,14 @@ TEST_F(EvaluateCommand, RejectsMismatchesNamingTheFilesAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(Path("nothing") + ": no such model folder"), std::string::npos) << r.err;
   testing::WriteText(dir_ / "x.TextGrid",
-                     "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\n0\n0.2\n<exists>"
-                     "\n1\n\"IntervalTier\"\n\"phones\"\n0\n0.2\n1\n0\n0.2\n\"a\"\n");
+                     "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\n1.5\n1.7\n<exists>"
+                     "\n1\n\"IntervalTier\"\n\"phones\"\n1.5\n1.7\n1\n1.5\n1.7\n\"a\"\n");
   r = run("evaluate --truth " + Path("truth.tsv") + " --model " + Path("M") + " --track jaw=" +
           Path("jaw.tsv") + " --labels " + Path("x.TextGrid") + " --out " + Path("out"));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("x.TextGrid: the labels of tier 'phones' cover 0.000-0.200 s, but the "
-                       "video runs from 0.000 to 0.380 s (beyond"),
+  // Labels from 1.5 s: the video's first 1.5 s are unlabelled, more than the 1 s allowed.
+  EXPECT_NE(r.err.find("x.TextGrid: the labels of tier 'phones' cover 1.500-1.700 s, but the "
+                       "video runs from 0.000 to 0.380 s (at most 1 s"),
             std::string::npos)
       << r.err;
   r = run("evaluate --truth " + Path("truth.tsv") + " --model " + Path("M") + " --track jaw" +
