@@ -141,10 +141,18 @@ CalibrationResult CalibrateCamera(const fs::path& calibration_dir, const FrameSo
   return c;
 }
 
-/// Bounding box of the projected face at p, grown by `margin`, clipped to the image.
-cv::Rect FaceBox(const ShapeModel& shape, const Eigen::VectorXd& alpha, const RigidMotion& pose,
-                 const Matrix34& P, int width, int height, int margin) {
-  const Eigen::Matrix3Xd points = shape.SynthesizePoints(alpha);
+/// Bounding box of the projected `points_used` of the posture at (α, pose) (all points when
+/// empty), grown by `margin`, clipped to the image.
+cv::Rect FaceBox(const ShapeModel& shape, const std::vector<int>& points_used,
+                 const Eigen::VectorXd& alpha, const RigidMotion& pose, const Matrix34& P,
+                 int width, int height, int margin) {
+  const Eigen::Matrix3Xd all = shape.SynthesizePoints(alpha);
+  Eigen::Matrix3Xd points = all;
+  if (!points_used.empty()) {
+    points.resize(3, static_cast<Eigen::Index>(points_used.size()));
+    for (std::size_t i = 0; i < points_used.size(); ++i)
+      points.col(static_cast<Eigen::Index>(i)) = all.col(points_used[i]);
+  }
   std::vector<float> uv(2 * points.cols());
   ProjectPoints(P, pose, points, uv.data());
   float u0 = 1e30f, v0 = 1e30f, u1 = -1e30f, v1 = -1e30f;
@@ -196,9 +204,10 @@ class FrameFitter {
       texture_->SetFixedPose(pose);
       return solver_->Minimize(*texture_, layout_.Pack(alpha, pose));
     }
-    // The descriptors of the frame, once, over the face's box at the start (section 3.5).
-    const cv::Rect roi =
-        FaceBox(models_->shape, alpha, pose, P_, bgr.cols, bgr.rows, options_.roi_margin_px);
+    // The descriptors of the frame, once, over the box of the selected points at the start
+    // grown by the margin (section 3.5): the pixels the search can reach.
+    const cv::Rect roi = FaceBox(models_->shape, models_->local->points, alpha, pose, P_, bgr.cols,
+                                 bgr.rows, options_.roi_margin_px);
     filter_->FilterFrame(bgr, roi, &planes_);
     local_->SetFrame(&planes_);
     local_->SetFixedPose(pose);

@@ -49,8 +49,9 @@ struct TrackOptions {
   PenaltyOptions penalty;       ///< λ, γ of eq. 3.10
   /// Texture models: how the analysed image is sampled; unset = as the model was built.
   std::optional<TextureSampling> sampling;
-  /// Local appearance: the filtered region is the bounding box of the face's projection at the
-  /// frame's start, grown by this many pixels (the search moves the points within it).
+  /// Local appearance: the filtered region is the bounding box of the selected points'
+  /// projection at the frame's start, grown by this many pixels (the search moves the points
+  /// within it; a point outside is read at the region's border).
   int roi_margin_px = 24;
   /// Frames to track (0 = all).
   int max_frames = 0;
