@@ -4,10 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include <boost/random/binomial_distribution.hpp>
-
 #include "core/error.h"
-#include "core/random.h"
 #include "core/text.h"
 
 namespace plavis::analysis {
@@ -46,31 +43,6 @@ double CorrectCount(const ConfusionMatrix& m, const std::vector<int>& columns) {
     if (columns[i] >= 0) correct += m.counts(i, columns[i]);
   }
   return correct;
-}
-
-/// The rate and T of a matrix, for the bootstrap (no reasons, no allocations beyond the sums).
-struct RateAndT {
-  double rate;
-  std::optional<double> T;
-};
-
-RateAndT FastRateAndT(const Eigen::MatrixXd& counts, const std::vector<int>& columns) {
-  const double n = counts.sum();
-  double correct = 0;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (columns[i] >= 0) correct += counts(i, columns[i]);
-  }
-  const Eigen::VectorXd rows = counts.rowwise().sum();
-  const Eigen::VectorXd cols = counts.colwise().sum().transpose();
-  const double hs = Entropy(rows, n);
-  double info = 0;
-  for (Eigen::Index i = 0; i < counts.rows(); ++i) {
-    for (Eigen::Index j = 0; j < counts.cols(); ++j) {
-      const double c = counts(i, j);
-      if (c > 0) info += c / n * std::log2(c * n / (rows(i) * cols(j)));
-    }
-  }
-  return {correct / n, hs > 0 ? std::optional<double>(info / hs) : std::nullopt};
 }
 
 }  // namespace
@@ -170,83 +142,6 @@ Eigen::MatrixXd Dissimilarity(const Eigen::MatrixXd& similarity) {
     throw core::InputError("dissimilarity: the similarity matrix is all zero (no trials)");
   }
   return (1.0 - similarity.array() / max_s).matrix();  // eq. 5.13
-}
-
-bool BootstrapOptions::Check(std::string* error) const {
-  if (replicates < 100) {
-    if (error)
-      *error = "bootstrap replicates: expected at least 100, got " + std::to_string(replicates);
-    return false;
-  }
-  if (!(level > 0 && level < 1)) {
-    if (error)
-      *error = "bootstrap level: expected a coverage in (0, 1), got " + core::FormatNumber(level);
-    return false;
-  }
-  return true;
-}
-
-namespace {
-
-/// The percentile of sorted values with R's default (type 7) interpolation.
-double Quantile(const std::vector<double>& sorted, double q) {
-  const double h = (sorted.size() - 1) * q;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
-}
-
-Interval PercentileInterval(std::vector<double> values, double level) {
-  if (values.empty()) return {};
-  std::sort(values.begin(), values.end());
-  const double alpha = (1 - level) / 2;
-  return {Quantile(values, alpha), Quantile(values, 1 - alpha)};
-}
-
-}  // namespace
-
-BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
-  BootstrapIntervals out;
-  if (matrix.Total() <= 0) return out;
-  const std::vector<int> columns = CorrectColumns(matrix);
-  const Eigen::Index rows = matrix.counts.rows();
-  const Eigen::Index cols = matrix.counts.cols();
-
-  core::Rng rng(options.seed);
-  std::vector<double> rates, ts;
-  rates.reserve(options.replicates);
-  ts.reserve(options.replicates);
-  Eigen::MatrixXd sample(rows, cols);
-  for (int b = 0; b < options.replicates; ++b) {
-    // Multinomial draw of each row by conditional binomials: O(responses) per row whatever the
-    // number of trials, so large logs bootstrap as fast as small ones. Boost.Random's binomial
-    // (BTRD, Hörmann 1993, inversion for small means) is specified algorithmically, so the same
-    // seed gives the same interval on every platform, and its set-up is cheap.
-    for (Eigen::Index i = 0; i < rows; ++i) {
-      long long left = std::llround(matrix.counts.row(i).sum());
-      double mass = matrix.counts.row(i).sum();
-      for (Eigen::Index j = 0; j < cols; ++j) {
-        const double c = matrix.counts(i, j);
-        long long k = 0;
-        if (left > 0 && c > 0) {
-          k = c >= mass
-                  ? left
-                  : boost::random::binomial_distribution<long long, double>(left, c / mass)(rng);
-        }
-        sample(i, j) = static_cast<double>(k);
-        left -= k;
-        mass -= c;
-      }
-    }
-    const RateAndT r = FastRateAndT(sample, columns);
-    rates.push_back(r.rate);
-    if (r.T) ts.push_back(*r.T);
-  }
-  out.identification_rate = PercentileInterval(std::move(rates), options.level);
-  out.T = PercentileInterval(std::move(ts), options.level);
-  return out;
 }
 
 }  // namespace plavis::analysis

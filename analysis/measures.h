@@ -54,29 +54,7 @@ Eigen::MatrixXd Similarity(const ConfusionMatrix& matrix);
 /// Dissimilarity D = 1 - S / max S (eq. 5.13). Throws InputError if max S = 0.
 Eigen::MatrixXd Dissimilarity(const Eigen::MatrixXd& similarity);
 
-/// Seeded bootstrap of the identification rate and T.
-struct BootstrapOptions {
-  int replicates = 2000;          ///< number of resampled matrices
-  double level = 0.95;            ///< two-sided coverage of the percentile interval
-  std::uint64_t seed = 20050704;  ///< same seed → same interval
-  /// Checks the options; returns false with a message naming the bad field.
-  bool Check(std::string* error) const;
-};
-
-/// A percentile interval; null when undefined (e.g. N = 0).
-struct Interval {
-  std::optional<double> low, high;
-};
-
-struct BootstrapIntervals {
-  Interval identification_rate;
-  Interval T;
-};
-
-/// Percentile bootstrap: each replicate redraws every stimulus row as a multinomial with the
-/// row's total and its observed response proportions (the number of presentations of each
-/// stimulus is fixed by the design), then recomputes the measures. Draws use the project's
-/// Rng (std::mt19937_64) with Boost.Random's binomial: the same seed gives the same interval.
-BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options);
-
 }  // namespace plavis::analysis
+
+// The bootstrap intervals of these measures.
+#include "analysis/bootstrap.h"  // IWYU pragma: export

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "analysis/confusion.h"
 #include "analysis/plot.h"
+#include "analysis/report_html.h"
 #include "analysis/summary.h"
 #include "core/atomic_output.h"
 #include "core/text.h"
@@ -14,34 +16,9 @@ namespace plavis::analysis {
 using core::Json;
 namespace fs = std::filesystem;
 
+using namespace report_html;  // NOLINT: the page helpers
+
 namespace {
-
-std::string Num(const Json& v, int decimals = 3) {
-  if (v.is_null()) return "<span class=\"null\">–</span>";
-  if (!v.is_number()) return plot::Escape(v.get<std::string>());
-  return core::Format("%.*f", decimals, v.get<double>());
-}
-
-/// A p-value as a paper prints it: 3 decimals, "< 0.001" below.
-std::string PValue(const Json& v) {
-  if (v.is_null()) return Num(v);
-  const double p = v.get<double>();
-  return p < 0.001 ? "&lt; 0.001" : core::Format("%.3f", p);
-}
-
-std::string Percent(const Json& v, int decimals = 1) {
-  return v.is_null() ? Num(v) : core::Format("%.*f", decimals, 100 * v.get<double>());
-}
-
-std::string Interval(const Json& v, double scale, int decimals) {
-  if (v.is_null()) return "";
-  return core::Format(" <span class=\"ci\">[%.*f, %.*f]</span>", decimals,
-                      scale * v[0].get<double>(), decimals, scale * v[1].get<double>());
-}
-
-std::optional<double> Opt(const Json& v) {
-  return v.is_null() ? std::nullopt : std::optional<double>(v.get<double>());
-}
 
 ConfusionMatrix MatrixFromJson(const Json& j) {
   ConfusionMatrix m = ConfusionMatrix::Zero(j.at("stimuli").get<std::vector<std::string>>(),
@@ -68,10 +45,10 @@ std::string MeasuresTable(const Json& conditions) {
     const Json& m = c["measures"];
     h += "<tr><td>" + plot::Escape(c["condition"].get<std::string>()) + "</td><td>" +
          Num(m["n"], 0) + "</td><td>" + Percent(m["identification_rate"]) +
-         Interval(m["ci95_identification_rate"], 100, 1) + "</td><td>" + Num(m["error_rate"]) +
+         IntervalText(m["ci95_identification_rate"], 100, 1) + "</td><td>" + Num(m["error_rate"]) +
          "</td><td>" + Num(m["H_s"]) + "</td><td>" + Num(m["H_r"]) + "</td><td>" + Num(m["H_M"]) +
          "</td><td>" + Num(m["H_error"]) + "</td><td>" + Num(m["error_dispersion"], 2) +
-         "</td><td>" + Num(m["I"]) + "</td><td>" + Num(m["T"]) + Interval(m["ci95_T"], 1, 3) +
+         "</td><td>" + Num(m["I"]) + "</td><td>" + Num(m["T"]) + IntervalText(m["ci95_T"], 1, 3) +
          "</td><td>" + Num(m["T_miller_madow"]) + "</td>";
     for (const auto& f : features) h += "<td>" + Num(m["feature_T"][f]) + "</td>";
     h += "</tr>\n";
@@ -226,6 +203,50 @@ std::string TreesSection(const Json& summary) {
   return h;
 }
 
+/// R_vc per participant: one dot per participant (fig. 5.4), or, beyond kMaxDots participants,
+/// one box per condition.
+std::string ParticipantFigure(const Json& rows, const std::vector<std::string>& av) {
+  constexpr std::size_t kMaxDots = 40;
+  std::map<std::string, std::size_t> index;  // participant → category
+  std::vector<std::string> participants;
+  for (const auto& r : rows) {
+    const std::string participant = r["participant"].get<std::string>();
+    if (index.emplace(participant, participants.size()).second) participants.push_back(participant);
+  }
+  std::vector<std::vector<std::optional<double>>> values(
+      av.size(), std::vector<std::optional<double>>(participants.size()));
+  for (const auto& r : rows) {
+    const auto s = std::find(av.begin(), av.end(), r["condition"].get<std::string>()) - av.begin();
+    const auto v = Opt(r["R_vc"]);
+    values[s][index[r["participant"].get<std::string>()]] =
+        v ? std::optional<double>(100 * *v) : std::nullopt;
+  }
+  if (participants.size() > kMaxDots) {
+    plot::BoxPlot b;
+    b.title = core::Format("R_vc per participant (%zu participants)", participants.size());
+    b.x_label = "condition";
+    b.y_label = "R_vc (%)";
+    b.categories = av;
+    for (const auto& series : values) {
+      std::vector<double> sample;
+      for (const auto& v : series) {
+        if (v) sample.push_back(*v);
+      }
+      b.values.push_back(std::move(sample));
+    }
+    return plot::RenderBoxPlot(b);
+  }
+  plot::DotPlot d;
+  d.title = "R_vc per participant (fig. 5.4)";
+  d.x_label = "participant";
+  d.y_label = "R_vc (%)";
+  d.series_names = av;
+  d.categories = participants;
+  d.values = std::move(values);
+  d.reference = 0;
+  return plot::RenderDotPlot(d);
+}
+
 std::string SumbyPollackSection(const Json& summary) {
   const Json& sp = summary["sumby_pollack"];
   std::string h = "<h2>Visual contribution (Sumby &amp; Pollack, eq. 5.9)</h2>\n";
@@ -251,7 +272,7 @@ std::string SumbyPollackSection(const Json& summary) {
       s.name = c;
       for (const auto& r : sp["by_snr"]) {
         if (r["condition"] != c) continue;
-        s.x.push_back(*core::ParseDouble(r["snr_db"].get<std::string>()));
+        s.x.push_back(r["snr_db"].get<double>());
         const auto v = Opt(r["R_vc"]);
         s.y.push_back(v ? std::optional<double>(100 * *v) : std::nullopt);
       }
@@ -260,125 +281,9 @@ std::string SumbyPollackSection(const Json& summary) {
     h += plot::RenderLinePlot(p);
   }
   if (sp.contains("by_participant") && !sp["by_participant"].empty()) {
-    plot::DotPlot d;
-    d.title = "R_vc per participant (fig. 5.4)";
-    d.x_label = "participant";
-    d.y_label = "R_vc (%)";
-    d.series_names = av;
-    d.values.assign(av.size(), {});
-    d.reference = 0;
-    for (const auto& r : sp["by_participant"]) {
-      const std::string participant = r["participant"].get<std::string>();
-      auto it = std::find(d.categories.begin(), d.categories.end(), participant);
-      std::size_t index = it - d.categories.begin();
-      if (it == d.categories.end()) {
-        d.categories.push_back(participant);
-        for (auto& v : d.values) v.push_back(std::nullopt);
-      }
-      const auto s =
-          std::find(av.begin(), av.end(), r["condition"].get<std::string>()) - av.begin();
-      const auto v = Opt(r["R_vc"]);
-      d.values[s][index] = v ? std::optional<double>(100 * *v) : std::nullopt;
-    }
-    h += plot::RenderDotPlot(d);
+    h += ParticipantFigure(sp["by_participant"], av);
   }
   return h + "</div>\n";
-}
-
-std::string AnovaSection(const Json& summary) {
-  if (!summary.contains("anova")) return "";
-  const Json& a = summary["anova"];
-  std::string h = "<h2>Repeated-measures ANOVA</h2>\n<p>Dependent variable: " +
-                  plot::Escape(a["dependent"].get<std::string>()) + ".</p>";
-  if (a.contains("reason"))
-    return h + "<p class=\"note\">Not computed: " + plot::Escape(a["reason"].get<std::string>()) +
-           "</p>";
-  h += "<table><thead><tr><th>effect</th><th>F(df, df<sub>error</sub>)</th><th>p</th><th>partial "
-       "η²</th>"
-       "<th>GG ε</th><th>p (GG)</th></tr></thead><tbody>";
-  for (const auto& e : a["effects"]) {
-    h += "<tr><td>" + plot::Escape(e["effect"].get<std::string>()) + "</td><td>" +
-         core::Format("F(%g, %g) = ", e["df_effect"].get<double>(), e["df_error"].get<double>()) +
-         Num(e["F"], 2) + "</td><td>" + PValue(e["p"]) + "</td><td>" + Num(e["partial_eta2"], 3) +
-         "</td><td>" + Num(e["gg_epsilon"], 3) + "</td><td>" + PValue(e["p_gg"]) + "</td></tr>";
-  }
-  h += "</tbody></table>\n<h3>Paired t-tests between conditions at each SNR (Holm-adjusted per "
-       "SNR)</h3>"
-       "<table><thead><tr><th>SNR (dB)</th><th>comparison</th><th>mean difference (points)</th>"
-       "<th>t</th><th>df</th><th>p</th><th>p (Holm)</th></tr></thead><tbody>";
-  for (const auto& t : a["pairwise"]) {
-    h += "<tr><td>" + plot::Escape(t["snr_db"].get<std::string>()) + "</td><td>" +
-         plot::Escape(t["a"].get<std::string>()) + " − " + plot::Escape(t["b"].get<std::string>()) +
-         "</td><td>" + Num(t.value("mean_difference", Json()), 1) + "</td><td>" +
-         Num(t.value("t", Json()), 2) + "</td><td>" + Num(t.value("df", Json()), 0) + "</td><td>" +
-         Num(t["p"], 4) + "</td><td>" + Num(t["p_holm"], 4) + "</td></tr>";
-  }
-  return h + "</tbody></table>\n";
-}
-
-std::string McGurkSection(const Json& summary) {
-  if (!summary.contains("mcgurk")) return "";
-  const Json& rows = summary["mcgurk"];
-  std::string h = "<h2>McGurk stimuli (tables 5.5-5.6)</h2>\n";
-  if (rows.empty())
-    return h + "<p class=\"note\">No incongruent (audio ≠ video) trials in this log.</p>";
-  std::vector<std::string> snrs;
-  for (const auto& r : rows) {
-    const std::string s = r["snr_db"].get<std::string>();
-    if (std::find(snrs.begin(), snrs.end(), s) == snrs.end()) snrs.push_back(s);
-  }
-  std::sort(snrs.begin(), snrs.end(), [](const std::string& a, const std::string& b) {
-    return core::ParseDouble(a).value_or(0) < core::ParseDouble(b).value_or(0);
-  });
-  h += "<p>% of answers equal to the audio consonant (n per cell in the tooltip).</p>"
-       "<table><thead><tr><th>condition</th><th>audio–video</th>";
-  for (const auto& s : snrs) h += "<th>" + plot::Escape(s) + " dB</th>";
-  h += "</tr></thead><tbody>";
-  const std::string audio_only = summary["options"].value("audio_only", std::string());
-  // Row groups of table 5.5: incongruent audiovisual, the McGurk audio alone (the audio-only
-  // condition), congruent references.
-  enum Kind { kIncongruent, kAudioOnly, kCongruent };
-  const auto kind_of = [&](const Json& r) {
-    if (!r["incongruent"].get<bool>()) return kCongruent;
-    return r["condition"] == audio_only ? kAudioOnly : kIncongruent;
-  };
-  const auto key_of = [](const Json& r) {
-    const std::string v = r["vowel"].get<std::string>();
-    return r["condition"].get<std::string>() + "\t" + v + r["audio"].get<std::string>() + v + "–" +
-           v + r["video"].get<std::string>() + v;
-  };
-  const char* titles[] = {"A–V incongruent", "the McGurk audio alone (audio-only condition)",
-                          "references: congruent tokens of the same vowel and consonants"};
-  for (const Kind kind : {kIncongruent, kAudioOnly, kCongruent}) {
-    std::vector<std::string> keys;
-    for (const auto& r : rows) {
-      if (kind_of(r) == kind && std::find(keys.begin(), keys.end(), key_of(r)) == keys.end()) {
-        keys.push_back(key_of(r));
-      }
-    }
-    if (keys.empty()) continue;
-    h += "<tr class=\"group\"><td colspan=\"" + std::to_string(2 + snrs.size()) + "\">" +
-         titles[kind] + "</td></tr>";
-    for (const auto& key : keys) {
-      const auto tab = key.find('\t');
-      h += "<tr><td>" + plot::Escape(key.substr(0, tab)) + "</td><td>" +
-           plot::Escape(key.substr(tab + 1)) + "</td>";
-      for (const auto& s : snrs) {
-        std::string cell = "<td></td>";
-        for (const auto& r : rows) {
-          if (key_of(r) != key || r["snr_db"] != s || kind_of(r) != kind) continue;
-          std::string answers;
-          for (const auto& [label, n] : r["responses"].items())
-            answers += label + ":" + core::Format("%g ", n.get<double>());
-          cell = "<td title=\"n = " + core::Format("%g", r["n"].get<double>()) + "; " +
-                 plot::Escape(answers) + "\">" + Num(r["audio_answers_percent"], 0) + "</td>";
-        }
-        h += cell;
-      }
-      h += "</tr>";
-    }
-  }
-  return h + "</tbody></table>\n";
 }
 
 constexpr const char* kStyle = R"(
@@ -408,12 +313,20 @@ std::string RenderReport(const Json& summary) {
     h += "<dt>source</dt><dd>" + plot::Escape(summary["source"].get<std::string>()) + "</dd>";
   if (log) {
     const Json& in = summary["input"];
-    h += "<dt>trials analysed</dt><dd>" + core::Format("%lld", in["trials"].get<long long>()) +
+    const Json& sel = summary["selection"];
+    h += "<dt>trials read</dt><dd>" + core::Format("%lld", in["trials"].get<long long>()) +
          " (rows " + core::Format("%lld", in["rows"].get<long long>()) + ", practice excluded " +
          core::Format("%lld", in["practice_excluded"].get<long long>()) + ", incongruent " +
          core::Format("%lld", in["incongruent_trials"].get<long long>()) +
-         ")</dd><dt>participants</dt><dd>" + std::to_string(in["participants"].get<long long>()) +
-         "</dd>";
+         ")</dd><dt>trials analysed</dt><dd>" + core::Format("%.0f", sel["trials"].get<double>()) +
+         " — the stimulus is the " + sel["stimulus"].get<std::string>() +
+         " consonant; McGurk "
+         "trials " +
+         (sel["include_incongruent"].get<bool>() ? "included" : "excluded") + "; practice trials " +
+         (sel["include_practice"].get<bool>() ? "included" : "excluded") +
+         ". Every section counts these trials, the McGurk table excepted (its incongruent "
+         "trials and their congruent references).</dd><dt>participants</dt><dd>" +
+         std::to_string(in["participants"].get<long long>()) + "</dd>";
   }
   for (const auto& [k, v] : summary["options"].items()) {
     h += "<dt>" + plot::Escape(k) + "</dt><dd>" + plot::Escape(v.dump()) + "</dd>";
@@ -430,6 +343,7 @@ std::string RenderReport(const Json& summary) {
   h += TreesSection(summary);
   h += SumbyPollackSection(summary);
   h += AnovaSection(summary);
+  h += McNemarSection(summary);
   h += McGurkSection(summary);
   h += "<p class=\"note\">Made by plavis. Every number above is in "
        "summary.json.</p></body></html>\n";
@@ -479,8 +393,10 @@ void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_ori
   if (summary.contains("groups")) {
     for (const auto& g : summary["groups"]) {
       std::string name;
-      for (const auto& [k, v] : g["by"].items())
-        name += (name.empty() ? "" : "_") + v.get<std::string>();
+      for (const auto& [k, v] : g["by"].items()) {
+        name += (name.empty() ? "" : "_") +
+                (v.is_number() ? core::Format("%g", v.get<double>()) : v.get<std::string>());
+      }
       write_tsv(name.empty() ? "all" : name, g["confusion"]);
     }
   }

@@ -175,7 +175,10 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   if (column("vowel") >= 0) cube.key_columns.push_back("vowel");
   for (const auto& extra : options.extra_keys) {
     if (column(extra) < 0) {
-      core::ThrowInput(cube.source, 1, {}, "no column '" + extra + "' to group by");
+      std::string have;
+      for (const auto& h : header) have += (have.empty() ? "" : ", ") + h;
+      core::ThrowInput(cube.source, 1, {},
+                       "no column '" + extra + "' to group by (the log's columns: " + have + ")");
     }
     if (std::find(cube.key_columns.begin(), cube.key_columns.end(), extra) ==
         cube.key_columns.end()) {
@@ -189,15 +192,25 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   std::vector<Interner> key_interners(n_keys);
   Interner session_interner;
   Interner participant_interner;
-  const int snr_key_index = cube.KeyIndex("snr_db");
-  // Per-participant tallies under raw (first-appearance) ids, remapped at the end.
-  const std::size_t n_labels = cube.labels.size();
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> tally_matrices;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::array<std::uint32_t, 2>>>
-      tally_rates;
-  std::uint64_t last_pc = ~std::uint64_t{0};
-  std::vector<std::uint32_t>* pc_matrix = nullptr;
-  std::vector<std::array<std::uint32_t, 2>>* pc_rates = nullptr;  // indexed by SNR id
+  // Slots of ParticipantTrials: (condition, snr, vowel, audio, video) under raw key ids.
+  const int snr_key = cube.KeyIndex("snr_db"), vowel_key = cube.KeyIndex("vowel");
+  std::unordered_map<std::string, std::uint32_t> slot_index;
+  std::vector<std::uint32_t> cell_slot;  // per cube cell
+  const auto slot_of_new_cell = [&](const LogCube::Cell& cell) {
+    ParticipantTrials::Slot slot;
+    slot.condition = cell.key[0];
+    slot.snr = snr_key >= 0 ? cell.key[snr_key] : 0;
+    slot.vowel = vowel_key >= 0 ? cell.key[vowel_key] : 0;
+    slot.audio = cell.audio;
+    slot.video = cell.video;
+    const std::uint32_t parts[5] = {slot.condition, slot.snr, slot.vowel,
+                                    static_cast<std::uint32_t>(slot.audio),
+                                    static_cast<std::uint32_t>(slot.video)};
+    const std::string key(reinterpret_cast<const char*>(parts), sizeof(parts));
+    const auto [it, inserted] = slot_index.try_emplace(key, cube.trials.slots());
+    if (inserted) cube.trials.AddSlot(slot);
+    cell_slot.push_back(it->second);
+  };
   TrialSet trials;
   // Cell lookup: a 64-bit code when every key id is < 1024 and the inventory has < 63 labels
   // (the usual case), the key's bytes as a string otherwise.
@@ -207,6 +220,10 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   std::string packed;
   std::vector<std::uint32_t> key(n_keys);
   std::vector<bool> snr_checked;  // per interned snr value: numeric check done
+  if (cube.labels.size() > 255) {
+    throw core::InputError(inventory.name() + ": " + std::to_string(cube.labels.size()) +
+                           " labels; a response log is read with an inventory of at most 255");
+  }
 
   // Label lookup with a cache per label string (inventory is small).
   std::unordered_map<std::string, int, StringHash, std::equal_to<>> label_ids;
@@ -246,7 +263,6 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   std::int64_t bytes = 0;
 
   const std::size_t n_fields = header.size();
-  const int snr_key = cube.KeyIndex("snr_db");
   while (reader.Next(line)) {
     bytes += static_cast<std::int64_t>(line.size()) + 1;
     if (line.empty()) continue;
@@ -272,7 +288,7 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
         core::ThrowInput(cube.source, reader.line_number(), "practice",
                          "expected 0, 1, true or false, got '" + std::string(p) + "'");
       }
-      if (practice && !options.include_practice) {
+      if (practice && !options.selection.include_practice) {
         ++cube.stats.practice_skipped;
         continue;
       }
@@ -307,6 +323,9 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
     }
     const std::uint32_t session = session_interner.Intern(fields[c_session]);
     const std::uint32_t participant = participant_interner.Intern(fields[c_participant]);
+    if (participant == cube.trials.participants()) {
+      cube.trials.AddParticipant(std::string(fields[c_participant]));
+    }
     if (!trials.Insert(participant, session, *trial)) {
       const std::int64_t here = reader.line_number();
       // The first occurrence is found by a second pass over the file (not for stdin).
@@ -358,7 +377,10 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
              static_cast<std::uint64_t>(response);
       const auto [it, inserted] =
           cell_code_index.try_emplace(code, static_cast<std::uint32_t>(cube.cells.size()));
-      if (inserted) cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+      if (inserted) {
+        cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+        slot_of_new_cell(cube.cells.back());
+      }
       cell_id = it->second;
     } else {
       packed.assign(reinterpret_cast<const char*>(key.data()), n_keys * sizeof(std::uint32_t));
@@ -366,7 +388,10 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
       packed.append(reinterpret_cast<const char*>(tail), sizeof(tail));
       const auto [it, inserted] =
           cell_index.try_emplace(packed, static_cast<std::uint32_t>(cube.cells.size()));
-      if (inserted) cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+      if (inserted) {
+        cube.cells.push_back({key, audio, video, response, 0, 0, 0});
+        slot_of_new_cell(cube.cells.back());
+      }
       cell_id = it->second;
     }
     LogCube::Cell& cell = cube.cells[cell_id];
@@ -376,26 +401,8 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
       cell.rt_count += 1;
     }
     ++cube.stats.trials;
-    const bool congruent = video < 0 || video == audio;
-    if (!congruent) ++cube.stats.incongruent;
-    if (congruent || options.tallies.include_incongruent) {
-      const int stimulus =
-          options.tallies.stimulus == StimulusSide::kVideo && video >= 0 ? video : audio;
-      const std::uint64_t pc = (static_cast<std::uint64_t>(participant) << 32) | key[0];
-      if (pc != last_pc) {
-        auto& m = tally_matrices[{participant, key[0]}];
-        if (m.empty()) m.assign(n_labels * n_labels, 0);
-        pc_matrix = &m;
-        pc_rates = &tally_rates[{participant, key[0]}];
-        last_pc = pc;
-      }
-      ++(*pc_matrix)[stimulus * n_labels + response];
-      const std::uint32_t snr_id = snr_key_index >= 0 ? key[snr_key_index] : 0;
-      if (snr_id >= pc_rates->size()) pc_rates->resize(snr_id + 1, {0, 0});
-      auto& rate = (*pc_rates)[snr_id];
-      ++rate[0];
-      if (response == stimulus) ++rate[1];
-    }
+    if (video >= 0 && video != audio) ++cube.stats.incongruent;
+    cube.trials.Add(participant, cell_slot[cell_id], response);
   }
   progress.Finish();
   cube.stats.participant_sessions = static_cast<std::int64_t>(trials.sessions());
@@ -420,147 +427,11 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
     for (auto& cell : cube.cells) cell.key[k] = rank[cell.key[k]];
     ranks.push_back(std::move(rank));
   }
-  cube.tallies.participants = participant_interner.values();
-  for (auto& [pc, m] : tally_matrices) {
-    cube.tallies.matrices[{pc.first, ranks[0][pc.second]}] = std::move(m);
-  }
-  for (const auto& [pc, by_snr] : tally_rates) {
-    for (std::uint32_t s = 0; s < by_snr.size(); ++s) {
-      if (by_snr[s][0] == 0) continue;
-      cube.tallies.rates[{pc.first, ranks[0][pc.second],
-                          snr_key_index >= 0 ? ranks[snr_key_index][s] : 0}] = by_snr[s];
-    }
-  }
+  const auto rank_of = [&](int k) { return k >= 0 ? ranks[k] : std::vector<std::uint32_t>(); };
+  cube.trials.RemapKeys(ranks[0], rank_of(snr_key), rank_of(vowel_key));
+  cube.trials.ShrinkToFit();
+  cube.selection = options.selection;
   return cube;
-}
-
-std::vector<Group> GroupMatrices(const LogCube& cube, const std::vector<std::string>& columns,
-                                 const GroupOptions& options) {
-  std::vector<int> dims;
-  for (const auto& c : columns) {
-    const int k = cube.KeyIndex(c);
-    if (k < 0) {
-      std::string have;
-      for (const auto& h : cube.key_columns) have += (have.empty() ? "" : ", ") + h;
-      throw core::InputError(cube.source + ": cannot group by '" + c +
-                             "' (groupable columns: " + have + "; add others with --by)");
-    }
-    dims.push_back(k);
-  }
-  const auto included = [&](const LogCube::Cell& cell) {
-    return options.include_incongruent || cube.Congruent(cell);
-  };
-  const auto stimulus_of = [&](const LogCube::Cell& cell) {
-    return options.stimulus == StimulusSide::kVideo && cell.video >= 0 ? cell.video : cell.audio;
-  };
-
-  // Shared labels, in inventory order.
-  std::vector<bool> is_stimulus(cube.labels.size(), false), is_response(cube.labels.size(), false);
-  for (const auto& cell : cube.cells) {
-    if (!included(cell)) continue;
-    is_stimulus[stimulus_of(cell)] = true;
-    is_response[cell.response] = true;
-  }
-  std::vector<std::string> stimuli, responses;
-  std::vector<int> row_of(cube.labels.size(), -1), column_of(cube.labels.size(), -1);
-  for (std::size_t i = 0; i < cube.labels.size(); ++i) {
-    if (is_stimulus[i]) {
-      row_of[i] = static_cast<int>(stimuli.size());
-      stimuli.push_back(cube.labels[i]);
-    }
-    if (is_stimulus[i] || is_response[i]) {
-      column_of[i] = static_cast<int>(responses.size());
-      responses.push_back(cube.labels[i]);
-    }
-  }
-
-  // Every combination of observed values (mixed radix over the grouping columns).
-  std::size_t n_groups = 1;
-  for (const int k : dims) n_groups *= cube.key_values[k].size();
-  std::vector<Group> groups(n_groups);
-  for (std::size_t g = 0; g < n_groups; ++g) {
-    std::size_t rest = g;
-    std::vector<std::string> values(dims.size());
-    for (std::size_t d = dims.size(); d-- > 0;) {
-      const auto& vs = cube.key_values[dims[d]];
-      values[d] = vs[rest % vs.size()];
-      rest /= vs.size();
-    }
-    groups[g].values = std::move(values);
-    groups[g].matrix = ConfusionMatrix::Zero(stimuli, responses);
-  }
-  for (const auto& cell : cube.cells) {
-    if (!included(cell)) continue;
-    std::size_t g = 0;
-    for (const int k : dims) g = g * cube.key_values[k].size() + cell.key[k];
-    groups[g].matrix.counts(row_of[stimulus_of(cell)], column_of[cell.response]) += cell.count;
-    groups[g].rt_mean_ms_sum += cell.rt_sum_ms;
-    groups[g].rt_count += cell.rt_count;
-  }
-  return groups;
-}
-
-std::vector<McGurkRow> McGurkTable(const LogCube& cube) {
-  const int k_condition = cube.KeyIndex("condition");
-  const int k_vowel = cube.KeyIndex("vowel");
-  const int k_snr = cube.KeyIndex("snr_db");
-  const auto value = [&](int k, const LogCube::Cell& cell) {
-    return k < 0 ? std::string() : cube.key_values[k][cell.key[k]];
-  };
-  // Incongruent pairs (vowel, audio, video), in order of first appearance.
-  struct Pair {
-    std::uint32_t vowel;
-    int audio, video;
-    bool operator<(const Pair& o) const {
-      return std::tie(vowel, audio, video) < std::tie(o.vowel, o.audio, o.video);
-    }
-  };
-  std::vector<Pair> pairs;
-  for (const auto& cell : cube.cells) {
-    if (cube.Congruent(cell)) continue;
-    const Pair p{k_vowel < 0 ? 0u : cell.key[k_vowel], cell.audio, cell.video};
-    if (std::find_if(pairs.begin(), pairs.end(),
-                     [&](const Pair& q) { return !(q < p) && !(p < q); }) == pairs.end()) {
-      pairs.push_back(p);
-    }
-  }
-  // Rows keyed by (condition, vowel, audio, video, snr) in a sorted map of indices.
-  std::map<std::tuple<std::uint32_t, std::uint32_t, int, int, std::uint32_t>, McGurkRow> rows;
-  const auto add = [&](const LogCube::Cell& cell, int video_label) {
-    const std::uint32_t c = cell.key[k_condition];
-    const std::uint32_t v = k_vowel < 0 ? 0u : cell.key[k_vowel];
-    const std::uint32_t s = k_snr < 0 ? 0u : cell.key[k_snr];
-    auto& row = rows[{c, v, cell.audio, video_label, s}];
-    if (row.response_counts.empty()) {
-      row.condition = value(k_condition, cell);
-      row.vowel = value(k_vowel, cell);
-      row.audio = cube.labels[cell.audio];
-      row.video = cube.labels[video_label];
-      row.snr_db = value(k_snr, cell);
-      row.response_counts.assign(cube.labels.size(), 0);
-    }
-    row.n += cell.count;
-    if (cell.response == cell.audio) row.audio_answers += cell.count;
-    if (cell.response == video_label) row.video_answers += cell.count;
-    row.response_counts[cell.response] += cell.count;
-  };
-  for (const auto& cell : cube.cells) {
-    const std::uint32_t v = k_vowel < 0 ? 0u : cell.key[k_vowel];
-    if (!cube.Congruent(cell)) {
-      add(cell, cell.video);
-      continue;
-    }
-    // Reference rows: congruent tokens of a McGurk pair's vowel and consonants.
-    for (const Pair& p : pairs) {
-      if (p.vowel == v && (cell.audio == p.audio || cell.audio == p.video)) {
-        add(cell, cell.audio);
-        break;
-      }
-    }
-  }
-  std::vector<McGurkRow> out;
-  for (auto& [key, row] : rows) out.push_back(std::move(row));
-  return out;
 }
 
 }  // namespace plavis::analysis

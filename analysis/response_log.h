@@ -13,6 +13,7 @@
 
 #include "analysis/confusion.h"
 #include "analysis/features.h"
+#include "analysis/participant_trials.h"
 
 namespace plavis::analysis {
 
@@ -24,19 +25,21 @@ extern const std::vector<std::string> kRequiredLogColumns;
 /// Which consonant is "the stimulus" of a trial (they differ only for McGurk trials).
 enum class StimulusSide { kAudio, kVideo };
 
-struct GroupOptions {
+/// Which trials an analysis counts. One selection per cube, so that every section of one
+/// summary is computed from the same trials (the McGurk table excepted: it is made of the
+/// incongruent trials and their congruent references by definition).
+struct TrialSelection {
   StimulusSide stimulus = StimulusSide::kAudio;
   bool include_incongruent = false;  ///< McGurk trials are analysed apart by default
+  bool include_practice = false;     ///< practice (familiarisation) trials are left out
 };
 
 struct LogOptions {
   /// Key columns kept in the cube in addition to condition, snr_db and vowel (any column of the
   /// log, e.g. participant, session, block). Each one multiplies the cube's size.
   std::vector<std::string> extra_keys;
-  bool include_practice = false;  ///< practice (familiarisation) trials are excluded by default
-  bool quiet = false;             ///< no progress bar on stderr
-  /// Which trials and which consonant the per-participant tallies count (the cube keeps all).
-  GroupOptions tallies;
+  TrialSelection selection;
+  bool quiet = false;  ///< no progress bar on stderr
 };
 
 /// What the reader saw.
@@ -46,19 +49,6 @@ struct LogStats {
   std::int64_t trials = 0;            ///< rows kept
   std::int64_t incongruent = 0;       ///< kept rows whose video consonant ≠ audio consonant
   std::int64_t participant_sessions = 0;
-};
-
-/// Per-participant tallies, kept apart from the cube so that memory grows with participants ×
-/// conditions (one labels × labels matrix each) and not with participants × every key.
-/// Condition and SNR indices refer to the cube's key_values.
-struct ParticipantTallies {
-  std::vector<std::string> participants;  ///< in order of first appearance
-  /// Counts per (participant, condition): labels.size()² entries, row = stimulus label,
-  /// column = response label (cube.labels order). Missing when the pair had no trials.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> matrices;
-  /// (trials, correct) per (participant, condition, snr); snr index 0 when there is no snr_db.
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::array<std::uint32_t, 2>>
-      rates;
 };
 
 /// The aggregated log.
@@ -78,11 +68,22 @@ struct LogCube {
   };
   std::vector<Cell> cells;
   LogStats stats;
-  ParticipantTallies tallies;
+  TrialSelection selection;  ///< the trials every derived matrix counts
+  /// Every kept row again, per participant and stimulus, in log order (the McGurk trials too;
+  /// the selection applies when they are counted). Slot key ids index key_values.
+  ParticipantTrials trials;
 
   /// Index of a key column, or -1.
   int KeyIndex(const std::string& column) const;
   bool Congruent(const Cell& c) const { return c.video < 0 || c.video == c.audio; }
+  /// Whether a kept trial with these labels is in the selection.
+  bool Selected(int audio, int video) const {
+    return selection.include_incongruent || video < 0 || video == audio;
+  }
+  /// The stimulus label of a trial under the selection.
+  int StimulusOf(int audio, int video) const {
+    return selection.stimulus == StimulusSide::kVideo && video >= 0 ? video : audio;
+  }
 };
 
 /// Reads a TSV (or .csv) log. Throws InputError naming file, line and column for: a missing
@@ -99,15 +100,26 @@ struct Group {
   std::vector<std::string> values;  ///< one value per grouping column
   ConfusionMatrix matrix;
   double rt_mean_ms_sum = 0, rt_count = 0;
+  /// The combination's mixed-radix code over the grouping columns' value indices (the last
+  /// column fastest): groups are listed by ascending code.
+  std::uint64_t code = 0;
   double total() const { return matrix.Total(); }
 };
 
-/// Confusion matrices grouped by `columns` (key columns of the cube). Every combination of the
-/// observed values is returned, in order, including empty ones (Total() = 0 → "no trials").
-/// All matrices share the same labels: stimuli seen anywhere in the log, responses seen
-/// anywhere plus the stimuli, in inventory order. Throws InputError for an unknown column.
-std::vector<Group> GroupMatrices(const LogCube& cube, const std::vector<std::string>& columns,
-                                 const GroupOptions& options);
+/// Confusion matrices of the cube's selection grouped by `columns` (key columns of the cube).
+/// Every combination of the observed values is returned, in order, including empty ones
+/// (Total() = 0 → "no trials"). All matrices share the labels of SharedLabels. Throws
+/// InputError for a column that is not a key column of the cube.
+std::vector<Group> GroupMatrices(const LogCube& cube, const std::vector<std::string>& columns);
+
+/// The labels every matrix of a cube shares: the stimuli of the selection seen anywhere in the
+/// log, and the responses seen anywhere plus the stimuli, in inventory order; with, for each
+/// label of the cube, its row (-1 if not a stimulus) and its column.
+struct SharedLabels {
+  std::vector<std::string> stimuli, responses;
+  std::vector<int> row_of, column_of;
+};
+SharedLabels SharedLabelsOf(const LogCube& cube);
 
 /// Incongruent (McGurk) trials of one condition, audio/video pair, vowel and SNR.
 struct McGurkRow {

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <map>
 
+#include "analysis/comparison.h"
+#include "analysis/participants.h"
 #include "analysis/stat_tests.h"
+#include "analysis/summary_sections.h"
 #include "core/error.h"
 #include "core/text.h"
 
@@ -24,7 +27,7 @@ bool SummaryOptions::Check(std::string* error) const {
 
 namespace {
 
-Json Value(const Measured& m) { return m.value ? Json(*m.value) : Json(nullptr); }
+using summary_detail::Value;
 
 void PutMeasured(Json& out, Json& reasons, const char* key, const Measured& m) {
   out[key] = Value(m);
@@ -36,19 +39,40 @@ Json IntervalJson(const Interval& i) {
   return Json::array({*i.low, *i.high});
 }
 
-/// Measures + bootstrap intervals + per-feature T of one matrix.
+/// A group's participant-bootstrap intervals, or why it has none.
+struct GroupIntervals {
+  BootstrapIntervals intervals;
+  std::string reason;  ///< non-empty: the intervals are null for this reason
+};
+
+/// Measures + bootstrap intervals + per-feature T of one matrix. The intervals are the trial
+/// bootstrap's unless `participant` gives them.
 Json FullMeasures(const ConfusionMatrix& m, const FeatureTable& inventory,
-                  const SummaryOptions& options) {
+                  const SummaryOptions& options, const GroupIntervals* participant) {
   const MatrixMeasures measures = ComputeMeasures(m);
   Json j = MeasuresToJson(measures);
   j.erase("labels");
-  if (measures.n > 0) {
-    const BootstrapIntervals b = Bootstrap(m, options.bootstrap);
+  std::string interval_reason;
+  if (measures.n <= 0) {
+    interval_reason = "no trials";
+  } else if (participant != nullptr && !participant->reason.empty()) {
+    interval_reason = participant->reason;
+  } else {
+    const BootstrapIntervals b =
+        participant != nullptr ? participant->intervals : Bootstrap(m, options.bootstrap);
     j["ci95_identification_rate"] = IntervalJson(b.identification_rate);
     j["ci95_T"] = IntervalJson(b.T);
-  } else {
+    if (!b.T.low) {
+      j["null_reasons"]["ci95_T"] = measures.T.has_value()
+                                        ? "no replicate has a defined T"
+                                        : "T is undefined (" + measures.T.reason + ")";
+    }
+  }
+  if (!interval_reason.empty()) {
     j["ci95_identification_rate"] = nullptr;
     j["ci95_T"] = nullptr;
+    j["null_reasons"]["ci95_identification_rate"] = interval_reason;
+    j["null_reasons"]["ci95_T"] = interval_reason;
   }
   Json features = Json::object();
   Json feature_reasons = Json::object();
@@ -85,7 +109,7 @@ Json ConfusionJson(const ConfusionMatrix& m) {
 }
 
 bool IsSimulated(const LogCube& cube) {
-  const auto& participants = cube.tallies.participants;
+  const auto& participants = cube.trials.names();
   return !participants.empty() &&
          std::all_of(participants.begin(), participants.end(),
                      [](const std::string& p) { return p.rfind("sim-", 0) == 0; });
@@ -95,102 +119,6 @@ const std::vector<std::string>& ValuesOf(const LogCube& cube, const std::string&
   static const std::vector<std::string> kNone = {""};
   const int k = cube.KeyIndex(column);
   return k < 0 ? kNone : cube.key_values[k];
-}
-
-Json AnovaJson(const LogCube& cube) {
-  const bool has_snr = cube.KeyIndex("snr_db") >= 0;
-  const auto& participants = cube.tallies.participants;
-  const auto& conditions = ValuesOf(cube, "condition");
-  const auto& snrs = ValuesOf(cube, "snr_db");
-  Json out;
-  out["dependent"] = "identification rate (%) per participant";
-  if (participants.size() < 2 || conditions.size() < 2) {
-    out["result"] = nullptr;
-    out["reason"] = "needs at least 2 participants and 2 conditions";
-    return out;
-  }
-  WithinSubjectData data;
-  data.factor_names = {"condition"};
-  data.levels = {conditions};
-  if (has_snr && snrs.size() >= 2) {
-    data.factor_names.push_back("snr_db");
-    data.levels.push_back(snrs);
-  }
-  for (std::uint32_t p = 0; p < participants.size(); ++p) {
-    std::vector<double> row;
-    for (std::uint32_t c = 0; c < conditions.size(); ++c) {
-      for (std::uint32_t s = 0; s < snrs.size(); ++s) {
-        const auto it = cube.tallies.rates.find({p, c, s});
-        if (it == cube.tallies.rates.end() || it->second[0] == 0) {
-          out["result"] = nullptr;
-          out["reason"] = "participant '" + participants[p] + "' has no trials in condition '" +
-                          conditions[c] + (has_snr ? "' at " + snrs[s] + " dB" : "'") +
-                          ": the repeated-measures ANOVA needs every cell";
-          return out;
-        }
-        row.push_back(100.0 * it->second[1] / it->second[0]);
-      }
-    }
-    data.values.push_back(std::move(row));
-  }
-  RepeatedMeasuresAnova anova;
-  try {
-    anova = RmAnova(data);
-  } catch (const core::InputError& e) {
-    out["result"] = nullptr;
-    out["reason"] = e.what();
-    return out;
-  }
-  Json effects = Json::array();
-  for (const auto& e : anova.effects) {
-    effects.push_back({{"effect", e.name},
-                       {"df_effect", e.df_effect},
-                       {"df_error", e.df_error},
-                       {"F", e.F},
-                       {"p", e.p},
-                       {"partial_eta2", e.partial_eta2},
-                       {"gg_epsilon", e.gg_epsilon},
-                       {"p_gg", e.p_gg}});
-  }
-  out["subjects"] = anova.subjects;
-  out["effects"] = effects;
-
-  // Paired t-tests between conditions at each SNR, Holm-adjusted within each SNR (5.4.2.1).
-  Json pairwise = Json::array();
-  for (std::size_t s = 0; s < snrs.size(); ++s) {
-    std::vector<Json> tests;
-    std::vector<double> ps;
-    for (std::size_t a = 0; a < conditions.size(); ++a) {
-      for (std::size_t b = a + 1; b < conditions.size(); ++b) {
-        std::vector<double> x, y;
-        for (std::size_t p = 0; p < participants.size(); ++p) {
-          x.push_back(data.values[p][a * snrs.size() + s]);
-          y.push_back(data.values[p][b * snrs.size() + s]);
-        }
-        Json j = {{"snr_db", snrs[s]}, {"a", conditions[a]}, {"b", conditions[b]}};
-        try {
-          const PairedTResult t = PairedTTest(x, y);
-          j["mean_difference"] = t.mean_difference;
-          j["t"] = t.t;
-          j["df"] = t.df;
-          j["p"] = t.p;
-          ps.push_back(t.p);
-        } catch (const core::InputError& e) {
-          j["p"] = nullptr;
-          j["reason"] = e.what();
-          ps.push_back(1.0);  // an untestable comparison counts as not significant in Holm
-        }
-        tests.push_back(j);
-      }
-    }
-    const std::vector<double> adjusted = HolmAdjust(ps);
-    for (std::size_t i = 0; i < tests.size(); ++i) {
-      tests[i]["p_holm"] = tests[i]["p"].is_null() ? Json(nullptr) : Json(adjusted[i]);
-      pairwise.push_back(tests[i]);
-    }
-  }
-  out["pairwise"] = pairwise;
-  return out;
 }
 
 Json SumbyPollackRows(const std::vector<Group>& groups, std::size_t condition_position,
@@ -211,55 +139,12 @@ Json SumbyPollackRows(const std::vector<Group>& groups, std::size_t condition_po
       const Measured r = SumbyPollack(t_av, t_a);
       Json j;
       for (std::size_t i = 0; i < av.values.size(); ++i) {
-        j[i == condition_position ? std::string("condition") : other_keys[i]] = av.values[i];
+        j[i == condition_position ? std::string("condition") : other_keys[i]] =
+            ValueJson(other_keys[i], av.values[i]);
       }
       j["T_AV"] = Value(t_av);
       j["T_A"] = Value(t_a);
       j["R_vc"] = Value(r);
-      if (!r.value) j["reason"] = r.reason;
-      rows.push_back(j);
-    }
-  }
-  return rows;
-}
-
-/// R_vc per participant from the per-participant tallies (labels of the pooled matrices).
-Json SumbyPollackByParticipant(const LogCube& cube, const std::vector<Group>& by_condition,
-                               const std::string& audio_only) {
-  Json rows = Json::array();
-  if (by_condition.empty()) return rows;
-  const auto& conditions = ValuesOf(cube, "condition");
-  const std::uint32_t a = static_cast<std::uint32_t>(
-      std::find(conditions.begin(), conditions.end(), audio_only) - conditions.begin());
-  const ConfusionMatrix& shape = by_condition[0].matrix;
-  const std::size_t n_labels = cube.labels.size();
-  const auto matrix_of = [&](std::uint32_t p, std::uint32_t c) {
-    ConfusionMatrix m = ConfusionMatrix::Zero(shape.stimuli, shape.responses);
-    const auto it = cube.tallies.matrices.find({p, c});
-    if (it == cube.tallies.matrices.end()) return m;
-    for (std::size_t i = 0; i < shape.stimuli.size(); ++i) {
-      const std::size_t si =
-          std::find(cube.labels.begin(), cube.labels.end(), shape.stimuli[i]) - cube.labels.begin();
-      for (std::size_t j = 0; j < shape.responses.size(); ++j) {
-        const std::size_t rj =
-            std::find(cube.labels.begin(), cube.labels.end(), shape.responses[j]) -
-            cube.labels.begin();
-        m.counts(i, j) = it->second[si * n_labels + rj];
-      }
-    }
-    return m;
-  };
-  for (std::uint32_t p = 0; p < cube.tallies.participants.size(); ++p) {
-    const Measured t_a = ComputeMeasures(matrix_of(p, a)).T;
-    for (std::uint32_t c = 0; c < conditions.size(); ++c) {
-      if (c == a) continue;
-      const Measured t_av = ComputeMeasures(matrix_of(p, c)).T;
-      const Measured r = SumbyPollack(t_av, t_a);
-      Json j = {{"participant", cube.tallies.participants[p]},
-                {"condition", conditions[c]},
-                {"T_AV", Value(t_av)},
-                {"T_A", Value(t_a)},
-                {"R_vc", Value(r)}};
       if (!r.value) j["reason"] = r.reason;
       rows.push_back(j);
     }
@@ -319,130 +204,198 @@ Dendrogram DendrogramFromJson(const Json& json) {
   return tree;
 }
 
+namespace {
+
+/// One grouping of the log: its groups and their measures (computed once even when two
+/// sections show the same grouping; the default --by is condition × SNR, as the curves).
+struct Grouping {
+  std::vector<std::string> columns;
+  std::vector<Group> groups;
+  std::vector<GroupIntervals> participant_intervals;  ///< participant unit only
+  std::vector<Json> measures;
+};
+
+/// The participant bootstrap of every grouping at once (the same draws for all groups).
+void ParticipantIntervals(const LogCube& cube, const SharedLabels& labels,
+                          const SummaryOptions& options, std::vector<Grouping>& groupings) {
+  std::vector<std::vector<std::string>> columns;
+  std::vector<const std::vector<Group>*> groups;
+  std::vector<Grouping*> resampled;
+  for (Grouping& g : groupings) {
+    g.participant_intervals.resize(g.groups.size());
+    if (std::find(g.columns.begin(), g.columns.end(), "participant") != g.columns.end()) {
+      for (auto& i : g.participant_intervals) {
+        i.reason =
+            "one participant per group: no participant bootstrap (--bootstrap-unit trial "
+            "resamples the group's trials)";
+      }
+      continue;
+    }
+    columns.push_back(g.columns);
+    groups.push_back(&g.groups);
+    resampled.push_back(&g);
+  }
+  if (resampled.empty()) return;
+  const ClusteredCounts counts = ClusteredCountsOf(cube, labels, columns, groups);
+  const ParticipantBootstrapResult result = ParticipantBootstrap(counts, options.bootstrap);
+  std::size_t next = 0;
+  for (Grouping* g : resampled) {
+    for (auto& i : g->participant_intervals) {
+      const std::size_t participants = result.participants_in_group[next];
+      i.intervals = result.intervals[next++];
+      if (participants < 2) {
+        i.reason = participants == 0 ? "no trials"
+                                     : "trials of a single participant: no participant "
+                                       "bootstrap (--bootstrap-unit trial resamples them)";
+      }
+    }
+  }
+}
+
+Json InputJson(const LogCube& cube) {
+  Json snrs = Json::array();
+  for (const auto& v : ValuesOf(cube, "snr_db")) snrs.push_back(ValueJson("snr_db", v));
+  return {{"rows", cube.stats.rows},
+          {"practice_excluded", cube.stats.practice_skipped},
+          {"trials", cube.stats.trials},
+          {"incongruent_trials", cube.stats.incongruent},
+          {"participants", cube.trials.participants()},
+          {"participant_sessions", cube.stats.participant_sessions},
+          {"conditions", ValuesOf(cube, "condition")},
+          {"snr_db", cube.KeyIndex("snr_db") >= 0 ? snrs : Json(nullptr)}};
+}
+
+Json GroupsJson(const Grouping& g) {
+  Json groups = Json::array();
+  for (std::size_t i = 0; i < g.groups.size(); ++i) {
+    const Group& group = g.groups[i];
+    Json values = Json::object();
+    for (std::size_t c = 0; c < g.columns.size(); ++c) {
+      values[g.columns[c]] = ValueJson(g.columns[c], group.values[c]);
+    }
+    groups.push_back(
+        {{"by", values},
+         {"measures", g.measures[i]},
+         {"mean_rt_ms",
+          group.rt_count > 0 ? Json(group.rt_mean_ms_sum / group.rt_count) : Json(nullptr)},
+         {"confusion", ConfusionJson(group.matrix)}});
+  }
+  return groups;
+}
+
+Json SumbyPollackJson(const LogCube& cube, const SharedLabels& labels,
+                      const SummaryOptions& options, const Grouping& by_condition,
+                      const Grouping* by_condition_snr) {
+  Json sp;
+  sp["audio_only"] = options.audio_only;
+  const auto& conditions = ValuesOf(cube, "condition");
+  if (std::find(conditions.begin(), conditions.end(), options.audio_only) == conditions.end()) {
+    sp["reason"] =
+        "no trials in the audio-only condition '" + options.audio_only + "' (see --audio-only)";
+    return sp;
+  }
+  sp["pooled"] = SumbyPollackRows(by_condition.groups, 0, options.audio_only, {"condition"});
+  if (by_condition_snr != nullptr) {
+    sp["by_snr"] =
+        SumbyPollackRows(by_condition_snr->groups, 0, options.audio_only, {"condition", "snr_db"});
+  }
+  sp["by_participant"] =
+      summary_detail::SumbyPollackByParticipant(cube, labels, options.audio_only);
+  return sp;
+}
+
+}  // namespace
+
+bool ParticipantKeyNeeded(const SummaryOptions& options) {
+  if (options.bootstrap_unit != BootstrapUnit::kParticipant) return false;
+  const bool has_participant =
+      std::find(options.by.begin(), options.by.end(), "participant") != options.by.end();
+  return !has_participant && std::any_of(options.by.begin(), options.by.end(), [](const auto& c) {
+    return c != "condition" && c != "snr_db" && c != "vowel";
+  });
+}
+
 Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
                   const SummaryOptions& options) {
   std::string error;
   if (!options.Check(&error)) throw core::InputError(error);
+  const bool has_snr = cube.KeyIndex("snr_db") >= 0;
+  const BootstrapUnit unit =
+      cube.trials.participants() >= 2 ? options.bootstrap_unit : BootstrapUnit::kTrial;
   Json out;
   out["kind"] = "response_log";
   out["source"] = cube.source;
   out["simulated"] = IsSimulated(cube);
-  out["input"] = {
-      {"rows", cube.stats.rows},
-      {"practice_excluded", cube.stats.practice_skipped},
-      {"trials", cube.stats.trials},
-      {"incongruent_trials", cube.stats.incongruent},
-      {"participants", cube.tallies.participants.size()},
-      {"participant_sessions", cube.stats.participant_sessions},
-      {"conditions", ValuesOf(cube, "condition")},
-      {"snr_db", cube.KeyIndex("snr_db") >= 0 ? Json(ValuesOf(cube, "snr_db")) : Json(nullptr)}};
-  out["options"] = {
-      {"by", options.by},
-      {"stimulus", options.group.stimulus == StimulusSide::kAudio ? "audio" : "video"},
-      {"include_incongruent", options.group.include_incongruent},
-      {"audio_only", options.audio_only},
-      {"tree_method", LinkageName(options.tree_linkage)},
-      {"cut_height", options.cut_height},
-      {"bootstrap_replicates", options.bootstrap.replicates},
-      {"bootstrap_seed", options.bootstrap.seed},
-      {"inventory", inventory.name()}};
+  out["input"] = InputJson(cube);
+  out["selection"] = SelectionJson(cube);
+  out["options"] = {{"by", options.by},
+                    {"audio_only", options.audio_only},
+                    {"tree_method", LinkageName(options.tree_linkage)},
+                    {"cut_height", options.cut_height},
+                    {"bootstrap_replicates", options.bootstrap.replicates},
+                    {"bootstrap_seed", options.bootstrap.seed},
+                    {"bootstrap_unit", BootstrapUnitName(unit)},
+                    {"inventory", inventory.name()}};
+  if (unit != options.bootstrap_unit) {
+    out["options"]["bootstrap_unit_reason"] =
+        "the log has a single participant: its trials are resampled";
+  }
 
-  // Measures (with their bootstrap) are computed once per group even when two sections show
-  // the same grouping (the default --by is condition × SNR, as the curves).
-  std::map<std::string, Json> measures_cache;
-  const auto measures_of = [&](const std::vector<std::string>& columns, const Group& g) {
-    std::string key;
-    for (const auto& c : columns) key += c + "\x1f";
-    for (const auto& v : g.values) key += "\x1e" + v;
-    auto it = measures_cache.find(key);
-    if (it == measures_cache.end())
-      it = measures_cache.emplace(key, FullMeasures(g.matrix, inventory, options)).first;
-    return it->second;
+  // The groupings: --by, per condition (pooled), per condition and SNR; each computed once.
+  std::vector<Grouping> groupings;
+  const auto index_of = [&](const std::vector<std::string>& columns) {
+    for (std::size_t i = 0; i < groupings.size(); ++i) {
+      if (groupings[i].columns == columns) return i;
+    }
+    groupings.push_back(Grouping{columns, {}, {}, {}});
+    return groupings.size() - 1;
   };
-
-  // User grouping.
-  const std::vector<Group> by_groups = GroupMatrices(cube, options.by, options.group);
-  if (!by_groups.empty()) {
-    out["labels"] = {{"stimuli", by_groups[0].matrix.stimuli},
-                     {"responses", by_groups[0].matrix.responses}};
+  const std::size_t by_index = index_of(options.by);
+  const std::size_t condition_index = index_of({"condition"});
+  const std::size_t condition_snr_index = has_snr ? index_of({"condition", "snr_db"}) : 0;
+  for (Grouping& g : groupings) g.groups = GroupMatrices(cube, g.columns);
+  const SharedLabels labels = SharedLabelsOf(cube);
+  if (unit == BootstrapUnit::kParticipant) ParticipantIntervals(cube, labels, options, groupings);
+  for (Grouping& g : groupings) {
+    for (std::size_t i = 0; i < g.groups.size(); ++i) {
+      g.measures.push_back(FullMeasures(
+          g.groups[i].matrix, inventory, options,
+          unit == BootstrapUnit::kParticipant ? &g.participant_intervals[i] : nullptr));
+    }
   }
-  Json groups = Json::array();
-  for (const Group& g : by_groups) {
-    Json j;
-    Json values = Json::object();
-    for (std::size_t i = 0; i < options.by.size(); ++i) values[options.by[i]] = g.values[i];
-    j["by"] = values;
-    j["measures"] = measures_of(options.by, g);
-    j["mean_rt_ms"] = g.rt_count > 0 ? Json(g.rt_mean_ms_sum / g.rt_count) : Json(nullptr);
-    j["confusion"] = ConfusionJson(g.matrix);
-    groups.push_back(j);
-  }
-  out["groups"] = groups;
+  const Grouping& by_condition = groupings[condition_index];
+  const Grouping* by_condition_snr = has_snr ? &groupings[condition_snr_index] : nullptr;
 
-  // Per condition, pooled: measures, features, trees.
+  out["labels"] = {{"stimuli", labels.stimuli}, {"responses", labels.responses}};
+  out["groups"] = GroupsJson(groupings[by_index]);
   Json conditions = Json::array();
-  const std::vector<Group> by_condition = GroupMatrices(cube, {"condition"}, options.group);
-  for (const Group& g : by_condition) {
+  for (std::size_t i = 0; i < by_condition.groups.size(); ++i) {
+    const Group& g = by_condition.groups[i];
     conditions.push_back({{"condition", g.values[0]},
-                          {"measures", measures_of({"condition"}, g)},
+                          {"measures", by_condition.measures[i]},
                           {"confusion", ConfusionJson(g.matrix)},
                           {"tree", TreeJson(g.matrix, options)}});
   }
   out["conditions"] = conditions;
-
-  // Per condition and SNR: the curves of figure 5.3 and the trees of figure 5.5.
-  const bool has_snr = cube.KeyIndex("snr_db") >= 0;
-  if (has_snr) {
+  // Per condition and SNR: the curves of figure 5.3 (5.7) and the trees of figure 5.5 (5.8).
+  if (by_condition_snr != nullptr) {
     Json curves = Json::array();
-    for (const Group& g : GroupMatrices(cube, {"condition", "snr_db"}, options.group)) {
+    for (std::size_t i = 0; i < by_condition_snr->groups.size(); ++i) {
+      const Group& g = by_condition_snr->groups[i];
       curves.push_back({{"condition", g.values[0]},
-                        {"snr_db", *core::ParseDouble(g.values[1])},
-                        {"measures", measures_of({"condition", "snr_db"}, g)},
+                        {"snr_db", ValueJson("snr_db", g.values[1])},
+                        {"measures", by_condition_snr->measures[i]},
                         {"tree", TreeJson(g.matrix, options)}});
     }
     out["by_condition_snr"] = curves;
   }
-
-  // Sumby-Pollack (eq. 5.9): pooled, per SNR, per participant.
-  Json sp;
-  sp["audio_only"] = options.audio_only;
-  const auto& condition_values = ValuesOf(cube, "condition");
-  if (std::find(condition_values.begin(), condition_values.end(), options.audio_only) ==
-      condition_values.end()) {
-    sp["reason"] =
-        "no trials in the audio-only condition '" + options.audio_only + "' (see --audio-only)";
-  } else {
-    sp["pooled"] = SumbyPollackRows(by_condition, 0, options.audio_only, {"condition"});
-    if (has_snr) {
-      sp["by_snr"] = SumbyPollackRows(GroupMatrices(cube, {"condition", "snr_db"}, options.group),
-                                      0, options.audio_only, {"condition", "snr_db"});
-    }
-    sp["by_participant"] = SumbyPollackByParticipant(cube, by_condition, options.audio_only);
-  }
-  out["sumby_pollack"] = sp;
-
-  out["anova"] = AnovaJson(cube);
-
-  Json mcgurk = Json::array();
-  for (const McGurkRow& row : McGurkTable(cube)) {
-    Json distribution = Json::object();
-    for (std::size_t i = 0; i < row.response_counts.size(); ++i) {
-      if (row.response_counts[i] > 0) distribution[cube.labels[i]] = row.response_counts[i];
-    }
-    mcgurk.push_back({{"condition", row.condition},
-                      {"vowel", row.vowel},
-                      {"audio", row.audio},
-                      {"video", row.video},
-                      {"incongruent", row.audio != row.video},
-                      {"snr_db", row.snr_db},
-                      {"n", row.n},
-                      {"audio_answers_percent",
-                       row.n > 0 ? Json(100 * row.audio_answers / row.n) : Json(nullptr)},
-                      {"video_answers_percent",
-                       row.n > 0 ? Json(100 * row.video_answers / row.n) : Json(nullptr)},
-                      {"responses", distribution}});
-  }
-  out["mcgurk"] = mcgurk;
+  const std::vector<ParticipantRate> rates = ParticipantRates(cube);
+  out["participant_rates"] = summary_detail::ParticipantRatesJson(cube, rates);
+  out["sumby_pollack"] = SumbyPollackJson(cube, labels, options, by_condition, by_condition_snr);
+  out["anova"] = summary_detail::AnovaJson(cube, rates);
+  out["mcnemar"] = summary_detail::McNemarSectionJson(cube);
+  out["mcgurk"] = summary_detail::McGurkJson(cube);
+  out["mcgurk_mcnemar"] = summary_detail::McGurkMcNemarJson(cube);
   return out;
 }
 
@@ -458,6 +411,7 @@ Json SummarizeTables(const std::vector<std::pair<std::string, ConfusionMatrix>>&
                     {"cut_height", options.cut_height},
                     {"bootstrap_replicates", options.bootstrap.replicates},
                     {"bootstrap_seed", options.bootstrap.seed},
+                    {"bootstrap_unit", "trial"},
                     {"inventory", inventory.name()}};
   Json conditions = Json::array();
   const ConfusionMatrix* audio = nullptr;
@@ -476,7 +430,7 @@ Json SummarizeTables(const std::vector<std::pair<std::string, ConfusionMatrix>>&
     }
     if (name == options.audio_only) audio = &m;
     conditions.push_back({{"condition", name},
-                          {"measures", FullMeasures(m, inventory, options)},
+                          {"measures", FullMeasures(m, inventory, options, nullptr)},
                           {"confusion", ConfusionJson(m)},
                           {"tree", TreeJson(m, options)}});
   }

@@ -26,7 +26,10 @@ struct SummaryOptions {
   Linkage tree_linkage = Linkage::kSingle;
   double cut_height = 0.5;
   BootstrapOptions bootstrap;
-  GroupOptions group;
+  /// Participants as the resampling unit of the intervals (a cluster bootstrap); a log with a
+  /// single participant falls back to its trials (and summary.json says so). Count tables
+  /// always resample trials.
+  BootstrapUnit bootstrap_unit = BootstrapUnit::kParticipant;
   bool Check(std::string* error) const;
 };
 
@@ -43,12 +46,21 @@ Dendrogram DendrogramFromJson(const core::Json& json);
 /// Matrix as an array of rows.
 core::Json MatrixToJson(const Eigen::MatrixXd& m);
 
-/// Summary of a response log: per group of `by`, per condition (with features, trees), per
-/// condition and SNR, Sumby-Pollack pooled / per SNR / per participant, the repeated-measures
-/// ANOVA of identification rates (condition × SNR) with Holm-adjusted paired t-tests at each
-/// SNR, and the McGurk table.
+/// Summary of a response log, every section from the cube's trial selection: per group of
+/// `by`, per condition (with features, trees), per condition and SNR, the per-participant
+/// identification rates, Sumby-Pollack pooled / per SNR / per participant, the
+/// repeated-measures ANOVA of identification rates (condition × SNR) with Holm-adjusted paired
+/// t-tests at each SNR, McNemar's tests between every two conditions (pooled and per SNR), and
+/// the McGurk table with its McNemar tests. Throws InputError when the participant bootstrap
+/// needs a grouping column the cube was read without a participant key for (see
+/// ParticipantKeyNeeded).
 core::Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
                         const SummaryOptions& options);
+
+/// Whether the reader must keep `participant` as a key column for SummarizeLog: with the
+/// participant bootstrap, groups of `by` columns other than condition, snr_db and vowel are
+/// resampled from the cube's per-participant cells.
+bool ParticipantKeyNeeded(const SummaryOptions& options);
 
 /// Summary of named count tables (e.g. the thesis's nil, natural, plf): measures, features,
 /// trees, and pooled Sumby-Pollack against options.audio_only when present.

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 
+#include "analysis/comparison.h"
 #include "analysis/confusion.h"
 #include "analysis/features.h"
 #include "analysis/hclust.h"
@@ -146,7 +147,7 @@ struct ReportArgs {
 
 void AddReportOptions(CLI::App* cmd, ReportArgs& a) {
   cmd->add_option("--out", a.out, "Output folder: report.html, summary.json, confusion/*.tsv");
-  cmd->add_flag("--json", a.json, "Also print summary.json to stdout");
+  cmd->add_flag("--json", a.json, "Print summary.json to stdout (also with --out)");
   cmd->add_option("--features", a.features,
                   "Phoneme inventory with features (TSV; default: the embedded French consonants)");
   cmd->add_option("--audio-only", a.audio_only, "Audio-only condition for Sumby-Pollack (eq. 5.9)")
@@ -155,7 +156,8 @@ void AddReportOptions(CLI::App* cmd, ReportArgs& a) {
       ->capture_default_str();
   cmd->add_option("--cut", a.cut, "Height at which trees are cut into classes")
       ->capture_default_str();
-  cmd->add_option("--bootstrap", a.bootstrap, "Bootstrap replicates for the 95 % intervals")
+  cmd->add_option("--bootstrap", a.bootstrap,
+                  "Bootstrap replicates for the 95 % intervals (at least 100)")
       ->capture_default_str();
   cmd->add_option("--seed", a.seed, "Bootstrap seed")->capture_default_str();
   cmd->add_flag("--thesis-orientation", a.thesis_orientation,
@@ -181,35 +183,71 @@ void Emit(const Json& summary, const ReportArgs& a) {
   if (a.json) PrintJson(summary);
 }
 
+// ---- the trial selection (log and compare) ------------------------------------------------
+
+struct SelectionArgs {
+  std::string stimulus = "audio";
+  bool include_practice = false;
+  bool include_incongruent = false;
+};
+
+void AddSelectionOptions(CLI::App* cmd, SelectionArgs& a) {
+  cmd->add_option("--stimulus", a.stimulus, "audio or video consonant as the stimulus")
+      ->capture_default_str();
+  cmd->add_flag("--include-practice", a.include_practice, "Keep familiarisation (practice) trials");
+  cmd->add_flag("--include-incongruent", a.include_incongruent,
+                "Keep McGurk (audio ≠ video) trials in the confusion matrices and tests");
+}
+
+analysis::TrialSelection ToSelection(const SelectionArgs& a) {
+  analysis::TrialSelection s;
+  if (a.stimulus == "audio") {
+    s.stimulus = analysis::StimulusSide::kAudio;
+  } else if (a.stimulus == "video") {
+    s.stimulus = analysis::StimulusSide::kVideo;
+  } else {
+    throw core::InputError("--stimulus: expected 'audio' or 'video', got '" + a.stimulus + "'");
+  }
+  s.include_practice = a.include_practice;
+  s.include_incongruent = a.include_incongruent;
+  return s;
+}
+
+std::vector<std::string> ParseColumns(const std::string& text, const std::string& option) {
+  std::vector<std::string> columns;
+  for (const auto field : core::Split(text, ',')) {
+    const std::string column(core::Trim(field));
+    if (column.empty()) throw core::InputError(option + ": empty column name in '" + text + "'");
+    columns.push_back(column);
+  }
+  return columns;
+}
+
+/// The columns the reader keeps as keys besides condition, snr_db and vowel.
+std::vector<std::string> ExtraKeys(const std::vector<std::string>& by) {
+  std::vector<std::string> extra;
+  for (const auto& column : by) {
+    if (column != "condition" && column != "snr_db" && column != "vowel") extra.push_back(column);
+  }
+  return extra;
+}
+
 // ---- analyze log ------------------------------------------------------------------------------
 
 struct LogArgs {
   std::string log;
   std::string by = "condition,snr_db";
-  std::string stimulus = "audio";
-  bool include_practice = false;
-  bool include_incongruent = false;
+  std::string bootstrap_unit = "participant";
   bool quiet = false;
+  SelectionArgs selection;
   ReportArgs report;
 };
 
 void RunLog(const LogArgs& args) {
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
-  options.by.clear();
-  for (const auto field : core::Split(args.by, ',')) {
-    const std::string column(core::Trim(field));
-    if (column.empty()) throw core::InputError("--by: empty column name in '" + args.by + "'");
-    options.by.push_back(column);
-  }
-  if (args.stimulus == "audio") {
-    options.group.stimulus = analysis::StimulusSide::kAudio;
-  } else if (args.stimulus == "video") {
-    options.group.stimulus = analysis::StimulusSide::kVideo;
-  } else {
-    throw core::InputError("--stimulus: expected 'audio' or 'video', got '" + args.stimulus + "'");
-  }
-  options.group.include_incongruent = args.include_incongruent;
+  options.by = ParseColumns(args.by, "--by");
+  options.bootstrap_unit = analysis::ParseBootstrapUnit(args.bootstrap_unit, "--bootstrap-unit");
   std::string error;
   if (!options.Check(&error)) throw core::InputError(error);
   if (args.report.out.empty() && !args.report.json)
@@ -217,16 +255,80 @@ void RunLog(const LogArgs& args) {
 
   const FeatureTable inventory = LoadInventory(args.report.features);
   analysis::LogOptions log_options;
-  log_options.include_practice = args.include_practice;
+  log_options.selection = ToSelection(args.selection);
   log_options.quiet = args.quiet;
-  for (const auto& column : options.by) {
-    if (column != "participant" && column != "condition" && column != "snr_db" &&
-        column != "vowel") {
-      log_options.extra_keys.push_back(column);
-    }
-  }
+  log_options.extra_keys = ExtraKeys(options.by);
+  if (analysis::ParticipantKeyNeeded(options)) log_options.extra_keys.push_back("participant");
   const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
   Emit(analysis::SummarizeLog(cube, inventory, options), args.report);
+}
+
+// ---- analyze compare ------------------------------------------------------------------------
+
+struct CompareArgs {
+  std::string log;
+  std::string conditions;
+  std::string by;
+  std::string features;
+  bool mcgurk = false;
+  bool json = false;
+  bool quiet = false;
+  SelectionArgs selection;
+};
+
+void PrintComparison(const Json& j) {
+  std::printf("McNemar %s vs %s (%s; success: %s)\n", j["condition_a"].get<std::string>().c_str(),
+              j["condition_b"].get<std::string>().c_str(), j["trials"].get<std::string>().c_str(),
+              j["success"].get<std::string>().c_str());
+  std::printf("a: both correct, b: only %s, c: only %s, d: neither\n",
+              j["condition_a"].get<std::string>().c_str(),
+              j["condition_b"].get<std::string>().c_str());
+  const auto by = j["by"].get<std::vector<std::string>>();
+  std::string head;
+  for (const auto& c : by) head += core::Format("%-10s ", c.c_str());
+  std::printf("%s%6s %5s %5s %5s %5s %8s %9s %9s %9s %9s %9s\n", head.c_str(), "pairs", "a", "b",
+              "c", "d", "chi2", "p", "p_corr", "p_exact", "p_holm", "p_ex_holm");
+  const auto num = [](const Json& v, const char* f) {
+    return v.is_null() ? std::string("NA") : core::Format(f, v.get<double>());
+  };
+  for (const auto& t : j["tests"]) {
+    std::string values;
+    for (const auto& c : by) {
+      values += core::Format(
+          "%-10s ", t[c].is_string() ? t[c].get<std::string>().c_str() : num(t[c], "%g").c_str());
+    }
+    std::printf("%s%6.0f %5.0f %5.0f %5.0f %5.0f %8s %9s %9s %9s %9s %9s\n", values.c_str(),
+                t["pairs"].get<double>(), t["a"].get<double>(), t["b"].get<double>(),
+                t["c"].get<double>(), t["d"].get<double>(), num(t["chi2"], "%.3f").c_str(),
+                num(t["p"], "%.4g").c_str(), num(t["p_corrected"], "%.4g").c_str(),
+                num(t["p_exact"], "%.4g").c_str(), num(t["p_holm"], "%.4g").c_str(),
+                num(t["p_exact_holm"], "%.4g").c_str());
+  }
+}
+
+void RunCompare(const CompareArgs& args) {
+  const std::vector<std::string> conditions = ParseColumns(args.conditions, "--conditions");
+  if (conditions.size() != 2) {
+    throw core::InputError("--conditions: expected two conditions A,B, got '" + args.conditions +
+                           "'");
+  }
+  analysis::CompareOptions options;
+  options.a = conditions[0];
+  options.b = conditions[1];
+  if (!args.by.empty()) options.pairing.by = ParseColumns(args.by, "--by");
+  options.pairing.Check("--by");
+  if (args.mcgurk) options.pairing.trials = analysis::PairedTrials::kMcGurk;
+  analysis::LogOptions log_options;
+  log_options.selection = ToSelection(args.selection);
+  log_options.quiet = args.quiet;
+  const FeatureTable inventory = LoadInventory(args.features);
+  const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
+  const Json j = analysis::CompareJson(cube, options);
+  if (args.json) {
+    PrintJson(j);
+  } else {
+    PrintComparison(j);
+  }
 }
 
 // ---- analyze tables ----------------------------------------------------------------------------
@@ -316,17 +418,34 @@ void AddAnalyzeCommands(CLI::App& app) {
       analyze->add_subcommand("log", "Full analysis of a tidy response log, with an HTML report");
   l->add_option("LOG", log->log, "Response log (TSV, or CSV by extension; '-' for stdin)")
       ->required();
-  l->add_option("--by", log->by, "Grouping columns of the per-group table, comma-separated")
+  l->add_option("--by", log->by,
+                "Grouping columns of the per-group table, comma-separated (any column of the log)")
       ->capture_default_str();
-  l->add_option("--stimulus", log->stimulus, "audio or video consonant as the stimulus")
+  AddSelectionOptions(l, log->selection);
+  l->add_option("--bootstrap-unit", log->bootstrap_unit,
+                "What the intervals resample: participant (whole participants, a cluster "
+                "bootstrap; trial for a single-participant log) or trial")
       ->capture_default_str();
-  l->add_flag("--include-practice", log->include_practice,
-              "Keep familiarisation (practice) trials");
-  l->add_flag("--include-incongruent", log->include_incongruent,
-              "Keep McGurk (audio ≠ video) trials in the confusion matrices");
   l->add_flag("--quiet", log->quiet, "No progress bar");
   AddReportOptions(l, log->report);
   l->callback([log] { RunLog(*log); });
+
+  auto compare = std::make_shared<CompareArgs>();
+  auto* m = analyze->add_subcommand(
+      "compare", "McNemar's tests between two conditions on paired trials of a response log");
+  m->add_option("LOG", compare->log, "Response log (TSV, or CSV by extension; '-' for stdin)")
+      ->required();
+  m->add_option("--conditions", compare->conditions, "The two conditions, A,B")->required();
+  m->add_option("--by", compare->by,
+                "One test per value of these columns (snr_db, vowel, audio_consonant, "
+                "video_consonant, participant); default: one pooled test");
+  m->add_flag("--mcgurk", compare->mcgurk,
+              "Pair the incongruent (McGurk) trials; success = the audio consonant answered");
+  AddSelectionOptions(m, compare->selection);
+  m->add_option("--features", compare->features, "Phoneme inventory with features (TSV)");
+  m->add_flag("--json", compare->json, "Print one JSON object");
+  m->add_flag("--quiet", compare->quiet, "No progress bar");
+  m->callback([compare] { RunCompare(*compare); });
 
   auto tables = std::make_shared<TablesArgs>();
   auto* t = analyze->add_subcommand(

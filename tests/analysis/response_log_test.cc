@@ -24,11 +24,13 @@ std::string Row(const std::string& p, int session, int trial, const std::string&
          std::to_string(practice) + "\t\t\n";
 }
 
-LogCube Read(const testing::TempDir& dir, const std::string& text, const char* name = "log.tsv") {
+LogCube Read(const testing::TempDir& dir, const std::string& text, const char* name = "log.tsv",
+             const TrialSelection& selection = {}) {
   const auto path = dir / name;
   testing::WriteText(path, text);
   LogOptions options;
   options.quiet = true;
+  options.selection = selection;
   return ReadResponseLog(path.string(), French(), options);
 }
 
@@ -45,13 +47,13 @@ std::string ErrorOf(const testing::TempDir& dir, const std::string& text) {
 // one practice row (excluded) and one McGurk row (audio b, video g, excluded from matrices).
 TEST(ResponseLog, CountsGroupsAndExclusions) {
   testing::TempDir dir;
-  const LogCube cube = Read(dir, std::string(kHeader) + Row("P1", 1, 1, "nil", "b", "", "-6", "b") +
-                                     Row("P1", 1, 2, "nil", "b", "", "-6", "d") +
-                                     Row("P1", 1, 3, "nil", "d", "", "-6", "d", 0, "1000") +
-                                     Row("P1", 1, 0, "nil", "d", "", "-6", "b", 1) +
-                                     Row("P1", 2, 1, "plf", "b", "b", "-6", "b") +
-                                     Row("P1", 2, 2, "plf", "b", "g", "-6", "d") +
-                                     Row("P1", 2, 3, "plf", "d", "d", "0", "d"));
+  const std::string log =
+      std::string(kHeader) + Row("P1", 1, 1, "nil", "b", "", "-6", "b") +
+      Row("P1", 1, 2, "nil", "b", "", "-6", "d") +
+      Row("P1", 1, 3, "nil", "d", "", "-6", "d", 0, "1000") +
+      Row("P1", 1, 0, "nil", "d", "", "-6", "b", 1) + Row("P1", 2, 1, "plf", "b", "b", "-6", "b") +
+      Row("P1", 2, 2, "plf", "b", "g", "-6", "d") + Row("P1", 2, 3, "plf", "d", "d", "0", "d");
+  const LogCube cube = Read(dir, log);
   EXPECT_EQ(cube.stats.rows, 7);
   EXPECT_EQ(cube.stats.practice_skipped, 1);
   EXPECT_EQ(cube.stats.trials, 6);
@@ -59,7 +61,7 @@ TEST(ResponseLog, CountsGroupsAndExclusions) {
   EXPECT_EQ(cube.stats.participant_sessions, 2);
   EXPECT_EQ(cube.key_values[cube.KeyIndex("snr_db")], (std::vector<std::string>{"-6", "0"}));
 
-  const auto groups = GroupMatrices(cube, {"condition", "snr_db"}, {});
+  const auto groups = GroupMatrices(cube, {"condition", "snr_db"});
   ASSERT_EQ(groups.size(), 4u);  // nil × {-6, 0}, plf × {-6, 0}
   EXPECT_EQ(groups[0].values, (std::vector<std::string>{"nil", "-6"}));
   const ConfusionMatrix& nil = groups[0].matrix;
@@ -72,11 +74,12 @@ TEST(ResponseLog, CountsGroupsAndExclusions) {
   EXPECT_EQ(groups[2].total(), 1);  // plf at -6 dB without the McGurk trial
   EXPECT_EQ(groups[3].total(), 1);
 
-  GroupOptions with_mcgurk;
+  TrialSelection with_mcgurk;
   with_mcgurk.include_incongruent = true;
-  EXPECT_EQ(GroupMatrices(cube, {"condition", "snr_db"}, with_mcgurk)[2].total(), 2);
+  EXPECT_EQ(
+      GroupMatrices(Read(dir, log, "log.tsv", with_mcgurk), {"condition", "snr_db"})[2].total(), 2);
   with_mcgurk.stimulus = StimulusSide::kVideo;
-  const auto by_video = GroupMatrices(cube, {"condition"}, with_mcgurk);
+  const auto by_video = GroupMatrices(Read(dir, log, "log.tsv", with_mcgurk), {"condition"});
   // With the video consonant as stimulus, the McGurk trial is a g stimulus answered d.
   const ConfusionMatrix& plf = by_video[1].matrix;
   EXPECT_EQ(plf.counts(plf.StimulusIndex("g"), plf.ResponseIndex("d")), 1);
@@ -101,8 +104,8 @@ TEST(ResponseLog, ReadsCsvWithQuotes) {
       "\"P, one\",1,1,nil,b,b\n"
       "\"P, one\",1,2,nil,b,m\n";
   const LogCube cube = Read(dir, csv, "log.csv");
-  EXPECT_EQ(cube.tallies.participants, (std::vector<std::string>{"P, one"}));
-  const auto groups = GroupMatrices(cube, {"condition"}, {});
+  EXPECT_EQ(cube.trials.names(), (std::vector<std::string>{"P, one"}));
+  const auto groups = GroupMatrices(cube, {"condition"});
   EXPECT_EQ(groups[0].matrix.counts(0, groups[0].matrix.ResponseIndex("m")), 1);
 }
 
@@ -143,7 +146,7 @@ TEST(ResponseLog, ErrorsNameFileLineAndColumn) {
 TEST(ResponseLog, UnknownGroupingColumnIsAnError) {
   testing::TempDir dir;
   const LogCube cube = Read(dir, std::string(kHeader) + Row("P1", 1, 1, "nil", "b", "", "-6", "b"));
-  EXPECT_THROW(GroupMatrices(cube, {"block"}, {}), core::InputError);
+  EXPECT_THROW(GroupMatrices(cube, {"block"}), core::InputError);
 }
 
 }  // namespace

@@ -178,7 +178,7 @@ TEST(AnalyzeLog, EmptyGroupIsReportedAsNoTrials) {
   const json j = json::parse(r.out);
   ASSERT_EQ(j["groups"].size(), 4u);
   const json& empty = j["groups"][1]["measures"];  // nil at 0 dB
-  EXPECT_EQ(j["groups"][1]["by"], json({{"condition", "nil"}, {"snr_db", "0"}}));
+  EXPECT_EQ(j["groups"][1]["by"], json({{"condition", "nil"}, {"snr_db", 0}}));
   EXPECT_TRUE(empty["identification_rate"].is_null());
   EXPECT_EQ(empty["null_reasons"]["identification_rate"], "no trials");
   EXPECT_EQ(j["anova"]["result"], nullptr);

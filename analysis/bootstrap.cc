@@ -1,0 +1,324 @@
+#include "analysis/bootstrap.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <boost/random/binomial_distribution.hpp>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/random.h"
+#include "core/text.h"
+
+namespace plavis::analysis {
+
+const char* BootstrapUnitName(BootstrapUnit unit) {
+  return unit == BootstrapUnit::kParticipant ? "participant" : "trial";
+}
+
+BootstrapUnit ParseBootstrapUnit(const std::string& name, const std::string& option) {
+  if (name == "participant") return BootstrapUnit::kParticipant;
+  if (name == "trial") return BootstrapUnit::kTrial;
+  throw core::InputError(option + ": expected 'participant' or 'trial', got '" + name + "'");
+}
+
+namespace {
+
+/// Index of each stimulus's own label among the responses (-1 when it is not a response).
+std::vector<int> CorrectColumns(const std::vector<std::string>& stimuli,
+                                const std::vector<std::string>& responses) {
+  std::vector<int> columns(stimuli.size(), -1);
+  for (std::size_t i = 0; i < stimuli.size(); ++i) {
+    const auto it = std::find(responses.begin(), responses.end(), stimuli[i]);
+    if (it != responses.end()) columns[i] = static_cast<int>(it - responses.begin());
+  }
+  return columns;
+}
+
+template <typename Range>
+double Entropy(const Range& counts, double n) {
+  double h = 0;
+  for (const double c : counts) {
+    if (c > 0) {
+      const double p = c / n;
+      h -= p * std::log2(p);
+    }
+  }
+  return h;
+}
+
+/// The rate and T of a matrix, for the bootstrap (no reasons, no allocations beyond the sums).
+struct RateAndT {
+  double rate;
+  std::optional<double> T;
+};
+
+RateAndT FastRateAndT(const Eigen::MatrixXd& counts, const std::vector<int>& columns) {
+  const double n = counts.sum();
+  double correct = 0;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (columns[i] >= 0) correct += counts(i, columns[i]);
+  }
+  const Eigen::VectorXd rows = counts.rowwise().sum();
+  const Eigen::VectorXd cols = counts.colwise().sum().transpose();
+  const double hs = Entropy(rows, n);
+  double info = 0;
+  for (Eigen::Index i = 0; i < counts.rows(); ++i) {
+    for (Eigen::Index j = 0; j < counts.cols(); ++j) {
+      const double c = counts(i, j);
+      if (c > 0) info += c / n * std::log2(c * n / (rows(i) * cols(j)));
+    }
+  }
+  return {correct / n, hs > 0 ? std::optional<double>(info / hs) : std::nullopt};
+}
+
+}  // namespace
+
+bool BootstrapOptions::Check(std::string* error) const {
+  if (replicates < 100) {
+    if (error)
+      *error = "bootstrap replicates: expected at least 100, got " + std::to_string(replicates);
+    return false;
+  }
+  if (!(level > 0 && level < 1)) {
+    if (error)
+      *error = "bootstrap level: expected a coverage in (0, 1), got " + core::FormatNumber(level);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+/// The percentile of sorted values with R's default (type 7) interpolation.
+double Quantile(const std::vector<double>& sorted, double q) {
+  const double h = (sorted.size() - 1) * q;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+}
+
+Interval PercentileInterval(std::vector<double> values, double level) {
+  if (values.empty()) return {};
+  std::sort(values.begin(), values.end());
+  const double alpha = (1 - level) / 2;
+  return {Quantile(values, alpha), Quantile(values, 1 - alpha)};
+}
+
+}  // namespace
+
+BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw core::InputError(error);
+  BootstrapIntervals out;
+  if (matrix.Total() <= 0) return out;
+  const std::vector<int> columns = CorrectColumns(matrix.stimuli, matrix.responses);
+  const Eigen::Index rows = matrix.counts.rows();
+  const Eigen::Index cols = matrix.counts.cols();
+
+  core::Rng rng(options.seed);
+  std::vector<double> rates, ts;
+  rates.reserve(options.replicates);
+  ts.reserve(options.replicates);
+  Eigen::MatrixXd sample(rows, cols);
+  for (int b = 0; b < options.replicates; ++b) {
+    // Multinomial draw of each row by conditional binomials: O(responses) per row whatever the
+    // number of trials, so large logs bootstrap as fast as small ones. Boost.Random's binomial
+    // (BTRD, Hörmann 1993, inversion for small means) is specified algorithmically, so the same
+    // seed gives the same interval on every platform, and its set-up is cheap.
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      long long left = std::llround(matrix.counts.row(i).sum());
+      double mass = matrix.counts.row(i).sum();
+      for (Eigen::Index j = 0; j < cols; ++j) {
+        const double c = matrix.counts(i, j);
+        long long k = 0;
+        if (left > 0 && c > 0) {
+          k = c >= mass
+                  ? left
+                  : boost::random::binomial_distribution<long long, double>(left, c / mass)(rng);
+        }
+        sample(i, j) = static_cast<double>(k);
+        left -= k;
+        mass -= c;
+      }
+    }
+    const RateAndT r = FastRateAndT(sample, columns);
+    rates.push_back(r.rate);
+    if (r.T) ts.push_back(*r.T);
+  }
+  out.identification_rate = PercentileInterval(std::move(rates), options.level);
+  out.T = PercentileInterval(std::move(ts), options.level);
+  return out;
+}
+
+// ---- participant unit ---------------------------------------------------------------------------
+
+void ClusteredCounts::AddParticipant(std::vector<std::uint32_t>& scratch,
+                                     std::vector<std::uint32_t>& touched) {
+  std::sort(touched.begin(), touched.end());
+  for (const std::uint32_t cell : touched) {
+    entries.push_back({cell, scratch[cell]});
+    scratch[cell] = 0;
+  }
+  touched.clear();
+  offsets.push_back(entries.size());
+}
+
+namespace {
+
+constexpr int kChunk = 64;  ///< replicates computed together (one row of weights per participant)
+
+/// x log2 x for whole numbers x ≥ 0, from a table below 2^16.
+class XLog2X {
+ public:
+  XLog2X() : table_(kTable) {
+    for (std::size_t i = 1; i < kTable; ++i) table_[i] = static_cast<double>(i) * std::log2(i);
+  }
+  double operator()(double x) const {
+    const auto i = static_cast<std::size_t>(x);
+    return i < kTable ? table_[i] : x * std::log2(x);
+  }
+
+ private:
+  static constexpr std::size_t kTable = 1 << 16;
+  std::vector<double> table_;
+};
+
+// sums[cell][l] += count × weights[p][l] over every entry of every participant: replicate l's
+// matrices. The loop over l vectorises; the clones below use AVX2 where the processor has it.
+template <typename Real>
+inline void AccumulateEntries(const ClusteredCounts& data, const Real* weights, Real* sums) {
+  for (std::size_t p = 0; p < data.participants(); ++p) {
+    const Real* w = weights + p * kChunk;
+    for (std::size_t e = data.offsets[p]; e < data.offsets[p + 1]; ++e) {
+      Real* s = sums + static_cast<std::size_t>(data.entries[e].cell) * kChunk;
+      const Real m = static_cast<Real>(data.entries[e].count);
+      for (int l = 0; l < kChunk; ++l) s[l] += m * w[l];
+    }
+  }
+}
+__attribute__((target_clones("avx2", "default"))) void Accumulate(const ClusteredCounts& data,
+                                                                  const float* weights,
+                                                                  float* sums) {
+  AccumulateEntries(data, weights, sums);
+}
+__attribute__((target_clones("avx2", "default"))) void Accumulate(const ClusteredCounts& data,
+                                                                  const double* weights,
+                                                                  double* sums) {
+  AccumulateEntries(data, weights, sums);
+}
+
+/// Rate and T of replicate `l` of one group's matrix in `sums` (stimuli × responses cells
+/// from `first`), as I = log2 N − (Σ R log R + Σ K log K − Σ c log c) / N and
+/// H(s) = log2 N − Σ R log R / N (eq. 5.2, 5.7, 5.8), R and K the row and column sums. False
+/// when the replicate's matrix is empty.
+template <typename Real>
+bool ReplicateRateAndT(const Real* sums, std::size_t first, std::size_t rows, std::size_t cols,
+                       const std::vector<int>& correct_columns, int l, const XLog2X& xlogx,
+                       std::vector<double>& column_sums, double* rate, std::optional<double>* t) {
+  double n = 0, correct = 0, cells = 0, row_terms = 0;
+  int rows_used = 0;
+  column_sums.assign(cols, 0.0);
+  for (std::size_t r = 0; r < rows; ++r) {
+    double row = 0;
+    const Real* s = sums + (first + r * cols) * kChunk + l;
+    for (std::size_t k = 0; k < cols; ++k) {
+      const double c = static_cast<double>(s[k * kChunk]);
+      if (c == 0) continue;
+      row += c;
+      column_sums[k] += c;
+      cells += xlogx(c);
+    }
+    if (row == 0) continue;
+    ++rows_used;
+    if (correct_columns[r] >= 0) correct += static_cast<double>(s[correct_columns[r] * kChunk]);
+    n += row;
+    row_terms += xlogx(row);
+  }
+  if (n == 0) return false;
+  double column_terms = 0;
+  for (const double k : column_sums) column_terms += xlogx(k);
+  *rate = correct / n;
+  const double log_n = std::log2(n);
+  const double hs = log_n - row_terms / n;
+  const double info = log_n - (row_terms + column_terms - cells) / n;
+  *t = rows_used >= 2 ? std::optional<double>(info / hs) : std::nullopt;
+  return true;
+}
+
+template <typename Real>
+void RunParticipantBootstrap(const ClusteredCounts& data, const BootstrapOptions& options,
+                             const std::vector<std::size_t>& participants_in_group,
+                             std::vector<std::vector<double>>& rates,
+                             std::vector<std::vector<double>>& ts) {
+  const std::size_t n_participants = data.participants();
+  const std::size_t rows = data.stimuli.size(), cols = data.responses.size();
+  const std::vector<int> correct_columns = CorrectColumns(data.stimuli, data.responses);
+  const XLog2X xlogx;
+  core::Rng rng(options.seed);
+  std::vector<Real> weights(n_participants * kChunk), sums(data.groups * rows * cols * kChunk);
+  std::vector<double> column_sums;
+  for (int first = 0; first < options.replicates; first += kChunk) {
+    const int width = std::min(kChunk, options.replicates - first);
+    std::fill(weights.begin(), weights.end(), Real(0));
+    for (int l = 0; l < width; ++l) {
+      for (std::size_t k = 0; k < n_participants; ++k) {
+        weights[core::UniformIndex(rng, n_participants) * kChunk + l] += 1;
+      }
+    }
+    std::fill(sums.begin(), sums.end(), Real(0));
+    Accumulate(data, weights.data(), sums.data());
+    for (std::size_t g = 0; g < data.groups; ++g) {
+      if (participants_in_group[g] < 2) continue;
+      for (int l = 0; l < width; ++l) {
+        double rate;
+        std::optional<double> t;
+        if (!ReplicateRateAndT(sums.data(), g * rows * cols, rows, cols, correct_columns, l, xlogx,
+                               column_sums, &rate, &t)) {
+          continue;
+        }
+        rates[g].push_back(rate);
+        if (t) ts[g].push_back(*t);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+ParticipantBootstrapResult ParticipantBootstrap(const ClusteredCounts& data,
+                                                const BootstrapOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw core::InputError(error);
+  const std::size_t cells_per_group = data.stimuli.size() * data.responses.size();
+  ParticipantBootstrapResult out;
+  out.intervals.resize(data.groups);
+  out.participants_in_group.assign(data.groups, 0);
+  // Sums stay exact in float while every replicate's count stays below 2^24: a replicate's
+  // total is at most (participants) × (the largest participant total).
+  double largest = 0;
+  for (std::size_t p = 0; p < data.participants(); ++p) {
+    double total = 0;
+    std::size_t last_group = data.groups;
+    for (std::size_t e = data.offsets[p]; e < data.offsets[p + 1]; ++e) {
+      total += data.entries[e].count;
+      const std::size_t g = data.entries[e].cell / cells_per_group;
+      if (g != last_group) ++out.participants_in_group[g];  // entries ascend by cell
+      last_group = g;
+    }
+    largest = std::max(largest, total);
+  }
+  if (data.participants() == 0) return out;
+  std::vector<std::vector<double>> rates(data.groups), ts(data.groups);
+  if (largest * static_cast<double>(data.participants()) < 16777216.0) {
+    RunParticipantBootstrap<float>(data, options, out.participants_in_group, rates, ts);
+  } else {
+    RunParticipantBootstrap<double>(data, options, out.participants_in_group, rates, ts);
+  }
+  for (std::size_t g = 0; g < data.groups; ++g) {
+    out.intervals[g].identification_rate = PercentileInterval(std::move(rates[g]), options.level);
+    out.intervals[g].T = PercentileInterval(std::move(ts[g]), options.level);
+  }
+  return out;
+}
+
+}  // namespace plavis::analysis
