@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "tests/test_util.h"
@@ -208,9 +209,212 @@ TEST(AnalyzeLog, RequiresAnOutput) {
   EXPECT_NE(r.err.find("--out DIR or --json is required"), std::string::npos) << r.err;
 }
 
+// ---- the trial selection, groupings and types of summary.json -------------------------------
+
+/// A simulated log of experiment I (4 participants; 30 congruent stimuli and 1 McGurk stimulus
+/// per condition and SNR) and its summary with the given options.
+json SimulatedSummary(const testing::TempDir& dir, const std::string& options) {
+  const std::string log = (dir / "log.tsv").string();
+  if (!fs::exists(log)) {
+    const auto r =
+        testing::RunPlavis("analyze simulate-log --out '" + log + "' --participants 4 --seed 7");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto r = testing::RunPlavis("analyze log '" + log + "' --json --bootstrap 100 " + options);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return r.exit_code == 0 ? json::parse(r.out) : json();
+}
+
+double SumOf(const json& rows, const char* key) {
+  double sum = 0;
+  for (const auto& r : rows) sum += r[key].get<double>();
+  return sum;
+}
+
+TEST(AnalyzeLog, EverySectionCountsTheSameTrials) {
+  testing::TempDir dir;
+  const json base = SimulatedSummary(dir, "");
+  const json all = SimulatedSummary(dir, "--include-incongruent");
+  ASSERT_FALSE(base.is_null());
+  ASSERT_FALSE(all.is_null());
+  // 4 participants × 3 conditions × 6 SNRs × 30 congruent stimuli, + 1 McGurk trial per cell.
+  EXPECT_EQ(base["selection"]["trials"], 4 * 3 * 6 * 30);
+  EXPECT_EQ(all["selection"]["trials"], 4 * 3 * 6 * 31);
+  EXPECT_EQ(all["selection"]["include_incongruent"], true);
+  for (const json* j : {&base, &all}) {
+    const double trials = (*j)["selection"]["trials"].get<double>();
+    double groups = 0, conditions = 0;
+    for (const auto& g : (*j)["groups"]) groups += g["measures"]["n"].get<double>();
+    for (const auto& c : (*j)["conditions"]) conditions += c["measures"]["n"].get<double>();
+    EXPECT_EQ(groups, trials);
+    EXPECT_EQ(conditions, trials);
+    EXPECT_EQ(SumOf((*j)["participant_rates"], "n"), trials);
+    // McNemar: every trial of a condition pair is paired (each stimulus once per condition).
+    for (const auto& t : (*j)["mcnemar"]["pooled"]) EXPECT_EQ(t["pairs"], trials / 3);
+  }
+  for (const auto& r : all["participant_rates"]) EXPECT_EQ(r["n"], 31);
+  // The ANOVA is computed from those rates: with the McGurk trials its F changes.
+  EXPECT_NE(base["anova"]["effects"][0]["F"], all["anova"]["effects"][0]["F"]);
+  EXPECT_NE(base["sumby_pollack"]["by_participant"][0]["T_AV"],
+            all["sumby_pollack"]["by_participant"][0]["T_AV"]);
+  // The video consonant as the stimulus: a McGurk trial (video g) is correct when answered g.
+  const json video = SimulatedSummary(dir, "--include-incongruent --stimulus video");
+  EXPECT_EQ(video["selection"]["stimulus"], "video");
+  EXPECT_NE(SumOf(video["participant_rates"], "correct"),
+            SumOf(all["participant_rates"], "correct"));
+}
+
+TEST(AnalyzeLog, SnrIsANumberEverywhere) {
+  testing::TempDir dir;
+  const json j = SimulatedSummary(dir, "");
+  int seen = 0;
+  const std::function<void(const json&)> walk = [&](const json& v) {
+    if (v.is_object()) {
+      for (const auto& [k, x] : v.items()) {
+        if (k == "snr_db") {
+          ++seen;
+          if (x.is_array()) {
+            for (const auto& e : x) EXPECT_TRUE(e.is_number()) << e;
+          } else {
+            EXPECT_TRUE(x.is_number()) << x;
+          }
+        }
+        walk(x);
+      }
+    } else if (v.is_array()) {
+      for (const auto& x : v) walk(x);
+    }
+  };
+  walk(j);
+  // input, groups[].by, by_condition_snr, participant_rates, sumby_pollack.by_snr,
+  // anova.pairwise, mcnemar.by_snr, mcgurk, mcgurk_mcnemar, options.by's values are names.
+  EXPECT_GT(seen, 18 + 18 + 4 * 18 + 12 + 18 + 18 + 18);
+  EXPECT_EQ(j["input"]["snr_db"], json({-24, -18, -12, -6, 0, 6}));
+}
+
+TEST(AnalyzeLog, GroupsByParticipantAndSession) {
+  testing::TempDir dir;
+  const json j = SimulatedSummary(dir, "--by participant,condition");
+  ASSERT_EQ(j["groups"].size(), 4u * 3);
+  // Each participant and condition: 6 SNRs × 30 congruent stimuli.
+  for (const auto& g : j["groups"]) EXPECT_EQ(g["measures"]["n"], 180);
+  EXPECT_EQ(j["groups"][0]["by"], json({{"participant", "sim-P01"}, {"condition", "nil"}}));
+  // One participant per group: no participant-bootstrap interval, and the reason why.
+  EXPECT_TRUE(j["groups"][0]["measures"]["ci95_T"].is_null());
+  EXPECT_NE(j["groups"][0]["measures"]["null_reasons"]["ci95_T"].get<std::string>().find(
+                "one participant per group"),
+            std::string::npos);
+  // The pooled conditions still have them.
+  EXPECT_TRUE(j["conditions"][0]["measures"]["ci95_T"].is_array());
+  // Sessions: the simulated log runs one condition per session, so a session's interval is
+  // its condition's (the same participants drawn).
+  const json s = SimulatedSummary(dir, "--by session");
+  ASSERT_EQ(s["groups"].size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(s["groups"][i]["measures"]["ci95_identification_rate"],
+              s["conditions"][i]["measures"]["ci95_identification_rate"]);
+  }
+  // A column the log does not have.
+  const auto r = testing::RunPlavis("analyze log '" + (dir / "log.tsv").string() +
+                                    "' --json --by condition,listener");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no column 'listener' to group by (the log's columns: participant, "),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(AnalyzeLog, BootstrapUnits) {
+  testing::TempDir dir;
+  const json participant = SimulatedSummary(dir, "");
+  const json trial = SimulatedSummary(dir, "--bootstrap-unit trial");
+  EXPECT_EQ(participant["options"]["bootstrap_unit"], "participant");
+  EXPECT_EQ(trial["options"]["bootstrap_unit"], "trial");
+  EXPECT_NE(participant["conditions"][0]["measures"]["ci95_T"],
+            trial["conditions"][0]["measures"]["ci95_T"]);
+  const auto r = testing::RunPlavis("analyze log '" + (dir / "log.tsv").string() +
+                                    "' --json --bootstrap-unit subject");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--bootstrap-unit: expected 'participant' or 'trial', got 'subject'"),
+            std::string::npos)
+      << r.err;
+}
+
+// ---- analyze compare ---------------------------------------------------------------------------
+
+TEST(AnalyzeCompare, MatchesRPerSnr) {
+  // Expected: tests/r/paired_fixtures.R, lines compare_snr (mcnemar.test, binom.test, p.adjust).
+  const std::string log = testing::TestData("analysis-r/exp2-log.tsv").string();
+  const auto r = testing::RunPlavis("analyze compare '" + log +
+                                    "' --conditions ground_truth,tex_lin --by snr_db --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  std::ifstream in(testing::TestData("analysis-r/exp2-expected.tsv"));
+  std::vector<std::vector<std::string>> expected;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("compare_snr\t", 0) != 0) continue;
+    std::vector<std::string> f;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = line.find('\t', a);
+      if (b == std::string::npos) b = line.size();
+      f.push_back(line.substr(a, b - a));
+    }
+    expected.push_back(f);
+  }
+  ASSERT_EQ(expected.size(), 3u);
+  ASSERT_EQ(j["tests"].size(), 3u);
+  const char* keys[] = {"pairs",       "a",
+                        "b",           "c",
+                        "d",           "unpaired_a",
+                        "unpaired_b",  "chi2",
+                        "p",           "chi2_corrected",
+                        "p_corrected", "p_exact",
+                        "p_holm",      "p_corrected_holm",
+                        "p_exact_holm"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(j["tests"][i]["snr_db"].get<double>(), std::stod(expected[i][1]));
+    for (std::size_t k = 0; k < 15; ++k) {
+      const double e = std::stod(expected[i][4 + k]);
+      EXPECT_NEAR(j["tests"][i][keys[k]].get<double>(), e, 1e-10 * std::abs(e)) << keys[k];
+    }
+  }
+  EXPECT_EQ(j["condition_a"], "ground_truth");
+  EXPECT_EQ(j["selection"]["include_incongruent"], false);
+}
+
+TEST(AnalyzeCompare, ReadableTableMcGurkAndErrors) {
+  const std::string log = testing::TestData("analysis-r/exp2-log.tsv").string();
+  auto r = testing::RunPlavis("analyze compare '" + log + "' --conditions tex_cst,la_lin");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("McNemar tex_cst vs la_lin (selection; success: the response is the "
+                        "audio consonant)\n",
+                        0),
+            0u)
+      << r.out;
+  r = testing::RunPlavis("analyze compare '" + log +
+                         "' --conditions tex_cst,la_lin --mcgurk --by snr_db --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json m = json::parse(r.out);
+  EXPECT_EQ(m["trials"], "mcgurk");
+  // 9 participants, one McGurk stimulus per SNR; P05 saw it twice in la_lin at -18 dB.
+  ASSERT_EQ(m["tests"].size(), 3u);
+  EXPECT_EQ(m["tests"][1]["pairs"], 9);
+  EXPECT_EQ(m["tests"][1]["unpaired_b"], 1);
+  r = testing::RunPlavis("analyze compare '" + log + "' --conditions tex_cst");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--conditions: expected two conditions A,B, got 'tex_cst'"),
+            std::string::npos)
+      << r.err;
+  r = testing::RunPlavis("analyze compare '" + log + "' --conditions tex_cst,plf");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no condition 'plf' in the log (conditions: "), std::string::npos) << r.err;
+  r = testing::RunPlavis("analyze compare '" + log + "' --conditions tex_cst,la_lin --by block");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--by: cannot split pairs by 'block'"), std::string::npos) << r.err;
+}
+
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* sub : {"analyze counts", "analyze cluster", "analyze log", "analyze tables",
-                          "analyze simulate-log"}) {
+                          "analyze simulate-log", "analyze compare"}) {
     const auto r = testing::RunPlavis(std::string(sub) + " --help");
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;

@@ -16,6 +16,7 @@
 #                  p_exact p_holm p_corrected_holm p_exact_holm
 #   mcnemar_snr    SNR A B (the same columns)       Holm within each SNR
 #   mcgurk_mcnemar SNR A B (the same columns)       aba-aga, success = audio b; Holm per SNR
+#   compare_snr    SNR A B (the same columns)       ground_truth vs tex_lin, Holm over the SNRs
 #   rate           participant condition SNR n correct
 #   anova          effect df df_error F p
 #
@@ -141,6 +142,12 @@ for (s in snrs) {
   rows <- lapply(seq_len(ncol(pairs)), function(i) mcnemar_row(atm, pairs[1, i], pairs[2, i]))
   family("mcgurk_mcnemar", lapply(seq_len(ncol(pairs)), function(i) c(s, pairs[, i])), rows)
 }
+
+# `plavis analyze compare LOG --conditions ground_truth,tex_lin --by snr_db`: one family of the
+# three SNR tests of that pair.
+rows <- lapply(snrs, function(s) mcnemar_row(congruent[congruent$snr_db == s, ], "ground_truth",
+                                             "tex_lin"))
+family("compare_snr", lapply(snrs, function(s) c(s, "ground_truth", "tex_lin")), rows)
 
 # Per-participant identification rates and the repeated-measures ANOVA (%), congruent trials.
 rates <- aggregate(cbind(n = 1, correct = congruent$success) ~ participant + condition + snr_db,
