@@ -85,9 +85,10 @@ std::string CurvesSection(const Json& summary) {
   const Json& rows = summary["by_condition_snr"];
   std::vector<std::string> conditions =
       summary["input"]["conditions"].get<std::vector<std::string>>();
-  plot::LinePlot rate = Plot("Identification rate (fig. 5.3, left)", "identification rate (%)");
+  plot::LinePlot rate =
+      Plot("Identification rate (fig. 5.3 / 5.7, left)", "identification rate (%)");
   plot::LinePlot dispersion =
-      Plot("Error dispersion (fig. 5.3, right)", "error categories per stimulus");
+      Plot("Error dispersion (fig. 5.3 / 5.7, right)", "error categories per stimulus");
   rate.y_min = 0;
   rate.y_max = 100;
   dispersion.y_min = 0;
@@ -137,9 +138,11 @@ std::string CurvesSection(const Json& summary) {
   table += "</tbody></table>";
   return "<h2>Identification and error dispersion by SNR</h2>\n<div class=\"figs\">" +
          plot::RenderLinePlot(rate) + plot::RenderLinePlot(dispersion) +
-         "</div>\n<p class=\"caption\">Bars: 95 % percentile bootstrap intervals (stimulus rows "
-         "resampled). Table 5.2 analogue:</p>" +
-         table;
+         "</div>\n<p class=\"caption\">Bars: 95 % percentile bootstrap intervals (" +
+         (summary["options"].value("bootstrap_unit", std::string()) == "participant"
+              ? std::string("participants resampled")
+              : std::string("stimulus rows resampled")) +
+         "). Table 5.2 analogue:</p>" + table;
 }
 
 std::string HeatmapsSection(const Json& conditions) {

@@ -93,8 +93,13 @@ std::string McNemarSection(const Json& summary) {
          "</td>" + McNemarCells(t) + "</tr>";
   };
   for (const auto& t : m["pooled"]) row(t, "all");
-  if (m.contains("by_snr")) {
-    for (const auto& t : m["by_snr"]) row(t, SnrText(t["snr_db"]));
+  if (m.contains("by_snr")) {  // SNR by SNR, as the Holm families
+    std::vector<const Json*> tests;
+    for (const auto& t : m["by_snr"]) tests.push_back(&t);
+    std::stable_sort(tests.begin(), tests.end(), [](const Json* x, const Json* y) {
+      return (*x)["snr_db"].get<double>() < (*y)["snr_db"].get<double>();
+    });
+    for (const Json* t : tests) row(*t, SnrText((*t)["snr_db"]));
   }
   return h + "</tbody></table>\n";
 }

@@ -110,6 +110,15 @@ class TrialSet {
   std::uint64_t current_key_ = 0;
 };
 
+/// The rank of a condition among the thesis's (experiment I: nil, natural, plf; experiment II:
+/// ground_truth, then the trackers' appearance models), the others after them.
+std::size_t ThesisRank(const std::string& condition) {
+  static const std::vector<std::string> kOrder = {"nil",     "natural", "plf",    "ground_truth",
+                                                  "tex_lin", "tex_cst", "la_lin", "la_cst"};
+  return static_cast<std::size_t>(std::find(kOrder.begin(), kOrder.end(), condition) -
+                                  kOrder.begin());
+}
+
 /// Finds the first line where (participant, session, trial) occurs, for the duplicate message.
 std::int64_t FirstLineOf(const std::string& path, int p_col, int s_col, int t_col,
                          std::string_view participant, std::string_view session,
@@ -417,6 +426,11 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
     if (cube.key_columns[k] == "snr_db") {
       std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
         return *core::ParseDouble(values[a]) < *core::ParseDouble(values[b]);
+      });
+    }
+    if (k == 0) {  // conditions: the thesis's first, in its order, then the others
+      std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return ThesisRank(values[a]) < ThesisRank(values[b]);
       });
     }
     std::vector<std::uint32_t> rank(values.size());

@@ -91,7 +91,9 @@ struct LogCube {
 /// non-integer trial, a label not in the feature table, a non-numeric snr_db or rt_ms, a
 /// practice flag other than 0/1/true/false, and a duplicate trial (same participant, session
 /// and trial twice, with the line of its first occurrence). Values of snr_db are ordered
-/// numerically, other key values in order of first appearance.
+/// numerically; conditions with the thesis's names first, in its order (nil, natural, plf,
+/// ground_truth, tex_lin, tex_cst, la_lin, la_cst), then the others in order of first
+/// appearance; other key values in order of first appearance.
 LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
                         const LogOptions& options);
 

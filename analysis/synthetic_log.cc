@@ -48,9 +48,61 @@ double SnrMidpoint(const std::string& condition) {
 }
 
 struct Stimulus {
-  std::string vowel, audio, video;
+  std::string condition, vowel, audio, video;
   double snr_db;
 };
+
+/// One session's trials in a random order: every stimulus of each of its conditions (the
+/// design's 3 vowels × consonants × SNRs, and one McGurk stimulus per SNR).
+std::vector<Stimulus> SessionTrials(const std::vector<std::string>& conditions,
+                                    const std::map<std::string, ConfusionMatrix>& patterns,
+                                    const SyntheticLogOptions& options, core::Rng& rng) {
+  std::vector<Stimulus> list;
+  for (const auto& condition : conditions) {
+    const auto it = patterns.find(condition);
+    if (it == patterns.end()) {
+      throw core::InputError("simulate-log: no confusion pattern for condition '" + condition +
+                             "'");
+    }
+    for (const auto& vowel : options.vowels) {
+      for (const auto& c : it->second.stimuli) {
+        for (const double snr : options.snrs_db) list.push_back({condition, vowel, c, c, snr});
+      }
+    }
+    for (const double snr : options.snrs_db) list.push_back({condition, "a", "b", "g", snr});
+  }
+  // Fisher-Yates with the project's uniform index.
+  for (std::size_t i = list.size(); i > 1; --i) {
+    std::swap(list[i - 1], list[core::UniformIndex(rng, i)]);
+  }
+  return list;
+}
+
+/// The model's answer to one trial (see the header).
+std::string Answer(const Stimulus& s, const ConfusionMatrix& pattern, double offset,
+                   core::Rng& rng) {
+  constexpr double kGuess = 0.1, kLapse = 0.03, kWidthDb = 6;
+  const bool mcgurk = s.audio != s.video;
+  // A McGurk trial is heard as its audio alone would be (the nil curve), then the video draws a
+  // share of the answers away from the audio consonant.
+  const double z = (s.snr_db - SnrMidpoint(mcgurk ? "nil" : s.condition)) / kWidthDb + offset;
+  double p_correct = kGuess + (1 - kGuess - kLapse) / (1 + std::exp(-z));
+  if (mcgurk) p_correct *= 1 - VisualWeight(s.condition);
+  if (core::UniformUnit(rng) < p_correct) return s.audio;
+  if (mcgurk) return core::UniformUnit(rng) < 0.6 ? "d" : "g";
+  const int row = pattern.StimulusIndex(s.audio);
+  double off = 0;
+  for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
+    if (pattern.responses[j] != s.audio) off += pattern.counts(row, j);
+  }
+  double u = core::UniformUnit(rng) * off;
+  for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
+    if (pattern.responses[j] == s.audio) continue;
+    u -= pattern.counts(row, j);
+    if (u < 0) return pattern.responses[j];
+  }
+  return pattern.responses[0] == s.audio ? pattern.responses[1] : pattern.responses[0];
+}
 
 }  // namespace
 
@@ -59,83 +111,46 @@ std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>
                                const SyntheticLogOptions& options) {
   std::string error;
   if (!options.Check(&error)) throw core::InputError("simulate-log: " + error);
-  constexpr double kGuess = 0.1, kLapse = 0.03, kWidthDb = 6;
   core::Rng rng(options.seed);
 
   for (std::size_t i = 0; i < kLogColumns.size(); ++i) out << (i ? "\t" : "") << kLogColumns[i];
   out << "\n";
+  // Sessions: one per condition (experiment I), or one mixing them all (experiment II).
+  std::vector<std::vector<std::string>> sessions;
+  if (options.mixed_session) {
+    sessions.push_back(condition_order);
+  } else {
+    for (const auto& c : condition_order) sessions.push_back({c});
+  }
   std::int64_t rows = 0;
   char buffer[512];
   for (int p = 0; p < options.participants; ++p) {
     const std::string participant = core::Format("sim-P%02d", p + 1);
     const double offset = 0.5 * core::Gaussian(rng);
     int session_number = 0;
-    for (int repeat = 0; repeat < options.repeats; ++repeat)
-      for (const auto& condition : condition_order) {
-        const auto it = error_patterns.find(condition);
-        if (it == error_patterns.end()) {
-          throw core::InputError("simulate-log: no confusion pattern for condition '" + condition +
-                                 "'");
-        }
-        const ConfusionMatrix& pattern = it->second;
+    for (int repeat = 0; repeat < options.repeats; ++repeat) {
+      for (const auto& conditions : sessions) {
         ++session_number;
-        std::vector<Stimulus> list;
-        for (const auto& vowel : options.vowels) {
-          for (const auto& c : pattern.stimuli) {
-            for (const double snr : options.snrs_db) list.push_back({vowel, c, c, snr});
-          }
-        }
-        for (const double snr : options.snrs_db) list.push_back({"a", "b", "g", snr});  // McGurk
-        // Fisher-Yates with the project's uniform index.
-        for (std::size_t i = list.size(); i > 1; --i) {
-          std::swap(list[i - 1], list[core::UniformIndex(rng, i)]);
-        }
+        const std::vector<Stimulus> list = SessionTrials(conditions, error_patterns, options, rng);
         const int practice = options.practice_trials;
         const int total = practice + static_cast<int>(list.size());
         for (int t = 0; t < total; ++t) {
           const Stimulus& s = t < practice ? list[list.size() - 1 - t] : list[t - practice];
-          const bool mcgurk = s.audio != s.video;
-          // A McGurk trial is heard as its audio alone would be (the nil curve), then the video
-          // draws a share of the answers away from the audio consonant.
-          const double z = (s.snr_db - SnrMidpoint(mcgurk ? "nil" : condition)) / kWidthDb + offset;
-          double p_correct = kGuess + (1 - kGuess - kLapse) / (1 + std::exp(-z));
-          if (mcgurk) p_correct *= 1 - VisualWeight(condition);
-          std::string response;
-          if (core::UniformUnit(rng) < p_correct) {
-            response = s.audio;
-          } else if (mcgurk) {
-            response = core::UniformUnit(rng) < 0.6 ? "d" : "g";
-          } else {
-            const int row = pattern.StimulusIndex(s.audio);
-            double off = 0;
-            for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
-              if (pattern.responses[j] != s.audio) off += pattern.counts(row, j);
-            }
-            double u = core::UniformUnit(rng) * off;
-            response =
-                pattern.responses[0] == s.audio ? pattern.responses[1] : pattern.responses[0];
-            for (Eigen::Index j = 0; j < pattern.counts.cols(); ++j) {
-              if (pattern.responses[j] == s.audio) continue;
-              u -= pattern.counts(row, j);
-              if (u < 0) {
-                response = pattern.responses[j];
-                break;
-              }
-            }
-          }
+          const std::string response = Answer(s, error_patterns.at(s.condition), offset, rng);
           const double rt = 600 + 900 * core::UniformUnit(rng) + 20 * std::max(0.0, -s.snr_db);
           const std::string stimulus_id = s.vowel + s.audio + s.vowel + "_" + s.vowel + s.video +
                                           s.vowel + core::Format("_%+gdB", s.snr_db);
           const int n = std::snprintf(
               buffer, sizeof(buffer),
               "%s\t%d\t1\t%d\t%s\t%s\t%s\t%s\t%s\t%g\t%s\t%d\t%.0f\t%d\t\t\n", participant.c_str(),
-              session_number, t + 1, condition.c_str(), stimulus_id.c_str(), s.vowel.c_str(),
+              session_number, t + 1, s.condition.c_str(), stimulus_id.c_str(), s.vowel.c_str(),
               s.audio.c_str(), s.video.c_str(), s.snr_db, response.c_str(),
               response == s.audio ? 1 : 0, rt, t < practice ? 1 : 0);
           out.write(buffer, n);
           ++rows;
         }
       }
+    }
   }
   return rows;
 }

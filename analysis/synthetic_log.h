@@ -1,8 +1,9 @@
 #pragma once
-// A synthetic response log with the design of the thesis's experiment I, for tests, benchmarks
-// and the demo before real participants exist. Every participant id starts with "sim-" so that
-// simulated data can never pass for real data. (The experiment module's virtual participants,
-// which answer through the server, are the full simulation; this is the analysis's own.)
+// A synthetic response log with the design of the thesis's experiment I or II, for tests,
+// benchmarks and the demo before real participants exist. Every participant id starts with "sim-"
+// so that simulated data can never pass for real data. (The experiment module's virtual
+// participants, which answer through the server, are the full simulation; this is the analysis's
+// own.)
 
 #include <cstdint>
 #include <map>
@@ -20,12 +21,17 @@ struct SyntheticLogOptions {
   std::vector<double> snrs_db = {-24, -18, -12, -6, 0, 6};
   int practice_trials = 4;  ///< familiarisation trials per session
   int repeats = 1;          ///< each participant runs the sessions this many times
+  /// One session mixing every condition (experiment II, thesis 5.5.1) instead of one session
+  /// per condition in order (experiment I).
+  bool mixed_session = false;
   std::uint64_t seed = 20050704;
   bool Check(std::string* error) const;
 };
 
-/// Writes a tidy log (kLogColumns) for the conditions of `error_patterns` (sessions in the
-/// map's order given by `condition_order`). Model, per condition c: the probability of a
+/// Writes a tidy log (kLogColumns) for the conditions of `condition_order` (their confusion
+/// patterns in `error_patterns`): one session per condition in that order, or one session
+/// mixing them (`mixed_session`), each shuffled and preceded by `practice_trials` practice
+/// trials (the session's last stimuli). Model, per condition c: the probability of a
 /// correct answer at SNR s is g + (1 - g - l)/(1 + exp(-(s - s50_c)/w_c + u_p)) with guess
 /// g = 0.1, lapse l = 0.03, w = 6 dB, s50 = -6 dB (nil), -30 dB (natural), -21 dB (others) and
 /// a participant offset u_p ~ N(0, 0.5²); a wrong answer is drawn from the off-diagonal of

@@ -223,11 +223,12 @@ std::vector<std::string> ParseColumns(const std::string& text, const std::string
   return columns;
 }
 
-/// The columns the reader keeps as keys besides condition, snr_db and vowel.
+/// The columns the reader must find (it keeps condition, and snr_db and vowel when present,
+/// anyway; a grouping column the log does not have is an error naming it).
 std::vector<std::string> ExtraKeys(const std::vector<std::string>& by) {
   std::vector<std::string> extra;
   for (const auto& column : by) {
-    if (column != "condition" && column != "snr_db" && column != "vowel") extra.push_back(column);
+    if (column != "condition") extra.push_back(column);
   }
   return extra;
 }
@@ -236,7 +237,7 @@ std::vector<std::string> ExtraKeys(const std::vector<std::string>& by) {
 
 struct LogArgs {
   std::string log;
-  std::string by = "condition,snr_db";
+  std::string by;  ///< empty: condition,snr_db (condition alone for a log without snr_db)
   std::string bootstrap_unit = "participant";
   bool quiet = false;
   SelectionArgs selection;
@@ -246,7 +247,8 @@ struct LogArgs {
 void RunLog(const LogArgs& args) {
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
-  options.by = ParseColumns(args.by, "--by");
+  const bool default_by = args.by.empty();
+  options.by = ParseColumns(default_by ? "condition" : args.by, "--by");
   options.bootstrap_unit = analysis::ParseBootstrapUnit(args.bootstrap_unit, "--bootstrap-unit");
   std::string error;
   if (!options.Check(&error)) throw core::InputError(error);
@@ -260,6 +262,7 @@ void RunLog(const LogArgs& args) {
   log_options.extra_keys = ExtraKeys(options.by);
   if (analysis::ParticipantKeyNeeded(options)) log_options.extra_keys.push_back("participant");
   const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
+  if (default_by && cube.KeyIndex("snr_db") >= 0) options.by.push_back("snr_db");
   Emit(analysis::SummarizeLog(cube, inventory, options), args.report);
 }
 
@@ -366,16 +369,30 @@ void RunTables(const TablesArgs& args) {
 
 struct SimulateArgs {
   std::string out;
+  int experiment = 1;
   analysis::SyntheticLogOptions options;
 };
 
 void RunSimulate(const SimulateArgs& args) {
+  if (args.experiment != 1 && args.experiment != 2) {
+    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
+  }
   core::PrepareOutputParent(args.out);
   std::map<std::string, analysis::ConfusionMatrix> patterns;
-  for (const char* c : {"nil", "natural", "plf"}) patterns[c] = EmbeddedThesisTable(c);
+  std::vector<std::string> conditions = {"nil", "natural", "plf"};
+  analysis::SyntheticLogOptions options = args.options;
+  if (args.experiment == 2) {
+    // Thesis 5.5.1: the trackers' movements and the ground truth, all as point-light faces
+    // (their errors drawn from the plf matrix), at -24, -18 and 0 dB, in one mixed session.
+    conditions = {"ground_truth", "tex_lin", "tex_cst", "la_lin"};
+    options.snrs_db = {-24, -18, 0};
+    options.mixed_session = true;
+    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable("plf");
+  } else {
+    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable(c);
+  }
   core::AtomicFile file(args.out);
-  const auto rows =
-      analysis::WriteSyntheticLog(file.stream(), {"nil", "natural", "plf"}, patterns, args.options);
+  const auto rows = analysis::WriteSyntheticLog(file.stream(), conditions, patterns, options);
   file.Commit();
   std::fprintf(stderr, "wrote %s: %lld simulated trials (participants sim-P01...)\n",
                args.out.c_str(), static_cast<long long>(rows));
@@ -419,8 +436,8 @@ void AddAnalyzeCommands(CLI::App& app) {
   l->add_option("LOG", log->log, "Response log (TSV, or CSV by extension; '-' for stdin)")
       ->required();
   l->add_option("--by", log->by,
-                "Grouping columns of the per-group table, comma-separated (any column of the log)")
-      ->capture_default_str();
+                "Grouping columns of the per-group table, comma-separated (any column of the "
+                "log); default: condition,snr_db (condition without an snr_db column)");
   AddSelectionOptions(l, log->selection);
   l->add_option("--bootstrap-unit", log->bootstrap_unit,
                 "What the intervals resample: participant (whole participants, a cluster "
@@ -458,8 +475,13 @@ void AddAnalyzeCommands(CLI::App& app) {
 
   auto sim = std::make_shared<SimulateArgs>();
   auto* s = analyze->add_subcommand(
-      "simulate-log", "Write a synthetic response log of experiment I (participants 'sim-...')");
+      "simulate-log",
+      "Write a synthetic response log of experiment I or II (participants 'sim-...')");
   s->add_option("--out", sim->out, "Output log (TSV)")->required();
+  s->add_option("--experiment", sim->experiment,
+                "1: sessions nil, natural, plf at 6 SNRs; 2: one session mixing ground_truth, "
+                "tex_lin, tex_cst, la_lin at -24, -18, 0 dB")
+      ->capture_default_str();
   s->add_option("--participants", sim->options.participants, "Number of simulated participants")
       ->capture_default_str();
   s->add_option("--seed", sim->options.seed, "Random seed")->capture_default_str();

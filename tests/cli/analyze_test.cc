@@ -339,6 +339,66 @@ TEST(AnalyzeLog, BootstrapUnits) {
       << r.err;
 }
 
+// Experiment II (thesis 5.5): one mixed session of the four point-light conditions at three
+// SNRs, 17 participants; 372 trials each (4 × (3 vowels × 10 consonants × 3 SNRs + 3 McGurk)).
+TEST(AnalyzeLog, ExperimentTwoReport) {
+  testing::TempDir dir;
+  const std::string log = (dir / "exp2.tsv").string();
+  auto r = testing::RunPlavis("analyze simulate-log --experiment 2 --out '" + log + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = testing::RunPlavis("analyze log '" + log + "' --out '" + (dir / "rep").string() +
+                         "' --bootstrap 200 --json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["input"]["trials"], 17 * 372);
+  EXPECT_EQ(j["input"]["participant_sessions"], 17);  // one session each
+  // The systems in the thesis's order, whatever the log's order of first appearance.
+  EXPECT_EQ(j["input"]["conditions"], json({"ground_truth", "tex_lin", "tex_cst", "la_lin"}));
+  EXPECT_EQ(j["input"]["snr_db"], json({-24, -18, 0}));
+  // Fig. 5.7: rate and dispersion per system and SNR; fig. 5.8: a tree each.
+  ASSERT_EQ(j["by_condition_snr"].size(), 12u);
+  for (const auto& row : j["by_condition_snr"]) {
+    EXPECT_EQ(row["measures"]["n"], 17 * 30);
+    EXPECT_TRUE(row["tree"].contains("merge"));
+  }
+  // The thesis's ANOVA: F(3, 48) for the systems, F(2, 32) for the SNR (17 participants).
+  ASSERT_EQ(j["anova"]["effects"].size(), 3u);
+  EXPECT_EQ(j["anova"]["effects"][0]["df_effect"], 3);
+  EXPECT_EQ(j["anova"]["effects"][0]["df_error"], 48);
+  EXPECT_EQ(j["anova"]["effects"][1]["df_effect"], 2);
+  EXPECT_EQ(j["anova"]["effects"][1]["df_error"], 32);
+  // McNemar between systems: 6 pairs, each over 17 × 30 stimuli per SNR.
+  ASSERT_EQ(j["mcnemar"]["pooled"].size(), 6u);
+  ASSERT_EQ(j["mcnemar"]["by_snr"].size(), 18u);
+  for (const auto& t : j["mcnemar"]["by_snr"]) EXPECT_EQ(t["pairs"], 17 * 30);
+  // Table 5.7: aba-aga per system and SNR, and the congruent aba and aga references.
+  int incongruent = 0, references = 0;
+  for (const auto& row : j["mcgurk"]) {
+    EXPECT_EQ(row["n"], 17);
+    (row["incongruent"].get<bool>() ? incongruent : references) += 1;
+  }
+  EXPECT_EQ(incongruent, 4 * 3);
+  EXPECT_EQ(references, 4 * 2 * 3);
+  ASSERT_EQ(j["mcgurk_mcnemar"].size(), 18u);
+  for (const auto& t : j["mcgurk_mcnemar"]) EXPECT_EQ(t["pairs"], 17);
+  // No audio-only condition: Sumby-Pollack says so instead of failing.
+  EXPECT_EQ(j["sumby_pollack"]["reason"],
+            "no trials in the audio-only condition 'nil' (see --audio-only)");
+  std::ifstream in(dir / "rep" / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* heading :
+       {"Identification rate (fig. 5.3 / 5.7, left)", "McNemar's tests between conditions",
+        "McGurk stimuli (tables 5.5-5.7)", "McNemar between conditions on the McGurk stimuli",
+        "la_lin (all SNRs)", "ground_truth at -18 dB"}) {
+    EXPECT_NE(html.find(heading), std::string::npos) << heading;
+  }
+  // Figures: 2 curves, 4 heatmaps, 4 pooled trees and 12 trees per SNR.
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(dir / "rep" / "figures"))
+    figures += e.is_regular_file();
+  EXPECT_EQ(figures, 22);
+}
+
 // ---- analyze compare ---------------------------------------------------------------------------
 
 TEST(AnalyzeCompare, MatchesRPerSnr) {
