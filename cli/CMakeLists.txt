@@ -3,7 +3,7 @@ file(GLOB PLAVIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(plavis ${PLAVIS_CLI_SOURCES})
 target_include_directories(plavis PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(plavis PRIVATE plavis::analysis plavis::tracker_build plavis::tracker_fit
-  plavis::tracker_eval plavis::tracker_appearance plavis::tracker_track
+  plavis::tracker_eval plavis::tracker_appearance plavis::tracker_track plavis::corpora_study
   plavis::stimuli_set plavis::corpora_speaker plavis::experiment_server plavis::experiment_simulate CLI11::CLI11)
 target_compile_options(plavis PRIVATE ${PLAVIS_WARNINGS})
 install(TARGETS plavis RUNTIME DESTINATION bin)

@@ -31,6 +31,9 @@ void AddTrackCommand(CLI::App& app);
 /// `plavis evaluate`: tracked trajectories against a ground truth (tracker/eval).
 void AddEvaluateCommand(CLI::App& app);
 
+/// `plavis tracking study`: thesis chapter 4 on the virtual speaker (corpora/study).
+void AddTrackingCommands(CLI::App& app);
+
 /// `plavis serve`, `plavis export`, `plavis experiment init`: the experiment runner.
 void AddExperimentCommands(CLI::App& app);
 

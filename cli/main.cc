@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   plavis::cli::AddStimuliCommands(app);
   plavis::cli::AddTrackCommand(app);
   plavis::cli::AddEvaluateCommand(app);
+  plavis::cli::AddTrackingCommands(app);
   plavis::cli::AddExperimentCommands(app);
   plavis::cli::AddSimulateCommand(app);
 

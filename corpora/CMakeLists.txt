@@ -17,3 +17,16 @@ if(TARGET plavis_corpora_speaker)
   plavis_embed_files(TARGET plavis_corpora_speaker FUNCTION plavis::speaker::EmbeddedCorpus FILES
     sentences-fr.tsv=${CMAKE_CURRENT_SOURCE_DIR}/data/sentences-fr.tsv)
 endif()
+
+# corpora/study (layer 8): the tracking study of thesis chapter 4 on the virtual speaker. It
+# films the speaker (corpora/speaker), builds its appearance models (tracker/appearance), tracks
+# (tracker/track) and evaluates (tracker/eval): above all four.
+file(GLOB PLAVIS_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*.cc)
+if(PLAVIS_STUDY_SOURCES AND TARGET plavis_corpora_speaker AND TARGET plavis_tracker_track
+   AND TARGET plavis_tracker_eval)
+  plavis_add_library(NAME corpora_study
+    SOURCES ${PLAVIS_STUDY_SOURCES}
+    DEPS plavis::corpora_speaker plavis::tracker_track plavis::tracker_eval
+         plavis::tracker_appearance plavis::tracker_build plavis::tracker_model plavis::analysis
+         plavis::core Threads::Threads opencv_core opencv_imgcodecs)
+endif()

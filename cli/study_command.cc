@@ -1,0 +1,89 @@
+// `plavis tracking study`: the thesis's chapter 4 on the virtual speaker (corpora/study).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/command.h"
+#include "core/json.h"
+#include "corpora/study/tracking_study.h"
+
+namespace plavis::cli {
+namespace {
+
+struct StudyArgs {
+  std::string out, model, session;
+  std::string looks = "beads,teleconference";
+  std::string kinds = "tex_lin,tex_cst,la_lin,la_cst";
+  std::string sentences = "10";
+  int threads = 2;
+  bool quick = false;
+  bool json = false;
+  bool quiet = false;
+};
+
+/// One line per look and kind: the medians the thesis's figures give.
+void PrintSummary(const core::Json& study) {
+  for (const auto& [look, s] : study["sentences"].items()) {
+    for (const auto& [kind, t] : s["tracks"].items()) {
+      const core::Json& v = study["visemes"][look]["known_pose"]["tracks"][kind]["rms_mm"];
+      std::fprintf(stderr,
+                   "%s %s: visemes median %.2f mm; sentences median %.2f mm (centres %.2f), "
+                   "%.0f evaluations per frame, %.1f frames/s\n",
+                   look.c_str(), kind.c_str(), v["median"].get<double>(),
+                   t["frames"]["rms_mm"]["median"].get<double>(),
+                   t["centres"]["rms_mm"]["median"].get<double>(),
+                   t["evals_per_frame"]["mean"].get<double>(),
+                   t["frames_per_second"].get<double>());
+    }
+  }
+}
+
+void RunStudy(const StudyArgs& args) {
+  study::StudyOptions o;
+  o.out = args.out;
+  o.model = args.model;
+  o.session = args.session;
+  o.looks = study::ParseLooks(args.looks);
+  o.kinds = study::ParseKinds(args.kinds);
+  o.sentences = study::ParseSentenceCount(args.sentences);
+  o.threads = args.threads;
+  o.quick = args.quick;
+  o.quiet = args.quiet;
+  const core::Json study = study::RunTrackingStudy(o);
+  PrintSummary(study);
+  if (args.json) std::cout << study.dump(2) << "\n";
+}
+
+}  // namespace
+
+void AddTrackingCommands(CLI::App& app) {
+  auto* tracking = app.add_subcommand("tracking", "Studies of the tracker (thesis chapter 4)");
+  tracking->require_subcommand(1);
+  auto args = std::make_shared<StudyArgs>();
+  auto* s = tracking->add_subcommand(
+      "study",
+      "Thesis chapter 4 on the virtual speaker: held-out visemes and sentences × the appearance "
+      "models × the looks, tracked, evaluated and set beside the thesis's figures");
+  s->add_option("--out", args->out, "Study folder to write (study.json, study.html, ...)")
+      ->required();
+  s->add_option("--model", args->model,
+                "Model folder (plavis model build); with --session. Default: film the default "
+                "session and build the model into --out");
+  s->add_option("--session", args->session,
+                "Session folder the model was built from (plavis speaker synth); with --model");
+  s->add_option("--looks", args->looks, "Comma-separated looks: beads, teleconference")
+      ->capture_default_str();
+  s->add_option("--kinds", args->kinds, "Comma-separated appearance models")->capture_default_str();
+  s->add_option("--sentences", args->sentences,
+                "The first N of the thesis's 77 sentences (1-77), or all")
+      ->capture_default_str();
+  s->add_option("--threads", args->threads, "Worker threads (over sentences and kinds)")
+      ->capture_default_str();
+  s->add_flag("--quick", args->quick, "2 sentences, the first look only (tests, demo)");
+  s->add_flag("--json", args->json, "Print study.json on stdout");
+  s->add_flag("--quiet", args->quiet, "No progress on stderr");
+  s->callback([args] { RunStudy(*args); });
+}
+
+}  // namespace plavis::cli

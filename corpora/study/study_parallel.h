@@ -1,0 +1,34 @@
+#pragma once
+// Work spread over a few threads, and a progress bar they share.
+
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+
+#include "core/progress.h"
+
+namespace plavis::study {
+
+/// Runs body(i) for i = 0 … count − 1 on min(threads, count) threads (the calling thread is
+/// not one of them), items taken in order; `thread_exit` (when set) runs on each worker
+/// thread after its last item (to release per-thread resources such as GL contexts). After a
+/// failure no new item starts; the first exception is rethrown once every thread has joined.
+void ParallelFor(int count, int threads, const std::function<void(int)>& body,
+                 const std::function<void()>& thread_exit = {});
+
+/// core::Progress updated from several threads (one update at a time).
+class SharedProgress {
+ public:
+  SharedProgress(std::string label, std::int64_t total, bool quiet);
+  /// One more item done.
+  void Step();
+  void Finish();
+
+ private:
+  std::mutex mutex_;
+  core::Progress progress_;
+  std::int64_t done_ = 0;
+};
+
+}  // namespace plavis::study

@@ -1,0 +1,106 @@
+#include "corpora/study/tracking_study.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "core/atomic_output.h"
+#include "corpora/study/held_out_visemes.h"
+#include "corpora/study/sentence_summary.h"
+#include "corpora/study/sentence_takes.h"
+#include "corpora/study/study_material.h"
+#include "corpora/study/study_paths.h"
+#include "corpora/study/study_report.h"
+#include "corpora/study/thesis_comparison.h"
+
+namespace plavis::study {
+namespace fs = std::filesystem;
+using Json = core::Json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+/// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
+/// figures of speed depend on what else the machine runs.
+Json LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(in >> a >> b >> c)) return nullptr;
+  return {a, b, c};
+}
+
+Json SettingsJson(const StudyOptions& o) {
+  Json kinds = Json::array();
+  for (const auto k : o.kinds) kinds.push_back(tracker::AppearanceKindName(k));
+  return {{"looks", o.looks},
+          {"kinds", kinds},
+          {"sentences", o.sentences},
+          {"threads", o.threads},
+          {"quick", o.quick}};
+}
+
+}  // namespace
+
+Json RunTrackingStudy(const StudyOptions& options) {
+  const StudyOptions o = options.Effective();
+  o.Check();
+  core::PrepareOutputParent(o.out);
+  const auto start = Clock::now();
+  Json study;
+  study["format"] = "plavis-tracking-study-1";
+  study["settings"] = SettingsJson(o);
+  study["machine"] = {{"cpus", std::thread::hardware_concurrency()},
+                      {"load_average_start", LoadAverage()}};
+  core::AtomicDirectory out(o.out);
+  const fs::path& root = out.staging();
+
+  // 1. The material: session, shape model, appearance models.
+  const StudyMaterial material = PrepareMaterial(o, root);
+  study["material"] = MaterialJson(material, root);
+  Json seconds = {{"material", material.seconds}};
+
+  // 2. Held-out visemes, per look.
+  auto t = Clock::now();
+  study["visemes"] = Json::object();
+  for (const std::string& look : o.looks) {
+    study["visemes"][look] = StudyHeldOutVisemes(
+        {material, look, o.kinds, root / "visemes" / look, root, o.threads, o.quiet});
+  }
+  seconds["visemes"] = Since(t);
+
+  // 3. Sentences, per look: recorded, tracked, evaluated, pooled.
+  t = Clock::now();
+  std::vector<int> ids;
+  for (int id = 1; id <= o.sentences; ++id) ids.push_back(id);
+  std::vector<std::string> kinds;
+  for (const auto k : o.kinds) kinds.push_back(tracker::AppearanceKindName(k));
+  study["sentences"] = Json::object();
+  for (const std::string& look : o.looks) {
+    if (!o.quiet)
+      std::fprintf(stderr, "study: %zu sentences in the %s look\n", ids.size(), look.c_str());
+    const std::vector<SentenceRun> runs = RunSentences(
+        {material, look, o.kinds, ids, root / "sentences" / look, root, o.threads, o.quiet});
+    study["sentences"][look] = SummariseSentences(runs, kinds, root);
+  }
+  seconds["sentences"] = Since(t);
+
+  // 4. Beside the thesis, and the page.
+  study["thesis"] = CompareWithThesis(study);
+  study["machine"]["load_average_end"] = LoadAverage();
+  seconds["total"] = Since(start);
+  study["seconds"] = seconds;
+  WriteStudyReport(root, study);
+  out.Commit();
+  if (!o.quiet)
+    std::fprintf(stderr, "study: wrote %s/study.html in %.0f s\n", o.out.c_str(),
+                 seconds["total"].get<double>());
+  return study;
+}
+
+}  // namespace plavis::study
