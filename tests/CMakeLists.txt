@@ -91,3 +91,12 @@ add_test(NAME browser_session
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/browser-test.sh ${PROJECT_BINARY_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(browser_session PROPERTIES TIMEOUT 600)
+
+# corpora/study (issue 10): the tracking study of thesis chapter 4; its end-to-end test runs
+# `plavis tracking study --quick` (about 2 minutes on 2 loaded cores).
+file(GLOB PLAVIS_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
+if(TARGET plavis_corpora_study AND PLAVIS_STUDY_TESTS)
+  plavis_add_test(NAME study_tests SOURCES ${PLAVIS_STUDY_TESTS}
+    DEPS plavis::corpora_study nlohmann_json::nlohmann_json)
+  add_dependencies(study_tests plavis)
+endif()

@@ -97,7 +97,8 @@ void VisemeRows(const Json& s, Json& rows) {
                      "the linear models better than the constant ones (tex_lin < tex_cst, "
                      "la_lin < la_cst)",
                      {tl, tc, ll, lc},
-                     "medians " + Mm(tl) + " < " + Mm(tc) + ", " + Mm(ll) + " < " + Mm(lc) + "?",
+                     "medians tex_lin " + Mm(tl) + ", tex_cst " + Mm(tc) + "; la_lin " + Mm(ll) +
+                         ", la_cst " + Mm(lc),
                      Ordered({{tl, tc}, {ll, lc}})));
   for (const std::string kind : {"tex_lin", "la_lin"}) {
     const double lip = WorstLip(Track(s, "visemes", "beads", kind), "lip_rms_mm");

@@ -54,12 +54,13 @@ std::vector<double> Items(const Json& study, const Material& m, const std::strin
   return out;
 }
 
-std::string Why(const std::string& a, const std::string& b, double ma, double mb, int wins, int of,
-                const char* items) {
-  const int reversed = of - wins;
+/// Why "a < b" does not hold: b's lead and on how many items b is better (`reversed`).
+std::string Why(const std::string& a, const std::string& b, double ma, double mb, int reversed,
+                int of, const char* items) {
   std::string why = core::Format("%s's median is %.2f mm below %s's; %s is better on %d of %d %s",
                                  b.c_str(), ma - mb, a.c_str(), b.c_str(), reversed, of, items);
-  if (2 * reversed <= of + of / 5 && 2 * reversed >= of - of / 5)
+  const double share = of > 0 ? static_cast<double>(reversed) / of : 0;
+  if (share >= 0.4 && share <= 0.6)
     why += ": the two are not told apart on this material (about as often better as worse)";
   else
     why += ": consistently reversed";
@@ -70,11 +71,12 @@ Json Pair(const Json& study, const Material& m, const std::string& look, const J
           const std::string& a, const std::string& b) {
   const double ma = Median(tracks, m, a), mb = Median(tracks, m, b);
   const std::vector<double> ia = Items(study, m, look, a), ib = Items(study, m, look, b);
-  int wins = 0, of = 0;
+  int wins = 0, losses = 0, of = 0;
   for (std::size_t i = 0; i < std::min(ia.size(), ib.size()); ++i) {
     if (!std::isfinite(ia[i]) || !std::isfinite(ib[i])) continue;
     ++of;
     wins += ia[i] < ib[i];
+    losses += ib[i] < ia[i];
   }
   const bool reproduced = ma < mb;
   const char* items = std::string(m.part) == "visemes" ? "visemes" : "sentences";
@@ -84,7 +86,7 @@ Json Pair(const Json& study, const Material& m, const std::string& look, const J
           {"wins", wins},
           {"of", of},
           {"reproduced", reproduced},
-          {"why", reproduced ? "" : Why(a, b, ma, mb, wins, of, items)}};
+          {"why", reproduced ? "" : Why(a, b, ma, mb, losses, of, items)}};
 }
 
 std::vector<std::pair<std::string, std::string>> ThesisPairs(const std::string& look) {
