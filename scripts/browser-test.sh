@@ -27,6 +27,7 @@ trap stop_server EXIT
 run_against_server() {  # test file
   local exp="$work/exp-$1"
   node make-experiment.js "$exp" >/dev/null
+  : >"$work/serve-$1.log"  # exists before the background child opens it
   "$plavis" serve "$exp" --port 0 2>"$work/serve-$1.log" &
   server_pid=$!
   local port="" admin=""

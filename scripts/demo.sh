@@ -106,6 +106,9 @@ echo "== [${SECONDS} s] plavis serve + simulate (17 SIMULATED participants) + ex
 exp="$out/experiment"
 rm -rf "$exp"
 "$plavis" experiment init "$exp" --stimuli "$out/stimuli"
+# The log exists before the server starts (its redirection is made by the background child,
+# which a loaded machine may schedule after the first read below).
+: >"$out/serve.log"
 "$plavis" serve "$exp" --port 0 2>"$out/serve.log" &
 server_pid=$!
 trap 'kill $server_pid 2>/dev/null || true' EXIT
