@@ -28,12 +28,8 @@ packages=(
   libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
   libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
   libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
-<<<<<<< HEAD
-=======
   libopencv-core-dev libopencv-imgproc-dev                # the tracker's image processing:
   libopencv-imgcodecs-dev libopencv-videoio-dev           #   only the OpenCV modules used
-  ffmpeg                                                  # ffprobe: tests check files independently
->>>>>>> app
   libsqlite3-dev                                          # the experiment's response store
   libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the experiment's HTTP server (+ its pkg-config deps)
 )
