@@ -18,7 +18,7 @@ if(TARGET plavis_corpora_speaker)
     sentences-fr.tsv=${CMAKE_CURRENT_SOURCE_DIR}/data/sentences-fr.tsv)
 endif()
 
-# corpora/study (layer 8): the tracking study of thesis chapter 4 on the virtual speaker. It
+# corpora/study (layer 9): the tracking study of thesis chapter 4 on the virtual speaker. It
 # films the speaker (corpora/speaker), builds its appearance models (tracker/appearance), tracks
 # (tracker/track) and evaluates (tracker/eval): above all four.
 file(GLOB PLAVIS_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*.cc)

@@ -53,10 +53,11 @@ Json Values(const Json& tracks, std::initializer_list<std::string> path) {
 }
 
 void VisemeFigures(const std::string& look, const Json& v, std::vector<StudyFigure>& out) {
-  out.push_back(RmsBoxes("figures/visemes-" + look + ".svg",
-                         "Held-out visemes, " + look + ", pose known (fig. 4.1)",
-                         v["neutral"]["values"], Values(v["known_pose"]["tracks"], {"values"}),
-                         v["modelling"]["values"]));
+  out.push_back(RmsBoxes(
+      "figures/visemes-" + look + ".svg",
+      "Held-out visemes, " + look + ", pose known (fig. " + (look == "beads" ? "4.1" : "4.7") + ")",
+      v["neutral"]["values"], Values(v["known_pose"]["tracks"], {"values"}),
+      v["modelling"]["values"]));
   out.push_back(RmsBoxes("figures/visemes-estimated-" + look + ".svg",
                          "Held-out visemes, " + look + ", pose estimated", v["neutral"]["values"],
                          Values(v["estimated_pose"]["tracks"], {"values"}),
@@ -64,10 +65,11 @@ void VisemeFigures(const std::string& look, const Json& v, std::vector<StudyFigu
 }
 
 void SentenceFigures(const std::string& look, const Json& s, std::vector<StudyFigure>& out) {
-  out.push_back(RmsBoxes("figures/sentences-centres-" + look + ".svg",
-                         "Sentences at the acoustic centres, " + look + " (fig. 4.4)",
-                         s["neutral"]["centres"]["values"],
-                         Values(s["tracks"], {"centres", "values"}), s["modelling"]["values"]));
+  out.push_back(RmsBoxes(
+      "figures/sentences-centres-" + look + ".svg",
+      "Sentences at the acoustic centres, " + look + (look == "beads" ? " (fig. 4.4)" : ""),
+      s["neutral"]["centres"]["values"], Values(s["tracks"], {"centres", "values"}),
+      s["modelling"]["values"]));
   out.push_back(RmsBoxes("figures/sentences-frames-" + look + ".svg",
                          "Sentences, every frame, " + look, s["neutral"]["frames"]["values"],
                          Values(s["tracks"], {"frames", "values"}), s["modelling"]["values"]));

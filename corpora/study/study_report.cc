@@ -24,6 +24,21 @@ dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}
 )";
 const char* kLips[4] = {"A", "B", "Pi", "Ps"};
 
+/// What differs between the virtual speaker's material and the thesis's, whatever the numbers
+/// (docs/TRACKING-STUDY.md discusses the measured consequences).
+constexpr const char* kMaterialNote =
+    "<p class=caption>The material differs from the thesis's where it bears on the ranking: the "
+    "beads stay in the virtual speaker's beads-look images (the thesis removed them from the "
+    "images "
+    "for the evaluation of the tracking, section 2.2.1.2, and its pre-processing kept the local "
+    "appearance from using them, fig. 4.9), so the local descriptors see high-contrast landmarks "
+    "that move with the flesh while the texture models see bead rings at every misregistration "
+    "(APPEARANCE.md); the procedural skin has no wrinkles, naso-labial folds or cast shadows that "
+    "vary with the articulation (the texture cues the thesis names, section 2.2.1.2); the "
+    "teleconference camera is a clean pinhole (the thesis's had lens defects and saturation); the "
+    "held-out sentences are spoken by espeak-ng's timing through the virtual speaker's "
+    "coarticulation, not by the speaker the models were built from.</p>\n";
+
 std::string Esc(const std::string& s) { return analysis::plot::Escape(s); }
 std::string Str(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 std::string Cell(const Json& v, const char* format = "%.2f") {
@@ -240,6 +255,7 @@ std::string RenderStudyHtml(const Json& s, const std::vector<StudyFigure>& figur
   h += "<h2>Beside the thesis</h2>\n" + ThesisTable(s["thesis"]);
   h += "<h2>The ranking tex_lin &lt; tex_cst &lt; la_lin &lt; la_cst</h2>\n" +
        RankingTables(s["thesis"]["ranking"]);
+  h += kMaterialNote;
   h += "<h2>The issue's targets (sentences, every frame)</h2>\n" +
        TargetsTable(s["thesis"]["targets"]);
   for (const auto& [look, v] : s["visemes"].items()) h += VisemeSection(look, v, figures);
