@@ -1,4 +1,5 @@
 // `plavis tracking study`: the thesis's chapter 4 on the virtual speaker (corpora/study).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -22,6 +23,9 @@ struct StudyArgs {
   bool quiet = false;
 };
 
+/// A number of study.json, NaN where it is null (no finite value).
+double Number(const core::Json& v) { return v.is_number() ? v.get<double>() : NAN; }
+
 /// One line per look and kind: the medians the thesis's figures give.
 void PrintSummary(const core::Json& study) {
   for (const auto& [look, s] : study["sentences"].items()) {
@@ -30,11 +34,10 @@ void PrintSummary(const core::Json& study) {
       std::fprintf(stderr,
                    "%s %s: visemes median %.2f mm; sentences median %.2f mm (centres %.2f), "
                    "%.0f evaluations per frame, %.1f frames/s\n",
-                   look.c_str(), kind.c_str(), v["median"].get<double>(),
-                   t["frames"]["rms_mm"]["median"].get<double>(),
-                   t["centres"]["rms_mm"]["median"].get<double>(),
-                   t["evals_per_frame"]["mean"].get<double>(),
-                   t["frames_per_second"].get<double>());
+                   look.c_str(), kind.c_str(), Number(v["median"]),
+                   Number(t["frames"]["rms_mm"]["median"]),
+                   Number(t["centres"]["rms_mm"]["median"]), Number(t["evals_per_frame"]["mean"]),
+                   Number(t["frames_per_second"]));
     }
   }
 }

@@ -38,7 +38,7 @@ double SentenceMedian(const Json& s, const std::string& look, const std::string&
   const Json* v = Section(s, "sentences", look);
   return v ? Get(*v, {"tracks", kind, where, "rms_mm", "median"}) : std::nan("");
 }
-/// The largest of the four lip errors (`key`: lip_mm or lip_rms_mm) under `prefix`.
+/// The largest of the four lip errors (`key`: lip_mm or lip_rms_mm) under `at`.
 double WorstLip(const Json& at, const std::string& key) {
   double worst = std::nan("");
   for (const char* d : kLips) {
@@ -47,13 +47,16 @@ double WorstLip(const Json& at, const std::string& key) {
   }
   return worst;
 }
+/// j[key], or null when j is not an object holding it (the const operator[] would throw).
+const Json& Sub(const Json& j, const std::string& key) {
+  static const Json kNull;
+  return j.is_object() && j.contains(key) ? j[key] : kNull;
+}
+/// A kind's summary in part ("visemes": the known-pose protocol) of a look; null if not studied.
 const Json& Track(const Json& study, const std::string& part, const std::string& look,
                   const std::string& kind) {
-  static const Json kNull;
-  const Json* v = Section(study, part, look);
-  if (!v) return kNull;
-  const Json& tracks = part == "visemes" ? (*v)["known_pose"]["tracks"] : (*v)["tracks"];
-  return tracks.contains(kind) ? tracks[kind] : kNull;
+  const Json& v = Sub(Sub(study, part), look);
+  return Sub(part == "visemes" ? Sub(Sub(v, "known_pose"), "tracks") : Sub(v, "tracks"), kind);
 }
 
 std::string Mm(double v) { return std::isfinite(v) ? core::Format("%.2f mm", v) : "—"; }
@@ -115,7 +118,8 @@ void SentenceRows(const Json& s, Json& rows) {
   const double ll = SentenceMedian(s, "beads", "la_lin", "centres");
   rows.push_back(Row("4.4-la_lin", "4.4", "sentences at the acoustic centres, beads (la_lin)",
                      "median 3D RMS about 2 mm", {ll}, Mm(ll), AboutVerdict(ll, 2.0)));
-  const double lip = WorstLip(Track(s, "sentences", "beads", "tex_lin")["centres"], "lip_rms_mm");
+  const double lip =
+      WorstLip(Sub(Track(s, "sentences", "beads", "tex_lin"), "centres"), "lip_rms_mm");
   rows.push_back(Row("4.5-tex_lin", "4.5", "sentences at the acoustic centres, beads (tex_lin)",
                      "lip descriptors to about 1 mm (RMS)", {lip}, "worst of the four " + Mm(lip),
                      AboutVerdict(lip, 1.0)));

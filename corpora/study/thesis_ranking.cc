@@ -27,8 +27,11 @@ const Material kMaterials[] = {
 const Json* Tracks(const Json& study, const Material& m, const std::string& look) {
   if (!study.contains(m.part) || !study[m.part].contains(look)) return nullptr;
   const Json& s = study[m.part][look];
-  const Json& t = std::string(m.part) == "visemes" ? s["known_pose"]["tracks"] : s["tracks"];
-  return t.is_object() ? &t : nullptr;
+  if (std::string(m.part) == "visemes") {
+    if (!s.contains("known_pose") || !s["known_pose"].contains("tracks")) return nullptr;
+    return &s["known_pose"]["tracks"];
+  }
+  return s.contains("tracks") && s["tracks"].is_object() ? &s["tracks"] : nullptr;
 }
 
 double Median(const Json& tracks, const Material& m, const std::string& kind) {

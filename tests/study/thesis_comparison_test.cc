@@ -120,5 +120,29 @@ TEST(ThesisComparison, ChecksTheIssueTargets) {
   EXPECT_TRUE(met("tex_lin-median-teleconference").is_null());
 }
 
+TEST(ThesisComparison, MarksWhatWasNotStudied) {
+  // A teleconference-only study of tex_lin and la_lin (--looks teleconference --kinds ...).
+  Json study = Study();
+  study["visemes"]["teleconference"] = study["visemes"]["beads"];
+  study["sentences"]["teleconference"] = study["sentences"]["beads"];
+  study["visemes"].erase("beads");
+  study["sentences"].erase("beads");
+  for (const char* part : {"visemes", "sentences"}) {
+    Json& t = part == std::string("visemes") ? study[part]["teleconference"]["known_pose"]["tracks"]
+                                             : study[part]["teleconference"]["tracks"];
+    t.erase("tex_cst");
+    t.erase("la_cst");
+  }
+  const Json c = CompareWithThesis(study);
+  EXPECT_EQ(Row(c, "4.4-tex_lin")["verdict"], kNotStudied);  // a beads figure
+  EXPECT_EQ(Row(c, "4.10")["verdict"], kNotStudied);         // needs tex_cst
+  // tex_lin (0.6) and la_lin (0.5) teleconference visemes beside the (absent) beads sentences.
+  EXPECT_EQ(Row(c, "4.7-as-sentences-tex_lin")["verdict"], kNotStudied);
+  // No pair of the thesis's teleconference ranking has both kinds: no pairs, not reproduced.
+  EXPECT_TRUE(c["ranking"]["teleconference"]["visemes"]["pairs"].empty());
+  EXPECT_FALSE(c["ranking"]["teleconference"]["visemes"]["reproduced"].get<bool>());
+  EXPECT_EQ(c["ranking"]["teleconference"]["visemes"]["measured"], (Json{"la_lin", "tex_lin"}));
+}
+
 }  // namespace
 }  // namespace plavis::study
