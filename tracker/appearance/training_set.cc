@@ -16,6 +16,33 @@
 namespace plavis::tracker {
 namespace fs = std::filesystem;
 
+std::vector<Correspondence> ReadCalibrationFolder(const fs::path& dir) {
+  if (!fs::is_directory(dir))
+    throw core::InputError(dir.string() +
+                           ": no such calibration folder (expected object.tsv "
+                           "and labels.tsv, docs/FORMATS.md)");
+  const TsvTable object(dir / "object.tsv", {"bead", "x", "y", "z"});
+  std::unordered_map<std::string, Eigen::Vector3d> beads;
+  for (std::size_t r = 0; r < object.size(); ++r) {
+    const Eigen::Vector3d x(object.Number(r, "x"), object.Number(r, "y"), object.Number(r, "z"));
+    if (!beads.emplace(object.At(r, "bead"), x).second)
+      object.Fail(r, "bead", "duplicate bead '" + object.At(r, "bead") + "'");
+  }
+  const TsvTable labels(dir / "labels.tsv", {"bead", "u", "v"});
+  std::vector<Correspondence> out;
+  for (std::size_t r = 0; r < labels.size(); ++r) {
+    const auto it = beads.find(labels.At(r, "bead"));
+    if (it == beads.end())
+      labels.Fail(r, "bead", "unknown bead '" + labels.At(r, "bead") + "' (not in object.tsv)");
+    out.push_back(
+        {it->first, it->second, Eigen::Vector2d(labels.Number(r, "u"), labels.Number(r, "v"))});
+  }
+  if (out.size() < 6)
+    throw core::InputError(labels.name() + ": " + std::to_string(out.size()) +
+                           " labelled beads, the DLT needs at least 6 (eq. 1.6)");
+  return out;
+}
+
 namespace {
 
 /// SESSION/tracking/<look>/ as read.
@@ -31,21 +58,7 @@ LookFolder ReadLookFolder(const fs::path& dir, const SessionData& session) {
                            "film it again with plavis speaker synth)");
   }
   LookFolder out;
-  const TsvTable object(dir / "calibration" / "object.tsv", {"bead", "x", "y", "z"});
-  std::unordered_map<std::string, Eigen::Vector3d> beads;
-  for (std::size_t r = 0; r < object.size(); ++r) {
-    const Eigen::Vector3d x(object.Number(r, "x"), object.Number(r, "y"), object.Number(r, "z"));
-    if (!beads.emplace(object.At(r, "bead"), x).second)
-      object.Fail(r, "bead", "duplicate bead '" + object.At(r, "bead") + "'");
-  }
-  const TsvTable labels(dir / "calibration" / "labels.tsv", {"bead", "u", "v"});
-  for (std::size_t r = 0; r < labels.size(); ++r) {
-    const auto it = beads.find(labels.At(r, "bead"));
-    if (it == beads.end())
-      labels.Fail(r, "bead", "unknown bead '" + labels.At(r, "bead") + "' (not in object.tsv)");
-    out.calibration.push_back(
-        {it->first, it->second, Eigen::Vector2d(labels.Number(r, "u"), labels.Number(r, "v"))});
-  }
+  out.calibration = ReadCalibrationFolder(dir / "calibration");
   const TsvTable visemes(dir / "visemes.tsv", {"viseme", "image"});
   if (visemes.size() != session.visemes.size()) {
     throw core::InputError(core::Format("%s: %zu visemes, expected the session's %zu",

@@ -23,6 +23,11 @@ namespace plavis::tracker {
 /// Throws InputError naming `what` for another name.
 void CheckLookName(const std::string& look, const std::string& what);
 
+/// The calibration object's beads and their labels in one camera's image:
+/// DIR/object.tsv (`bead x y z`) and DIR/labels.tsv (`bead u v`) (docs/FORMATS.md). Throws
+/// InputError naming the file and line of anything missing or inconsistent.
+std::vector<Correspondence> ReadCalibrationFolder(const std::filesystem::path& dir);
+
 struct TrainingSetOptions {
   CalibrationOptions calibration;  ///< of the tracking camera and of the four studio views
   InversionOptions inversion;      ///< of the shape model on each viseme's 3D points

@@ -51,33 +51,6 @@ std::string TrackOptions::Check() const {
   return "";
 }
 
-std::vector<Correspondence> ReadCalibrationFolder(const fs::path& dir) {
-  if (!fs::is_directory(dir))
-    throw core::InputError(dir.string() +
-                           ": no such calibration folder (expected object.tsv "
-                           "and labels.tsv, docs/FORMATS.md)");
-  const TsvTable object(dir / "object.tsv", {"bead", "x", "y", "z"});
-  std::unordered_map<std::string, Eigen::Vector3d> beads;
-  for (std::size_t r = 0; r < object.size(); ++r) {
-    const Eigen::Vector3d x(object.Number(r, "x"), object.Number(r, "y"), object.Number(r, "z"));
-    if (!beads.emplace(object.At(r, "bead"), x).second)
-      object.Fail(r, "bead", "duplicate bead '" + object.At(r, "bead") + "'");
-  }
-  const TsvTable labels(dir / "labels.tsv", {"bead", "u", "v"});
-  std::vector<Correspondence> out;
-  for (std::size_t r = 0; r < labels.size(); ++r) {
-    const auto it = beads.find(labels.At(r, "bead"));
-    if (it == beads.end())
-      labels.Fail(r, "bead", "unknown bead '" + labels.At(r, "bead") + "' (not in object.tsv)");
-    out.push_back(
-        {it->first, it->second, Eigen::Vector2d(labels.Number(r, "u"), labels.Number(r, "v"))});
-  }
-  if (out.size() < 6)
-    throw core::InputError(labels.name() + ": " + std::to_string(out.size()) +
-                           " labelled beads, the DLT needs at least 6 (eq. 1.6)");
-  return out;
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tracker/appearance/appearance_model.h"
+#include "tracker/appearance/training_set.h"
 #include "tracker/build/calibration.h"
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
@@ -78,11 +79,6 @@ struct TrackResult {
   double cost_median = 0;
   int frames_at_budget = 0;  ///< frames whose search stopped at max_evaluations
 };
-
-/// The calibration object's beads and their labels in one camera's image:
-/// DIR/object.tsv (`bead x y z`) and DIR/labels.tsv (`bead u v`) (docs/FORMATS.md). Throws
-/// InputError naming the file and line of anything missing or inconsistent.
-std::vector<Correspondence> ReadCalibrationFolder(const std::filesystem::path& dir);
 
 /// Tracks `video` (any video OpenCV reads, or a folder of numbered images) with the shape
 /// model of `model_dir` and its appearance model options.kind of options.look, the camera
