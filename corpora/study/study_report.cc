@@ -17,7 +17,7 @@ constexpr const char* kStyle = R"(
 body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:2em auto;max-width:1250px;color:#111;padding:0 1em}
 h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}
 table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px solid #ddd;padding:.25em .6em;text-align:right}
-th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}td.text{text-align:left}.null{color:#999}
+th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}td.text,th.text{text-align:left}.null{color:#999}
 .caption{color:#444;font-size:.9em}.figs{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}
 .as{background:#e7f4e4}.better{background:#d5ecf7}.worse,.not{background:#fbe3d6}.none{color:#888}
 dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}
@@ -82,8 +82,8 @@ std::string Settings(const Json& s) {
 
 std::string ThesisTable(const Json& c) {
   std::string h =
-      "<table><thead><tr><th>fig.</th><th>material</th><th>the thesis</th><th>measured</th>"
-      "<th>verdict</th></tr></thead><tbody>";
+      "<table><thead><tr><th>fig.</th><th class=text>material</th><th class=text>the thesis</th>"
+      "<th class=text>measured</th><th class=text>verdict</th></tr></thead><tbody>";
   for (const Json& r : c["rows"]) {
     const std::string v = r["verdict"].get<std::string>();
     h += "<tr class=\"" + VerdictClass(v) + "\"><td>" + Esc(Str(r["figure"])) +

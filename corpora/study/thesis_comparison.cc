@@ -86,6 +86,43 @@ const char* Ordered(const std::vector<std::pair<double, double>>& pairs) {
   return kAsThesis;
 }
 
+/// The `count` parameters of largest RMS error (σ) of a kind's visemes, worst first, with their
+/// errors; empty when not studied.
+std::vector<std::pair<std::string, double>> WorstParameters(const Json& track, std::size_t count) {
+  std::vector<std::pair<std::string, double>> errors;
+  for (const auto& [name, v] : Sub(track, "parameter_rms_sigma").items())
+    if (v.is_number()) errors.emplace_back(name, v.get<double>());
+  std::stable_sort(errors.begin(), errors.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  errors.resize(std::min(count, errors.size()));
+  return errors;
+}
+
+/// Fig. 4.2 / 4.8: the parameters the thesis found worst retrieved are the worst here too.
+void WorstParameterRows(const Json& s, const std::string& look, Json& rows) {
+  const bool beads = look == "beads";
+  const std::vector<std::string> expected = beads
+                                                ? std::vector<std::string>{"jaw2", "lar1"}
+                                                : std::vector<std::string>{"jaw2", "lar1", "lips4"};
+  for (const std::string kind : {"tex_lin", "la_lin"}) {
+    std::vector<std::string> worst;
+    std::vector<double> values;
+    std::string measured;
+    for (const auto& [p, e] : WorstParameters(Track(s, "visemes", look, kind), expected.size())) {
+      measured += (measured.empty() ? "" : ", ") + core::Format("%s %.2f σ", p.c_str(), e);
+      worst.push_back(p);
+      values.push_back(e);
+    }
+    if (values.empty()) values.push_back(std::nan(""));
+    std::sort(worst.begin(), worst.end());
+    rows.push_back(Row(std::string(beads ? "4.2" : "4.8") + "-parameters-" + kind,
+                       beads ? "4.2" : "4.8", "held-out visemes, " + look + " (" + kind + ")",
+                       beads ? "jaw2 and lar1 the least well retrieved parameters (then lips4)"
+                             : "lips4, jaw2 and lar1 not retrieved (the worst parameters)",
+                       values, "worst: " + measured, worst == expected ? kAsThesis : kNotAsThesis));
+  }
+}
+
 void VisemeRows(const Json& s, Json& rows) {
   for (const std::string kind : {"tex_lin", "la_lin"}) {
     const double f = Get(Track(s, "visemes", "beads", kind), {"below_modelling"});
@@ -109,6 +146,7 @@ void VisemeRows(const Json& s, Json& rows) {
                        "lip descriptors A′ B′ Pi Ps to about 1 mm (RMS)", {lip},
                        "worst of the four " + Mm(lip), AboutVerdict(lip, 1.0)));
   }
+  WorstParameterRows(s, "beads", rows);
 }
 
 void SentenceRows(const Json& s, Json& rows) {
@@ -147,6 +185,7 @@ void SentenceRows(const Json& s, Json& rows) {
 }
 
 void TeleconferenceRows(const Json& s, Json& rows) {
+  WorstParameterRows(s, "teleconference", rows);
   for (const std::string kind : {"tex_lin", "tex_cst", "la_lin"}) {
     const double b = VisemeMedian(s, "beads", kind), t = VisemeMedian(s, "teleconference", kind);
     rows.push_back(Row("4.7-larger-" + kind, "4.7",

@@ -19,7 +19,11 @@ Json Row(const Json& comparison, const std::string& id) {
 /// Beads only: visemes (known pose) and three sentences.
 Json Study() {
   const auto viseme = [](double median, std::vector<double> values, double below, double lip) {
+    // RMS errors per parameter (σ): jaw2 and lar1 the worst, then lips4 (the thesis's 4.2).
+    const Json params = {
+        {"jaw1", 0.1}, {"lips1", 0.2}, {"lips4", 0.3}, {"jaw2", 0.5}, {"lar1", 0.4}};
     return Json{{"rms_mm", {{"median", median}}},
+                {"parameter_rms_sigma", params},
                 {"values", values},
                 {"below_modelling", below},
                 {"lip_rms_mm", {{"A", lip / 2}, {"B", lip}, {"Pi", 0.1}, {"Ps", 0.1}}}};
@@ -63,17 +67,19 @@ TEST(ThesisComparison, AboutMeansWithinAFactorOfOneAndAHalf) {
 
 TEST(ThesisComparison, SetsEachFigureBesideTheThesis) {
   const Json c = CompareWithThesis(Study());
-  EXPECT_EQ(Row(c, "4.1-tex_lin-below")["verdict"], kAsThesis);      // half below
-  EXPECT_EQ(Row(c, "4.1-la_lin-below")["verdict"], kAsThesis);       // 2/3 ≤ 0.75
-  EXPECT_EQ(Row(c, "4.1-linear")["verdict"], kAsThesis);             // 0.6 < 0.8, 0.5 < 0.9
-  EXPECT_EQ(Row(c, "4.2-la_lin")["verdict"], kBetter);               // worst lip 0.6 < 1 / 1.5
-  EXPECT_EQ(Row(c, "4.2-tex_lin")["verdict"], kAsThesis);            // worst lip 0.9
-  EXPECT_EQ(Row(c, "4.4-tex_lin")["verdict"], kAsThesis);            // 0.9 < 1 mm
-  EXPECT_EQ(Row(c, "4.4-la_lin")["verdict"], kBetter);               // 1.1 < 2 / 1.5
-  EXPECT_EQ(Row(c, "4.5-tex_lin")["verdict"], kAsThesis);            // 1.1 mm RMS
-  EXPECT_EQ(Row(c, "4.4-harder-la_cst")["verdict"], kAsThesis);      // 2.5 > 0.9
-  EXPECT_EQ(Row(c, "4.2.2.1-evals-tex_lin")["verdict"], kAsThesis);  // 350 of about 300
-  EXPECT_EQ(Row(c, "4.4-speed-la_lin")["verdict"], kBetter);         // 60 frames/s
+  EXPECT_EQ(Row(c, "4.1-tex_lin-below")["verdict"], kAsThesis);       // half below
+  EXPECT_EQ(Row(c, "4.1-la_lin-below")["verdict"], kAsThesis);        // 2/3 ≤ 0.75
+  EXPECT_EQ(Row(c, "4.1-linear")["verdict"], kAsThesis);              // 0.6 < 0.8, 0.5 < 0.9
+  EXPECT_EQ(Row(c, "4.2-la_lin")["verdict"], kBetter);                // worst lip 0.6 < 1 / 1.5
+  EXPECT_EQ(Row(c, "4.2-tex_lin")["verdict"], kAsThesis);             // worst lip 0.9
+  EXPECT_EQ(Row(c, "4.4-tex_lin")["verdict"], kAsThesis);             // 0.9 < 1 mm
+  EXPECT_EQ(Row(c, "4.4-la_lin")["verdict"], kBetter);                // 1.1 < 2 / 1.5
+  EXPECT_EQ(Row(c, "4.5-tex_lin")["verdict"], kAsThesis);             // 1.1 mm RMS
+  EXPECT_EQ(Row(c, "4.4-harder-la_cst")["verdict"], kAsThesis);       // 2.5 > 0.9
+  EXPECT_EQ(Row(c, "4.2.2.1-evals-tex_lin")["verdict"], kAsThesis);   // 350 of about 300
+  EXPECT_EQ(Row(c, "4.4-speed-la_lin")["verdict"], kBetter);          // 60 frames/s
+  EXPECT_EQ(Row(c, "4.2-parameters-tex_lin")["verdict"], kAsThesis);  // jaw2 0.5, lar1 0.4
+  EXPECT_EQ(Row(c, "4.2-parameters-tex_lin")["measured"], "worst: jaw2 0.50 σ, lar1 0.40 σ");
   // No teleconference in this study.
   EXPECT_EQ(Row(c, "4.10")["verdict"], kNotStudied);
   EXPECT_EQ(Row(c, "4.10")["measured"], "—");
@@ -136,6 +142,8 @@ TEST(ThesisComparison, MarksWhatWasNotStudied) {
   const Json c = CompareWithThesis(study);
   EXPECT_EQ(Row(c, "4.4-tex_lin")["verdict"], kNotStudied);  // a beads figure
   EXPECT_EQ(Row(c, "4.10")["verdict"], kNotStudied);         // needs tex_cst
+  // Fig. 4.8: lips4, jaw2, lar1 the three worst: here jaw2 0.5, lar1 0.4, lips4 0.3.
+  EXPECT_EQ(Row(c, "4.8-parameters-la_lin")["verdict"], kAsThesis);
   // tex_lin (0.6) and la_lin (0.5) teleconference visemes beside the (absent) beads sentences.
   EXPECT_EQ(Row(c, "4.7-as-sentences-tex_lin")["verdict"], kNotStudied);
   // No pair of the thesis's teleconference ranking has both kinds: no pairs, not reproduced.
