@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <boost/random/binomial_distribution.hpp>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.h"
 #include "core/random.h"
@@ -154,13 +155,31 @@ BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptio
 
 void ClusteredCounts::AddParticipant(std::vector<std::uint32_t>& scratch,
                                      std::vector<std::uint32_t>& touched) {
-  std::sort(touched.begin(), touched.end());
   for (const std::uint32_t cell : touched) {
     entries.push_back({cell, scratch[cell]});
     scratch[cell] = 0;
   }
   touched.clear();
   offsets.push_back(entries.size());
+}
+
+void DrawParticipants(core::Rng& rng, std::uint32_t n, std::uint32_t* counts) {
+  const std::uint32_t threshold = static_cast<std::uint32_t>(-n) % n;  // 2^32 mod n
+  std::uint64_t bits = 0;
+  int halves = 0;  // 32-bit halves of `bits` not used yet
+  for (std::uint32_t k = 0; k < n;) {
+    if (halves == 0) {
+      bits = rng();
+      halves = 2;
+    }
+    const auto x = static_cast<std::uint32_t>(bits);
+    bits >>= 32;
+    --halves;
+    const std::uint64_t m = static_cast<std::uint64_t>(x) * n;
+    if (static_cast<std::uint32_t>(m) < threshold) continue;  // rejected: the next half
+    ++counts[m >> 32];
+    ++k;
+  }
 }
 
 namespace {
@@ -183,28 +202,63 @@ class XLog2X {
   std::vector<double> table_;
 };
 
-// sums[cell][l] += count × weights[p][l] over every entry of every participant: replicate l's
-// matrices. The loop over l vectorises; the clones below use AVX2 where the processor has it.
-template <typename Real>
-inline void AccumulateEntries(const ClusteredCounts& data, const Real* weights, Real* sums) {
+/// The entries again, cell by cell (the participants of each cell in order).
+struct CellEntries {
+  std::vector<std::size_t> offsets;  ///< cell c: [offsets[c], offsets[c + 1])
+  std::vector<std::uint32_t> participant, count;
+};
+
+CellEntries ByCell(const ClusteredCounts& data, std::size_t cells) {
+  CellEntries out;
+  out.offsets.assign(cells + 1, 0);
+  for (const auto& e : data.entries) ++out.offsets[e.cell + 1];
+  for (std::size_t c = 0; c < cells; ++c) out.offsets[c + 1] += out.offsets[c];
+  out.participant.resize(data.entries.size());
+  out.count.resize(data.entries.size());
+  std::vector<std::size_t> next(out.offsets.begin(), out.offsets.end() - 1);
   for (std::size_t p = 0; p < data.participants(); ++p) {
-    const Real* w = weights + p * kChunk;
     for (std::size_t e = data.offsets[p]; e < data.offsets[p + 1]; ++e) {
-      Real* s = sums + static_cast<std::size_t>(data.entries[e].cell) * kChunk;
-      const Real m = static_cast<Real>(data.entries[e].count);
-      for (int l = 0; l < kChunk; ++l) s[l] += m * w[l];
+      const std::size_t k = next[data.entries[e].cell]++;
+      out.participant[k] = static_cast<std::uint32_t>(p);
+      out.count[k] = data.entries[e].count;
     }
   }
+  return out;
 }
-__attribute__((target_clones("avx2", "default"))) void Accumulate(const ClusteredCounts& data,
-                                                                  const float* weights,
-                                                                  float* sums) {
-  AccumulateEntries(data, weights, sums);
+
+// sums[cell][l] = Σ count × weights[p][l] over the cell's entries: replicate l's matrices. The
+// 64 lanes stay in registers (GCC vector extensions: 8 or 16 vectors of 8 or 4 lanes) while
+// the cell's participants stream by; the clones below use AVX2 and FMA where the processor
+// has them (the products and sums are of whole numbers below 2^24 in float, 2^53 in double:
+// exact either way).
+template <typename Real>
+inline void AccumulateCells(const CellEntries& cells, const Real* weights, Real* sums) {
+  typedef Real Vector __attribute__((vector_size(64)));
+  constexpr int kLanes = 64 / sizeof(Real), kVectors = kChunk / kLanes;
+  const std::size_t n = cells.offsets.size() - 1;
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::size_t first = cells.offsets[c], last = cells.offsets[c + 1];
+    if (first == last) continue;
+    Vector acc[kVectors] = {};
+    for (std::size_t e = first; e < last; ++e) {
+      const Real* w = weights + static_cast<std::size_t>(cells.participant[e]) * kChunk;
+      const Real m = static_cast<Real>(cells.count[e]);
+      for (int v = 0; v < kVectors; ++v) {
+        Vector x;
+        std::memcpy(&x, w + v * kLanes, sizeof(Vector));
+        acc[v] += m * x;
+      }
+    }
+    std::memcpy(sums + c * kChunk, acc, sizeof(acc));
+  }
 }
-__attribute__((target_clones("avx2", "default"))) void Accumulate(const ClusteredCounts& data,
-                                                                  const double* weights,
-                                                                  double* sums) {
-  AccumulateEntries(data, weights, sums);
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void Accumulate(
+    const CellEntries& cells, const float* weights, float* sums) {
+  AccumulateCells(cells, weights, sums);
+}
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void Accumulate(
+    const CellEntries& cells, const double* weights, double* sums) {
+  AccumulateCells(cells, weights, sums);
 }
 
 /// Rate and T of replicate `l` of one group's matrix in `sums` (stimuli × responses cells
@@ -255,18 +309,32 @@ void RunParticipantBootstrap(const ClusteredCounts& data, const BootstrapOptions
   const std::vector<int> correct_columns = CorrectColumns(data.stimuli, data.responses);
   const XLog2X xlogx;
   core::Rng rng(options.seed);
-  std::vector<Real> weights(n_participants * kChunk), sums(data.groups * rows * cols * kChunk);
+  const std::size_t cells_per_group = rows * cols;
+  const CellEntries cells = ByCell(data, data.groups * cells_per_group);
+  std::vector<Real> weights(n_participants * kChunk), sums(data.groups * cells_per_group * kChunk);
   std::vector<double> column_sums;
+  std::vector<std::uint32_t> histogram(n_participants);
   for (int first = 0; first < options.replicates; first += kChunk) {
     const int width = std::min(kChunk, options.replicates - first);
+    // Each replicate's draws counted in a small histogram, then written into its lane.
     std::fill(weights.begin(), weights.end(), Real(0));
     for (int l = 0; l < width; ++l) {
-      for (std::size_t k = 0; k < n_participants; ++k) {
-        weights[core::UniformIndex(rng, n_participants) * kChunk + l] += 1;
+      std::fill(histogram.begin(), histogram.end(), 0u);
+      DrawParticipants(rng, static_cast<std::uint32_t>(n_participants), histogram.data());
+      for (std::size_t p = 0; p < n_participants; ++p) {
+        weights[p * kChunk + l] = static_cast<Real>(histogram[p]);
       }
     }
-    std::fill(sums.begin(), sums.end(), Real(0));
-    Accumulate(data, weights.data(), sums.data());
+    Accumulate(cells, weights.data(), sums.data());  // cells without entries stay 0
+    for (std::size_t g = 0; g < data.sum_of.size(); ++g) {
+      if (data.sum_of[g].empty()) continue;
+      Real* to = sums.data() + g * cells_per_group * kChunk;
+      std::fill(to, to + cells_per_group * kChunk, Real(0));
+      for (const std::uint32_t part : data.sum_of[g]) {
+        const Real* from = sums.data() + part * cells_per_group * kChunk;
+        for (std::size_t k = 0; k < cells_per_group * kChunk; ++k) to[k] += from[k];
+      }
+    }
     for (std::size_t g = 0; g < data.groups; ++g) {
       if (participants_in_group[g] < 2) continue;
       for (int l = 0; l < width; ++l) {
@@ -293,17 +361,28 @@ ParticipantBootstrapResult ParticipantBootstrap(const ClusteredCounts& data,
   ParticipantBootstrapResult out;
   out.intervals.resize(data.groups);
   out.participants_in_group.assign(data.groups, 0);
+  // Participants per group (a derived group has those of its parts).
+  std::vector<std::vector<std::uint32_t>> derived(data.groups);  // part → groups summing it
+  for (std::size_t g = 0; g < data.sum_of.size(); ++g) {
+    for (const std::uint32_t part : data.sum_of[g])
+      derived[part].push_back(static_cast<std::uint32_t>(g));
+  }
+  std::vector<std::size_t> last_seen(data.groups, ~std::size_t{0});
+  const auto see = [&](std::size_t g, std::size_t p) {
+    if (last_seen[g] == p) return;
+    last_seen[g] = p;
+    ++out.participants_in_group[g];
+  };
   // Sums stay exact in float while every replicate's count stays below 2^24: a replicate's
   // total is at most (participants) × (the largest participant total).
   double largest = 0;
   for (std::size_t p = 0; p < data.participants(); ++p) {
     double total = 0;
-    std::size_t last_group = data.groups;
     for (std::size_t e = data.offsets[p]; e < data.offsets[p + 1]; ++e) {
       total += data.entries[e].count;
       const std::size_t g = data.entries[e].cell / cells_per_group;
-      if (g != last_group) ++out.participants_in_group[g];  // entries ascend by cell
-      last_group = g;
+      see(g, p);
+      for (const std::uint32_t d : derived[g]) see(d, p);
     }
     largest = std::max(largest, total);
   }

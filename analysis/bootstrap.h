@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/confusion.h"
+#include "core/random.h"
 
 namespace plavis::analysis {
 
@@ -57,17 +58,27 @@ struct ClusteredCounts {
     std::uint32_t cell;
     std::uint32_t count;
   };
-  std::vector<Entry> entries;  ///< participant by participant, each one's cells ascending
+  std::vector<Entry> entries;              ///< participant by participant
   std::vector<std::size_t> offsets = {0};  ///< participant p: entries[offsets[p], offsets[p+1])
+  /// Groups whose matrix is the sum of other groups' matrices (a coarser grouping, e.g. the
+  /// conditions pooled over SNRs): sum_of[g] lists them; empty for a group with entries of
+  /// its own. Empty, or one list per group.
+  std::vector<std::vector<std::uint32_t>> sum_of;
   std::size_t participants() const { return offsets.size() - 1; }
   /// Appends the next participant's entries from a dense scratch of groups × stimuli ×
   /// responses counts whose non-zero cells are listed (once each) in `touched`; zeroes both.
   void AddParticipant(std::vector<std::uint32_t>& scratch, std::vector<std::uint32_t>& touched);
 };
 
+/// The participant bootstrap's draws for one replicate: n indices uniform in [0, n), two from
+/// each 64-bit output of `rng` (its low 32 bits, then its high 32 bits), each mapped by
+/// Lemire's multiply-and-reject on 32 bits (a rejected half is replaced by the next half);
+/// counts[i] += 1 for every draw of i. Requires 0 < n < 2^32.
+void DrawParticipants(core::Rng& rng, std::uint32_t n, std::uint32_t* counts);
+
 /// Participant unit (a cluster bootstrap). Each replicate draws as many participants as the
-/// data has, uniformly with replacement (core::UniformIndex on the project's Rng, replicate
-/// after replicate), the same draws for every group, and sums their matrices; a group's rate
+/// data has, uniformly with replacement (DrawParticipants, replicate after replicate, from the
+/// seed), the same draws for every group, and sums their matrices; a group's rate
 /// and T are then those of its summed matrix. Replicates in which a group has no trial are
 /// left out of that group's interval. One interval per group; null for a group with trials of
 /// fewer than 2 participants (`participants_in_group`).

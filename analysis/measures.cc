@@ -45,7 +45,31 @@ double CorrectCount(const ConfusionMatrix& m, const std::vector<int>& columns) {
   return correct;
 }
 
+/// eq. 5.7: I = Σ p(s,r) log2(p(s,r) / (p(s) p(r))) = H(s) + H(r) - H(M).
+double Information(const Eigen::MatrixXd& M, double n, const Eigen::VectorXd& rows,
+                   const Eigen::VectorXd& columns) {
+  double info = 0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      const double c = M(i, j);
+      if (c > 0) info += c / n * std::log2(c * n / (rows(i) * columns(j)));
+    }
+  }
+  return info;
+}
+
 }  // namespace
+
+Measured RelativeTransmission(const ConfusionMatrix& matrix) {
+  const Eigen::MatrixXd& M = matrix.counts;
+  const double n = M.sum();
+  if (n <= 0) return Measured::Null("no trials");
+  const Eigen::VectorXd rows = M.rowwise().sum();
+  const double hs = Entropy(rows, n);
+  if (!(hs > 0)) return Measured::Null("H(s) = 0: a single stimulus carries no information");
+  const Eigen::VectorXd columns = M.colwise().sum().transpose();
+  return Measured::Of(Information(M, n, rows, columns) / hs);  // eq. 5.8
+}
 
 MatrixMeasures ComputeMeasures(const ConfusionMatrix& matrix) {
   MatrixMeasures out;
@@ -84,14 +108,7 @@ MatrixMeasures ComputeMeasures(const ConfusionMatrix& matrix) {
   const double he = (epsilon > 0 && epsilon < 1)  // eq. 5.5
                         ? -epsilon * std::log2(epsilon) - (1 - epsilon) * std::log2(1 - epsilon)
                         : 0.0;
-  // eq. 5.7: I = Σ p(s,r) log2(p(s,r) / (p(s) p(r))) = H(s) + H(r) - H(M).
-  double info = 0;
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    for (Eigen::Index j = 0; j < M.cols(); ++j) {
-      const double c = M(i, j);
-      if (c > 0) info += c / n * std::log2(c * n / (p_s_counts(i) * p_r_counts(j)));
-    }
-  }
+  const double info = Information(M, n, p_s_counts, p_r_counts);
 
   out.identification_rate = Measured::Of(correct / n);
   out.error_rate = Measured::Of(epsilon);

@@ -47,6 +47,10 @@ struct MatrixMeasures {
 /// N = 0 ("no trials"), H(s) = 0 for T, ε = 0 for d_s, an empty stimulus row for its own rate.
 MatrixMeasures ComputeMeasures(const ConfusionMatrix& matrix);
 
+/// T = I / H(s) alone (eq. 5.8), exactly as ComputeMeasures(matrix).T (same arithmetic, same
+/// reasons when null), without the other measures.
+Measured RelativeTransmission(const ConfusionMatrix& matrix);
+
 /// Similarity between stimuli (eq. 5.12): S_ij = Σ_k min(M_ik, M_jk) over responses k — the
 /// thesis's ½ Σ (M_ki + M_kj - |M_ki - M_kj|) with its transposed layout.
 Eigen::MatrixXd Similarity(const ConfusionMatrix& matrix);

@@ -65,7 +65,10 @@ std::vector<PairedComparison> PairConditions(const LogCube& cube, const std::str
   const ParticipantTrials& trials = cube.trials;
   const std::vector<StimulusSlots> matched = MatchSlots(trials, ia, ib);
 
-  // Group keys: one integer per `by` column, ordered as the values are.
+  // Group keys: one integer per `by` column, ordered as the values are. The stimulus's part
+  // of a key is looked up once per stimulus; a participant column adds the participant.
+  const auto by_participant =
+      std::find(options.by.begin(), options.by.end(), "participant") != options.by.end();
   const auto key_of = [&](std::uint32_t p, const ParticipantTrials::Slot& s) {
     std::vector<int> key;
     for (const auto& column : options.by) {
@@ -77,28 +80,57 @@ std::vector<PairedComparison> PairConditions(const LogCube& cube, const std::str
     }
     return key;
   };
-  std::map<std::vector<int>, PairedComparison> groups;
-  for (const StimulusSlots& m : matched) {
-    const ParticipantTrials::Slot& s = *m.slot;
+  std::map<std::vector<int>, std::size_t> stimulus_groups;  // key without the participant
+  std::vector<std::size_t> group_of(matched.size());
+  for (std::size_t m = 0; m < matched.size(); ++m) {
+    group_of[m] =
+        stimulus_groups.emplace(key_of(0, *matched[m].slot), stimulus_groups.size()).first->second;
+  }
+  const std::size_t per_participant = by_participant ? trials.participants() : 1;
+  std::vector<PairedTable> tables(stimulus_groups.size() * per_participant);
+  std::vector<bool> used(tables.size(), false);
+  // The stimuli of the pairing and what a success is for each.
+  std::vector<std::size_t> paired;
+  std::vector<int> success(matched.size(), -1);
+  for (std::size_t i = 0; i < matched.size(); ++i) {
+    const ParticipantTrials::Slot& s = *matched[i].slot;
     const bool mcgurk = s.video >= 0 && s.video != s.audio;
     if (options.trials == PairedTrials::kMcGurk ? !mcgurk : !cube.Selected(s.audio, s.video)) {
       continue;
     }
-    const int success =
+    paired.push_back(i);
+    success[i] =
         options.trials == PairedTrials::kMcGurk ? s.audio : cube.StimulusOf(s.audio, s.video);
-    for (std::uint32_t p = 0; p < trials.participants(); ++p) {
+  }
+  for (std::uint32_t p = 0; p < trials.participants(); ++p) {  // one participant's data at a time
+    for (const std::size_t i : paired) {
+      const StimulusSlots& m = matched[i];
       const auto ra = m.a >= 0 ? trials.Of(p, m.a) : ParticipantTrials::Responses();
       const auto rb = m.b >= 0 ? trials.Of(p, m.b) : ParticipantTrials::Responses();
       if (ra.empty() && rb.empty()) continue;
-      PairedTable& t = groups[key_of(p, s)].table;
+      const std::size_t g = group_of[i] * per_participant + (by_participant ? p : 0);
+      used[g] = true;
+      PairedTable& t = tables[g];
       const int n = std::min(ra.size(), rb.size());
       for (int k = 0; k < n; ++k) {
-        const bool xa = ra[k] == success, xb = rb[k] == success;
+        const bool xa = ra[k] == success[i], xb = rb[k] == success[i];
         (xa ? (xb ? t.a : t.b) : (xb ? t.c : t.d)) += 1;
       }
       t.unpaired_a += ra.size() - n;
       t.unpaired_b += rb.size() - n;
     }
+  }
+  // The groups with presentations, in the order of their keys.
+  std::map<std::vector<int>, PairedComparison> groups;
+  std::vector<const std::vector<int>*> stimulus_key(stimulus_groups.size());
+  for (const auto& [key, index] : stimulus_groups) stimulus_key[index] = &key;
+  const auto participant_column = static_cast<std::size_t>(
+      std::find(options.by.begin(), options.by.end(), "participant") - options.by.begin());
+  for (std::size_t g = 0; g < tables.size(); ++g) {
+    if (!used[g]) continue;
+    std::vector<int> key = *stimulus_key[g / per_participant];
+    if (by_participant) key[participant_column] = static_cast<int>(g % per_participant);
+    groups[key].table = tables[g];
   }
 
   const auto value_of = [&](const std::string& column, int id) {

@@ -4,23 +4,6 @@
 
 namespace plavis::analysis {
 
-ParticipantTrials::Responses ParticipantTrials::Of(std::uint32_t participant,
-                                                   std::uint32_t slot) const {
-  Responses r;
-  const auto& codes = codes_[participant];
-  if (slot >= codes.size()) return r;
-  const std::uint32_t code = codes[slot];
-  const std::uint32_t top = code >> 24;
-  if (top == kOverflow) {
-    r.overflow_ = &overflow_[code & 0xFFFFFF];
-    r.count_ = static_cast<int>(r.overflow_->size());
-  } else {
-    r.inline_ = code & 0xFFFFFF;
-    r.count_ = static_cast<int>(top);
-  }
-  return r;
-}
-
 std::uint32_t ParticipantTrials::AddParticipant(std::string name) {
   names_.push_back(std::move(name));
   codes_.emplace_back();
@@ -33,30 +16,24 @@ std::uint32_t ParticipantTrials::AddSlot(const Slot& slot) {
   return static_cast<std::uint32_t>(slots_.size() - 1);
 }
 
-void ParticipantTrials::Add(std::uint32_t participant, std::uint32_t slot, int response) {
+void ParticipantTrials::AddSlowly(std::uint32_t& code, int response) {
   if (response < 0 || response > 254) {
     throw core::InputError("response label index " + std::to_string(response) +
                            ": an inventory of at most 255 labels is supported");
   }
-  auto& codes = codes_[participant];
-  if (slot >= codes.size()) codes.resize(slot + 1, 0);
-  std::uint32_t& code = codes[slot];
   const std::uint32_t top = code >> 24;
   if (top == kOverflow) {
     overflow_[code & 0xFFFFFF].push_back(static_cast<std::uint8_t>(response));
-  } else if (top < 3) {
-    code =
-        ((top + 1) << 24) | (code & 0xFFFFFF) | (static_cast<std::uint32_t>(response) << (8 * top));
-  } else {
-    if (overflow_.size() >= 0xFFFFFF) {
-      throw core::InputError("more than 16.7 million repeated stimulus presentations");
-    }
-    std::vector<std::uint8_t> list = {
-        static_cast<std::uint8_t>(code & 0xFF), static_cast<std::uint8_t>((code >> 8) & 0xFF),
-        static_cast<std::uint8_t>((code >> 16) & 0xFF), static_cast<std::uint8_t>(response)};
-    code = (kOverflow << 24) | static_cast<std::uint32_t>(overflow_.size());
-    overflow_.push_back(std::move(list));
+    return;
   }
+  if (overflow_.size() >= 0xFFFFFF) {
+    throw core::InputError("more than 16.7 million repeated stimulus presentations");
+  }
+  std::vector<std::uint8_t> list = {
+      static_cast<std::uint8_t>(code & 0xFF), static_cast<std::uint8_t>((code >> 8) & 0xFF),
+      static_cast<std::uint8_t>((code >> 16) & 0xFF), static_cast<std::uint8_t>(response)};
+  code = (kOverflow << 24) | static_cast<std::uint32_t>(overflow_.size());
+  overflow_.push_back(std::move(list));
 }
 
 void ParticipantTrials::RemapKeys(const std::vector<std::uint32_t>& condition_rank,

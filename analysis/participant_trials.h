@@ -45,7 +45,21 @@ class ParticipantTrials {
   std::uint32_t slots() const { return static_cast<std::uint32_t>(slots_.size()); }
   const Slot& slot(std::uint32_t s) const { return slots_[s]; }
 
-  Responses Of(std::uint32_t participant, std::uint32_t slot) const;
+  Responses Of(std::uint32_t participant, std::uint32_t slot) const {
+    Responses r;
+    const auto& codes = codes_[participant];
+    if (slot >= codes.size()) return r;
+    const std::uint32_t code = codes[slot];
+    const std::uint32_t top = code >> 24;
+    if (top == kOverflow) {
+      r.overflow_ = &overflow_[code & 0xFFFFFF];
+      r.count_ = static_cast<int>(r.overflow_->size());
+    } else {
+      r.inline_ = code & 0xFFFFFF;
+      r.count_ = static_cast<int>(top);
+    }
+    return r;
+  }
   /// One past the highest slot participant p has presentations of.
   std::uint32_t SlotsOf(std::uint32_t participant) const {
     return static_cast<std::uint32_t>(codes_[participant].size());
@@ -55,7 +69,18 @@ class ParticipantTrials {
   std::uint32_t AddParticipant(std::string name);
   std::uint32_t AddSlot(const Slot& slot);
   /// Appends one presentation. Throws InputError if a response index is above 254.
-  void Add(std::uint32_t participant, std::uint32_t slot, int response);
+  void Add(std::uint32_t participant, std::uint32_t slot, int response) {
+    auto& codes = codes_[participant];
+    if (slot >= codes.size()) codes.resize(slot + 1, 0);
+    std::uint32_t& code = codes[slot];
+    const std::uint32_t top = code >> 24;
+    if (top < 3 && response >= 0 && response <= 254) {
+      code = ((top + 1) << 24) | (code & 0xFFFFFF) |
+             (static_cast<std::uint32_t>(response) << (8 * top));
+    } else {
+      AddSlowly(code, response);
+    }
+  }
   /// Renumbers the key ids of every slot: new id = rank[k][old id] for k = condition, snr,
   /// vowel (an empty rank table leaves that key alone).
   void RemapKeys(const std::vector<std::uint32_t>& condition_rank,
@@ -68,6 +93,8 @@ class ParticipantTrials {
   // Per participant and slot: 0 = no presentation; otherwise the count in the top byte and up
   // to 3 responses in the low bytes, or the top byte 0xFF and the index of an overflow list.
   static constexpr std::uint32_t kOverflow = 0xFF;
+  /// Add past the third presentation (or a bad response index).
+  void AddSlowly(std::uint32_t& code, int response);
   std::vector<std::string> names_;
   std::vector<Slot> slots_;
   std::vector<std::vector<std::uint32_t>> codes_;

@@ -2,13 +2,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 #include "analysis/confusion.h"
+#include "analysis/json_text.h"
 #include "analysis/plot.h"
 #include "analysis/report_html.h"
 #include "analysis/summary.h"
 #include "core/atomic_output.h"
+#include "core/error.h"
 #include "core/text.h"
 
 namespace plavis::analysis {
@@ -379,6 +382,21 @@ std::vector<std::string> TopLevelSvgs(const std::string& html) {
   return figures;
 }
 
+namespace {
+
+/// Writes one file of the staging folder. The folder is swapped into place as a whole
+/// (core::AtomicDirectory), so its files need no temporary name of their own, and no fsync
+/// each (60-odd of them took most of the time of a report: the output is derived data, and
+/// what a failure must never leave is a half-written folder, which the swap rules out).
+void WriteStaged(const fs::path& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(content.data(), static_cast<std::streamsize>(content.size()));
+  out.close();
+  if (!out) throw core::Error(path.string() + ": write failed");
+}
+
+}  // namespace
+
 void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_orientation) {
   core::AtomicDirectory out(dir);
   const fs::path& stage = out.staging();
@@ -386,8 +404,8 @@ void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_ori
   const Orientation orientation =
       thesis_orientation ? Orientation::kStimuliAsColumns : Orientation::kStimuliAsRows;
   const auto write_tsv = [&](const std::string& name, const Json& confusion) {
-    core::WriteFileAtomically(stage / "confusion" / (SafeName(name) + ".tsv"),
-                              FormatCountTable(MatrixFromJson(confusion), orientation));
+    WriteStaged(stage / "confusion" / (SafeName(name) + ".tsv"),
+                FormatCountTable(MatrixFromJson(confusion), orientation));
   };
   for (const auto& c : summary["conditions"]) {
     write_tsv(c["condition"].get<std::string>() + (summary.contains("groups") ? "_pooled" : ""),
@@ -403,15 +421,15 @@ void WriteReportFolder(const Json& summary, const fs::path& dir, bool thesis_ori
       write_tsv(name.empty() ? "all" : name, g["confusion"]);
     }
   }
-  core::WriteFileAtomically(stage / "summary.json", summary.dump(2) + "\n");
+  WriteStaged(stage / "summary.json", JsonText(summary) + "\n");
   const std::string html = RenderReport(summary);
-  core::WriteFileAtomically(stage / "report.html", html);
+  WriteStaged(stage / "report.html", html);
   // The report's figures as standalone SVG files too (figures/01.svg, … in the page's order),
   // for slides and for pages that link the report (the demo's index).
   const std::vector<std::string> figures = TopLevelSvgs(html);
   if (!figures.empty()) fs::create_directories(stage / "figures");
   for (std::size_t k = 0; k < figures.size(); ++k) {
-    core::WriteFileAtomically(stage / "figures" / core::Format("%02zu.svg", k + 1), figures[k]);
+    WriteStaged(stage / "figures" / core::Format("%02zu.svg", k + 1), figures[k]);
   }
   out.Commit();
 }

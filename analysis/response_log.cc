@@ -1,6 +1,7 @@
 #include "analysis/response_log.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -42,8 +43,12 @@ struct StringHash {
 /// by ASCII text), for comparisons without string hashing. 0 = does not fit.
 inline std::uint64_t PackShort(std::string_view value) {
   if (value.size() > 7) return 0;
+  // Byte by byte in registers: a memcpy into the integer then a load of the whole of it stalls
+  // on store forwarding (it was a tenth of the reader's time).
   std::uint64_t packed = static_cast<std::uint64_t>(value.size() + 1) << 56;
-  std::memcpy(&packed, value.data(), value.size());
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    packed |= static_cast<std::uint64_t>(static_cast<unsigned char>(value[i])) << (8 * i);
+  }
   return packed;
 }
 
@@ -82,6 +87,58 @@ class Interner {
   std::vector<std::pair<std::uint64_t, std::uint32_t>> short_;
   std::uint32_t last_ = 0;
   std::uint64_t last_packed_ = 0;
+};
+
+/// Cell ids by 64-bit code: open addressing with linear probing in a power-of-two table (no
+/// division, no node per entry), half full at most.
+class CodeIndex {
+ public:
+  /// The id of `code`, or `next` (then *inserted = true) when it is new.
+  std::uint32_t Find(std::uint64_t code, std::uint32_t next, bool* inserted) {
+    if (2 * (size_ + 1) > keys_.size()) Grow();
+    std::size_t i = Slot(code);
+    while (used_[i]) {
+      if (keys_[i] == code) {
+        *inserted = false;
+        return ids_[i];
+      }
+      i = (i + 1) & (keys_.size() - 1);
+    }
+    used_[i] = 1;
+    keys_[i] = code;
+    ids_[i] = next;
+    ++size_;
+    *inserted = true;
+    return next;
+  }
+
+ private:
+  std::size_t Slot(std::uint64_t code) const {
+    return static_cast<std::size_t>((code * 0x9E3779B97F4A7C15ULL) >> shift_);
+  }
+  void Grow() {
+    const std::vector<std::uint64_t> keys = std::move(keys_);
+    const std::vector<std::uint32_t> ids = std::move(ids_);
+    const std::vector<std::uint8_t> used = std::move(used_);
+    const std::size_t capacity = keys.empty() ? 1024 : 2 * keys.size();
+    shift_ = 64 - static_cast<int>(std::log2(static_cast<double>(capacity)) + 0.5);
+    keys_.assign(capacity, 0);
+    ids_.assign(capacity, 0);
+    used_.assign(capacity, 0);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (!used[i]) continue;
+      std::size_t j = Slot(keys[i]);
+      while (used_[j]) j = (j + 1) & (capacity - 1);
+      used_[j] = 1;
+      keys_[j] = keys[i];
+      ids_[j] = ids[i];
+    }
+  }
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> ids_;
+  std::vector<std::uint8_t> used_;
+  std::size_t size_ = 0;
+  int shift_ = 64;
 };
 
 /// Trials seen per participant-session: one bit per trial number, plus the line where each
@@ -223,7 +280,7 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
   TrialSet trials;
   // Cell lookup: a 64-bit code when every key id is < 1024 and the inventory has < 63 labels
   // (the usual case), the key's bytes as a string otherwise.
-  std::unordered_map<std::uint64_t, std::uint32_t> cell_code_index;
+  CodeIndex cell_code_index;
   std::unordered_map<std::string, std::uint32_t> cell_index;
   const bool codable = n_keys <= 4 && cube.labels.size() < 63;
   std::string packed;
@@ -384,13 +441,13 @@ LogCube ReadResponseLog(const std::string& path, const FeatureTable& inventory,
                static_cast<std::uint64_t>(video + 1))
               << 6) |
              static_cast<std::uint64_t>(response);
-      const auto [it, inserted] =
-          cell_code_index.try_emplace(code, static_cast<std::uint32_t>(cube.cells.size()));
+      bool inserted;
+      cell_id =
+          cell_code_index.Find(code, static_cast<std::uint32_t>(cube.cells.size()), &inserted);
       if (inserted) {
         cube.cells.push_back({key, audio, video, response, 0, 0, 0});
         slot_of_new_cell(cube.cells.back());
       }
-      cell_id = it->second;
     } else {
       packed.assign(reinterpret_cast<const char*>(key.data()), n_keys * sizeof(std::uint32_t));
       const int tail[3] = {audio, video, response};

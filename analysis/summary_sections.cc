@@ -90,16 +90,30 @@ Json Value(const Measured& m) { return m.value ? Json(*m.value) : Json(nullptr);
 Json ParticipantRatesJson(const LogCube& cube, const std::vector<ParticipantRate>& rates) {
   const auto& conditions = ValuesOf(cube, "condition");
   const auto& snrs = ValuesOf(cube, "snr_db");
-  Json rows = Json::array();
-  for (const ParticipantRate& r : rates) {
-    rows.push_back({{"participant", cube.trials.participant(r.participant)},
-                    {"condition", conditions[r.condition]},
-                    {"snr_db", ValueJson("snr_db", snrs[r.snr])},
-                    {"n", r.n},
-                    {"correct", r.correct},
-                    {"identification_rate", static_cast<double>(r.correct) / r.n}});
+  std::vector<Json> snr_values;
+  for (const auto& s : snrs) snr_values.push_back(ValueJson("snr_db", s));
+  // Column by column (a data frame: pandas.DataFrame(j), as.data.frame(j) in R), each built
+  // as a vector first (nlohmann's push_back on a json array is several times slower).
+  std::vector<Json> participant, condition, snr, n, correct, rate;
+  for (auto* column : {&participant, &condition, &snr, &n, &correct, &rate}) {
+    column->reserve(rates.size());
   }
-  return rows;
+  for (const ParticipantRate& r : rates) {
+    participant.emplace_back(cube.trials.participant(r.participant));
+    condition.emplace_back(conditions[r.condition]);
+    snr.push_back(snr_values[r.snr]);
+    n.emplace_back(r.n);
+    correct.emplace_back(r.correct);
+    rate.emplace_back(static_cast<double>(r.correct) / static_cast<double>(r.n));
+  }
+  Json out = Json::object();
+  out["participant"] = Json(std::move(participant));
+  out["condition"] = Json(std::move(condition));
+  out["snr_db"] = Json(std::move(snr));
+  out["n"] = Json(std::move(n));
+  out["correct"] = Json(std::move(correct));
+  out["identification_rate"] = Json(std::move(rate));
+  return out;
 }
 
 Json AnovaJson(const LogCube& cube, const std::vector<ParticipantRate>& rates) {
@@ -172,10 +186,10 @@ Json SumbyPollackByParticipant(const LogCube& cube, const SharedLabels& labels,
       std::find(conditions.begin(), conditions.end(), audio_only) - conditions.begin());
   ForEachParticipantMatrices(cube, labels,
                              [&](std::uint32_t p, const std::vector<ConfusionMatrix>& matrices) {
-                               const Measured t_a = ComputeMeasures(matrices[a]).T;
+                               const Measured t_a = RelativeTransmission(matrices[a]);
                                for (std::size_t c = 0; c < conditions.size(); ++c) {
                                  if (c == a) continue;
-                                 const Measured t_av = ComputeMeasures(matrices[c]).T;
+                                 const Measured t_av = RelativeTransmission(matrices[c]);
                                  const Measured r = SumbyPollack(t_av, t_a);
                                  Json j = {{"participant", cube.trials.participant(p)},
                                            {"condition", conditions[c]},

@@ -15,7 +15,8 @@ namespace plavis::analysis::summary_detail {
 /// A Measured as JSON (null when undefined).
 core::Json Value(const Measured& m);
 
-/// participant_rates: one row per participant × condition × SNR of the selection.
+/// participant_rates: one column per variable, one element per participant × condition × SNR
+/// of the selection.
 core::Json ParticipantRatesJson(const LogCube& cube, const std::vector<ParticipantRate>& rates);
 
 /// anova: the repeated-measures ANOVA of the participants' identification rates (%) over

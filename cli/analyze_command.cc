@@ -1,4 +1,5 @@
 // `plavis analyze ...`: each subcommand parses its options and calls the analysis library.
+#include <malloc.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "analysis/confusion.h"
 #include "analysis/features.h"
 #include "analysis/hclust.h"
+#include "analysis/json_text.h"
 #include "analysis/measures.h"
 #include "analysis/report.h"
 #include "analysis/response_log.h"
@@ -40,7 +42,7 @@ analysis::ConfusionMatrix EmbeddedThesisTable(const std::string& condition) {
                                    analysis::Orientation::kStimuliAsColumns);
 }
 
-void PrintJson(const Json& j) { std::cout << j.dump(2) << "\n"; }
+void PrintJson(const Json& j) { std::cout << analysis::JsonText(j) << "\n"; }
 
 std::string Fmt(const analysis::Measured& m, int decimals = 4) {
   return m.value ? core::Format("%.*f", decimals, *m.value) : "null (" + m.reason + ")";
@@ -245,6 +247,11 @@ struct LogArgs {
 };
 
 void RunLog(const LogArgs& args) {
+  // The analysis allocates and frees buffers of megabytes: keep freed memory in the heap for
+  // the next ones instead of handing it back to the kernel, whose fresh pages each cost a page
+  // fault (a fifth of the fixed cost of a 10^6-row log on the benchmark machine).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
   const bool default_by = args.by.empty();

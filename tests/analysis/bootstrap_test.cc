@@ -1,13 +1,13 @@
 // The participant (cluster) bootstrap: closed-form cases, and a naive reference that redraws
-// the same participants (the documented draw: core::UniformIndex, P draws per replicate,
-// replicate after replicate), sums their matrices with Eigen, takes rate and T from
-// ComputeMeasures and R's type-7 percentiles: another algorithm than the vectorised sums of
-// bootstrap.cc, on the same draws.
+// the same participants (the documented draws, DrawParticipants replicate after replicate),
+// sums their matrices with Eigen, takes rate and T from ComputeMeasures and R's type-7
+// percentiles: another algorithm than the vectorised sums of bootstrap.cc, on the same draws.
 #include "analysis/bootstrap.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "analysis/measures.h"
 #include "core/error.h"
@@ -56,10 +56,10 @@ BootstrapIntervals Naive(const std::vector<std::vector<Eigen::Matrix3d>>& partic
   std::vector<double> rates, ts;
   const std::size_t n = participants.size();
   for (int b = 0; b < options.replicates; ++b) {
-    std::vector<std::size_t> chosen;
-    for (std::size_t k = 0; k < n; ++k) chosen.push_back(core::UniformIndex(rng, n));
+    std::vector<std::uint32_t> counts(n, 0);
+    DrawParticipants(rng, static_cast<std::uint32_t>(n), counts.data());
     ConfusionMatrix m = ConfusionMatrix::Zero(kLabels, kLabels);
-    for (const std::size_t p : chosen) m.counts += participants[p][g];
+    for (std::size_t p = 0; p < n; ++p) m.counts += counts[p] * participants[p][g];
     if (m.Total() == 0) continue;
     const MatrixMeasures measures = ComputeMeasures(m);
     rates.push_back(*measures.identification_rate.value);
@@ -141,6 +141,32 @@ TEST(ParticipantBootstrap, ClosedFormCases) {
       Data({{M(3, 0, 0, 0, 3, 0, 0, 0, 0)}, {M(0, 0, 0, 0, 0, 0, 0, 0, 0)}}), options);
   EXPECT_EQ(single.participants_in_group[0], 1u);
   EXPECT_FALSE(single.intervals[0].identification_rate.low);
+}
+
+TEST(DrawParticipants, TwoUniformDrawsPerOutputWithLemiresRejection) {
+  // Re-derived by hand from the generator's outputs: index = (half × n) >> 32, a half rejected
+  // when (half × n) mod 2^32 < 2^32 mod n.
+  core::Rng reference(99);
+  std::vector<std::uint32_t> expected(7, 0);
+  const std::uint64_t threshold = (std::uint64_t{1} << 32) % 7;
+  for (int k = 0; k < 7;) {
+    const std::uint64_t bits = reference();
+    for (const std::uint64_t half : {bits & 0xFFFFFFFFu, bits >> 32}) {
+      if (k == 7) break;
+      const std::uint64_t m = half * 7;
+      if ((m & 0xFFFFFFFFu) < threshold) continue;
+      ++expected[m >> 32];
+      ++k;
+    }
+  }
+  core::Rng rng(99);
+  std::vector<std::uint32_t> counts(7, 0);
+  DrawParticipants(rng, 7, counts.data());
+  EXPECT_EQ(counts, expected);
+  // Uniform on average: 700,000 draws of 7 indices, each count within 5 sd of 100,000.
+  std::vector<std::uint32_t> many(7, 0);
+  for (int r = 0; r < 100000; ++r) DrawParticipants(rng, 7, many.data());
+  for (const auto c : many) EXPECT_NEAR(c, 100000.0, 5 * std::sqrt(700000 * (1.0 / 7) * (6.0 / 7)));
 }
 
 TEST(BootstrapUnit, Names) {

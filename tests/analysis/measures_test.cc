@@ -168,6 +168,19 @@ TEST(Similarity, ThesisTable54) {
   EXPECT_EQ(d(b, b), 0.0);
 }
 
+TEST(RelativeTransmission, IsComputeMeasuresT) {
+  for (const char* c : {"nil", "natural", "plf"}) {
+    const ConfusionMatrix m = Thesis(c);
+    EXPECT_EQ(*RelativeTransmission(m).value, *ComputeMeasures(m).T.value) << c;
+  }
+  Eigen::MatrixXd one_row(2, 2);
+  one_row << 3, 1, 0, 0;
+  const ConfusionMatrix single = Square({"b", "d"}, one_row);
+  EXPECT_EQ(RelativeTransmission(single).reason, ComputeMeasures(single).T.reason);
+  EXPECT_EQ(RelativeTransmission(Square({"b", "d"}, Eigen::MatrixXd::Zero(2, 2))).reason,
+            "no trials");
+}
+
 TEST(Dissimilarity, RejectsAllZeroSimilarity) {
   EXPECT_THROW(Dissimilarity(Eigen::MatrixXd::Zero(3, 3)), core::InputError);
 }

@@ -149,19 +149,20 @@ TEST_F(ExperimentTwoLog, McGurkMcNemarAsR) {
 
 TEST_F(ExperimentTwoLog, ParticipantRatesAsR) {
   const auto expected = Expected("rate");
-  const Json& rates = summary()["participant_rates"];
-  ASSERT_EQ(rates.size(), expected.size());  // 9 participants × 4 systems × 3 SNRs
-  ASSERT_EQ(rates.size(), 9u * 4 * 3);
-  std::map<std::string, const Json*> by_key;
-  for (const auto& r : rates) {
-    by_key[r["participant"].get<std::string>() + " " + r["condition"].get<std::string>() + " " +
-           core::Format("%g", r["snr_db"].get<double>())] = &r;
+  const Json& rates = summary()["participant_rates"];  // columns
+  ASSERT_EQ(rates["n"].size(), expected.size());       // 9 participants × 4 systems × 3 SNRs
+  ASSERT_EQ(rates["n"].size(), 9u * 4 * 3);
+  std::map<std::string, std::size_t> by_key;
+  for (std::size_t i = 0; i < rates["n"].size(); ++i) {
+    by_key[rates["participant"][i].get<std::string>() + " " +
+           rates["condition"][i].get<std::string>() + " " +
+           core::Format("%g", rates["snr_db"][i].get<double>())] = i;
   }
   for (const auto& line : expected) {
     const auto it = by_key.find(line[1] + " " + line[2] + " " + line[3]);
     ASSERT_NE(it, by_key.end()) << line[1] << " " << line[2] << " " << line[3];
-    EXPECT_EQ((*it->second)["n"].get<double>(), *core::ParseDouble(line[4]));
-    EXPECT_EQ((*it->second)["correct"].get<double>(), *core::ParseDouble(line[5]));
+    EXPECT_EQ(rates["n"][it->second].get<double>(), *core::ParseDouble(line[4]));
+    EXPECT_EQ(rates["correct"][it->second].get<double>(), *core::ParseDouble(line[5]));
   }
 }
 

@@ -225,9 +225,10 @@ json SimulatedSummary(const testing::TempDir& dir, const std::string& options) {
   return r.exit_code == 0 ? json::parse(r.out) : json();
 }
 
-double SumOf(const json& rows, const char* key) {
+/// The sum of a column of participant_rates.
+double SumOf(const json& columns, const char* key) {
   double sum = 0;
-  for (const auto& r : rows) sum += r[key].get<double>();
+  for (const auto& v : columns[key]) sum += v.get<double>();
   return sum;
 }
 
@@ -252,7 +253,7 @@ TEST(AnalyzeLog, EverySectionCountsTheSameTrials) {
     // McNemar: every trial of a condition pair is paired (each stimulus once per condition).
     for (const auto& t : (*j)["mcnemar"]["pooled"]) EXPECT_EQ(t["pairs"], trials / 3);
   }
-  for (const auto& r : all["participant_rates"]) EXPECT_EQ(r["n"], 31);
+  for (const auto& n : all["participant_rates"]["n"]) EXPECT_EQ(n, 31);
   // The ANOVA is computed from those rates: with the McGurk trials its F changes.
   EXPECT_NE(base["anova"]["effects"][0]["F"], all["anova"]["effects"][0]["F"]);
   EXPECT_NE(base["sumby_pollack"]["by_participant"][0]["T_AV"],
@@ -286,9 +287,9 @@ TEST(AnalyzeLog, SnrIsANumberEverywhere) {
     }
   };
   walk(j);
-  // input, groups[].by, by_condition_snr, participant_rates, sumby_pollack.by_snr,
-  // anova.pairwise, mcnemar.by_snr, mcgurk, mcgurk_mcnemar, options.by's values are names.
-  EXPECT_GT(seen, 18 + 18 + 4 * 18 + 12 + 18 + 18 + 18);
+  // input, groups[].by, by_condition_snr, participant_rates (a column), sumby_pollack.by_snr,
+  // anova.pairwise, mcnemar.by_snr, mcgurk, mcgurk_mcnemar; options.by's values are names.
+  EXPECT_GT(seen, 1 + 18 + 18 + 1 + 12 + 18 + 18 + 18);
   EXPECT_EQ(j["input"]["snr_db"], json({-24, -18, -12, -6, 0, 6}));
 }
 
