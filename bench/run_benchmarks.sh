@@ -79,5 +79,26 @@ measure stimuli_build "$plavis" stimuli build "${set_args[@]}" --model "$model" 
 "$plavis" stimuli build "${set_args[@]}" --model "$model" --out "$work/stimuli-set" --quiet --json
 echo "files: $(( $(wc -l < "$work/stimuli-set/manifest.tsv") - 1 )) in the manifest"
 
+echo "== plavis track: a sentence of the virtual speaker (384 × 576, 50 Hz), end to end, one core"
+# Decoding, filtering, fitting and writing, as a user runs it: wall time of the whole command
+# (process start, model loading and calibration included) over the frames tracked.
+if [[ ! -d "$model/appearance/beads" ]]; then
+  "$plavis" appearance build "$session" --model "$model" --look beads --quiet >/dev/null
+fi
+take="$work/track-take"
+[[ -d "$take" ]] || "$plavis" speaker record --sentence 1 --model "$model" --look beads --out "$take" 2>/dev/null
+track_frames=()
+[[ "$quick" == "--quick" ]] && track_frames=(--max-frames 10)
+for kind in la_lin tex_lin la_cst tex_cst; do
+  track_cmd=(taskset -c 0 "$plavis" track "$take/natural.mp4" --model "$model" --look beads
+    --appearance "$kind" --calibration "$take/calibration" --quiet --json
+    --out "$work/track-$kind.tsv" "${track_frames[@]}")
+  measure "track_$kind" "${track_cmd[@]}"
+  "${track_cmd[@]}" > "$work/track-$kind.json"
+  frames=$(sed -n 's/^ *"frames": *\([0-9]*\).*/\1/p' "$work/track-$kind.json")
+  seconds_var="track_${kind}_seconds"
+  echo "track $kind: $frames frames, $(awk -v n="$frames" -v t="${!seconds_var}" 'BEGIN{printf "%.1f", n/t}') frames/s (whole command); evaluations per frame: $(tr -d ' \n' < "$work/track-$kind.json" | grep -o '"evals_per_frame":{[^}]*}' | cut -d: -f2-)"
+done
+
 echo "== experiment server: SIMULATED participants at once, submit latency (bench/load_bench.sh)"
 bash "$(dirname "$0")/load_bench.sh" "$build_dir" $quick

@@ -57,9 +57,9 @@ TEST(FrameSource, ReadsAFolderOfNumberedImagesInNumericalOrder) {
     ASSERT_TRUE(source.Next(frame)) << k;
     ASSERT_EQ(frame.type(), CV_8UC3);
     const cv::Vec3b p = frame.at<cv::Vec3b>(5, 3);  // row 5, column 3: R = 10k + 3, G = 35
-    EXPECT_EQ(p[0], 10 * k + 3) << k;
+    EXPECT_EQ(p[2], 10 * k + 3) << k;               // BGR: R last
     EXPECT_EQ(p[1], 35) << k;
-    EXPECT_EQ(p[2], 200 - k) << k;
+    EXPECT_EQ(p[0], 200 - k) << k;
   }
   EXPECT_FALSE(source.Next(frame));
   EXPECT_EQ(source.frames_read(), 3);
@@ -143,9 +143,9 @@ TEST(FrameSource, ReadsAnMp4WithItsFrameCountAndRate) {
   while (source.Next(frame)) {
     // Lossless H.264 in YUV 4:4:4: only the RGB ↔ YUV conversion rounds (a few levels).
     const cv::Vec3b p = frame.at<cv::Vec3b>(4, 8);
-    EXPECT_NEAR(p[0], 10 * k + 8, 3) << k;
+    EXPECT_NEAR(p[2], 10 * k + 8, 3) << k;  // BGR: R last
     EXPECT_NEAR(p[1], 28, 3) << k;
-    EXPECT_NEAR(p[2], 200 - k, 3) << k;
+    EXPECT_NEAR(p[0], 200 - k, 3) << k;
     ++k;
   }
   EXPECT_EQ(k, 12);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace plavis::tracker {
 namespace {
@@ -170,6 +171,70 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
   behind.r = {0, 0, 0};
   cost.SetFixedPose(behind);
   EXPECT_TRUE(std::isinf(cost(&p)));
+}
+
+/// ε computed the long way, in double: the image warped by TextureSampler::SampleTexture, T(α)
+/// by TextureModel::Predict, then eq. 3.4 and 3.9 written out (the cost fuses the three).
+double TextureCostTheLongWay(const Square& sq, const TextureModel& model, const cv::Mat& image,
+                             TextureSampling sampling, double alpha, std::int64_t* size) {
+  const int m = model.space.texel_count();
+  TextureSampler sampler(model.space, sampling);
+  std::vector<float> rgb(3 * m), predicted(3 * m);
+  std::vector<std::uint8_t> mask(m);
+  sampler.SampleTexture(image, sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, alpha)),
+                        HandCamera(), sq.pose, rgb.data(), mask.data());
+  model.Predict(Eigen::VectorXd::Constant(1, alpha), predicted.data());
+  double squared = 0;
+  std::int64_t count = 0;
+  for (int t = 0; t < m; ++t) {
+    if (!mask[t] || !model.valid[t]) continue;
+    const double la = (rgb[3 * t] + rgb[3 * t + 1] + rgb[3 * t + 2]) / 3.0;
+    const double ls = (predicted[3 * t] + predicted[3 * t + 1] + predicted[3 * t + 2]) / 3.0;
+    for (int c = 0; c < 3; ++c) {
+      const double e = rgb[3 * t + c] / la - predicted[3 * t + c] / ls;
+      squared += e * e;
+    }
+    count += 3;
+  }
+  *size = count;
+  // ε = ‖e‖ / N_e + K(α), K = λ (exp(max(0, |α| − γ)) − 1) summed: α = 0.7 < γ, K = 0.
+  return std::sqrt(squared) / static_cast<double>(count);
+}
+
+TEST(TextureCost, EqualsTheWarpThenThePredictionThenTheResidual) {
+  Square sq;
+  TextureModel model;
+  model.kind = AppearanceKind::kTexLin;
+  model.parameters = {"p"};
+  model.space = BuildTextureSpace(sq.shape, sq.mesh);
+  const int m = model.space.texel_count();
+  model.valid.assign(m, 1);
+  for (int t = 0; t < m; t += 3) model.valid[t] = 0;
+  model.t0.resize(3 * m);
+  model.mt.resize(3 * m, 1);
+  for (int t = 0; t < m; ++t) {
+    model.t0.segment<3>(3 * t) = Eigen::Vector3f(40 + t % 7, 80, 120 - t % 5);
+    model.mt.block<3, 1>(3 * t, 0) = Eigen::Vector3f(3, -2, 1 + t % 3);
+  }
+  // A gradient, so that nearest and bilinear differ: (B, G, R) = (2 x, 3 y, 200 − x).
+  cv::Mat image(120, 160, CV_8UC3);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x)
+      image.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<std::uint8_t>(2 * x % 256), static_cast<std::uint8_t>(3 * y % 256),
+                    static_cast<std::uint8_t>(200 - x));
+  for (const TextureSampling sampling : {TextureSampling::kNearest, TextureSampling::kBilinear}) {
+    TextureCost cost(sq.shape, model, HandCamera(), ParameterLayout{1, false}, sampling);
+    cost.SetFrame(&image);
+    cost.SetFixedPose(sq.pose);
+    const double alpha = 0.7;
+    std::int64_t size = 0;
+    const double expected = TextureCostTheLongWay(sq, model, image, sampling, alpha, &size);
+    EXPECT_GT(expected, 1e-3);  // not a vacuous match
+    EXPECT_NEAR(cost(&alpha), expected, 1e-6 * expected) << TextureSamplingName(sampling);
+    EXPECT_EQ(cost.residual_size(), size);
+    EXPECT_EQ(size, 3 * (m - (m + 2) / 3));  // every modelled texel is in view
+  }
 }
 
 }  // namespace

@@ -85,6 +85,15 @@ class TextureSampler {
   int SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points, const Matrix34& P,
                     const RigidMotion& pose, float* out_rgb, std::uint8_t* out_mask);
 
+  /// SampleTexture's first pass alone, for a caller that reads the image itself (the
+  /// tracker's fused cost, tracker/track/frame_cost.cc): each texel's projection, kept in
+  /// u(), v() (pixels) and z() (> 0 in front of the camera on a triangle facing it, else ≤ 0)
+  /// until the next call. Throws InputError for a posture of the wrong size.
+  void ProjectTexels(const Eigen::Matrix3Xd& points, const Matrix34& P, const RigidMotion& pose);
+  const float* u() const { return u_.data(); }
+  const float* v() const { return v_.data(); }
+  const float* z() const { return z_.data(); }
+
   const TextureSpace& space() const { return *space_; }
   TextureSampling sampling() const { return sampling_; }
 

@@ -118,6 +118,7 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
       P_(P),
       layout_(layout),
       penalty_(penalty),
+      sampling_(sampling),
       sampler_(model.space, sampling) {
   CheckParameters(model.parameters, shape, "texture");
   penalty_.Check();
@@ -126,56 +127,122 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
     throw core::InputError("tracker: the parameter layout does not match the shape model");
   if (model.space.point_count != shape.point_count())
     throw core::InputError("texture model: its texture space is not over the shape model's points");
-  const int m = model.space.texel_count();
   alpha_.resize(k);
-  posture_.resize(3 * shape.point_count());
   points_.resize(3, shape.point_count());
-  sampled_.resize(3 * static_cast<std::size_t>(m));
-  predicted_.resize(3 * static_cast<std::size_t>(m));
-  mask_.resize(m);
+  PackModelRows();
+}
+
+void TextureCost::PackModelRows() {
+  // Only the modelled texels, in texel order, each channel's T0 and M_T row side by side:
+  // one pass over one array per evaluation instead of T(α) written out and read back.
+  const TextureModel& model = *model_;
+  const int m = model.space.texel_count();
+  const int modes = static_cast<int>(model.mt.cols());
+  row_size_ = 1 + modes;
+  texels_.clear();
+  rows_.clear();
+  for (int t = 0; t < m; ++t) {
+    if (!model.valid[t]) continue;
+    texels_.push_back(t);
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Index r = 3 * static_cast<Eigen::Index>(t) + c;
+      rows_.push_back(model.t0(r));
+      for (int j = 0; j < modes; ++j) rows_.push_back(model.mt(r, j));
+    }
+  }
+  coefficients_.resize(row_size_);
 }
 
 double TextureCost::operator()(const double* p) {
   if (image_ == nullptr) throw core::Error("TextureCost: no frame set");
+  if (image_->empty() || image_->type() != CV_8UC3)
+    throw core::InputError("texture cost: expected an 8-bit 3-channel (BGR) image");
   alpha_ = Eigen::Map<const Eigen::VectorXd>(p, layout_.alpha_count);
   Eigen::Map<Eigen::VectorXd>(points_.data(), points_.size()).noalias() =
       shape_->mean() + shape_->modes() * alpha_;
-  // I_a(S(p)): the analysed image under the projected posture (eq. 3.2-3.3), and T(α) (3.1).
-  sampler_.SampleTexture(*image_, points_, P_, layout_.Pose(p, fixed_pose_), sampled_.data(),
-                         mask_.data());
-  model_->Predict(alpha_, predicted_.data());
-  // e = I_a(S(p)) − I_s(p) on the intensity-normalised colours (eq. 3.4), over the texels of
-  // the support that the model holds. Written without branches (a texel outside is weighted
-  // 0) so that the compiler vectorises it.
-  const std::size_t m = mask_.size();
-  const float* a = sampled_.data();
-  const float* s = predicted_.data();
-  const std::uint8_t* mask = mask_.data();
-  const std::uint8_t* valid = model_->valid.data();
-  float squared_f = 0;
-  std::int32_t texels = 0;
-  double squared = 0;
-  constexpr std::size_t kBlock = 1024;  // float partial sums, added up in double per block
-  for (std::size_t begin = 0; begin < m; begin += kBlock) {
-    const std::size_t end = std::min(m, begin + kBlock);
-    squared_f = 0;
-    for (std::size_t t = begin; t < end; ++t) {
-      const float w = static_cast<float>(mask[t] & valid[t]);
-      const float la = a[3 * t] + a[3 * t + 1] + a[3 * t + 2];
-      const float ls = s[3 * t] + s[3 * t + 1] + s[3 * t + 2];
-      const float ka = la > 0 ? 3.0f / la : 0.0f;  // non-black: RGB / L, L = (R + G + B) / 3
-      const float ks = ls > 0 ? 3.0f / ls : 0.0f;
-      const float e0 = a[3 * t] * ka - s[3 * t] * ks;
-      const float e1 = a[3 * t + 1] * ka - s[3 * t + 1] * ks;
-      const float e2 = a[3 * t + 2] * ka - s[3 * t + 2] * ks;
-      squared_f += w * (e0 * e0 + e1 * e1 + e2 * e2);
-      texels += mask[t] & valid[t];
-    }
-    squared += squared_f;
-  }
+  // The support S(p): each texel's projection under the posed posture (eq. 3.2-3.3).
+  sampler_.ProjectTexels(points_, P_, layout_.Pose(p, fixed_pose_));
+  for (int j = 1; j < row_size_; ++j) coefficients_[j] = static_cast<float>(alpha_(j - 1));
+  const std::int32_t texels = sampling_ == TextureSampling::kNearest
+                                  ? Accumulate<TextureSampling::kNearest>()
+                                  : Accumulate<TextureSampling::kBilinear>();
   const std::int64_t count = 3 * static_cast<std::int64_t>(texels);
   residual_size_ = count;
-  return TrackingCost(squared, count, alpha_.data(), layout_.alpha_count, penalty_);
+  return TrackingCost(squared_, count, alpha_.data(), layout_.alpha_count, penalty_);
+}
+
+template <TextureSampling kSampling>
+std::int32_t TextureCost::Accumulate() {
+  // Per modelled texel in the support, fused in one pass (the same arithmetic, in the same
+  // order, as TextureSampler::SampleTexture followed by TextureModel::Predict):
+  //   I_a(S(p)): the image at the texel's projection (nearest pixel or bilinear; eq. 3.3);
+  //   T(α) = T0 + M_T α (eq. 3.1);
+  //   e = I_a / L_a − T / L_s per channel, L = (R + G + B) / 3 (non-black; eq. 3.4).
+  // Squares are summed in float within blocks of 1024 texels (by texel index) and the blocks
+  // in double.
+  const cv::Mat& image = *image_;
+  const int w = image.cols, h = image.rows;
+  const float u_end = w - 0.5f, v_end = h - 0.5f;
+  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
+  const std::size_t step = image.step;
+  const std::uint8_t* pixels = image.data;
+  const float* u_of = sampler_.u();
+  const float* v_of = sampler_.v();
+  const float* z_of = sampler_.z();
+  const float* coefficient = coefficients_.data();
+  const int row_size = row_size_;
+  constexpr std::int32_t kBlock = 1024;
+  double squared = 0;
+  float squared_f = 0;
+  std::int32_t block = 0, texels = 0;
+  const float* row = rows_.data();
+  for (const std::int32_t t : texels_) {
+    const float* rows = row;
+    row += 3 * row_size;
+    if (t / kBlock != block) {
+      squared += squared_f;
+      squared_f = 0;
+      block = t / kBlock;
+    }
+    float u = u_of[t], v = v_of[t];
+    if (!(z_of[t] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end)) continue;
+    float a[3];
+    if constexpr (kSampling == TextureSampling::kNearest) {
+      const std::uint8_t* px =
+          pixels + static_cast<int>(v + 0.5f) * step + 3 * static_cast<int>(u + 0.5f);
+      a[0] = px[2], a[1] = px[1], a[2] = px[0];
+    } else {
+      u = std::min(std::max(u, 0.f), u_max);
+      v = std::min(std::max(v, 0.f), v_max);
+      const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+      const int du = u0 + 1 < w ? 3 : 0;
+      const std::size_t dv = v0 + 1 < h ? step : 0;
+      const float au = u - u0, av = v - v0;
+      const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
+                  w11 = au * av;
+      const std::uint8_t* px = pixels + v0 * step + 3 * u0;
+      for (int c = 0; c < 3; ++c)
+        a[2 - c] = w00 * px[c] + w01 * px[du + c] + w10 * px[dv + c] + w11 * px[dv + du + c];
+    }
+    float s[3];
+    for (int c = 0; c < 3; ++c) {
+      const float* r = rows + c * row_size;
+      float value = r[0];
+      for (int j = 1; j < row_size; ++j) value += coefficient[j] * r[j];
+      s[c] = value;
+    }
+    const float la = a[0] + a[1] + a[2];
+    const float ls = s[0] + s[1] + s[2];
+    const float ka = la > 0 ? 3.0f / la : 0.0f;
+    const float ks = ls > 0 ? 3.0f / ls : 0.0f;
+    const float e0 = a[0] * ka - s[0] * ks;
+    const float e1 = a[1] * ka - s[1] * ks;
+    const float e2 = a[2] * ka - s[2] * ks;
+    squared_f += e0 * e0 + e1 * e1 + e2 * e2;
+    ++texels;
+  }
+  squared_ = squared + squared_f;
+  return texels;
 }
 
 }  // namespace plavis::tracker

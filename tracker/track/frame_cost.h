@@ -96,19 +96,28 @@ class TextureCost {
   std::int64_t residual_size() const { return residual_size_; }
 
  private:
+  /// Σ e² over the support and its size, in one pass over the modelled texels.
+  template <TextureSampling kSampling>
+  std::int32_t Accumulate();
+  void PackModelRows();
+
   const ShapeModel* shape_;
   const TextureModel* model_;
   Matrix34 P_;
   ParameterLayout layout_;
   PenaltyOptions penalty_;
+  TextureSampling sampling_;
   RigidMotion fixed_pose_;
   const cv::Mat* image_ = nullptr;
   TextureSampler sampler_;
   Eigen::VectorXd alpha_;
-  Eigen::VectorXd posture_;  // 3 N, viewed as 3 × N
   Eigen::Matrix3Xd points_;
-  std::vector<float> sampled_, predicted_;
-  std::vector<std::uint8_t> mask_;
+  /// The modelled texels (ascending) and, per texel and channel, T0 then M_T's row.
+  std::vector<std::int32_t> texels_;
+  std::vector<float> rows_;
+  int row_size_ = 1;
+  std::vector<float> coefficients_;  // 1 (unused), α in float
+  double squared_ = 0;
   std::int64_t residual_size_ = 0;
 };
 

@@ -107,7 +107,7 @@ FrameSource FrameSource::Open(const fs::path& path, const FrameSourceOptions& op
       throw core::InputError(path.string() +
                              ": not a video that OpenCV's FFmpeg backend can open (or unreadable)");
     }
-    if (!source.video_->read(source.bgr_) || source.bgr_.empty()) {
+    if (!source.video_->read(source.first_) || source.first_.empty()) {
       throw core::InputError(path.string() + ": no frame could be decoded from the video");
     }
     const double count = source.video_->get(cv::CAP_PROP_FRAME_COUNT);
@@ -117,15 +117,13 @@ FrameSource FrameSource::Open(const fs::path& path, const FrameSourceOptions& op
   } catch (const cv::Exception& e) {
     throw core::InputError(path.string() + ": cannot decode the video: " + e.what());
   }
-  cv::cvtColor(source.bgr_, source.first_, cv::COLOR_BGR2RGB);
   source.has_first_ = true;
   source.width_ = source.first_.cols;
   source.height_ = source.first_.rows;
   return source;
 }
 
-void FrameSource::ReadImage(const fs::path& file, cv::Mat& rgb) const {
-  cv::Mat bgr;
+void FrameSource::ReadImage(const fs::path& file, cv::Mat& bgr) const {
   try {
     bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
@@ -137,38 +135,36 @@ void FrameSource::ReadImage(const fs::path& file, cv::Mat& rgb) const {
                                         file.string().c_str(), bgr.cols, bgr.rows, width_,
                                         height_));
   }
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
 }
 
-bool FrameSource::Next(cv::Mat& rgb) {
+bool FrameSource::Next(cv::Mat& bgr) {
   if (is_folder()) {
     if (frames_read_ >= static_cast<int>(files_.size())) return false;
-    ReadImage(files_[static_cast<std::size_t>(frames_read_)], rgb);
+    ReadImage(files_[static_cast<std::size_t>(frames_read_)], bgr);
   } else if (has_first_) {
-    first_.copyTo(rgb);
+    first_.copyTo(bgr);
     has_first_ = false;
     first_.release();
   } else {
-    if (!video_->read(bgr_) || bgr_.empty()) return false;
-    if (bgr_.cols != width_ || bgr_.rows != height_) {
+    if (!video_->read(bgr) || bgr.empty()) return false;
+    if (bgr.cols != width_ || bgr.rows != height_) {
       throw core::InputError(core::Format("%s: frame %d is %d×%d pixels, the first %d×%d",
-                                          path_.string().c_str(), frames_read_, bgr_.cols,
-                                          bgr_.rows, width_, height_));
+                                          path_.string().c_str(), frames_read_, bgr.cols, bgr.rows,
+                                          width_, height_));
     }
-    cv::cvtColor(bgr_, rgb, cv::COLOR_BGR2RGB);
   }
   ++frames_read_;
   return true;
 }
 
-core::Image ToImage(const cv::Mat& rgb) {
-  if (rgb.type() != CV_8UC3) {
-    throw core::InputError("ToImage: expected an 8-bit RGB frame (CV_8UC3)");
+core::Image ToImage(const cv::Mat& bgr) {
+  if (bgr.type() != CV_8UC3) {
+    throw core::InputError("ToImage: expected an 8-bit BGR frame (CV_8UC3)");
   }
-  core::Image image(rgb.cols, rgb.rows);
-  for (int y = 0; y < rgb.rows; ++y) {
-    const auto* row = rgb.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < rgb.cols; ++x) image.at(x, y) = {row[x][0], row[x][1], row[x][2]};
+  core::Image image(bgr.cols, bgr.rows);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const auto* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x) image.at(x, y) = {row[x][2], row[x][1], row[x][0]};
   }
   return image;
 }

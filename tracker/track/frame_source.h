@@ -1,8 +1,9 @@
 #pragma once
 // The frames of a video to track: any file OpenCV's FFmpeg backend reads (MP4, WebM, AVI, MKV,
 // ...) through cv::VideoCapture, or a folder of numbered images (PNG, JPEG, ...) read with
-// cv::imread in numerical order. Frames come out as 8-bit RGB (CV_8UC3, R first), the order of
-// core::Image, whatever the source's pixel format.
+// cv::imread in numerical order. Frames come out as 8-bit BGR (CV_8UC3, B first), OpenCV's own
+// order, which the tracker's costs read as they are (no conversion per frame), whatever the
+// source's pixel format; ToImage gives core::Image's RGB.
 
 #include <filesystem>
 #include <memory>
@@ -44,11 +45,11 @@ class FrameSource {
   FrameSource& operator=(FrameSource&&) noexcept;
   ~FrameSource();
 
-  /// Reads the next frame into `rgb` (8-bit RGB, width() × height(); the buffer is reused
+  /// Reads the next frame into `bgr` (8-bit BGR, width() × height(); the buffer is reused
   /// when it already has that size). Returns false after the last frame. Throws
   /// core::InputError naming the file when an image of a folder cannot be read or its size
   /// differs from the first frame's, or when a video frame changes size.
-  bool Next(cv::Mat& rgb);
+  bool Next(cv::Mat& bgr);
 
   const std::filesystem::path& path() const { return path_; }
   bool is_folder() const { return !files_.empty(); }
@@ -67,13 +68,12 @@ class FrameSource {
 
  private:
   FrameSource() = default;
-  void ReadImage(const std::filesystem::path& file, cv::Mat& rgb) const;
+  void ReadImage(const std::filesystem::path& file, cv::Mat& bgr) const;
 
   std::filesystem::path path_;
   std::vector<std::filesystem::path> files_;
   std::unique_ptr<cv::VideoCapture> video_;
-  cv::Mat bgr_;    // decoding buffer
-  cv::Mat first_;  // the first video frame, decoded by Open (RGB), until Next returns it
+  cv::Mat first_;  // the first video frame, decoded by Open (BGR), until Next returns it
   bool has_first_ = false;
   int width_ = 0, height_ = 0;
   std::optional<int> frame_count_;
@@ -81,8 +81,8 @@ class FrameSource {
   int frames_read_ = 0;
 };
 
-/// A copy of an 8-bit RGB frame as a core::Image (e.g. to write it with core::WritePng).
-/// Throws core::InputError unless `rgb` is CV_8UC3.
-core::Image ToImage(const cv::Mat& rgb);
+/// A copy of an 8-bit BGR frame as a core::Image (RGB; e.g. to write it with core::WritePng).
+/// Throws core::InputError unless `bgr` is CV_8UC3.
+core::Image ToImage(const cv::Mat& bgr);
 
 }  // namespace plavis::tracker

@@ -250,12 +250,11 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   // 3. Frame by frame, warm-started (SPEC.md §3).
   core::Progress progress("track " + std::string(AppearanceKindName(options.kind)), total,
                           options.quiet);
-  cv::Mat rgb, bgr;
+  cv::Mat bgr;
   Eigen::VectorXd alpha = Eigen::VectorXd::Zero(k), previous_alpha = alpha;
   RigidMotion pose = models.start_pose, previous_pose = pose;
   int index = 0;
-  while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(rgb)) {
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(bgr)) {
     Eigen::VectorXd start_alpha = alpha;
     RigidMotion start_pose = pose;
     if (options.prediction == Prediction::kVelocity && index >= 2) {
