@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <httplib.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -9,9 +10,11 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <regex>
 
 #include "core/error.h"
+#include "experiment/server/connection.h"
 
 namespace plavis::experiment {
 namespace {
@@ -59,6 +62,17 @@ auto Guard(F f) {
       SendError(res, e.status, e.message);
     } catch (const core::InputError& e) {
       SendError(res, 400, e.what());
+    } catch (const Json::exception& e) {
+      // A value the client sent that JSON cannot hold or convert (1e999, a huge integer):
+      // the client's fault, never a 500.
+      SendError(res, 400, std::string("malformed JSON value: ") + e.what());
+    } catch (const StoreUnavailable& e) {
+      // The disk is full or failing: nothing was stored, and the page retries.
+      std::fprintf(stderr, "plavis serve: %s %s: store unavailable: %s\n", req.method.c_str(),
+                   req.path.c_str(), e.what());
+      res.set_header("Retry-After", "5");
+      SendError(res, 503,
+                std::string("the store cannot write (nothing was stored; retry): ") + e.what());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "plavis serve: %s %s: internal error: %s\n", req.method.c_str(),
                    req.path.c_str(), e.what());
@@ -67,11 +81,99 @@ auto Guard(F f) {
   };
 }
 
+bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+/// Checks how a request frames its body, before any of it is read (the pre-routing handler):
+/// only GET, HEAD and POST (405); a Content-Length of digits, one value (400), at most
+/// `max_body` (413 at once, whatever the client sends after); Transfer-Encoding chunked only
+/// (501), not with a Content-Length (400: the two framings disagree); no multipart body (415).
+/// A POST with neither header has an empty body (RFC 9112 6.3; httplib would read until the
+/// client closes): it is given "Content-Length: 0". A GET or HEAD with a body, which httplib
+/// does not read, closes its connection after the response.
+void CheckFraming(const httplib::Request& req, std::size_t max_body) {
+  if (req.method != "GET" && req.method != "HEAD" && req.method != "POST")
+    throw HttpError{405, "method " + req.method + " not allowed (GET, HEAD, POST)"};
+  const bool chunked = req.has_header("Transfer-Encoding");
+  const std::size_t lengths = req.get_header_value_count("Content-Length");
+  if (chunked) {
+    if (!EqualsIgnoringCase(req.get_header_value("Transfer-Encoding"), "chunked") ||
+        req.get_header_value_count("Transfer-Encoding") != 1)
+      throw HttpError{501, "Transfer-Encoding '" + req.get_header_value("Transfer-Encoding") +
+                               "' not supported (chunked only)"};
+    if (lengths > 0)
+      throw HttpError{400, "both Transfer-Encoding and Content-Length: one framing only"};
+  }
+  if (lengths > 0) {
+    const std::string value = req.get_header_value("Content-Length");
+    for (std::size_t k = 1; k < lengths; ++k)
+      if (req.get_header_value("Content-Length", k) != value)
+        throw HttpError{400, "Content-Length given twice with different values"};
+    if (value.empty() || value.size() > 18 ||
+        value.find_first_not_of("0123456789") != std::string::npos)
+      throw HttpError{
+          400, "Content-Length: expected a number of bytes, got '" + value.substr(0, 32) + "'"};
+    if (std::stoull(value) > max_body)
+      throw HttpError{413, "request body of " + value + " bytes larger than the limit of " +
+                               std::to_string(max_body) + " bytes"};
+  }
+  if (req.method != "POST") {
+    if (chunked || (lengths > 0 && req.get_header_value("Content-Length") != "0"))
+      CloseConnectionAfterResponse(req);
+    return;
+  }
+  if (req.is_multipart_form_data())
+    throw HttpError{415, "multipart bodies not accepted: send application/json"};
+  if (!chunked && lengths == 0)
+    const_cast<httplib::Headers&>(req.headers).emplace("Content-Length", "0");
+}
+
+/// A POST handler that reads its own body, through httplib's content reader, at most
+/// `max_body` bytes however it is framed: past the limit it stops reading and answers 413;
+/// a body that does not arrive whole (timeout, bad chunk framing) is 400. Either way the
+/// connection closes after the response. Then `handler` runs with the body in req.body.
+httplib::Server::HandlerWithContentReader WithBody(std::size_t max_body,
+                                                   httplib::Server::Handler handler) {
+  return [max_body, handler](const httplib::Request& req, httplib::Response& res,
+                             const httplib::ContentReader& reader) {
+    std::string body;
+    bool too_long = false;
+    const bool whole = reader([&](const char* data, std::size_t n) {
+      if (body.size() + n > max_body) {
+        too_long = true;
+        return false;
+      }
+      body.append(data, n);
+      return true;
+    });
+    if (!whole) {
+      CloseConnectionAfterResponse(req);
+      if (too_long)
+        SendError(res, 413,
+                  "request body larger than the limit of " + std::to_string(max_body) + " bytes");
+      else if (res.status == 415)
+        SendError(res, 415, "unsupported Content-Encoding");
+      else
+        SendError(res, 400,
+                  "incomplete or malformed request body (chunk framing, or it did "
+                  "not arrive in time)");
+      return;
+    }
+    const_cast<std::string&>(req.body) = std::move(body);
+    handler(req, res);
+  };
+}
+
 Json ParseBody(const httplib::Request& req) {
   Json body;
   try {
     body = Json::parse(req.body);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {
+    // parse_error, and out_of_range for a number a double cannot hold (1e999).
     throw HttpError{400, std::string("malformed JSON: ") + e.what()};
   }
   if (!body.is_object()) throw HttpError{400, "expected a JSON object"};
@@ -97,17 +199,32 @@ std::optional<double> NumberField(const Json& body, const char* key) {
   return x;
 }
 
-/// ISO 8601 UTC as the contract says ("2026-12-13T16:40:00.123Z"; fractional digits optional).
+}  // namespace
+
 bool IsIsoTime(const std::string& s) {
-  static const std::regex pattern(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d{1,9})?Z)");
-  return std::regex_match(s, pattern);
+  static const std::regex pattern(R"((\d{4})-(\d\d)-(\d\d)T(\d\d):(\d\d):(\d\d)(\.\d{1,9})?Z)");
+  std::smatch m;
+  if (!std::regex_match(s, m, pattern)) return false;
+  const int year = std::stoi(m[1]), month = std::stoi(m[2]), day = std::stoi(m[3]);
+  const int hour = std::stoi(m[4]), minute = std::stoi(m[5]), second = std::stoi(m[6]);
+  if (month < 1 || month > 12 || day < 1) return false;
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  static const int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  if (day > days[month - 1] + (month == 2 && leap ? 1 : 0)) return false;
+  // No leap second (:60): the page's clock (Date.toISOString) never writes one.
+  return hour < 24 && minute < 60 && second < 60;
 }
+
+namespace {
 
 std::string TimeField(const Json& body, const char* key) {
   const std::string s = StringField(body, key, false);
   if (!s.empty() && !IsIsoTime(s))
     throw HttpError{400, std::string("'") + key +
-                             "': expected an ISO 8601 UTC time such as 2026-12-13T16:40:00.123Z"};
+                             "': expected an ISO 8601 UTC time such as 2026-12-13T16:40:00.123Z "
+                             "(a real date and time: month 01-12, day within the month, hour "
+                             "< 24, minute and second < 60), got '" +
+                             s.substr(0, 64) + "'"};
   return s;
 }
 
@@ -159,6 +276,12 @@ void ServerOptions::Check() const {
     throw core::InputError("threads: expected 1 … 1024, got " + std::to_string(threads));
   if (max_body_bytes < 256) throw core::InputError("max_body_bytes: expected at least 256");
   if (preload < 0 || preload > 100) throw core::InputError("preload: expected 0 … 100");
+  if (max_head_bytes < 8192) throw core::InputError("max_head_bytes: expected at least 8192");
+  if (request_timeout_ms < 100 || request_timeout_ms > 600000)
+    throw core::InputError("request_timeout_ms: expected 100 … 600000, got " +
+                           std::to_string(request_timeout_ms));
+  if (keep_alive_s < 1 || keep_alive_s > 600)
+    throw core::InputError("keep_alive_s: expected 1 … 600, got " + std::to_string(keep_alive_s));
 }
 
 std::string RandomToken() {
@@ -229,6 +352,41 @@ std::optional<std::filesystem::path> ResolveInside(const std::filesystem::path& 
   return file;
 }
 
+/// An exclusive flock(2) on <dir>/store.sqlite.lock, held while the server runs (released by
+/// the kernel when the process dies, even by SIGKILL). The file holds the holder's pid, for the
+/// message of a second server.
+struct ExperimentServer::FolderLock {
+  explicit FolderLock(const std::filesystem::path& dir) : path(dir / "store.sqlite.lock") {
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw core::InputError(path.string() +
+                             ": cannot create the lock of the store: " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      char holder[32] = {0};
+      const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
+      ::close(fd);
+      if (error != EWOULDBLOCK)
+        throw core::InputError(path.string() + ": cannot lock the store: " + std::strerror(error));
+      std::string pid = n > 0 ? std::string(holder, static_cast<std::size_t>(n)) : "?";
+      pid.erase(pid.find_last_not_of(" \n") + 1);
+      throw core::InputError((dir / "store.sqlite").string() +
+                             " is in use by another plavis serve (process " + pid + ", holding " +
+                             path.string() +
+                             "): one server per experiment folder; stop the other one first");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+      // The lock holds without the pid; only the second server's message lacks it.
+    }
+  }
+  ~FolderLock() { ::close(fd); }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  std::filesystem::path path;
+  int fd = -1;
+};
+
 ExperimentServer::ExperimentServer(const std::filesystem::path& experiment_dir,
                                    ServerOptions options)
     : dir_(experiment_dir), options_(std::move(options)) {
@@ -237,6 +395,7 @@ ExperimentServer::ExperimentServer(const std::filesystem::path& experiment_dir,
   design_ = ReadExperimentDesign(design_path);
   set_ = ReadStimulusSet(dir_ / design_.stimulus_set, design_.container);
   CheckDesignAgainstSet(design_, set_, design_path.string());
+  lock_ = std::make_unique<FolderLock>(dir_);
   store_ = std::make_unique<Store>(dir_ / "store.sqlite");
   admin_token_ = RandomToken();
 
@@ -247,7 +406,11 @@ ExperimentServer::ExperimentServer(const std::filesystem::path& experiment_dir,
   std::sort(languages_.begin(), languages_.end());
   languages_.erase(std::unique(languages_.begin(), languages_.end()), languages_.end());
 
-  http_ = std::make_unique<httplib::Server>();
+  ConnectionLimits limits;
+  limits.request_timeout = std::chrono::milliseconds(options_.request_timeout_ms);
+  // The head, and the body with room for a chunked body's framing (sizes and CRLFs).
+  limits.max_request_bytes = options_.max_head_bytes + 2 * options_.max_body_bytes + 4096;
+  http_ = std::make_unique<BoundedHttpServer>(limits);
   Routes();
 }
 
@@ -379,7 +542,31 @@ void ExperimentServer::Routes() {
   // 0.6 ms with; docs/EXPERIMENT.md).
   s.set_tcp_nodelay(true);
   const int threads = options_.threads;
-  s.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  s.new_task_queue = [threads] { return NewStampingThreadPool(threads); };
+  // Every request's framing is checked before anything of its body is read (CheckFraming).
+  s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    try {
+      CheckFraming(req, options_.max_body_bytes);
+    } catch (const HttpError& e) {
+      if (e.status == 405) res.set_header("Allow", "GET, HEAD, POST");
+      SendError(res, e.status, e.message);
+      CloseConnectionAfterResponse(req);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  // "Expect: 100-continue" is answered before routing: refuse an announced body over the
+  // limit there, so that the client never sends it.
+  s.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+    try {
+      CheckFraming(req, options_.max_body_bytes);
+    } catch (const HttpError& e) {
+      SendError(res, e.status, e.message);
+      CloseConnectionAfterResponse(req);
+      return e.status;
+    }
+    return 100;
+  });
   // Every error without a body (404 of an unknown route, 413 of the body limit, 400 of a bad
   // request line) gets a JSON one.
   s.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req,
@@ -417,73 +604,93 @@ void ExperimentServer::Routes() {
       throw HttpError{401, "missing or wrong admin token (printed by plavis serve at start-up)"};
   };
 
-  s.Post("/api/participants", Guard([this](const httplib::Request& req, httplib::Response& res) {
-           const Json body = req.body.empty() ? Json::object() : ParseBody(req);
-           std::string language = StringField(body, "language", false);
-           if (language.empty()) language = design_.language;
-           Strings(language);  // throws 400 for an unknown language
-           bool simulated = false;
-           if (body.contains("simulated")) {
-             if (!body["simulated"].is_boolean())
-               throw HttpError{400, "'simulated': expected true or false"};
-             simulated = body["simulated"].get<bool>();
-           }
-           const Participant p =
-               store_->CreateParticipant(design_, set_, language, simulated, RandomToken());
-           SendJson(res, 201, ParticipantJson(p, false));
-         }));
-  s.Post("/api/resume", Guard([this](const httplib::Request& req, httplib::Response& res) {
-           const Json body = ParseBody(req);
-           const std::string token = StringField(body, "token", true);
-           const std::optional<Participant> p = Authenticate("Bearer " + token);
-           if (!p) throw HttpError{401, "unknown token"};
-           SendJson(res, 200, ParticipantJson(*p, true));
-         }));
+  s.Post("/api/participants",
+         WithBody(options_.max_body_bytes,
+                  Guard([this](const httplib::Request& req, httplib::Response& res) {
+                    const Json body = req.body.empty() ? Json::object() : ParseBody(req);
+                    std::string language = StringField(body, "language", false);
+                    if (language.empty()) language = design_.language;
+                    Strings(language);  // throws 400 for an unknown language
+                    bool simulated = false;
+                    if (body.contains("simulated")) {
+                      if (!body["simulated"].is_boolean())
+                        throw HttpError{400, "'simulated': expected true or false"};
+                      simulated = body["simulated"].get<bool>();
+                    }
+                    // The page's key for this creation: a retry with the same key gets the same
+                    // participant (200) and makes no second one. As secret as the token it returns.
+                    const std::string key = StringField(body, "idempotency_key", false);
+                    static const std::regex key_pattern("[A-Za-z0-9_-]{16,64}");
+                    if (!key.empty() && !std::regex_match(key, key_pattern))
+                      throw HttpError{400,
+                                      "'idempotency_key': expected 16 to 64 letters, digits, '-' "
+                                      "or '_' (a random value drawn once per page)"};
+                    bool created = false;
+                    const Participant p = store_->CreateParticipant(
+                        design_, set_, language, simulated, RandomToken(), key, &created);
+                    if (!created && (p.language != language || p.simulated != simulated))
+                      throw HttpError{409, "'idempotency_key': already used to create " + p.id +
+                                               " with language '" + p.language + "'" +
+                                               (p.simulated ? " (simulated)" : "")};
+                    SendJson(res, created ? 201 : 200, ParticipantJson(p, false));
+                  })));
+  s.Post("/api/resume", WithBody(options_.max_body_bytes,
+                                 Guard([this](const httplib::Request& req, httplib::Response& res) {
+                                   const Json body = ParseBody(req);
+                                   const std::string token = StringField(body, "token", true);
+                                   const std::optional<Participant> p =
+                                       Authenticate("Bearer " + token);
+                                   if (!p) throw HttpError{401, "unknown token"};
+                                   SendJson(res, 200, ParticipantJson(*p, true));
+                                 })));
   s.Get("/api/next",
         Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
           SendJson(res, 200, NextJson(participant(req)));
         }));
-  s.Post("/api/responses",
-         Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
-           const Participant p = participant(req);
-           const Json body = ParseBody(req);
-           ResponseInput in;
-           in.session = StringField(body, "session", true);
-           if (!design_.SessionOf(in.session))
-             throw HttpError{400, "'session': unknown session '" + in.session + "'"};
-           if (!body.contains("trial") || !body["trial"].is_number_integer() ||
-               body["trial"].get<long long>() < 0 || body["trial"].get<long long>() > 1000000)
-             throw HttpError{400, "'trial': expected a non-negative integer"};
-           in.trial = body["trial"].get<int>();
-           in.response = StringField(body, "response", true);
-           if (!design_.ButtonOf(in.response)) {
-             std::string list;
-             for (const auto& b : design_.responses) list += (list.empty() ? "" : " ") + b.label;
-             throw HttpError{400, "'response': '" + in.response +
-                                      "' is not a button label (labels: " + list + ")"};
-           }
-           in.rt_ms = NumberField(body, "rt_ms");
-           in.rt_first_frame_ms = NumberField(body, "rt_first_frame_ms");
-           in.presented_at = TimeField(body, "presented_at");
-           in.answered_at = TimeField(body, "answered_at");
-           switch (store_->Submit(p.id, in, NowIso8601())) {
-             case SubmitStatus::kStored:
-               SendJson(res, 200, Json{{"stored", true}, {"duplicate", false}});
-               return;
-             case SubmitStatus::kDuplicate:
-               SendJson(res, 200, Json{{"stored", true}, {"duplicate", true}});
-               return;
-             case SubmitStatus::kConflict:
-               throw HttpError{409, "trial " + in.session + "/" + std::to_string(in.trial) +
-                                        " was already answered with another response"};
-             case SubmitStatus::kUnknownTrial:
-               throw HttpError{400, "no trial " + std::to_string(in.trial) + " in session '" +
-                                        in.session + "' of this participant"};
-             case SubmitStatus::kOutOfOrder:
-               throw HttpError{400, "trial " + in.session + "/" + std::to_string(in.trial) +
-                                        " is not the current trial (GET /api/next)"};
-           }
-         }));
+  s.Post(
+      "/api/responses",
+      WithBody(options_.max_body_bytes,
+               Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
+                 const Participant p = participant(req);
+                 const Json body = ParseBody(req);
+                 ResponseInput in;
+                 in.session = StringField(body, "session", true);
+                 if (!design_.SessionOf(in.session))
+                   throw HttpError{400, "'session': unknown session '" + in.session + "'"};
+                 if (!body.contains("trial") || !body["trial"].is_number_integer() ||
+                     body["trial"].get<long long>() < 0 || body["trial"].get<long long>() > 1000000)
+                   throw HttpError{400, "'trial': expected a non-negative integer"};
+                 in.trial = body["trial"].get<int>();
+                 in.response = StringField(body, "response", true);
+                 if (!design_.ButtonOf(in.response)) {
+                   std::string list;
+                   for (const auto& b : design_.responses)
+                     list += (list.empty() ? "" : " ") + b.label;
+                   throw HttpError{400, "'response': '" + in.response +
+                                            "' is not a button label (labels: " + list + ")"};
+                 }
+                 in.rt_ms = NumberField(body, "rt_ms");
+                 in.rt_first_frame_ms = NumberField(body, "rt_first_frame_ms");
+                 in.presented_at = TimeField(body, "presented_at");
+                 in.answered_at = TimeField(body, "answered_at");
+                 switch (store_->Submit(p.id, in, NowIso8601())) {
+                   case SubmitStatus::kStored:
+                     SendJson(res, 200, Json{{"stored", true}, {"duplicate", false}});
+                     return;
+                   case SubmitStatus::kDuplicate:
+                     SendJson(res, 200, Json{{"stored", true}, {"duplicate", true}});
+                     return;
+                   case SubmitStatus::kConflict:
+                     throw HttpError{409, "trial " + in.session + "/" + std::to_string(in.trial) +
+                                              " was already answered with another response"};
+                   case SubmitStatus::kUnknownTrial:
+                     throw HttpError{400, "no trial " + std::to_string(in.trial) + " in session '" +
+                                              in.session + "' of this participant"};
+                   case SubmitStatus::kOutOfOrder:
+                     throw HttpError{400, "trial " + in.session + "/" + std::to_string(in.trial) +
+                                              " is not the current trial (GET /api/next)"};
+                 }
+               })));
   s.Get("/api/progress",
         Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
           const Participant p = participant(req);
@@ -495,21 +702,22 @@ void ExperimentServer::Routes() {
                         {"session", next ? Json(next->session) : Json(nullptr)}});
         }));
   s.Post("/api/events",
-         Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
-           const Participant p = participant(req);
-           const Json body = ParseBody(req);
-           const std::string kind = StringField(body, "kind", true);
-           static const std::regex kind_pattern("[a-z_]{1,32}");
-           if (!std::regex_match(kind, kind_pattern))
-             throw HttpError{400, "'kind': expected 1 to 32 letters a-z or '_'"};
-           std::string detail =
-               body.contains("detail") && !body["detail"].is_null()
-                   ? (body["detail"].is_string() ? body["detail"].get<std::string>()
-                                                 : body["detail"].dump())
-                   : std::string();
-           store_->AddEvent(p.id, kind, detail, TimeField(body, "at"), NowIso8601());
-           res.status = 204;
-         }));
+         WithBody(options_.max_body_bytes,
+                  Guard([this, participant](const httplib::Request& req, httplib::Response& res) {
+                    const Participant p = participant(req);
+                    const Json body = ParseBody(req);
+                    const std::string kind = StringField(body, "kind", true);
+                    static const std::regex kind_pattern("[a-z_]{1,32}");
+                    if (!std::regex_match(kind, kind_pattern))
+                      throw HttpError{400, "'kind': expected 1 to 32 letters a-z or '_'"};
+                    std::string detail =
+                        body.contains("detail") && !body["detail"].is_null()
+                            ? (body["detail"].is_string() ? body["detail"].get<std::string>()
+                                                          : body["detail"].dump())
+                            : std::string();
+                    store_->AddEvent(p.id, kind, detail, TimeField(body, "at"), NowIso8601());
+                    res.status = 204;
+                  })));
   s.Get("/api/strings", Guard([this](const httplib::Request& req, httplib::Response& res) {
           const std::string language =
               req.has_param("language") ? req.get_param_value("language") : design_.language;
@@ -555,6 +763,13 @@ void ExperimentServer::Routes() {
           admin(req);
           res.set_content(store_->ExportTsv(), "text/tab-separated-values; charset=utf-8");
         }));
+  // Any other POST: a JSON 404, its body unread.
+  s.Post(".*", httplib::Server::HandlerWithContentReader([](const httplib::Request& req,
+                                                            httplib::Response& res,
+                                                            const httplib::ContentReader&) {
+           CloseConnectionAfterResponse(req);
+           SendError(res, 404, "no API route POST " + req.path);
+         }));
   // Unknown API routes: a JSON 404 (and not the page).
   s.Get("/api/.*", Guard([](const httplib::Request& req, httplib::Response&) {
           throw HttpError{404, "no API route GET " + req.path};

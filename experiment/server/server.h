@@ -29,10 +29,19 @@ namespace plavis::experiment {
 std::optional<std::string_view> WebFile(std::string_view key);
 
 struct ServerOptions {
-  std::string host = "127.0.0.1";          ///< loopback unless told otherwise (issue 5)
-  int port = 8080;                         ///< 0 = any free port (tests)
-  std::size_t max_body_bytes = 16 * 1024;  ///< larger requests get 413
-  int preload = 3;                         ///< stimulus URLs sent ahead in /api/next
+  std::string host = "127.0.0.1";  ///< loopback unless told otherwise (issue 5)
+  int port = 8080;                 ///< 0 = any free port (tests)
+  /// Larger bodies get 413, however they are framed (Content-Length or chunked), before they
+  /// are read: an announced length at once, a chunked body as soon as it passes the limit.
+  std::size_t max_body_bytes = 16 * 1024;
+  /// The request line and headers together (httplib's own limit is 8 KiB a line).
+  std::size_t max_head_bytes = 64 * 1024;
+  /// A request's line, headers and body must arrive within this time of its first byte (of
+  /// the connection's acceptance for its first request), or the connection is closed: this
+  /// bounds how long a slow client (slowloris) holds a worker. Bytes that have already
+  /// arrived are read whatever the time.
+  int request_timeout_ms = 5000;
+  int preload = 3;  ///< stimulus URLs sent ahead in /api/next
   /// Worker threads. A keep-alive connection holds a worker until it closes or idles for
   /// keep_alive_s, so this bounds the number of browsers served at once.
   int threads = 64;
@@ -46,6 +55,12 @@ struct ServerOptions {
 /// 128 random bits from /dev/urandom as 32 lowercase hex digits. Throws core::Error when
 /// /dev/urandom cannot be read.
 std::string RandomToken();
+
+/// True for an ISO 8601 UTC time as the contract writes it, "2026-12-13T16:40:00.123Z" (0 to 9
+/// fractional digits), that exists: month 01-12, day within its month (29 February in
+/// Gregorian leap years only), hour < 24, minute < 60, second < 60 (no leap second: the page's
+/// Date.toISOString never writes one).
+bool IsIsoTime(const std::string& s);
 
 /// The Content-Type of a file by its extension (video/mp4, video/webm, audio/wav, text/html, ...;
 /// application/octet-stream otherwise).
@@ -61,8 +76,10 @@ std::optional<std::filesystem::path> ResolveInside(const std::filesystem::path& 
 /// stimulus set it names, store.sqlite created next to them).
 class ExperimentServer {
  public:
-  /// Reads the design and the stimulus set, checks them against each other, opens (or creates)
-  /// the store and draws the admin token. Throws InputError naming the file and key.
+  /// Reads the design and the stimulus set, checks them against each other, locks the folder
+  /// (store.sqlite.lock: one server per experiment folder), opens (or creates) the store and
+  /// draws the admin token. Throws InputError naming the file and key, or the process that
+  /// holds the lock.
   ExperimentServer(const std::filesystem::path& experiment_dir, ServerOptions options);
   ~ExperimentServer();
   ExperimentServer(const ExperimentServer&) = delete;
@@ -93,8 +110,10 @@ class ExperimentServer {
   core::Json NextJson(const Participant& p);
   core::Json ParticipantJson(const Participant& p, bool with_progress);
 
+  struct FolderLock;
   std::filesystem::path dir_;
   ServerOptions options_;
+  std::unique_ptr<FolderLock> lock_;  // before store_: released after it is closed
   ExperimentDesign design_;
   StimulusSet set_;
   std::unique_ptr<Store> store_;

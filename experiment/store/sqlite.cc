@@ -4,11 +4,28 @@
 
 namespace plavis::experiment {
 
+namespace {
+
+/// SQLITE_FULL (disk or quota full), SQLITE_IOERR_* (a failed write or fsync), SQLITE_BUSY /
+/// SQLITE_LOCKED (another connection kept the lock past the busy timeout).
+bool IsTransient(int code) {
+  const int primary = code & 0xff;
+  return primary == SQLITE_FULL || primary == SQLITE_IOERR || primary == SQLITE_BUSY ||
+         primary == SQLITE_LOCKED;
+}
+
+[[noreturn]] void ThrowSqlite(int code, const std::string& message) {
+  if (IsTransient(code)) throw StoreUnavailable(message);
+  throw core::Error(message);
+}
+
+}  // namespace
+
 void CheckSqlite(int code, sqlite3* db, const char* file, int line, int ok) {
   if (code == ok) return;
   const char* message = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(code);
-  throw core::Error(std::string(file) + ":" + std::to_string(line) +
-                    ": sqlite: " + (message != nullptr ? message : sqlite3_errstr(code)));
+  ThrowSqlite(code, std::string(file) + ":" + std::to_string(line) +
+                        ": sqlite: " + (message != nullptr ? message : sqlite3_errstr(code)));
 }
 
 SqliteDb::SqliteDb(const std::filesystem::path& path) {
@@ -29,7 +46,7 @@ void SqliteDb::Exec(const std::string& sql) {
   if (code != SQLITE_OK) {
     const std::string message = error != nullptr ? error : sqlite3_errstr(code);
     sqlite3_free(error);
-    throw core::Error("sqlite: " + message + " (in: " + sql.substr(0, 80) + ")");
+    ThrowSqlite(code, "sqlite: " + message + " (in: " + sql.substr(0, 80) + ")");
   }
 }
 
@@ -58,6 +75,10 @@ SqliteStmt& SqliteStmt::Bind(int index, std::string_view value) {
 
 SqliteStmt& SqliteStmt::Bind(int index, const std::optional<double>& value) {
   return value ? Bind(index, *value) : BindNull(index);
+}
+
+SqliteStmt& SqliteStmt::BindText(int index, const std::optional<std::string>& value) {
+  return value ? Bind(index, std::string_view(*value)) : BindNull(index);
 }
 
 SqliteStmt& SqliteStmt::BindNull(int index) {

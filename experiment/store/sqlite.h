@@ -12,10 +12,20 @@
 #include <string>
 #include <string_view>
 
+#include "core/error.h"
+
 namespace plavis::experiment {
 
+/// The store cannot write or read now (the disk is full or failing, SQLITE_FULL / SQLITE_IOERR,
+/// or the database is locked past the busy timeout): nothing of the failed call was stored, and
+/// the same call may succeed later. The server answers 503.
+class StoreUnavailable : public core::Error {
+ public:
+  using core::Error::Error;
+};
+
 /// Throws core::Error("<file>:<line>: sqlite: <message>") when `code` is not `ok` (SQLITE_OK
-/// unless told otherwise).
+/// unless told otherwise); StoreUnavailable for the transient codes above.
 void CheckSqlite(int code, sqlite3* db, const char* file, int line, int ok = SQLITE_OK);
 #define PLAVIS_SQLITE_CALL(db, expr) \
   ::plavis::experiment::CheckSqlite((expr), (db), __FILE__, __LINE__)
@@ -46,7 +56,8 @@ class SqliteStmt {
   SqliteStmt& Bind(int index, std::int64_t value);
   SqliteStmt& Bind(int index, double value);
   SqliteStmt& Bind(int index, std::string_view value);
-  SqliteStmt& Bind(int index, const std::optional<double>& value);  ///< NULL when absent
+  SqliteStmt& Bind(int index, const std::optional<double>& value);           ///< NULL when absent
+  SqliteStmt& BindText(int index, const std::optional<std::string>& value);  ///< NULL when absent
   SqliteStmt& BindNull(int index);
   /// Steps once: true when a row is available, false when done. Throws on error.
   bool Step();

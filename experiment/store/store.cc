@@ -11,7 +11,9 @@
 namespace plavis::experiment {
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// Version 2 (issue 12) adds participants.idempotency_key; a version-1 store is migrated in
+// place when it is opened (Migrate), its data untouched.
+constexpr int kSchemaVersion = 2;
 
 // docs/EXPERIMENT.md "The store". The plan is stored row by row so that a resume never re-draws
 // and the export does not need the design; responses are keyed as the contract's idempotence.
@@ -23,7 +25,8 @@ CREATE TABLE IF NOT EXISTS participants (
   idx INTEGER UNIQUE NOT NULL,
   language TEXT NOT NULL,
   created_at TEXT NOT NULL,
-  simulated INTEGER NOT NULL);
+  simulated INTEGER NOT NULL,
+  idempotency_key TEXT);
 CREATE TABLE IF NOT EXISTS trials (
   participant TEXT NOT NULL REFERENCES participants(id),
   position INTEGER NOT NULL,
@@ -92,6 +95,56 @@ Participant ReadParticipant(const SqliteStmt& s) {
 
 constexpr const char* kParticipantColumns = "id, token, idx, language, created_at, simulated";
 
+/// Whether `table` has `column` (PRAGMA table_info).
+bool HasColumn(SqliteDb& db, const std::string& table, const std::string& column) {
+  SqliteStmt s(db, "PRAGMA table_info(" + table + ")");
+  while (s.Step())
+    if (s.Text(1) == column) return true;
+  return false;
+}
+
+/// Brings a store of an older schema version to kSchemaVersion, inside the caller's
+/// transaction, and (re)creates the indexes every version has.
+void Migrate(SqliteDb& db, int from) {
+  if (from < 2 && !HasColumn(db, "participants", "idempotency_key"))
+    db.Exec("ALTER TABLE participants ADD COLUMN idempotency_key TEXT");
+  // NULL keys (participants created without one) are distinct in a UNIQUE index.
+  db.Exec(
+      "CREATE UNIQUE INDEX IF NOT EXISTS participants_idempotency_key ON "
+      "participants(idempotency_key)");
+}
+
+/// Refuses, before SQLite touches it, a store file that exists but cannot be a database: an
+/// empty file would otherwise be taken for a new store and silently started afresh.
+void CheckExistingFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size == 0)
+    throw core::InputError(path.string() +
+                           ": the store is an empty file (truncated?); it was left as it is. "
+                           "Restore it from a backup, or remove it to start a new experiment");
+}
+
+/// PRAGMA quick_check: a truncated or overwritten store is reported at start-up, not at the
+/// first answer it cannot store.
+void CheckIntegrity(SqliteDb& db, const std::filesystem::path& path) {
+  std::string problems;
+  try {
+    SqliteStmt s(db, "PRAGMA quick_check");
+    while (s.Step() && problems.size() < 400)
+      if (s.Text(0) != "ok") problems += (problems.empty() ? "" : "; ") + s.Text(0);
+  } catch (const core::Error&) {
+    // quick_check itself stops at a page it cannot read (SQLITE_CORRUPT); other failures
+    // (not a database at all) are reported as such by the caller.
+    if ((sqlite3_errcode(db.get()) & 0xff) != SQLITE_CORRUPT) throw;
+    problems = sqlite3_errmsg(db.get());
+  }
+  if (!problems.empty())
+    throw core::InputError(path.string() + ": the store is damaged (SQLite quick_check: " +
+                           problems + "); it was left as it is: restore it from a backup");
+}
+
 std::string OptionalNumber(const SqliteStmt& s, int column) {
   return s.IsNull(column) ? std::string() : core::FormatNumber(s.Double(column));
 }
@@ -123,8 +176,9 @@ const std::vector<std::string>& ResponseLogColumns() {
   return columns;
 }
 
-Store::Store(const std::filesystem::path& path) : db_(path) {
+Store::Store(const std::filesystem::path& path) : db_((CheckExistingFile(path), path)) {
   try {
+    CheckIntegrity(db_, path);
     // WAL: readers (an export) never block the writer; synchronous = FULL: every commit is
     // fsynced to the WAL before sqlite3_step returns
     // (https://sqlite.org/pragma.html#pragma_synchronous).
@@ -134,15 +188,19 @@ Store::Store(const std::filesystem::path& path) : db_(path) {
     SqliteTransaction tx(db_);
     db_.Exec(kSchema);
     SqliteStmt version(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
+    int from = kSchemaVersion;
     if (version.Step()) {
-      if (version.Text(0) != std::to_string(kSchemaVersion))
-        throw core::InputError(path.string() + ": store schema version " + version.Text(0) +
-                               ", this plavis reads version " + std::to_string(kSchemaVersion));
-    } else {
-      SqliteStmt(db_, "INSERT INTO meta (key, value) VALUES ('schema_version', ?1)")
-          .Bind(1, std::to_string(kSchemaVersion))
-          .Run();
+      const std::string v = version.Text(0);
+      if (v != "1" && v != std::to_string(kSchemaVersion))
+        throw core::InputError(path.string() + ": store schema version " + v +
+                               ", this plavis reads versions 1 to " +
+                               std::to_string(kSchemaVersion));
+      from = std::stoi(v);
     }
+    Migrate(db_, from);
+    SqliteStmt(db_, "INSERT OR REPLACE INTO meta (key, value) VALUES ('schema_version', ?1)")
+        .Bind(1, std::to_string(kSchemaVersion))
+        .Run();
     tx.Commit();
   } catch (const core::InputError&) {
     throw;
@@ -158,9 +216,17 @@ Store::Store(const std::filesystem::path& path) : db_(path) {
 
 Participant Store::CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
                                      const std::string& language, bool simulated,
-                                     const std::string& token) {
+                                     const std::string& token, const std::string& idempotency_key,
+                                     bool* created) {
   std::lock_guard lock(mutex_);
+  if (created != nullptr) *created = false;
   SqliteTransaction tx(db_);
+  if (!idempotency_key.empty()) {
+    SqliteStmt same(db_, std::string("SELECT ") + kParticipantColumns +
+                             " FROM participants WHERE idempotency_key = ?1");
+    same.Bind(1, idempotency_key);
+    if (same.Step()) return ReadParticipant(same);  // a retried creation
+  }
   SqliteStmt max(db_, "SELECT COALESCE(MAX(idx), 0) FROM participants");
   max.Step();
   Participant p;
@@ -171,14 +237,15 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
   p.created_at = NowIso8601();
   p.simulated = simulated;
   SqliteStmt(db_,
-             "INSERT INTO participants (id, token, idx, language, created_at, simulated) "
-             "VALUES (?1, ?2, ?3, ?4, ?5, ?6)")
+             "INSERT INTO participants (id, token, idx, language, created_at, simulated, "
+             "idempotency_key) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")
       .Bind(1, p.id)
       .Bind(2, p.token)
       .Bind(3, std::int64_t{p.index})
       .Bind(4, p.language)
       .Bind(5, p.created_at)
       .Bind(6, std::int64_t{simulated ? 1 : 0})
+      .BindText(7, idempotency_key.empty() ? std::optional<std::string>() : idempotency_key)
       .Run();
   SqliteStmt insert(db_, std::string("INSERT INTO trials (participant, ") + kTrialColumns +
                              ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
@@ -201,6 +268,7 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
         .Run();
   }
   tx.Commit();
+  if (created != nullptr) *created = true;
   return p;
 }
 

@@ -74,15 +74,21 @@ const std::vector<std::string>& ResponseLogColumns();
 /// anyway; the submit call is a few hundred microseconds plus the fsync).
 class Store {
  public:
-  /// Opens or creates the database, sets WAL + synchronous = FULL and creates the schema.
-  /// Throws InputError naming the file when it cannot be opened or is not a plavis store.
+  /// Opens or creates the database, sets WAL + synchronous = FULL and creates the schema (a
+  /// version-1 store is migrated to version 2, its data kept). Throws InputError naming the
+  /// file, and leaves the file as it is, when it cannot be opened, is not a plavis store, is
+  /// an empty file, or fails SQLite's quick_check (truncated, overwritten).
   explicit Store(const std::filesystem::path& path);
 
   /// Creates a participant with the next index and stores their plan (PlanParticipant), in one
-  /// transaction. `token` must be unique (the server draws 128 random bits).
+  /// transaction. `token` must be unique (the server draws 128 random bits). With an
+  /// `idempotency_key` (the page's, stored with the participant), a participant already
+  /// created with that key is returned instead and nothing is written: a retried creation
+  /// makes no second participant. `*created` (when given) tells which happened.
   Participant CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
                                 const std::string& language, bool simulated,
-                                const std::string& token);
+                                const std::string& token, const std::string& idempotency_key = {},
+                                bool* created = nullptr);
   std::optional<Participant> FindByToken(const std::string& token);
   std::vector<Participant> Participants();
 

@@ -566,6 +566,35 @@
     return kOptions.storageKey + (state.design && state.design.name ? '.' + state.design.name : '');
   }
 
+  // The idempotency key of this browser's pending participant creation: 128 random bits as
+  // 32 hex digits, drawn once and kept (in memory, and in localStorage when it works) until the
+  // creation has succeeded.
+  let pendingCreationKey = null;
+  function creationKey() {
+    if (pendingCreationKey) return pendingCreationKey;
+    try {
+      pendingCreationKey = localStorage.getItem(storageKey() + '.create');
+    } catch (e) { /* storage disabled */
+    }
+    if (!pendingCreationKey) {
+      const bytes = new Uint8Array(16);
+      crypto.getRandomValues(bytes);
+      pendingCreationKey = Array.from(bytes, (b) => b.toString(16).padStart(2, '0')).join('');
+      try {
+        localStorage.setItem(storageKey() + '.create', pendingCreationKey);
+      } catch (e) { /* storage disabled: the key lives as long as the page */
+      }
+    }
+    return pendingCreationKey;
+  }
+  function forgetCreationKey() {
+    pendingCreationKey = null;
+    try {
+      localStorage.removeItem(storageKey() + '.create');
+    } catch (e) { /* storage disabled */
+    }
+  }
+
   async function begin() {
     el.startButton.disabled = true;
     el.startError.textContent = '';
@@ -590,10 +619,17 @@
           throw error;
         }
       } else {
-        // Not retried automatically: a lost answer would leave a participant behind; a failure
-        // shows server_error and the participant presses the button again.
-        participant =
-            await request('POST', '/api/participants', JSON.stringify({language: state.language}));
+        // Retried like an answer: the creation carries an idempotency key drawn once (kept in
+        // localStorage, so a reload after a lost answer reuses it too), and the server returns
+        // the participant already created with it instead of a second one.
+        try {
+          participant = await requestWithRetry(
+              'POST', '/api/participants',
+              JSON.stringify({language: state.language, idempotency_key: creationKey()}));
+        } catch (error) {
+          if (error instanceof HttpError && error.status === 409) forgetCreationKey();
+          throw error;
+        }
       }
       state.token = participant.token;
       try {
@@ -601,6 +637,7 @@
       } catch (e) {
         // Storage may be disabled (private mode); the token on screen is the way back then.
       }
+      forgetCreationKey();  // the next participant on this browser gets a key of their own
       const params = new URLSearchParams(location.search);
       if (!params.has('lang') && participant.language && participant.language !== state.language) {
         await loadStrings(participant.language);  // a resumed participant keeps their language

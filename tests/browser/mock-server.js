@@ -145,6 +145,7 @@ function startMockServer(options) {
   const labels = new Set(design.responses.map((r) => r.label));
   const adminToken = options.adminToken || crypto.randomBytes(16).toString('hex');
   const participants = new Map();  // token → participant
+  const byKey = new Map();  // idempotency_key → participant (as plavis serve: issue 12)
   const byId = new Map();
   const events = [];
   const failures = [];  // [{method, path, status, remaining}]
@@ -411,7 +412,20 @@ function startMockServer(options) {
               `language "${language}": expected one of ` +
                   Object.keys(experiment.strings).join(', '));
         }
-        return sendJson(res, 201, publicParticipant(createParticipant(language)));
+        const key = typeof body.idempotency_key === 'string' ? body.idempotency_key : '';
+        if (key && !/^[A-Za-z0-9_-]{16,64}$/.test(key)) {
+          throw new ApiError(400, "'idempotency_key': expected 16 to 64 letters, digits, - or _");
+        }
+        const existing = key ? byKey.get(key) : undefined;
+        if (existing) {
+          if (existing.language !== language) {
+            throw new ApiError(409, "'idempotency_key': already used with another language");
+          }
+          return sendJson(res, 200, publicParticipant(existing));
+        }
+        const created = createParticipant(language);
+        if (key) byKey.set(key, created);
+        return sendJson(res, 201, publicParticipant(created));
       }
       case 'POST /api/resume': {
         const body = parseJson(raw);

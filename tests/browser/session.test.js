@@ -167,8 +167,20 @@ async function main() {
     let token = null;
     page.on('response', async (response) => {
       if (new URL(response.url()).pathname === '/api/participants') {
-        token = (await response.json()).token;
+        const created = (await response.json()).token;
+        if (created) token = created;
       }
+    });
+    // The creation's answer is lost once (issue 12): the server creates the participant, the
+    // page sees a 503 and retries with the same idempotency key, and gets that participant
+    // back instead of creating a second one.
+    const creations = [];
+    await page.route('**/api/participants', async (route) => {
+      creations.push(JSON.parse(route.request().postData()));
+      if (creations.length > 1) return route.continue();
+      await route.fetch();  // reaches the server, which creates the participant
+      await route.fulfill(
+          {status: 503, contentType: 'application/json', body: '{"error":"test: answer lost"}'});
     });
     await page.goto(baseUrl + '/');
     await page.waitForSelector('#app[data-ready="true"]');
@@ -190,6 +202,14 @@ async function main() {
     assert.equal(shown.groupRole, 'group');
     assert.equal(shown.focused, 'responses', 'focus moves to the response group');
     assert.match(token, /^[0-9a-f]{32}$/);
+    assert.equal(creations.length, 2, 'the lost creation was retried');
+    assert.match(creations[0].idempotency_key, /^[0-9a-f]{32}$/);
+    assert.equal(creations[1].idempotency_key, creations[0].idempotency_key, 'the same key');
+    const afterRetry = await api('GET', '/api/admin/status', adminToken);
+    assert.equal(afterRetry.json.participants, 1, 'the retry created nobody');
+    assert.equal(await page.evaluate(() => document.getElementById('app').dataset.participant),
+                 'p0001');
+    await page.unroute('**/api/participants');
     // Preloading: by the time nil/0 can be answered, the page has fetched its stimulus and the
     // next three the server listed, with fetch() (Blob URLs), never as <video> media requests.
     const first = seen.nexts.find((n) => n.session === 'nil' && n.trial === 0);

@@ -13,11 +13,16 @@ namespace plavis::testing {
 class RunningServer {
  public:
   explicit RunningServer(const std::filesystem::path& dir, int threads = 4)
-      : server_(dir, [threads] {
+      : RunningServer(dir, [threads] {
           experiment::ServerOptions o;
-          o.port = 0;
           o.threads = threads;
           return o;
+        }()) {}
+  /// With `options` (its port replaced by 0).
+  RunningServer(const std::filesystem::path& dir, experiment::ServerOptions options)
+      : server_(dir, [&options] {
+          options.port = 0;
+          return options;
         }()) {
     port_ = server_.Bind();
     thread_ = std::thread([this] { server_.Run(); });

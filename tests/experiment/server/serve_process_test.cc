@@ -2,6 +2,7 @@
 // SIGKILL in the middle of sessions and a restart lose no acknowledged response, and every
 // participant resumes at the right trial; `plavis export` is read by `plavis analyze log`.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,6 +48,8 @@ class ServeProcess {
     if (pid_ == 0) {
       if (!std::freopen(log.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
         _exit(127);
+      // A write past RLIMIT_FSIZE (the disk-full test) fails with EFBIG instead of killing.
+      ::signal(SIGXFSZ, SIG_IGN);
       const std::string bin = PlavisBinary();
       execl(bin.c_str(), "plavis", "serve", dir.c_str(), "--port", "0", "--threads", "8",
             static_cast<char*>(nullptr));
@@ -66,6 +69,7 @@ class ServeProcess {
     if (pid_ > 0) Signal(SIGKILL);
   }
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   const std::string& admin() const { return admin_; }
   /// Sends a signal and waits for the child; returns its exit code (−signal when killed).
   int Signal(int sig) {
@@ -275,6 +279,91 @@ TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
   EXPECT_EQ(summary["input"]["practice_excluded"], practice_rows);
   EXPECT_EQ(summary["input"]["participants"], 3);
   EXPECT_EQ(second.Signal(SIGTERM), 0);  // a clean stop
+}
+
+/// Sets the largest file `pid` may write (RLIMIT_FSIZE, soft limit; prlimit(2) on a process of
+/// the same user needs no privilege): files cannot grow past it, as on a full disk.
+bool LimitFileSize(pid_t pid, rlim_t bytes) {
+  rlimit limit{};
+  if (prlimit(pid, RLIMIT_FSIZE, nullptr, &limit) != 0) return false;
+  limit.rlim_cur = bytes;
+  return prlimit(pid, RLIMIT_FSIZE, &limit, nullptr) == 0;
+}
+
+TEST_F(ServeProcessTest, DiskFullIs503AndNothingUnstoredIsAcknowledged) {
+  // The disk fills while answers arrive, simulated without privileges: the server's files may
+  // not grow (RLIMIT_FSIZE set from outside with prlimit), so SQLite's next write to the WAL
+  // fails (EFBIG, as ENOSPC on a full disk) inside the answer's transaction.
+  TempDir dir;
+  const fs::path exp = dir / "exp";
+  ASSERT_EQ(RunPlavis("experiment init '" + exp.string() + "' --stimuli '" + Set().string() + "'")
+                .exit_code,
+            0);
+  std::vector<Answer> acked;
+  std::string token;
+  int unavailable = 0;
+  {
+    ServeProcess server(exp, dir / "serve1.log");
+    ASSERT_GT(server.port(), 0) << core::ReadFile(dir / "serve1.log");
+    httplib::Client c("127.0.0.1", server.port());
+    auto created = c.Post("/api/participants", "{}", "application/json");
+    ASSERT_EQ(created->status, 201);
+    token = Json::parse(created->body)["token"];
+    AnswerTrials(server.port(), token, 3, &acked);
+    ASSERT_EQ(acked.size(), 3u);
+
+    std::uintmax_t largest = 0;
+    for (const char* f : {"store.sqlite", "store.sqlite-wal", "store.sqlite-shm"})
+      if (fs::exists(exp / f)) largest = std::max(largest, fs::file_size(exp / f));
+    ASSERT_TRUE(LimitFileSize(server.pid(), largest + 2 * 4096));
+    // Answer on: the first answers may still fit, then every one is refused with 503.
+    auto answer_next = [&]() -> int {
+      const Json n = Json::parse(c.Get("/api/next", Bearer(token))->body);
+      if (n["done"] == true) return 0;
+      const Answer a{n["session"], n["trial"], kLabels[acked.size() % 10]};
+      auto r =
+          c.Post("/api/responses", Bearer(token),
+                 Json{{"session", a.session}, {"trial", a.trial}, {"response", a.response}}.dump(),
+                 "application/json");
+      if (!r) return -1;
+      if (r->status == 200) acked.push_back(a);
+      if (r->status == 503) {
+        EXPECT_TRUE(Json::parse(r->body).contains("error")) << r->body;
+        EXPECT_EQ(r->get_header_value("Retry-After"), "5");
+        if (unavailable == 0) std::fprintf(stderr, "disk full: %s\n", r->body.c_str());
+      }
+      return r->status;
+    };
+    int consecutive = 0;
+    for (int k = 0; k < 40 && consecutive < 3; ++k) {
+      const int status = answer_next();
+      ASSERT_TRUE(status == 200 || status == 503) << status;
+      consecutive = status == 503 ? consecutive + 1 : 0;
+      unavailable += status == 503;
+    }
+    EXPECT_EQ(consecutive, 3) << "the store never ran out of space";
+    // What was acknowledged is stored, and nothing that was refused (read while still full).
+    auto during = c.Get("/api/progress", Bearer(token));
+    ASSERT_EQ(during->status, 200);
+    EXPECT_EQ(Json::parse(during->body)["done"], acked.size());
+
+    // Space returns: the same server stores again.
+    ASSERT_TRUE(LimitFileSize(server.pid(), RLIM_INFINITY));
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(answer_next(), 200);
+    EXPECT_EQ(server.Signal(SIGKILL), -SIGKILL);
+  }
+  EXPECT_GE(unavailable, 3);
+  EXPECT_NE(core::ReadFile(dir / "serve1.log").find("store unavailable"), std::string::npos);
+  // After a kill and a restart, the log holds exactly the acknowledged answers.
+  ServeProcess second(exp, dir / "serve2.log");
+  ASSERT_GT(second.port(), 0) << core::ReadFile(dir / "serve2.log");
+  httplib::Client c("127.0.0.1", second.port());
+  int rows = 0, practice_rows = 0;
+  const auto logged =
+      LogAnswers(c.Get("/api/admin/export", Bearer(second.admin()))->body, &rows, &practice_rows);
+  EXPECT_EQ(rows, static_cast<int>(acked.size()));
+  for (const Answer& a : acked)
+    EXPECT_TRUE(logged.at("p0001").count(a)) << a.session << "/" << a.trial << " lost";
 }
 
 }  // namespace

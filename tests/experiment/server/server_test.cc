@@ -6,7 +6,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <poll.h>
+
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 // test_util.h brings Eigen, which must come before httplib.h: httplib includes <resolv.h>,
@@ -359,8 +362,11 @@ TEST(ExperimentServer, PortInUseIsAnInputError) {
   WriteExperiment(dir.path());
   Running run(dir.path());
   const int port = run.port();
+  // Another experiment folder (the same one is refused earlier, for its lock).
+  TempDir other;
+  WriteExperiment(other.path());
   const auto r =
-      testing::RunPlavis("serve '" + dir.path().string() + "' --port " + std::to_string(port));
+      testing::RunPlavis("serve '" + other.path().string() + "' --port " + std::to_string(port));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("cannot listen on 127.0.0.1:" + std::to_string(port)), std::string::npos)
       << r.err;
@@ -426,6 +432,429 @@ TEST(ExperimentServer, GarbageOnTheSocketDoesNotStopTheServer) {
   auto r = run.Client().Get("/api/config");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
+}
+
+// ---- issue 12: hostile and careless clients, over raw sockets --------------------------------
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// A raw TCP connection to the server, for requests httplib's client would not send (chunked
+/// bodies written by hand, lying lengths, slow clients).
+class RawConnection {
+ public:
+  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ =
+        fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  }
+  ~RawConnection() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+  bool connected() const { return connected_; }
+  /// Sends all of `bytes`; false once the server has closed or reset the connection.
+  bool Send(std::string_view bytes) {
+    while (!bytes.empty()) {
+      const ssize_t n = ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      bytes.remove_prefix(static_cast<std::size_t>(n));
+    }
+    return true;
+  }
+  /// What the server sends until it closes the connection, or until `timeout`.
+  std::string ReadUntilClosed(double timeout_s = 10) {
+    std::string out;
+    const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
+    char buffer[4096];
+    while (Clock::now() < until) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 20) <= 0) continue;
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) {
+        closed_ = true;
+        break;
+      }
+      out.append(buffer, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+  /// Whether the last ReadUntilClosed saw the server close.
+  bool closed() const { return closed_; }
+
+ private:
+  int fd_;
+  bool connected_ = false;
+  bool closed_ = false;
+};
+
+/// The status code of a raw HTTP response ("HTTP/1.1 413 ..." → 413), or 0.
+int StatusOf(const std::string& response) {
+  if (response.compare(0, 9, "HTTP/1.1 ") != 0 || response.size() < 12) return 0;
+  return std::stoi(response.substr(9, 3));
+}
+
+/// The JSON body of a raw HTTP response (after the blank line), or null.
+Json BodyOf(const std::string& response) {
+  const std::size_t start = response.find("\r\n\r\n");
+  if (start == std::string::npos) return nullptr;
+  return Json::parse(response.substr(start + 4), nullptr, false);
+}
+
+/// `body` in the chunked transfer coding, in chunks of `size` bytes.
+std::string Chunked(const std::string& body, std::size_t size) {
+  std::string out;
+  for (std::size_t at = 0; at < body.size(); at += size) {
+    const std::string chunk = body.substr(at, size);
+    char hex[32];
+    std::snprintf(hex, sizeof hex, "%zx\r\n", chunk.size());
+    out += hex + chunk + "\r\n";
+  }
+  return out + "0\r\n\r\n";
+}
+
+std::string ChunkedPost(const std::string& path, const std::string& token,
+                        const std::string& chunked_body) {
+  return "POST " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer " + token +
+         "\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\nConnection: "
+         "close\r\n\r\n" +
+         chunked_body;
+}
+
+TEST(ExperimentServerHardening, ChunkedBodiesAreLimitedTo16KiB) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
+
+  // The issue's probe: a 17,073-byte answer, chunked, was stored. Now 413, nothing stored.
+  Json big = Answer("nil", 0, "b");
+  big["padding"] = std::string(17073 - Answer("nil", 0, "b").dump().size() - 13, 'x');
+  ASSERT_EQ(big.dump().size(), 17073u);
+  RawConnection over(run.port());
+  ASSERT_TRUE(over.connected());
+  over.Send(ChunkedPost("/api/responses", token, Chunked(big.dump(), 4096)));
+  const std::string refused = over.ReadUntilClosed();
+  EXPECT_EQ(StatusOf(refused), 413) << refused;
+  EXPECT_TRUE(BodyOf(refused).contains("error")) << refused;
+  EXPECT_EQ(run.server().store().ResponseCount(), 0);
+
+  // A chunked answer within the limit is read and stored (chunked stays a legal framing).
+  RawConnection fits(run.port());
+  fits.Send(ChunkedPost("/api/responses", token, Chunked(Answer("nil", 0, "b").dump(), 50)));
+  const std::string stored = fits.ReadUntilClosed();
+  EXPECT_EQ(StatusOf(stored), 200) << stored;
+  EXPECT_EQ(BodyOf(stored), (Json{{"stored", true}, {"duplicate", false}}));
+  EXPECT_EQ(run.server().store().ResponseCount(), 1);
+
+  // Broken chunk framing is 400, not a hang or a 500.
+  RawConnection broken(run.port());
+  broken.Send(ChunkedPost("/api/responses", token, "zz\r\n{}\r\n0\r\n\r\n"));
+  EXPECT_EQ(StatusOf(broken.ReadUntilClosed()), 400);
+
+  // The issue's 20 MB chunked POST /api/resume was read whole: now the server stops reading at
+  // the limit, answers 413 and closes, so the client cannot even send it all (what it sent is
+  // what the kernel buffers hold: 128 KiB receive window + at most 4 MiB of send buffer here).
+  RawConnection huge(run.port());
+  const std::size_t total = 20u << 20;
+  std::atomic<std::size_t> sent = 0;
+  std::thread sender([&] {
+    const std::string head =
+        "POST /api/resume HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n";
+    if (!huge.Send(head)) return;
+    const std::string chunk = Chunked(std::string(64 * 1024, 'y'), 64 * 1024);
+    const std::string one = chunk.substr(0, chunk.size() - 5);  // without the last-chunk
+    while (sent < total && huge.Send(one)) sent += 64 * 1024;
+  });
+  const std::string answer = huge.ReadUntilClosed();
+  sender.join();
+  EXPECT_EQ(StatusOf(answer), 413) << answer.substr(0, 200);
+  EXPECT_LT(sent, total / 2) << "the server read the whole body";
+  EXPECT_EQ(c.Get("/api/config")->status, 200);  // and goes on
+}
+
+TEST(ExperimentServerHardening, AnnouncedLengthOverTheLimitIs413AtOnce) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  // The issue's probe: "Content-Length: 100000000" and a short body held a worker for the whole
+  // read timeout (5 s) before the 413. It is refused on the headers, and the connection closed.
+  RawConnection lying(run.port());
+  const auto t0 = Clock::now();
+  lying.Send(
+      "POST /api/responses HTTP/1.1\r\nHost: x\r\nContent-Length: 100000000\r\n\r\n{\"a\": 1}");
+  const std::string r = lying.ReadUntilClosed();
+  const double seconds = SecondsSince(t0);
+  EXPECT_EQ(StatusOf(r), 413) << r;
+  EXPECT_NE(BodyOf(r)["error"].get<std::string>().find("100000000"), std::string::npos) << r;
+  EXPECT_TRUE(lying.closed());
+  EXPECT_LT(seconds, 1.0);  // the server's linger is 0.2 s; the read timeout it used to wait 5 s
+  // Framings that disagree or are unknown, and methods that are not served, are refused
+  // without reading a body either.
+  const std::pair<std::string, int> probes[] = {
+      {"POST /api/events HTTP/1.1\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n", 400},
+      {"POST /api/events HTTP/1.1\r\nTransfer-Encoding: gzip\r\n\r\n", 501},
+      {"POST /api/events HTTP/1.1\r\nContent-Length: 12abc\r\n\r\n", 400},
+      {"PUT /api/responses HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n", 405},
+      {"DELETE /api/responses HTTP/1.1\r\nContent-Length: 3\r\n\r\nabc", 405},
+      {"POST /nowhere HTTP/1.1\r\nContent-Length: 2\r\n\r\n{}", 404}};
+  for (const auto& [request, status] : probes) {
+    RawConnection probe(run.port());
+    probe.Send(request);
+    const std::string answer = probe.ReadUntilClosed();
+    EXPECT_EQ(StatusOf(answer), status) << request << "\n" << answer;
+    EXPECT_TRUE(BodyOf(answer).contains("error")) << answer;
+  }
+  // A POST with no length at all has an empty body (and is not read until the client closes).
+  RawConnection bare(run.port());
+  const auto t1 = Clock::now();
+  bare.Send("POST /api/participants HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  const std::string created = bare.ReadUntilClosed();
+  EXPECT_EQ(StatusOf(created), 201) << created;
+  EXPECT_LT(SecondsSince(t1), 1.0);
+}
+
+TEST(ExperimentServerHardening, SlowClientsDoNotDelayOthersBeyondTheRequestTimeout) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 2;
+  options.request_timeout_ms = 1000;
+  Running run(dir.path(), options);
+  // Four slowloris clients (twice the workers) start a request and send one header byte
+  // every 100 ms for 8 s: with httplib's per-read timeout (5 s) they would hold both workers
+  // for as long as they go on.
+  std::vector<std::unique_ptr<RawConnection>> slow;
+  for (int k = 0; k < 4; ++k) {
+    slow.push_back(std::make_unique<RawConnection>(run.port()));
+    ASSERT_TRUE(slow.back()->connected());
+    slow.back()->Send("POST /api/responses HTTP/1.1\r\nHost: x\r\n");
+  }
+  std::atomic<bool> stop = false;
+  std::atomic<int> cut = 0;
+  std::thread dribbler([&] {
+    std::vector<bool> alive(slow.size(), true);
+    for (int tick = 0; tick < 80 && !stop; ++tick) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      for (std::size_t k = 0; k < slow.size(); ++k)
+        if (alive[k] && !slow[k]->Send(tick % 2 ? "\r\n" : "X: 1")) {
+          alive[k] = false;
+          ++cut;
+        }
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // all four accepted first
+  const auto t0 = Clock::now();
+  httplib::Client c = run.Client();
+  c.set_read_timeout(20);
+  auto r = c.Get("/api/config");
+  const double waited = SecondsSince(t0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  // The stated bound: a request waits at most one request_timeout (1 s here) for the workers
+  // that slow clients hold, plus 1 s of margin on a loaded 2-core machine (without the bound
+  // it waited as long as the slow clients went on: 8 s, then httplib's 5 s read timeout).
+  EXPECT_LT(waited, 2.0) << "a slowloris held the workers";
+  // The slow clients were cut off by the server within their own deadline.
+  for (auto& s : slow) {
+    s->ReadUntilClosed(3.0);
+    EXPECT_TRUE(s->closed());
+  }
+  stop = true;
+  dribbler.join();
+  std::fprintf(stderr, "slowloris: a request with 4 slow clients on 2 workers waited %.3f s\n",
+               waited);
+}
+
+TEST(ExperimentServerHardening, PipelinedRequestsOnOneConnectionAreAllAnswered) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  RawConnection k(run.port());
+  k.Send(
+      "GET /api/config HTTP/1.1\r\nHost: x\r\n\r\nPOST /api/participants HTTP/1.1\r\n"
+      "Host: x\r\nContent-Length: 2\r\n\r\n{}GET /api/design HTTP/1.1\r\nHost: x\r\n"
+      "Connection: close\r\n\r\n");
+  const std::string all = k.ReadUntilClosed();
+  std::vector<int> statuses;
+  for (std::size_t at = all.find("HTTP/1.1 "); at != std::string::npos;
+       at = all.find("HTTP/1.1 ", at + 1))
+    statuses.push_back(std::stoi(all.substr(at + 9, 3)));
+  EXPECT_EQ(statuses, (std::vector<int>{200, 201, 200})) << all;
+}
+
+TEST(ExperimentServerHardening, JsonErrorsOfAnyKindAre400) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
+  const std::string answer = Answer("nil", 0, "b").dump();
+  auto replaced = [&](const std::string& key, const std::string& raw) {
+    // The answer with one value written as raw JSON text (1e999 cannot be built as a Json).
+    Json a = Answer("nil", 0, "b");
+    a[key] = "@@";
+    std::string text = a.dump();
+    text.replace(text.find("\"@@\""), 4, raw);
+    return text;
+  };
+  const std::pair<std::string, std::string> bodies[] = {
+      {"/api/responses", replaced("rt_ms", "1e999")},
+      {"/api/responses", replaced("rt_first_frame_ms", "-1e999")},
+      {"/api/responses", replaced("trial", "1e999")},
+      {"/api/responses", replaced("trial", "18446744073709551616")},
+      {"/api/responses", replaced("trial", "18446744073709551615")},
+      {"/api/responses", replaced("trial", "1e300")},
+      {"/api/responses", answer.substr(0, answer.size() - 1) + ", \"x\": \"\\ud800\"}"},
+      {"/api/responses", "{\"session\": \"nil\xff\"}"},
+      {"/api/participants", R"({"language": 1e999})"},
+      {"/api/participants", R"({"simulated": 1e999})"},
+      {"/api/resume", R"({"token": 1e999})"},
+      {"/api/events", R"({"kind": "stall", "detail": 1e999})"},
+      {"/api/events", R"({"kind": "stall", "at": 1e999})"}};
+  for (const auto& [path, body] : bodies) {
+    auto r = c.Post(path, Bearer(token), body, "application/json");
+    ASSERT_TRUE(r) << path << " " << body;
+    EXPECT_EQ(r->status, 400) << path << " " << body << ": " << r->body;
+    EXPECT_TRUE(Json::parse(r->body).contains("error")) << r->body;
+  }
+  EXPECT_EQ(run.server().store().ResponseCount(), 0);
+  EXPECT_EQ(run.server().store().EventCount(), 0);
+  EXPECT_EQ(run.server().store().Participants().size(), 1u);
+}
+
+TEST(ExperimentServerHardening, TimesMustExist) {
+  // By hand: 2024 and 2000 are leap years, 2023 and 1900 are not; April has 30 days.
+  for (const char* good :
+       {"2026-12-13T16:40:00.123Z", "2024-02-29T00:00:00Z", "2000-02-29T12:00:00.5Z",
+        "2026-12-31T23:59:59.999999999Z", "2026-01-31T00:00:00Z", "2026-04-30T10:00:00Z"})
+    EXPECT_TRUE(IsIsoTime(good)) << good;
+  for (const char* bad :
+       {"2026-13-45T99:99:99Z", "2023-02-29T00:00:00Z", "1900-02-29T00:00:00Z",
+        "2026-04-31T00:00:00Z", "2026-00-10T00:00:00Z", "2026-01-00T00:00:00Z",
+        "2026-12-13T24:00:00Z", "2026-12-13T23:60:00Z", "2026-12-31T23:59:60Z",
+        "2026-12-13T16:40:00", "2026-12-13T16:40:00+01:00", "2026-12-13 16:40:00Z",
+        "2026-12-13T16:40:00.Z", "2026-12-13T16:40:00.1234567890Z"})
+    EXPECT_FALSE(IsIsoTime(bad)) << bad;
+
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
+  for (const char* field : {"presented_at", "answered_at"}) {
+    Json a = Answer("nil", 0, "b");
+    a[field] = "2026-13-45T99:99:99Z";  // the issue's probe, stored before
+    auto r = Submit(c, token, a);
+    EXPECT_EQ(r->status, 400) << r->body;
+    EXPECT_NE(Body(r)["error"].get<std::string>().find(field), std::string::npos) << r->body;
+  }
+  auto e = c.Post("/api/events", Bearer(token),
+                  R"({"kind": "stall", "at": "2026-02-30T00:00:00Z"})", "application/json");
+  EXPECT_EQ(e->status, 400);
+  EXPECT_NE(Body(e)["error"].get<std::string>().find("'at'"), std::string::npos) << e->body;
+  EXPECT_EQ(run.server().store().ResponseCount(), 0);
+  EXPECT_EQ(run.server().store().EventCount(), 0);
+  EXPECT_EQ(Submit(c, token, Answer("nil", 0, "b"))->status, 200);
+}
+
+TEST(ExperimentServerHardening, RetriedCreationWithTheSameKeyIsTheSameParticipant) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  httplib::Client c = run.Client();
+  const std::string key = "0123456789abcdef0123456789abcdef";
+  const std::string body = Json{{"language", "fr"}, {"idempotency_key", key}}.dump();
+  auto first = c.Post("/api/participants", body, "application/json");
+  ASSERT_EQ(first->status, 201) << first->body;
+  auto retry = c.Post("/api/participants", body, "application/json");  // the answer was lost
+  ASSERT_EQ(retry->status, 200) << retry->body;
+  EXPECT_EQ(Body(retry), Body(first));  // same participant, same token
+  EXPECT_EQ(Body(first)["participant"], "p0001");
+  EXPECT_EQ(run.server().store().Participants().size(), 1u);
+  // Another key (another page) is another participant; no key, as before, too.
+  auto other = c.Post("/api/participants",
+                      Json{{"idempotency_key", "fedcba9876543210fedcba9876543210"}}.dump(),
+                      "application/json");
+  EXPECT_EQ(Body(other)["participant"], "p0002");
+  EXPECT_EQ(Body(c.Post("/api/participants", "{}", "application/json"))["participant"], "p0003");
+  // The same key for another language is a conflict, and a key that is not one a 400.
+  auto conflict =
+      c.Post("/api/participants", Json{{"language", "en"}, {"idempotency_key", key}}.dump(),
+             "application/json");
+  EXPECT_EQ(conflict->status, 409) << conflict->body;
+  for (const char* bad : {"short", "0123456789abcdef 0123456789abcdef", "é0123456789abcdef"}) {
+    auto r = c.Post("/api/participants", Json{{"idempotency_key", bad}}.dump(), "application/json");
+    EXPECT_EQ(r->status, 400) << bad;
+  }
+  EXPECT_EQ(run.server().store().Participants().size(), 3u);
+  // Simultaneous retries of one creation make one participant.
+  std::vector<std::thread> clicks;
+  std::atomic<int> ok = 0;
+  const std::string racing = Json{{"idempotency_key", "race-race-race-race-race-race-01"}}.dump();
+  for (int k = 0; k < 6; ++k)
+    clicks.emplace_back([&] {
+      httplib::Client own = run.Client();
+      auto r = own.Post("/api/participants", racing, "application/json");
+      if (r && (r->status == 200 || r->status == 201) && Body(r)["participant"] == "p0004") ++ok;
+    });
+  for (auto& t : clicks) t.join();
+  EXPECT_EQ(ok, 6);
+  EXPECT_EQ(run.server().store().Participants().size(), 4u);
+}
+
+TEST(ExperimentServerHardening, SecondServerOnTheSameFolderIsRefused) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  try {
+    ExperimentServer second(dir.path(), ServerOptions{});
+    ADD_FAILURE() << "a second server opened the same store";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("in use by another plavis serve (process " +
+                                         std::to_string(::getpid())),
+              std::string::npos)
+        << e.what();
+  }
+  const auto r = testing::RunPlavis("serve '" + dir.path().string() + "' --port 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("store.sqlite is in use by another plavis serve"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(run.Client().Get("/api/config")->status, 200);  // the first server is unharmed
+}
+
+TEST(ExperimentServerHardening, DamagedStoreAtStartUpIsAnErrorAndLeftAsItIs) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  {
+    Running run(dir.path());
+    httplib::Client c = run.Client();
+    for (int k = 0; k < 40; ++k)
+      ASSERT_EQ(c.Post("/api/participants", "{}", "application/json")->status, 201);
+  }  // closed: SQLite checkpoints the WAL into store.sqlite and removes it
+  const std::filesystem::path db = dir / "store.sqlite";
+  ASSERT_FALSE(std::filesystem::exists(dir / "store.sqlite-wal"));
+  const std::string whole = core::ReadFile(db);
+  ASSERT_GE(whole.size(), 4u * 4096u);  // 40 plans of 8 trials: several pages
+  const std::string half = whole.substr(0, (whole.size() / 2 / 4096) * 4096);
+  for (const auto& [bytes, message] :
+       {std::pair<std::string, std::string>{half, "the store is damaged"},
+        {"", "the store is an empty file"},
+        {std::string(4096, 'z'), "not a usable plavis experiment store"}}) {
+    WriteText(db, bytes);
+    const auto r = testing::RunPlavis("serve '" + dir.path().string() + "' --port 0");
+    EXPECT_EQ(r.exit_code, 2) << message;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(core::ReadFile(db), bytes) << message << ": the file was modified";
+  }
 }
 
 TEST(ExperimentServer, TokensAre128RandomBits) {

@@ -7,6 +7,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "experiment/store/sqlite.h"
 #include "tests/test_util.h"
 
 namespace plavis::experiment {
@@ -182,6 +183,102 @@ TEST(ExperimentStore, ReopeningKeepsEverything) {
   EXPECT_EQ(store.NextTrial("p0001")->position, 1);
   EXPECT_EQ(store.Submit("p0001", Answer("nil", 0, "b"), "r"), SubmitStatus::kDuplicate);
   EXPECT_EQ(store.CreateParticipant(f.design, f.set, "fr", false, "bb").id, "p0002");
+}
+
+TEST(ExperimentStore, IdempotencyKeyReturnsTheSameParticipant) {
+  Fixture f;
+  Store store(f.db());
+  bool created = false;
+  const Participant a =
+      store.CreateParticipant(f.design, f.set, "fr", false, "aa", "key-0123456789abcdef", &created);
+  EXPECT_TRUE(created);
+  const Participant again =
+      store.CreateParticipant(f.design, f.set, "fr", false, "bb", "key-0123456789abcdef", &created);
+  EXPECT_FALSE(created);
+  EXPECT_EQ(again.id, "p0001");
+  EXPECT_EQ(again.token, "aa");  // the first creation's token, not the retry's
+  EXPECT_EQ(store.Participants().size(), 1u);
+  EXPECT_EQ(store.Plan("p0001").size(), 3u);  // the plan was not stored twice
+  // Participants without a key never collide (NULLs are distinct in the UNIQUE index).
+  store.CreateParticipant(f.design, f.set, "fr", false, "cc");
+  store.CreateParticipant(f.design, f.set, "fr", false, "dd", "", &created);
+  EXPECT_TRUE(created);
+  EXPECT_EQ(store.Participants().size(), 3u);
+}
+
+TEST(ExperimentStore, VersionOneStoreIsMigratedAndKeepsItsData) {
+  // A store as plavis wrote it before issue 12 (schema version 1: participants without
+  // idempotency_key), written here with SQLite directly, with one participant and one answer.
+  Fixture f;
+  {
+    SqliteDb db(f.db());
+    db.Exec(R"sql(
+      CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+      INSERT INTO meta VALUES ('schema_version', '1');
+      CREATE TABLE participants (id TEXT PRIMARY KEY, token TEXT UNIQUE NOT NULL,
+        idx INTEGER UNIQUE NOT NULL, language TEXT NOT NULL, created_at TEXT NOT NULL,
+        simulated INTEGER NOT NULL);
+      INSERT INTO participants VALUES ('p0001', 'aa', 1, 'fr', '2026-12-01T10:00:00.000Z', 0);
+      CREATE TABLE trials (participant TEXT NOT NULL REFERENCES participants(id),
+        position INTEGER NOT NULL, session TEXT NOT NULL, session_index INTEGER NOT NULL,
+        block INTEGER NOT NULL, trial INTEGER NOT NULL, practice INTEGER NOT NULL,
+        condition TEXT NOT NULL, stimulus TEXT NOT NULL, stimulus_id TEXT NOT NULL,
+        vowel TEXT NOT NULL, audio_consonant TEXT NOT NULL, video_consonant TEXT NOT NULL,
+        snr_db REAL NOT NULL, PRIMARY KEY (participant, session, trial),
+        UNIQUE (participant, position));
+      INSERT INTO trials VALUES ('p0001', 0, 'nil', 0, 0, 0, 1, 'nil', 'nil/nil_aba_snr-6.mp4',
+        'nil_aba_snr-6', 'a', 'b', 'b', -6.5);
+      INSERT INTO trials VALUES ('p0001', 1, 'nil', 0, 0, 1, 0, 'nil', 'nil/nil_aba_snr-6.mp4',
+        'nil_aba_snr-6', 'a', 'b', 'b', -6.5);
+      CREATE TABLE responses (participant TEXT NOT NULL, session TEXT NOT NULL,
+        trial INTEGER NOT NULL, response TEXT NOT NULL, correct INTEGER NOT NULL, rt_ms REAL,
+        rt_first_frame_ms REAL, presented_at TEXT NOT NULL, answered_at TEXT NOT NULL,
+        received_at TEXT NOT NULL, PRIMARY KEY (participant, session, trial));
+      INSERT INTO responses VALUES ('p0001', 'nil', 0, 'b', 1, 812.4, NULL,
+        '2026-12-01T10:00:01.000Z', '2026-12-01T10:00:02.000Z', '2026-12-01T10:00:02.001Z');
+      CREATE TABLE events (id INTEGER PRIMARY KEY AUTOINCREMENT, participant TEXT NOT NULL,
+        kind TEXT NOT NULL, detail TEXT NOT NULL, at TEXT NOT NULL, received_at TEXT NOT NULL);
+    )sql");
+  }
+  {
+    Store store(f.db());
+    EXPECT_EQ(store.FindByToken("aa")->id, "p0001");
+    EXPECT_EQ(store.ResponseCount(), 1);
+    EXPECT_EQ(store.NextTrial("p0001")->position, 1);
+    const std::string tsv = store.ExportTsv();
+    EXPECT_NE(
+        tsv.find("p0001\tnil\t0\t0\tnil\tnil/nil_aba_snr-6.mp4\ta\tb\tb\t-6.5\tb\t1\t812.4\t1\t"
+                 "2026-12-01T10:00:01.000Z\t2026-12-01T10:00:02.000Z\t\n"),
+        std::string::npos)
+        << tsv;
+    bool created = false;
+    EXPECT_EQ(
+        store.CreateParticipant(f.design, f.set, "fr", false, "bb", "k-0123456789abcdef", &created)
+            .id,
+        "p0002");
+    EXPECT_TRUE(created);
+  }
+  SqliteDb db(f.db());
+  SqliteStmt version(db, "SELECT value FROM meta WHERE key = 'schema_version'");
+  ASSERT_TRUE(version.Step());
+  EXPECT_EQ(version.Text(0), "2");
+  Store reopened(f.db());  // a migrated store opens as a version-2 one
+  EXPECT_EQ(reopened.Participants().size(), 2u);
+}
+
+TEST(ExperimentStore, NewerSchemaIsRefused) {
+  Fixture f;
+  { Store store(f.db()); }
+  { SqliteDb(f.db()).Exec("UPDATE meta SET value = '3' WHERE key = 'schema_version'"); }
+  try {
+    Store store(f.db());
+    ADD_FAILURE() << "opened a version-3 store";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("store schema version 3, this plavis reads versions 1 to 2"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(ExperimentStore, NotADatabaseIsAnInputError) {
