@@ -2,7 +2,9 @@
 // The experiment's HTTP server (issue 5, docs/EXPERIMENT.md "HTTP API"): the participant page,
 // the stimuli (MIME types, Range requests) and the JSON API of the contract, on cpp-httplib,
 // over the durable store. Every handler answers JSON errors {"error": "..."} and never lets an
-// exception escape: bad input is a 4xx, a bug or a disk failure a 500, and the server goes on.
+// exception escape: bad input is a 4xx, a full or failing disk a 503 (nothing stored), a bug a
+// 500, and the server goes on. Every request is bounded before it is read (connection.h,
+// CheckFraming in server.cc): 16 KiB bodies however framed, a deadline per request.
 
 #include <cstddef>
 #include <filesystem>
