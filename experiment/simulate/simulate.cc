@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <thread>
 
 #include "core/error.h"
@@ -162,16 +163,27 @@ std::map<std::string, StimulusFacts> ReadManifest(const SimulationOptions& optio
   return out;
 }
 
+/// A creation's idempotency key (docs/EXPERIMENT.md, POST /api/participants): 128 bits of
+/// std::random_device (the kernel's random source on Linux) as 32 hex digits, drawn once per
+/// virtual participant, so that a creation retried after a lost answer makes no second one.
+std::string CreationKey() {
+  std::random_device device;
+  std::string key;
+  for (int k = 0; k < 4; ++k) key += core::Format("%08x", static_cast<unsigned>(device()));
+  return key;
+}
+
 /// A virtual participant from creation to the end of their plan; returns their id.
 std::string RunParticipant(const SimulationOptions& options,
                            const std::map<std::string, StimulusFacts>& manifest, Tally* tally) {
   const std::string& url = options.server_url;
   Caller caller(options, tally);
-  Json create = {{"simulated", true}};
+  Json create = {{"simulated", true}, {"idempotency_key", CreationKey()}};
   if (!options.language.empty()) create["language"] = options.language;
   const std::string create_body = create.dump();
-  const Json p = ParseAnswer(caller.Call("/api/participants", &create_body, ""),
-                             "/api/participants", 201, url);
+  const httplib::Result created = caller.Call("/api/participants", &create_body, "");
+  // 201, or 200 for a retry the server recognised by its key (the first answer was lost).
+  const Json p = ParseAnswer(created, "/api/participants", created->status == 200 ? 200 : 201, url);
   const std::string id = p.value("participant", "");
   const std::string token = p.value("token", "");
   if (id.rfind("sim-", 0) != 0)

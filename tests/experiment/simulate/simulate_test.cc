@@ -419,5 +419,39 @@ TEST(Simulate, AServerThatDropsTheSimulatedLabelIsRefused) {
   t.join();
 }
 
+TEST(Simulate, ARetriedCreationSendsTheSameIdempotencyKey) {
+  // A server whose first answer to the creation is lost (503): the simulator retries with the
+  // same body, so the same key, which lets plavis serve return the participant it created.
+  httplib::Server fake;
+  std::mutex mutex;
+  std::vector<Json> creations;
+  fake.Get("/stimuli/manifest.json", [](const httplib::Request&, httplib::Response& res) {
+    res.set_content(R"({"files": []})", "application/json");
+  });
+  fake.Post("/api/participants", [&](const httplib::Request& req, httplib::Response& res) {
+    std::lock_guard lock(mutex);
+    creations.push_back(Json::parse(req.body));
+    res.status = creations.size() == 1 ? 503 : 200;
+    res.set_content(creations.size() == 1
+                        ? R"({"error": "lost"})"
+                        : R"({"participant": "sim-0001", "token": "t", "responses": []})",
+                    "application/json");
+  });
+  const int port = fake.bind_to_any_port("127.0.0.1");
+  std::thread t([&] { fake.listen_after_bind(); });
+  try {
+    RunSimulation(Options("http://127.0.0.1:" + std::to_string(port), 1, 1));
+  } catch (const std::exception&) {
+    // The fake has no /api/next: the run stops after the creation, which is what is checked.
+  }
+  fake.stop();
+  t.join();
+  ASSERT_EQ(creations.size(), 2u);
+  const std::string key = creations[0].value("idempotency_key", "");
+  EXPECT_EQ(key.size(), 32u);
+  EXPECT_EQ(key.find_first_not_of("0123456789abcdef"), std::string::npos) << key;
+  EXPECT_EQ(creations[1].value("idempotency_key", ""), key);
+}
+
 }  // namespace
 }  // namespace plavis::experiment
