@@ -36,7 +36,8 @@ struct ServerOptions {
   /// Larger bodies get 413, however they are framed (Content-Length or chunked), before they
   /// are read: an announced length at once, a chunked body as soon as it passes the limit.
   std::size_t max_body_bytes = 16 * 1024;
-  /// The request line and headers together (httplib's own limit is 8 KiB a line).
+  /// The request line and headers (httplib's own limit is 8 KiB a line, with no limit on their
+  /// number): a request may not be longer than max_head_bytes + 2 max_body_bytes + 4 KiB.
   std::size_t max_head_bytes = 64 * 1024;
   /// A request's line, headers and body must arrive within this time of its first byte (of
   /// the connection's acceptance for its first request), or the connection is closed: this

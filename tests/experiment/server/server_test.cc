@@ -613,6 +613,22 @@ TEST(ExperimentServerHardening, AnnouncedLengthOverTheLimitIs413AtOnce) {
     EXPECT_EQ(StatusOf(answer), status) << request << "\n" << answer;
     EXPECT_TRUE(BodyOf(answer).contains("error")) << answer;
   }
+  // "Expect: 100-continue" with a length over the limit: 413 instead of "100 Continue", so
+  // the client never sends the body.
+  RawConnection expecting(run.port());
+  expecting.Send(
+      "POST /api/responses HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\nExpect: "
+      "100-continue\r\n\r\n");
+  EXPECT_EQ(StatusOf(expecting.ReadUntilClosed()), 413);
+  // 200 headers of 1,000 bytes, each within httplib's 8 KiB a line, pass the request's budget
+  // (64 KiB of head + 2 x 16 KiB of body + 4 KiB = 100 KiB): the request is cut (400) instead
+  // of being read into memory line after line.
+  std::string many = "GET /api/config HTTP/1.1\r\nHost: x\r\n";
+  for (int k = 0; k < 200; ++k)
+    many += "X-" + std::to_string(k) + ": " + std::string(1000, 'h') + "\r\n";
+  RawConnection flood(run.port());
+  flood.Send(many + "\r\n");
+  EXPECT_EQ(StatusOf(flood.ReadUntilClosed()), 400);
   // A POST with no length at all has an empty body (and is not read until the client closes).
   RawConnection bare(run.port());
   const auto t1 = Clock::now();
