@@ -7,6 +7,8 @@
 
 #include "cli/command.h"
 #include "core/json.h"
+#include "core/text.h"
+#include "corpora/study/robustness.h"
 #include "corpora/study/tracking_study.h"
 
 namespace plavis::cli {
@@ -58,6 +60,92 @@ void RunStudy(const StudyArgs& args) {
   if (args.json) std::cout << study.dump(2) << "\n";
 }
 
+struct RobustnessArgs {
+  std::string out, model;
+  std::string looks = "beads";
+  std::string kinds = "tex_lin,tex_cst,la_lin,la_cst";
+  std::string sentences = "2";
+  std::string noise = "0,2,4,8,16", gains = "0.6,0.8,1,1.2,1.4", head = "0,1,2,4";
+  study::RobustnessOptions options;
+  bool json = false;
+};
+
+/// One line per look, factor and kind: the median error at each level.
+void PrintCurves(const core::Json& r) {
+  for (const auto& [look, l] : r["looks"].items()) {
+    for (const auto& [factor, f] : l["factors"].items()) {
+      for (const auto& [kind, c] : f["kinds"].items()) {
+        std::string line = look + " " + factor + " " + kind + ":";
+        for (std::size_t i = 0; i < f["levels"].size(); ++i) {
+          line += core::Format(" %g → %.2f mm", f["levels"][i].get<double>(),
+                               Number(c["median_mm"][i]));
+        }
+        std::fprintf(stderr, "%s\n", line.c_str());
+      }
+    }
+  }
+}
+
+void RunRobustnessCommand(RobustnessArgs& args) {
+  study::RobustnessOptions& o = args.options;
+  o.out = args.out;
+  o.model = args.model;
+  o.looks = study::ParseLooks(args.looks);
+  o.kinds = study::ParseKinds(args.kinds);
+  o.sentences = study::ParseSentenceCount(args.sentences);
+  o.noise_sigmas = study::ParseLevels(args.noise, "--noise-sigmas");
+  o.gains = study::ParseLevels(args.gains, "--gains");
+  o.head_motion_mm = study::ParseLevels(args.head, "--head-motion-mm");
+  const core::Json r = study::RunRobustness(o);
+  PrintCurves(r);
+  if (args.json) std::cout << r.dump(2) << "\n";
+}
+
+void AddRobustnessCommand(CLI::App& tracking) {
+  auto args = std::make_shared<RobustnessArgs>();
+  study::RobustnessOptions& o = args->options;
+  auto* r = tracking.add_subcommand(
+      "robustness",
+      "The tracker's error against camera noise, a global illumination change and head motion: "
+      "the same sentences tracked at a ladder of each, for each appearance model");
+  r->add_option("--model", args->model,
+                "Model folder with the appearance models of the looks and kinds (plavis "
+                "appearance build)")
+      ->required();
+  r->add_option("--out", args->out,
+                "Folder to write (robustness.json, robustness.tsv, index.html, figures/, takes/)")
+      ->required();
+  r->add_option("--looks", args->looks, "Comma-separated looks: beads, teleconference")
+      ->capture_default_str();
+  r->add_option("--kinds", args->kinds, "Comma-separated appearance models")->capture_default_str();
+  r->add_option("--sentences", args->sentences,
+                "The first N of the thesis's 77 sentences (1-77), or all")
+      ->capture_default_str();
+  r->add_option("--noise-sigmas", args->noise,
+                "Camera noise ladder: σ of the Gaussian noise per channel, grey levels (0-128; 0 "
+                "is always included)")
+      ->capture_default_str();
+  r->add_option("--gains", args->gains,
+                "Illumination ladder: gains applied to every channel (> 0, ≤ 10; 1 is always "
+                "included)")
+      ->capture_default_str();
+  r->add_option("--head-motion-mm", args->head,
+                "Head-motion ladder: σ of each head translation over a take, mm (0-20; 0 is "
+                "always included)")
+      ->capture_default_str();
+  r->add_option("--head-motion-deg-per-mm", o.head_motion_deg_per_mm,
+                "σ of each head rotation angle (°) per mm of --head-motion-mm")
+      ->capture_default_str();
+  r->add_option("--seed", o.seed, "Seed of the camera noise")->capture_default_str();
+  r->add_option("--threads", o.threads, "Worker threads")->capture_default_str();
+  r->add_flag("--quick", o.quick,
+              "1 sentence, the first look, each ladder reduced to its reference and its farthest "
+              "level (tests)");
+  r->add_flag("--json", args->json, "Print robustness.json on stdout");
+  r->add_flag("--quiet", o.quiet, "No progress on stderr");
+  r->callback([args] { RunRobustnessCommand(*args); });
+}
+
 }  // namespace
 
 void AddTrackingCommands(CLI::App& app) {
@@ -87,6 +175,7 @@ void AddTrackingCommands(CLI::App& app) {
   s->add_flag("--json", args->json, "Print study.json on stdout");
   s->add_flag("--quiet", args->quiet, "No progress on stderr");
   s->callback([args] { RunStudy(*args); });
+  AddRobustnessCommand(*tracking);
 }
 
 }  // namespace plavis::cli

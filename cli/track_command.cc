@@ -95,6 +95,19 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--fps", o.fps,
                 "Frame rate of a folder of images (default 50; a video has its own)");
+  t->add_option("--noise-sigma", o.perturbation.noise_sigma,
+                "Perturb every frame before analysis: Gaussian camera noise, σ in grey levels "
+                "per channel (0-128; robustness studies)")
+      ->capture_default_str();
+  t->add_option("--gain", o.perturbation.gain,
+                "Perturb every frame: multiply each channel by this gain (a global illumination "
+                "change; > 0, ≤ 10)")
+      ->capture_default_str();
+  t->add_option("--offset", o.perturbation.offset,
+                "Perturb every frame: add this many grey levels to each channel (-255-255)")
+      ->capture_default_str();
+  t->add_option("--seed", o.perturbation.seed, "Seed of the --noise-sigma noise (with the frame)")
+      ->capture_default_str();
   t->add_option("--out", args->out, "Trajectory TSV to write (docs/TRAJECTORIES.md)")->required();
   t->add_flag("--json", args->json,
               "Print frames, frames_per_second, evals_per_frame {mean, median, p95}, cost_median");

@@ -92,8 +92,9 @@ add_test(NAME browser_session
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(browser_session PROPERTIES TIMEOUT 600)
 
-# corpora/study (issue 10): the tracking study of thesis chapter 4; its end-to-end test runs
-# `plavis tracking study --quick` (about 2 minutes on 2 loaded cores).
+# corpora/study (issue 10): the tracking study of thesis chapter 4 and the robustness curves;
+# their end-to-end tests run `plavis tracking study --quick` (about 2 minutes on 2 loaded cores)
+# and `plavis tracking robustness --quick` (about 1.5 minutes with its material).
 file(GLOB PLAVIS_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
 if(TARGET plavis_corpora_study AND PLAVIS_STUDY_TESTS)
   plavis_add_test(NAME study_tests SOURCES ${PLAVIS_STUDY_TESTS}

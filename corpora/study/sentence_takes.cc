@@ -19,16 +19,14 @@
 namespace plavis::study {
 namespace fs = std::filesystem;
 
-namespace {
-
-/// The look's recordings: the virtual speaker filmed by that look's tracking camera, its ground
-/// truth inverted with the study's model (as `plavis speaker record --model MODEL`).
-std::unique_ptr<speaker::VirtualRecordings> MakeRecordings(const fs::path& model_dir,
-                                                           const std::string& look) {
+std::unique_ptr<speaker::VirtualRecordings> MakeLookRecordings(
+    const fs::path& model_dir, const std::string& look,
+    const speaker::HeadMotionOptions& head_motion) {
   auto model = std::make_shared<const tracker::ShapeModel>(tracker::LoadShapeModel(model_dir));
   tracker::FaceMesh mesh = tracker::LoadFaceMesh(model_dir, *model);
   speaker::RecordingOptions options;
   options.natural.look = speaker::ParseLook(look, "--looks");
+  options.head_motion = head_motion;
   return std::make_unique<speaker::VirtualRecordings>(
       std::make_shared<const speaker::VirtualSpeaker>(), std::move(model), std::move(mesh),
       options);
@@ -40,6 +38,8 @@ double ReadTakeStart(const fs::path& take_json) {
     throw core::InputError(take_json.string() + ": no number 't0_s'");
   return j["t0_s"].get<double>();
 }
+
+namespace {
 
 TrackRun Track(const SentenceStudyRequest& r, const SentenceRun& run,
                tracker::AppearanceKind kind) {
@@ -78,7 +78,7 @@ core::Json Evaluate(const SentenceStudyRequest& r, const SentenceRun& run) {
 
 std::vector<SentenceRun> RunSentences(const SentenceStudyRequest& r) {
   const std::unique_ptr<speaker::VirtualRecordings> source =
-      MakeRecordings(r.material.model, r.look);
+      MakeLookRecordings(r.material.model, r.look);
   std::vector<SentenceRun> runs(r.sentences.size());
   SharedProgress progress("sentences (" + r.look + ")",
                           static_cast<std::int64_t>(r.sentences.size() * (1 + r.kinds.size())),

@@ -9,10 +9,13 @@
 // model, the mesh) or locked (the speech cache).
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/json.h"
+#include "corpora/speaker/head_motion.h"
+#include "corpora/speaker/speaker_recordings.h"
 #include "corpora/study/study_material.h"
 
 namespace plavis::study {
@@ -50,6 +53,18 @@ struct SentenceStudyRequest {
   int threads = 2;
   bool quiet = false;
 };
+
+/// The look's recordings: the virtual speaker filmed by that look's tracking camera, its ground
+/// truth inverted with the model of `model_dir` (as `plavis speaker record --model MODEL --look
+/// L`), with `head_motion` over each take (none: the head rest). Throws core::InputError naming
+/// `look` when it is not a look, or what loading the model throws.
+std::unique_ptr<speaker::VirtualRecordings> MakeLookRecordings(
+    const std::filesystem::path& model_dir, const std::string& look,
+    const speaker::HeadMotionOptions& head_motion = {});
+
+/// t0_s of a take's take.json (its first frame on the speech clock). Throws core::InputError
+/// naming the file when it has none.
+double ReadTakeStart(const std::filesystem::path& take_json);
 
 /// Records, tracks and evaluates every sentence of the request into out/<NN>/ (the take's
 /// files, <kind>.tsv per kind, eval/evaluation.{json,html}). Progress on stderr unless quiet.

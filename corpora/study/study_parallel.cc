@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -30,6 +31,13 @@ void ParallelFor(int count, int threads, const std::function<void(int)>& body,
   for (int t = 0; t < std::min(threads, count); ++t) pool.emplace_back(work);
   for (auto& thread : pool) thread.join();
   if (first) std::rethrow_exception(first);
+}
+
+core::Json LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(in >> a >> b >> c)) return nullptr;
+  return {a, b, c};
 }
 
 SharedProgress::SharedProgress(std::string label, std::int64_t total, bool quiet)

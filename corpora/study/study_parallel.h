@@ -6,6 +6,7 @@
 #include <mutex>
 #include <string>
 
+#include "core/json.h"
 #include "core/progress.h"
 
 namespace plavis::study {
@@ -16,6 +17,10 @@ namespace plavis::study {
 /// failure no new item starts; the first exception is rethrown once every thread has joined.
 void ParallelFor(int count, int threads, const std::function<void(int)>& body,
                  const std::function<void()>& thread_exit = {});
+
+/// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
+/// figures of speed depend on what else the machine runs.
+core::Json LoadAverage();
 
 /// core::Progress updated from several threads (one update at a time).
 class SharedProgress {

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <thread>
 
 #include "core/atomic_output.h"
@@ -10,6 +9,7 @@
 #include "corpora/study/sentence_summary.h"
 #include "corpora/study/sentence_takes.h"
 #include "corpora/study/study_material.h"
+#include "corpora/study/study_parallel.h"
 #include "corpora/study/study_paths.h"
 #include "corpora/study/study_report.h"
 #include "corpora/study/thesis_comparison.h"
@@ -24,15 +24,6 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-/// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
-/// figures of speed depend on what else the machine runs.
-Json LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double a = 0, b = 0, c = 0;
-  if (!(in >> a >> b >> c)) return nullptr;
-  return {a, b, c};
 }
 
 Json SettingsJson(const StudyOptions& o) {

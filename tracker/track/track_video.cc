@@ -48,7 +48,7 @@ std::string TrackOptions::Check() const {
   if (fps && !(*fps > 0 && std::isfinite(*fps))) return "--fps: expected > 0";
   if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
     return "initial simplex steps: expected > 0";
-  return "";
+  return perturbation.Check();
 }
 
 namespace {
@@ -251,10 +251,12 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   core::Progress progress("track " + std::string(AppearanceKindName(options.kind)), total,
                           options.quiet);
   cv::Mat rgb, bgr;
+  FramePerturber perturber(options.perturbation);
   Eigen::VectorXd alpha = Eigen::VectorXd::Zero(k), previous_alpha = alpha;
   RigidMotion pose = models.start_pose, previous_pose = pose;
   int index = 0;
   while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(rgb)) {
+    perturber.Apply(index, rgb);
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     Eigen::VectorXd start_alpha = alpha;
     RigidMotion start_pose = pose;

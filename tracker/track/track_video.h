@@ -19,6 +19,7 @@
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
 #include "tracker/model/trajectory.h"
+#include "tracker/track/frame_perturbation.h"
 #include "tracker/track/nelder_mead.h"
 #include "tracker/track/penalty.h"
 
@@ -63,6 +64,9 @@ struct TrackOptions {
   double start_time_s = 0;
   /// The frame rate of a folder of images (a video has its own); unset: 50 Hz for a folder.
   std::optional<double> fps;
+  /// Applied to every decoded frame before it is analysed (robustness studies: camera noise,
+  /// a global illumination change); none by default.
+  FramePerturbation perturbation;
   bool quiet = false;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;

@@ -1,0 +1,57 @@
+#include "tracker/track/frame_perturbation.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace plavis::tracker {
+
+bool FramePerturbation::Active() const { return noise_sigma > 0 || gain != 1 || offset != 0; }
+
+std::string FramePerturbation::Check() const {
+  if (!std::isfinite(noise_sigma) || noise_sigma < 0 || noise_sigma > 128)
+    return core::Format("--noise-sigma: expected a σ from 0 to 128 grey levels, got %g",
+                        noise_sigma);
+  if (!std::isfinite(gain) || gain <= 0 || gain > 10)
+    return core::Format("--gain: expected a factor > 0 and ≤ 10, got %g", gain);
+  if (!std::isfinite(offset) || offset < -255 || offset > 255)
+    return core::Format("--offset: expected −255 … 255 grey levels, got %g", offset);
+  return "";
+}
+
+namespace {
+
+/// A 64-bit state for cv::RNG from the seed and the frame (splitmix64 of both): neighbouring
+/// frames and seeds give unrelated noise.
+std::uint64_t FrameState(std::uint64_t seed, int index) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(index) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return z != 0 ? z : 1;
+}
+
+}  // namespace
+
+FramePerturber::FramePerturber(const FramePerturbation& p) : p_(p) {
+  if (const std::string e = p.Check(); !e.empty()) throw core::InputError(e);
+}
+
+void FramePerturber::Apply(int index, cv::Mat& rgb) {
+  if (rgb.depth() != CV_8U)
+    throw core::InputError("frame perturbation: expected an 8-bit frame (CV_8UC3)");
+  if (!p_.Active()) return;
+  const int type = CV_MAKETYPE(CV_32F, rgb.channels());
+  rgb.convertTo(value_, type, p_.gain, p_.offset);
+  if (p_.noise_sigma > 0) {
+    // Drawn apart, then added: the noise does not depend on the frame's values.
+    noise_.create(rgb.size(), type);
+    cv::RNG rng(FrameState(p_.seed, index));
+    rng.fill(noise_, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(p_.noise_sigma));
+    value_ += noise_;
+  }
+  value_.convertTo(rgb, rgb.type());  // rounds to nearest and saturates to [0, 255]
+}
+
+}  // namespace plavis::tracker
