@@ -14,6 +14,7 @@ namespace {
 struct TrackArgs {
   std::string video, model, appearance = "tex_lin", calibration, out;
   std::string pose = "estimated", prediction = "previous", sampling;
+  std::string optimiser = "nelder-mead";
   tracker::TrackOptions options;
   bool json = false;
 };
@@ -23,14 +24,16 @@ void RunTrack(TrackArgs& args) {
   o.kind = tracker::ParseAppearanceKind(args.appearance, "--appearance");
   o.pose = tracker::ParsePoseMode(args.pose, "--pose");
   o.prediction = tracker::ParsePrediction(args.prediction, "--prediction");
+  o.method = tracker::ParseOptimiser(args.optimiser, "--optimiser");
   if (!args.sampling.empty())
     o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
   const tracker::TrackResult r = tracker::TrackVideo(args.video, args.model, args.calibration, o);
   tracker::WriteTrajectory(r.trajectory, args.out);
   std::fprintf(stderr,
-               "tracked %zu frames with %s in %.2f s (%.1f frames/s), %.0f evaluations per frame "
-               "(median; p95 %.0f), ε median %.4g, camera RMS %.2f px → %s\n",
-               r.trajectory.frames.size(), args.appearance.c_str(), r.seconds, r.frames_per_second,
+               "tracked %zu frames with %s (%s) in %.2f s (%.1f frames/s), %.0f evaluations per "
+               "frame (median; p95 %.0f), ε median %.4g, camera RMS %.2f px → %s\n",
+               r.trajectory.frames.size(), args.appearance.c_str(),
+               tracker::OptimiserName(r.optimiser), r.seconds, r.frames_per_second,
                r.evals_median, r.evals_p95, r.cost_median, r.calibration.rms_px, args.out.c_str());
   if (args.json) std::cout << tracker::TrackSummaryJson(r) << "\n";
 }
@@ -70,8 +73,11 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--texture-sampling", args->sampling,
                 "Texture models: nearest or bilinear (default: as the model was built)");
+  t->add_option("--optimiser", args->optimiser,
+                "nelder-mead (the thesis's, every model) or levenberg-marquardt (la_lin, la_cst)")
+      ->capture_default_str();
   t->add_option("--max-evals", o.optimiser.max_evaluations,
-                "Nelder-Mead: evaluations per frame at most (N)")
+                "Evaluations per frame at most (N), for either optimiser")
       ->capture_default_str();
   t->add_option("--delta-a", o.optimiser.delta_a, "Nelder-Mead stop: relative cost spread (δa)")
       ->capture_default_str();
@@ -84,6 +90,21 @@ void AddTrackCommand(CLI::App& app) {
   t->add_option("--step-mm", o.steps.translation_mm, "Initial simplex step of each translation")
       ->capture_default_str();
   t->add_option("--step-deg", o.steps.rotation_deg, "Initial simplex step of each rotation")
+      ->capture_default_str();
+  t->add_option("--lm-ftol", o.levenberg_marquardt.ftol,
+                "Levenberg-Marquardt stop: relative reduction of ε² per step (MINPACK's ftol)")
+      ->capture_default_str();
+  t->add_option("--lm-xtol", o.levenberg_marquardt.xtol,
+                "Levenberg-Marquardt stop: relative step size (MINPACK's xtol)")
+      ->capture_default_str();
+  t->add_option("--lm-step-alpha", o.difference_steps.alpha_sigma,
+                "Levenberg-Marquardt: finite-difference step of each α (σ)")
+      ->capture_default_str();
+  t->add_option("--lm-step-mm", o.difference_steps.translation_mm,
+                "Levenberg-Marquardt: finite-difference step of each translation")
+      ->capture_default_str();
+  t->add_option("--lm-step-deg", o.difference_steps.rotation_deg,
+                "Levenberg-Marquardt: finite-difference step of each rotation")
       ->capture_default_str();
   t->add_option("--lambda", o.penalty.lambda, "Penalty λ (eq. 3.10)")->capture_default_str();
   t->add_option("--gamma", o.penalty.gamma, "Penalty γ (eq. 3.10), in σ")->capture_default_str();

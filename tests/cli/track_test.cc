@@ -147,6 +147,29 @@ void LaLinTracksWithTheFixedPoseToo() {
     for (int c = 9; c < 15; ++c) EXPECT_EQ(rows[f][c], rows[1][c]) << "frame " << f;
 }
 
+void LaLinTracksWithLevenbergMarquardt() {
+  const std::string d = Dir().string();
+  const auto r = testing::RunPlavis(
+      "track '" + d + "/T/natural.mp4' --model '" + d + "/M' --appearance la_lin --calibration '" +
+      d + "/T/calibration' --start-time -0.25 --optimiser levenberg-marquardt --quiet --json "
+      "--out '" + d + "/T/la_lin_lm.tsv'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["optimiser"], "levenberg-marquardt");
+  const auto rms =
+      RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "T" / "la_lin_lm.tsv");
+  EXPECT_LT(Median(rms), 3.0) << "la_lin median 3D RMS, Levenberg-Marquardt";
+  // 13 parameters per frame: the start, a forward-difference Jacobian of 13, one step at least;
+  // the budget N = 1000 at most.
+  const auto rows = ReadTsv(Dir() / "T" / "la_lin_lm.tsv");
+  ASSERT_GT(rows.size(), 1u);
+  const int evals = static_cast<int>(rows[0].size()) - 1;
+  ASSERT_EQ(rows[0][evals], "evals");
+  for (std::size_t f = 1; f < rows.size(); ++f) {
+    EXPECT_GE(std::stoi(rows[f][evals]), 15) << "frame " << f;
+    EXPECT_LE(std::stoi(rows[f][evals]), 1000) << "frame " << f;
+  }
+}
+
 void BadInputIsAClearErrorAndWritesNothing() {
   const std::string d = Dir().string();
   const auto missing_kind = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
@@ -186,6 +209,21 @@ void BadInputIsAClearErrorAndWritesNothing() {
   const auto bad_option = Track("la_lin", " --pose loose");
   EXPECT_EQ(bad_option.exit_code, 2);
   EXPECT_NE(bad_option.err.find("--pose"), std::string::npos) << bad_option.err;
+  const struct {
+    std::string kind, extra, message;
+  } optimiser_cases[] = {
+      {"la_lin", " --optimiser simplex", "--optimiser: 'simplex'"},
+      {"tex_lin", " --optimiser levenberg-marquardt", "only for la_lin and la_cst"},
+      {"la_lin", " --optimiser levenberg-marquardt --lm-ftol -1", "--lm-ftol"},
+      {"la_lin", " --optimiser levenberg-marquardt --lm-step-mm 0", "--lm-step-mm"},
+  };
+  for (const auto& c : optimiser_cases) {
+    const auto bad = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
+                                        "/M' --appearance " + c.kind + " --calibration '" + d +
+                                        "/T/calibration' --out '" + d + "/x.tsv'" + c.extra);
+    EXPECT_EQ(bad.exit_code, 2) << c.extra;
+    EXPECT_NE(bad.err.find(c.message), std::string::npos) << c.extra << ": " << bad.err;
+  }
   EXPECT_FALSE(fs::exists(Dir() / "x.tsv"));
 }
 
@@ -197,6 +235,10 @@ TEST_F(TrackedTake, TracksATakeWithTexLinAndLaLinAndRefusesBadInput) {
   {
     SCOPED_TRACE("la_lin, fixed pose");
     LaLinTracksWithTheFixedPoseToo();
+  }
+  {
+    SCOPED_TRACE("la_lin, Levenberg-Marquardt");
+    LaLinTracksWithLevenbergMarquardt();
   }
   {
     SCOPED_TRACE("bad input");

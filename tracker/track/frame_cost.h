@@ -61,6 +61,14 @@ class LocalAppearanceCost {
 
   /// N_e = 8 l (constant: eq. 3.8).
   int residual_size() const { return static_cast<int>(observed_.size()); }
+
+  /// ε(p) as a least-squares residual, for Levenberg-Marquardt (levenberg_marquardt.h):
+  /// residual_count() = N_e + k values (k = the α count), r_i = e_i / N_e for i < N_e
+  /// (eq. 3.8), then r_{N_e+j} = sqrt(ρ(α_j) (2 D + K)) (eq. 3.10), with D = ‖e‖₂ / N_e and
+  /// K = K(α) = Σ ρ(α_j); so ‖r‖² = D² + K (2 D + K) = (D + K)² = ε(p)² exactly, and minimising
+  /// ½‖r‖² is minimising ε (ε ≥ 0). Every entry +∞ where ε is +∞ (frame_residuals.cc).
+  void Residuals(const double* p, double* r);
+  int residual_count() const { return residual_size() + layout_.alpha_count; }
   /// Points sampled outside the filtered planes (clamped) at the last evaluation.
   int clamped() const { return clamped_; }
 

@@ -17,6 +17,7 @@
 #include "tracker/appearance/tsv_table.h"
 #include "tracker/track/frame_cost.h"
 #include "tracker/track/frame_source.h"
+#include "tracker/track/local_least_squares.h"
 
 namespace plavis::tracker {
 namespace fs = std::filesystem;
@@ -39,6 +40,16 @@ Prediction ParsePrediction(const std::string& name, const std::string& what) {
   throw core::InputError(what + ": '" + name + "', expected previous or velocity");
 }
 
+const char* OptimiserName(Optimiser optimiser) {
+  return optimiser == Optimiser::kLevenbergMarquardt ? "levenberg-marquardt" : "nelder-mead";
+}
+
+Optimiser ParseOptimiser(const std::string& name, const std::string& what) {
+  if (name == "nelder-mead") return Optimiser::kNelderMead;
+  if (name == "levenberg-marquardt") return Optimiser::kLevenbergMarquardt;
+  throw core::InputError(what + ": '" + name + "', expected nelder-mead or levenberg-marquardt");
+}
+
 std::string TrackOptions::Check() const {
   if (look != "beads" && look != "teleconference")
     return "--look: '" + look + "', expected beads or teleconference";
@@ -48,6 +59,18 @@ std::string TrackOptions::Check() const {
   if (fps && !(*fps > 0 && std::isfinite(*fps))) return "--fps: expected > 0";
   if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
     return "initial simplex steps: expected > 0";
+  if (!OptimiserApplies(method, kind)) {
+    return std::string("--optimiser levenberg-marquardt: only for la_lin and la_cst, not ") +
+           AppearanceKindName(kind) +
+           " (a texture residual's size changes with the visible support S(p): docs/TRACKING.md)";
+  }
+  const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!finite_positive(difference_steps.alpha_sigma)) return "--lm-step-alpha: expected > 0 σ";
+  if (!finite_positive(difference_steps.translation_mm)) return "--lm-step-mm: expected > 0 mm";
+  if (!finite_positive(difference_steps.rotation_deg)) return "--lm-step-deg: expected > 0°";
+  const auto tolerance = [](double v) { return std::isfinite(v) && v >= 0; };
+  if (!tolerance(levenberg_marquardt.ftol)) return "--lm-ftol: expected a finite value ≥ 0";
+  if (!tolerance(levenberg_marquardt.xtol)) return "--lm-xtol: expected a finite value ≥ 0";
   return "";
 }
 
@@ -167,6 +190,12 @@ class FrameFitter {
                                                      options.penalty);
       filter_options_ = models.local->filter;
       filter_ = std::make_unique<LocalFilter>(filter_options_);
+      if (options.method == Optimiser::kLevenbergMarquardt) {
+        MinpackLmOptions lm = options.levenberg_marquardt;
+        lm.max_evaluations = options.optimiser.max_evaluations;  // one budget N for both
+        lm.difference_steps = options.difference_steps.Steps(layout_.alpha_count, with_pose);
+        lm_ = std::make_unique<MinpackLm>(layout_.size(), local_->residual_count(), lm);
+      }
     }
   }
 
@@ -184,6 +213,7 @@ class FrameFitter {
     filter_->FilterFrame(bgr, roi, &planes_);
     local_->SetFrame(&planes_);
     local_->SetFixedPose(pose);
+    if (lm_) return FitLocalLeastSquares(*lm_, *local_, layout_.Pack(alpha, pose));
     return solver_->Minimize(*local_, layout_.Pack(alpha, pose));
   }
 
@@ -197,6 +227,7 @@ class FrameFitter {
   std::unique_ptr<NelderMead> solver_;
   std::unique_ptr<TextureCost> texture_;
   std::unique_ptr<LocalAppearanceCost> local_;
+  std::unique_ptr<MinpackLm> lm_;  // set for --optimiser levenberg-marquardt
   LocalFilterOptions filter_options_;
   std::unique_ptr<LocalFilter> filter_;
   DescriptorPlanes planes_;
@@ -246,6 +277,7 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   if (options.pose == PoseMode::kFixed) alpha_fitter.emplace(models, P, options, false);
   const int k = first_fitter.layout().alpha_count;
   result.trajectory.parameters = models.shape.parameter_names();
+  result.optimiser = options.method;
 
   // 3. Frame by frame, warm-started (SPEC.md §3).
   core::Progress progress("track " + std::string(AppearanceKindName(options.kind)), total,
@@ -297,6 +329,7 @@ std::string TrackSummaryJson(const TrackResult& r) {
   j["cost_median"] = r.cost_median;
   j["frames_at_budget"] = r.frames_at_budget;
   j["calibration_rms_px"] = r.calibration.rms_px;
+  j["optimiser"] = OptimiserName(r.optimiser);
   return j.dump(2);
 }
 

@@ -19,6 +19,7 @@
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
 #include "tracker/model/trajectory.h"
+#include "tracker/track/minpack_lm.h"
 #include "tracker/track/nelder_mead.h"
 #include "tracker/track/penalty.h"
 
@@ -40,12 +41,33 @@ enum class Prediction {
 const char* PredictionName(Prediction prediction);
 Prediction ParsePrediction(const std::string& name, const std::string& what);
 
+/// The optimiser of each frame's search (docs/TRACKING.md, "The optimiser study").
+enum class Optimiser {
+  kNelderMead,          ///< Lagarias et al. on ε (thesis 3.4.1): every appearance model
+  kLevenbergMarquardt,  ///< MINPACK's on the residual vector (ε²): la_lin and la_cst only
+};
+/// "nelder-mead" / "levenberg-marquardt"; ParseOptimiser throws InputError naming `what`.
+const char* OptimiserName(Optimiser optimiser);
+Optimiser ParseOptimiser(const std::string& name, const std::string& what);
+/// Whether `optimiser` can fit `kind`: Nelder-Mead every kind, Levenberg-Marquardt the local
+/// appearance models (their residual has the constant size N_e = 8 l; a texture residual's
+/// size changes with the visible support S(p)).
+inline bool OptimiserApplies(Optimiser optimiser, AppearanceKind kind) {
+  return optimiser == Optimiser::kNelderMead || !IsTextureKind(kind);
+}
+
 struct TrackOptions {
   AppearanceKind kind = AppearanceKind::kTexLin;
   std::string look = "beads";
   PoseMode pose = PoseMode::kEstimated;
   Prediction prediction = Prediction::kPrevious;
+  /// Nelder-Mead, the default: it wins the optimiser study on accuracy (docs/TRACKING.md).
+  Optimiser method = Optimiser::kNelderMead;
   NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
+  /// Levenberg-Marquardt's tolerances; its budget is optimiser.max_evaluations (one N for
+  /// both methods), its difference steps `difference_steps`.
+  MinpackLmOptions levenberg_marquardt;
+  TrackingDifferenceSteps difference_steps;
   TrackingSimplexSteps steps;   ///< the initial simplex around each start
   PenaltyOptions penalty;       ///< λ, γ of eq. 3.10
   /// Texture models: how the analysed image is sampled; unset = as the model was built.
@@ -78,6 +100,7 @@ struct TrackResult {
   double evals_mean = 0, evals_median = 0, evals_p95 = 0;
   double cost_median = 0;
   int frames_at_budget = 0;  ///< frames whose search stopped at max_evaluations
+  Optimiser optimiser = Optimiser::kNelderMead;  ///< the method used
 };
 
 /// Tracks `video` (any video OpenCV reads, or a folder of numbered images) with the shape
@@ -89,7 +112,8 @@ TrackResult TrackVideo(const std::filesystem::path& video, const std::filesystem
                        const std::filesystem::path& calibration_dir, const TrackOptions& options);
 
 /// TrackResult as the JSON `plavis track --json` prints: frames, frames_per_second,
-/// evals_per_frame {mean, median, p95}, cost_median, frames_at_budget, calibration_rms_px.
+/// evals_per_frame {mean, median, p95}, cost_median, frames_at_budget, calibration_rms_px,
+/// optimiser.
 std::string TrackSummaryJson(const TrackResult& result);
 
 }  // namespace plavis::tracker
