@@ -7,6 +7,7 @@
 
 #include "cli/command.h"
 #include "core/json.h"
+#include "corpora/study/optimiser_study.h"
 #include "corpora/study/tracking_study.h"
 
 namespace plavis::cli {
@@ -58,6 +59,62 @@ void RunStudy(const StudyArgs& args) {
   if (args.json) std::cout << study.dump(2) << "\n";
 }
 
+struct OptimiserArgs {
+  std::string out, model, session;
+  std::string looks = "beads,teleconference";
+  std::string kinds = "la_lin,la_cst";
+  std::string sentences = "10";
+  int threads = 2;
+  bool quick = false;
+  bool json = false;
+  bool quiet = false;
+};
+
+/// The study's table (optimisers.tsv) and verdict on stderr.
+void RunOptimisers(const OptimiserArgs& args) {
+  study::OptimiserStudyOptions o;
+  o.out = args.out;
+  o.model = args.model;
+  o.session = args.session;
+  o.looks = study::ParseLooks(args.looks);
+  o.kinds = study::ParseKinds(args.kinds);
+  o.sentences = study::ParseSentenceCount(args.sentences);
+  o.threads = args.threads;
+  o.quick = args.quick;
+  o.quiet = args.quiet;
+  const core::Json study = study::RunOptimiserStudy(o);
+  std::fputs(study::OptimiserTable(study["comparison"]).c_str(), stderr);
+  const core::Json& v = study["comparison"]["verdict"];
+  std::fprintf(stderr, "winner: %s (default %s%s)\n", v["winner"].get<std::string>().c_str(),
+               v["default"].get<std::string>().c_str(),
+               v["default_kept"].get<bool>() ? ", kept" : ", NOT the winner");
+  if (args.json) std::cout << study.dump(2) << "\n";
+}
+
+void AddOptimisersCommand(CLI::App* tracking) {
+  auto args = std::make_shared<OptimiserArgs>();
+  auto* s = tracking->add_subcommand(
+      "optimisers",
+      "The optimiser study: the tracking study's held-out visemes and sentences tracked with "
+      "Nelder-Mead and Levenberg-Marquardt, compared in evaluations, time and accuracy");
+  s->add_option("--out", args->out, "Study folder to write (optimisers.json, .tsv, .svg, ...)")
+      ->required();
+  s->add_option("--model", args->model, "Model folder; with --session (default: film and build)");
+  s->add_option("--session", args->session, "Session folder the model was built from");
+  s->add_option("--looks", args->looks, "Comma-separated looks: beads, teleconference")
+      ->capture_default_str();
+  s->add_option("--kinds", args->kinds,
+                "Comma-separated appearance models (texture models: Nelder-Mead only)")
+      ->capture_default_str();
+  s->add_option("--sentences", args->sentences, "The first N of the 77 sentences, or all")
+      ->capture_default_str();
+  s->add_option("--threads", args->threads, "Worker threads")->capture_default_str();
+  s->add_flag("--quick", args->quick, "2 sentences, the first look only (tests)");
+  s->add_flag("--json", args->json, "Print optimisers.json on stdout");
+  s->add_flag("--quiet", args->quiet, "No progress on stderr");
+  s->callback([args] { RunOptimisers(*args); });
+}
+
 }  // namespace
 
 void AddTrackingCommands(CLI::App& app) {
@@ -87,6 +144,7 @@ void AddTrackingCommands(CLI::App& app) {
   s->add_flag("--json", args->json, "Print study.json on stdout");
   s->add_flag("--quiet", args->quiet, "No progress on stderr");
   s->callback([args] { RunStudy(*args); });
+  AddOptimisersCommand(tracking);
 }
 
 }  // namespace plavis::cli

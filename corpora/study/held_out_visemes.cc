@@ -11,6 +11,7 @@
 #include "corpora/study/image_fitter.h"
 #include "corpora/study/study_parallel.h"
 #include "corpora/study/study_paths.h"
+#include "corpora/study/track_variant.h"
 #include "tracker/appearance/tsv_table.h"
 #include "tracker/build/calibration.h"
 #include "tracker/eval/evaluate_files.h"
@@ -37,7 +38,7 @@ struct VisemeFit {
   double cost = 0;
   int evaluations = 0;
 };
-using FitTable = std::vector<std::vector<VisemeFit>>;  // [kind][viseme]
+using FitTable = std::vector<std::vector<VisemeFit>>;  // [variant][viseme]
 
 cv::Mat ReadBgr(const fs::path& image) {
   cv::Mat bgr = cv::imread(image.string(), cv::IMREAD_COLOR);
@@ -48,9 +49,12 @@ cv::Mat ReadBgr(const fs::path& image) {
 FitTable FitKnownPose(const VisemeStudyRequest& r, const tracker::ShapeModel& shape,
                       const tracker::Matrix34& P, const std::vector<HeldOutViseme>& visemes,
                       SharedProgress& progress) {
-  FitTable fits(r.kinds.size(), std::vector<VisemeFit>(visemes.size()));
-  ParallelFor(static_cast<int>(r.kinds.size()), r.threads, [&](int k) {
-    KnownPoseFitter fitter(shape, r.material.model, r.look, r.kinds[k], P);
+  const std::vector<TrackVariant> variants = TrackVariants(r.kinds, r.optimisers);
+  FitTable fits(variants.size(), std::vector<VisemeFit>(visemes.size()));
+  ParallelFor(static_cast<int>(variants.size()), r.threads, [&](int k) {
+    ImageFitOptions options;
+    options.method = variants[k].optimiser;
+    KnownPoseFitter fitter(shape, r.material.model, r.look, variants[k].kind, P, options);
     for (std::size_t v = 0; v < visemes.size(); ++v) {
       const tracker::NelderMeadResult fit = fitter.Fit(ReadBgr(visemes[v].image), visemes[v].pose);
       fits[k][v] = {fit.x, visemes[v].pose, fit.f, fit.evaluations};
@@ -70,10 +74,12 @@ FitTable FitEstimatedPose(const VisemeStudyRequest& r, const std::vector<HeldOut
     fs::create_directories(folders.back());
     fs::copy_file(visemes[v].image, folders.back() / visemes[v].image.filename());
   }
-  FitTable fits(r.kinds.size(), std::vector<VisemeFit>(visemes.size()));
-  ParallelFor(static_cast<int>(r.kinds.size()), r.threads, [&](int k) {
+  const std::vector<TrackVariant> variants = TrackVariants(r.kinds, r.optimisers);
+  FitTable fits(variants.size(), std::vector<VisemeFit>(visemes.size()));
+  ParallelFor(static_cast<int>(variants.size()), r.threads, [&](int k) {
     tracker::TrackOptions o;
-    o.kind = r.kinds[k];
+    o.kind = variants[k].kind;
+    o.method = variants[k].optimiser;
     o.look = r.look;
     o.quiet = true;
     for (std::size_t v = 0; v < visemes.size(); ++v) {
@@ -112,8 +118,9 @@ Json EvaluateProtocol(const VisemeStudyRequest& r, const std::vector<std::string
   e.truth = truth;
   e.model = r.material.model;
   e.out = dir / "eval";
-  for (std::size_t k = 0; k < r.kinds.size(); ++k) {
-    const std::string name = tracker::AppearanceKindName(r.kinds[k]);
+  const std::vector<TrackVariant> variants = TrackVariants(r.kinds, r.optimisers);
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const std::string& name = variants[k].name;
     tracker::WriteTrajectory(AsTrajectory(parameters, fits[k]), dir / (name + ".tsv"));
     e.tracks.emplace_back(name, dir / (name + ".tsv"));
   }
@@ -217,13 +224,14 @@ Json StudyHeldOutVisemes(const VisemeStudyRequest& r) {
     truth_rows.push_back({v.alpha, v.pose, v.rms_mm, 0});
     names.push_back(v.name);
   }
-  for (const AppearanceKind k : r.kinds) kinds.push_back(tracker::AppearanceKindName(k));
+  const std::vector<TrackVariant> variants = TrackVariants(r.kinds, r.optimisers);
+  kinds = VariantNames(variants);  // the tracks' names
   fs::create_directories(r.out);
   tracker::WriteTrajectory(AsTrajectory(parameters, truth_rows), r.out / "truth.tsv");
 
   // 2. Both protocols, every kind.
   SharedProgress progress("held-out visemes (" + r.look + ")",
-                          static_cast<std::int64_t>(2 * r.kinds.size() * visemes.size()), r.quiet);
+                          static_cast<std::int64_t>(2 * variants.size() * visemes.size()), r.quiet);
   const FitTable known = FitKnownPose(r, shape, camera.P, visemes, progress);
   const FitTable estimated = FitEstimatedPose(r, visemes, calibration, progress);
   progress.Finish();

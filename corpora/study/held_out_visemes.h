@@ -20,6 +20,7 @@
 #include "core/json.h"
 #include "corpora/study/study_material.h"
 #include "tracker/model/camera.h"
+#include "tracker/track/track_video.h"
 
 namespace plavis::study {
 
@@ -48,9 +49,12 @@ struct VisemeStudyRequest {
   std::filesystem::path root;  ///< the study folder (paths in the JSON are relative to it)
   int threads = 2;
   bool quiet = false;
+  /// The optimisers each kind fits with (track_variant.h: named by the kind alone with the
+  /// default {nelder-mead}, else "<kind>-<optimiser>").
+  std::vector<tracker::Optimiser> optimisers = {tracker::Optimiser::kNelderMead};
 };
 
-/// Fits every held-out viseme with every kind under both protocols and writes, under
+/// Fits every held-out viseme with every kind (and optimiser) under both protocols and writes, under
 /// request.out: truth.tsv (the held-out visemes as a trajectory, row k at k / 50 s, cost =
 /// rms_mm), known_pose/<kind>.tsv and estimated_pose/<kind>.tsv (the fits, same rows), and
 /// known_pose/eval/, estimated_pose/eval/ (evaluation.{json,html} of tracker/eval). Returns the

@@ -3,7 +3,7 @@
 // précisément déterminés durant la construction du modèle de forme; l'estimation n'a porté que
 // sur les seuls paramètres articulatoires; la posture neutre est utilisée comme posture de
 // départ de l'algorithme"): α minimising ε (eq. 3.9) of one appearance model by Nelder-Mead
-// (section 3.4.1), from α = 0, the pose held. The cost, the penalty and the optimiser are
+// (section 3.4.1) or Levenberg-Marquardt (the optimiser study), from α = 0, the pose held. The cost, the penalty and the optimiser are
 // tracker/track's, with the options `plavis track` uses by default.
 
 #include <filesystem>
@@ -18,12 +18,19 @@
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
 #include "tracker/track/frame_cost.h"
+#include "tracker/track/minpack_lm.h"
 #include "tracker/track/nelder_mead.h"
+#include "tracker/track/track_video.h"
 #include "tracker/track/penalty.h"
 
 namespace plavis::study {
 
 struct ImageFitOptions {
+  /// Nelder-Mead (the thesis's) or Levenberg-Marquardt (local appearance models only), with
+  /// `plavis track`'s defaults: the same budget N (optimiser.max_evaluations) for both.
+  tracker::Optimiser method = tracker::Optimiser::kNelderMead;
+  tracker::MinpackLmOptions levenberg_marquardt;
+  tracker::TrackingDifferenceSteps difference_steps;
   tracker::NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
   tracker::TrackingSimplexSteps steps;   ///< the initial simplex (0.5 σ per α)
   tracker::PenaltyOptions penalty;       ///< λ = 1/5, γ = 3 (eq. 3.10)
@@ -34,7 +41,8 @@ struct ImageFitOptions {
 class KnownPoseFitter {
  public:
   /// Loads MODEL/appearance/<look>/<kind> for `shape`; `P` is the analysed camera (world →
-  /// pixels). Throws core::InputError naming the folder when the model is missing.
+  /// pixels). Throws core::InputError naming the folder when the model is missing, or
+  /// naming --optimiser when Levenberg-Marquardt is asked for a texture model.
   KnownPoseFitter(const tracker::ShapeModel& shape, const std::filesystem::path& model_dir,
                   const std::string& look, tracker::AppearanceKind kind, const tracker::Matrix34& P,
                   const ImageFitOptions& options = {});
@@ -55,6 +63,7 @@ class KnownPoseFitter {
   std::optional<tracker::LocalAppearanceModel> local_model_;
   std::unique_ptr<tracker::TextureCost> texture_;
   std::unique_ptr<tracker::LocalAppearanceCost> local_;
+  std::unique_ptr<tracker::MinpackLm> lm_;  // for Optimiser::kLevenbergMarquardt
   std::unique_ptr<tracker::LocalFilter> filter_;
   tracker::DescriptorPlanes planes_;
 };

@@ -11,6 +11,7 @@
 #include "corpora/speaker/tracking_camera.h"
 #include "corpora/study/study_parallel.h"
 #include "corpora/study/study_paths.h"
+#include "corpora/study/track_variant.h"
 #include "tracker/eval/evaluate_files.h"
 #include "tracker/eval/evaluation_report.h"
 #include "tracker/model/face_mesh.h"
@@ -41,16 +42,16 @@ double ReadTakeStart(const fs::path& take_json) {
   return j["t0_s"].get<double>();
 }
 
-TrackRun Track(const SentenceStudyRequest& r, const SentenceRun& run,
-               tracker::AppearanceKind kind) {
+TrackRun Track(const SentenceStudyRequest& r, const SentenceRun& run, const TrackVariant& variant) {
   tracker::TrackOptions o;
-  o.kind = kind;
+  o.kind = variant.kind;
+  o.method = variant.optimiser;
   o.look = r.look;
   o.start_time_s = run.t0_s;
   o.quiet = true;
   const tracker::TrackResult t = tracker::TrackVideo(run.folder / "natural.mp4", r.material.model,
                                                      run.folder / "calibration", o);
-  const std::string name = tracker::AppearanceKindName(kind);
+  const std::string& name = variant.name;
   tracker::WriteTrajectory(t.trajectory, run.folder / (name + ".tsv"));
   return {name,
           static_cast<int>(t.trajectory.frames.size()),
@@ -80,8 +81,9 @@ std::vector<SentenceRun> RunSentences(const SentenceStudyRequest& r) {
   const std::unique_ptr<speaker::VirtualRecordings> source =
       MakeRecordings(r.material.model, r.look);
   std::vector<SentenceRun> runs(r.sentences.size());
+  const std::vector<TrackVariant> variants = TrackVariants(r.kinds, r.optimisers);
   SharedProgress progress("sentences (" + r.look + ")",
-                          static_cast<std::int64_t>(r.sentences.size() * (1 + r.kinds.size())),
+                          static_cast<std::int64_t>(r.sentences.size() * (1 + variants.size())),
                           r.quiet);
   fs::create_directories(r.out);
   ParallelFor(
@@ -100,8 +102,8 @@ std::vector<SentenceRun> RunSentences(const SentenceStudyRequest& r) {
         run.record_seconds = s.seconds;
         run.t0_s = ReadTakeStart(run.folder / "take.json");
         progress.Step();
-        for (const tracker::AppearanceKind kind : r.kinds) {
-          run.tracks.push_back(Track(r, run, kind));
+        for (const TrackVariant& variant : variants) {
+          run.tracks.push_back(Track(r, run, variant));
           progress.Step();
         }
         run.evaluation = Evaluate(r, run);

@@ -14,12 +14,13 @@
 
 #include "core/json.h"
 #include "corpora/study/study_material.h"
+#include "tracker/track/track_video.h"
 
 namespace plavis::study {
 
 /// One tracking run of one take.
 struct TrackRun {
-  std::string kind;
+  std::string kind;  ///< the track's name (TrackVariant::name): the kind, or kind-optimiser
   int frames = 0;
   double seconds = 0;  ///< end to end (decoding, filtering, fitting), TrackResult::seconds
   std::vector<int> evaluations;  ///< per frame
@@ -36,7 +37,7 @@ struct SentenceRun {
   double duration_s = 0;         ///< of the speech
   double t0_s = 0;               ///< the take's first frame on the speech clock (take.json)
   double record_seconds = 0;     ///< WriteTake's wall time
-  std::vector<TrackRun> tracks;  ///< in the request's kinds' order
+  std::vector<TrackRun> tracks;  ///< in the order of TrackVariants(kinds, optimisers)
   core::Json evaluation;         ///< evaluation.json (paths relative to the study folder)
 };
 
@@ -49,10 +50,14 @@ struct SentenceStudyRequest {
   std::filesystem::path root;  ///< the study folder
   int threads = 2;
   bool quiet = false;
+  /// The optimisers each kind is tracked with (track_variant.h: the tracks are named by the
+  /// kind alone with the default {nelder-mead}, else "<kind>-<optimiser>").
+  std::vector<tracker::Optimiser> optimisers = {tracker::Optimiser::kNelderMead};
 };
 
 /// Records, tracks and evaluates every sentence of the request into out/<NN>/ (the take's
-/// files, <kind>.tsv per kind, eval/evaluation.{json,html}). Progress on stderr unless quiet.
+/// files, <track>.tsv per kind and optimiser, eval/evaluation.{json,html}). Progress on stderr
+/// unless quiet.
 /// Throws what the recording, the tracker or the evaluation throws (the first failure).
 std::vector<SentenceRun> RunSentences(const SentenceStudyRequest& request);
 

@@ -26,15 +26,6 @@ double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-/// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
-/// figures of speed depend on what else the machine runs.
-Json LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double a = 0, b = 0, c = 0;
-  if (!(in >> a >> b >> c)) return nullptr;
-  return {a, b, c};
-}
-
 Json SettingsJson(const StudyOptions& o) {
   Json kinds = Json::array();
   for (const auto k : o.kinds) kinds.push_back(tracker::AppearanceKindName(k));
@@ -46,6 +37,13 @@ Json SettingsJson(const StudyOptions& o) {
 }
 
 }  // namespace
+
+Json LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(in >> a >> b >> c)) return nullptr;
+  return {a, b, c};
+}
 
 Json RunTrackingStudy(const StudyOptions& options) {
   const StudyOptions o = options.Effective();
