@@ -33,8 +33,8 @@ void RunTrack(TrackArgs& args) {
                "tracked %zu frames with %s (%s) in %.2f s (%.1f frames/s), %.0f evaluations per "
                "frame (median; p95 %.0f), ε median %.4g, camera RMS %.2f px → %s\n",
                r.trajectory.frames.size(), args.appearance.c_str(),
-               tracker::OptimiserName(r.optimiser), r.seconds, r.frames_per_second,
-               r.evals_median, r.evals_p95, r.cost_median, r.calibration.rms_px, args.out.c_str());
+               tracker::OptimiserName(r.optimiser), r.seconds, r.frames_per_second, r.evals_median,
+               r.evals_p95, r.cost_median, r.calibration.rms_px, args.out.c_str());
   if (args.json) std::cout << tracker::TrackSummaryJson(r) << "\n";
 }
 

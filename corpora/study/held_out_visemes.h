@@ -54,8 +54,8 @@ struct VisemeStudyRequest {
   std::vector<tracker::Optimiser> optimisers = {tracker::Optimiser::kNelderMead};
 };
 
-/// Fits every held-out viseme with every kind (and optimiser) under both protocols and writes, under
-/// request.out: truth.tsv (the held-out visemes as a trajectory, row k at k / 50 s, cost =
+/// Fits every held-out viseme with every kind (and optimiser) under both protocols and writes,
+/// under request.out: truth.tsv (the held-out visemes as a trajectory, row k at k / 50 s, cost =
 /// rms_mm), known_pose/<kind>.tsv and estimated_pose/<kind>.tsv (the fits, same rows), and
 /// known_pose/eval/, estimated_pose/eval/ (evaluation.{json,html} of tracker/eval). Returns the
 /// look's summary (docs/TRACKING-STUDY.md, study.json "visemes").

@@ -3,8 +3,9 @@
 // précisément déterminés durant la construction du modèle de forme; l'estimation n'a porté que
 // sur les seuls paramètres articulatoires; la posture neutre est utilisée comme posture de
 // départ de l'algorithme"): α minimising ε (eq. 3.9) of one appearance model by Nelder-Mead
-// (section 3.4.1) or Levenberg-Marquardt (the optimiser study), from α = 0, the pose held. The cost, the penalty and the optimiser are
-// tracker/track's, with the options `plavis track` uses by default.
+// (section 3.4.1) or Levenberg-Marquardt (the optimiser study), from α = 0, the pose held. The
+// cost, the penalty and the optimiser are tracker/track's, with the options `plavis track` uses by
+// default.
 
 #include <filesystem>
 #include <memory>
@@ -20,8 +21,8 @@
 #include "tracker/track/frame_cost.h"
 #include "tracker/track/minpack_lm.h"
 #include "tracker/track/nelder_mead.h"
-#include "tracker/track/track_video.h"
 #include "tracker/track/penalty.h"
+#include "tracker/track/track_video.h"
 
 namespace plavis::study {
 

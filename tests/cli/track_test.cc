@@ -151,8 +151,10 @@ void LaLinTracksWithLevenbergMarquardt() {
   const std::string d = Dir().string();
   const auto r = testing::RunPlavis(
       "track '" + d + "/T/natural.mp4' --model '" + d + "/M' --appearance la_lin --calibration '" +
-      d + "/T/calibration' --start-time -0.25 --optimiser levenberg-marquardt --quiet --json "
-      "--out '" + d + "/T/la_lin_lm.tsv'");
+      d +
+      "/T/calibration' --start-time -0.25 --optimiser levenberg-marquardt --quiet --json "
+      "--out '" +
+      d + "/T/la_lin_lm.tsv'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(json::parse(r.out)["optimiser"], "levenberg-marquardt");
   const auto rms =

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "tracker/track/frame_cost.h"
-#include "tracker/track/minpack_lm.h"
 #include "tracker/track/local_least_squares.h"
+#include "tracker/track/minpack_lm.h"
 
 namespace plavis::tracker {
 namespace {

@@ -14,7 +14,7 @@ NelderMeadResult FitLocalLeastSquares(MinpackLm& solver, LocalAppearanceCost& co
   fit.evaluations = lm.evaluations;
   fit.iterations = lm.iterations;
   fit.stop = lm.stop == MinpackLmStop::kMaxEvaluations ? NelderMeadStop::kMaxEvaluations
-                                                                : NelderMeadStop::kConverged;
+                                                       : NelderMeadStop::kConverged;
   return fit;
 }
 

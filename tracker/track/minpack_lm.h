@@ -4,8 +4,9 @@
 // LevenbergMarquardt: Moré's trust-region variant, QR with column pivoting, the scaling D from
 // the Jacobian's column norms), the Jacobian by forward differences with one absolute step per
 // coordinate. Named MinpackLm apart from tracker/build's own small Levenberg-Marquardt
-// (calibration, rigid fits): the study compares Nelder-Mead with a reference implementation. The thesis mentions it (section 3.4, footnote 29: the least-squares form
-// ‖r(p)‖²₂) and kept Nelder-Mead; docs/TRACKING.md ("The optimiser study") compares the two.
+// (calibration, rigid fits): the study compares Nelder-Mead with a reference implementation. The
+// thesis mentions it (section 3.4, footnote 29: the least-squares form ‖r(p)‖²₂) and kept
+// Nelder-Mead; docs/TRACKING.md ("The optimiser study") compares the two.
 //
 // Evaluations are counted as Nelder-Mead's: one residual vector = one, and the finite-
 // difference Jacobian spends n of them (n = the dimension). The budget is never exceeded: a

@@ -1,10 +1,11 @@
 #pragma once
 // Tracking a video frame by frame (thesis chapter 3): for each frame, the control vector
-// p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1), the first frame
-// from the neutral posture (α = 0), every next frame warm-started from the previous estimate
-// (SPEC.md §3). The camera is calibrated by DLT on the take's images of the calibration object
-// (never a true camera); the start pose is the pose of the appearance model's reference image.
-// Output: a parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the
+// p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1; or, for the local
+// appearance models, Levenberg-Marquardt on the residual vector: TrackOptions::method), the
+// first frame from the neutral posture (α = 0), every next frame warm-started from the previous
+// estimate (SPEC.md §3). The camera is calibrated by DLT on the take's images of the calibration
+// object (never a true camera); the start pose is the pose of the appearance model's reference
+// image. Output: a parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the
 // evaluations spent.
 
 #include <filesystem>
@@ -61,15 +62,16 @@ struct TrackOptions {
   std::string look = "beads";
   PoseMode pose = PoseMode::kEstimated;
   Prediction prediction = Prediction::kPrevious;
-  /// Nelder-Mead, the default: it wins the optimiser study on accuracy (docs/TRACKING.md).
+  /// Nelder-Mead, the default: it wins the optimiser study on accuracy (docs/TRACKING.md, "The
+  /// optimiser study": Levenberg-Marquardt loses first frames far from the start).
   Optimiser method = Optimiser::kNelderMead;
   NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
   /// Levenberg-Marquardt's tolerances; its budget is optimiser.max_evaluations (one N for
   /// both methods), its difference steps `difference_steps`.
   MinpackLmOptions levenberg_marquardt;
   TrackingDifferenceSteps difference_steps;
-  TrackingSimplexSteps steps;   ///< the initial simplex around each start
-  PenaltyOptions penalty;       ///< λ, γ of eq. 3.10
+  TrackingSimplexSteps steps;  ///< the initial simplex around each start
+  PenaltyOptions penalty;      ///< λ, γ of eq. 3.10
   /// Texture models: how the analysed image is sampled; unset = as the model was built.
   std::optional<TextureSampling> sampling;
   /// Local appearance: the filtered region is the bounding box of the selected points'
@@ -99,7 +101,7 @@ struct TrackResult {
   std::vector<int> evaluations;  ///< per frame
   double evals_mean = 0, evals_median = 0, evals_p95 = 0;
   double cost_median = 0;
-  int frames_at_budget = 0;  ///< frames whose search stopped at max_evaluations
+  int frames_at_budget = 0;                      ///< frames whose search stopped at max_evaluations
   Optimiser optimiser = Optimiser::kNelderMead;  ///< the method used
 };
 
