@@ -22,7 +22,6 @@
 
 namespace plavis::study {
 namespace fs = std::filesystem;
-using tracker::AppearanceKind;
 using Json = core::Json;
 
 namespace {
