@@ -1,10 +1,11 @@
 #pragma once
 // Tracking a video frame by frame (thesis chapter 3): for each frame, the control vector
-// p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1), the first frame
-// from the neutral posture (α = 0), every next frame warm-started from the previous estimate
-// (SPEC.md §3). The camera is calibrated by DLT on the take's images of the calibration object
-// (never a true camera); the start pose is the pose of the appearance model's reference image.
-// Output: a parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the
+// p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1; or, for the local
+// appearance models, Levenberg-Marquardt on the residual vector: TrackOptions::method), the
+// first frame from the neutral posture (α = 0), every next frame warm-started from the previous
+// estimate (SPEC.md §3). The camera is calibrated by DLT on the take's images of the calibration
+// object (never a true camera); the start pose is the pose of the appearance model's reference
+// image. Output: a parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the
 // evaluations spent.
 
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "tracker/model/shape_model.h"
 #include "tracker/model/trajectory.h"
 #include "tracker/track/frame_perturbation.h"
+#include "tracker/track/minpack_lm.h"
 #include "tracker/track/nelder_mead.h"
 #include "tracker/track/penalty.h"
 
@@ -41,14 +43,36 @@ enum class Prediction {
 const char* PredictionName(Prediction prediction);
 Prediction ParsePrediction(const std::string& name, const std::string& what);
 
+/// The optimiser of each frame's search (docs/TRACKING.md, "The optimiser study").
+enum class Optimiser {
+  kNelderMead,          ///< Lagarias et al. on ε (thesis 3.4.1): every appearance model
+  kLevenbergMarquardt,  ///< MINPACK's on the residual vector (ε²): la_lin and la_cst only
+};
+/// "nelder-mead" / "levenberg-marquardt"; ParseOptimiser throws InputError naming `what`.
+const char* OptimiserName(Optimiser optimiser);
+Optimiser ParseOptimiser(const std::string& name, const std::string& what);
+/// Whether `optimiser` can fit `kind`: Nelder-Mead every kind, Levenberg-Marquardt the local
+/// appearance models (their residual has the constant size N_e = 8 l; a texture residual's
+/// size changes with the visible support S(p)).
+inline bool OptimiserApplies(Optimiser optimiser, AppearanceKind kind) {
+  return optimiser == Optimiser::kNelderMead || !IsTextureKind(kind);
+}
+
 struct TrackOptions {
   AppearanceKind kind = AppearanceKind::kTexLin;
   std::string look = "beads";
   PoseMode pose = PoseMode::kEstimated;
   Prediction prediction = Prediction::kPrevious;
+  /// Nelder-Mead, the default: it wins the optimiser study on accuracy (docs/TRACKING.md, "The
+  /// optimiser study": Levenberg-Marquardt loses first frames far from the start).
+  Optimiser method = Optimiser::kNelderMead;
   NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
-  TrackingSimplexSteps steps;   ///< the initial simplex around each start
-  PenaltyOptions penalty;       ///< λ, γ of eq. 3.10
+  /// Levenberg-Marquardt's tolerances; its budget is optimiser.max_evaluations (one N for
+  /// both methods), its difference steps `difference_steps`.
+  MinpackLmOptions levenberg_marquardt;
+  TrackingDifferenceSteps difference_steps;
+  TrackingSimplexSteps steps;  ///< the initial simplex around each start
+  PenaltyOptions penalty;      ///< λ, γ of eq. 3.10
   /// Texture models: how the analysed image is sampled; unset = as the model was built.
   std::optional<TextureSampling> sampling;
   /// Local appearance: the filtered region is the bounding box of the selected points'
@@ -81,7 +105,8 @@ struct TrackResult {
   std::vector<int> evaluations;  ///< per frame
   double evals_mean = 0, evals_median = 0, evals_p95 = 0;
   double cost_median = 0;
-  int frames_at_budget = 0;  ///< frames whose search stopped at max_evaluations
+  int frames_at_budget = 0;                      ///< frames whose search stopped at max_evaluations
+  Optimiser optimiser = Optimiser::kNelderMead;  ///< the method used
 };
 
 /// Tracks `video` (any video OpenCV reads, or a folder of numbered images) with the shape
@@ -93,7 +118,8 @@ TrackResult TrackVideo(const std::filesystem::path& video, const std::filesystem
                        const std::filesystem::path& calibration_dir, const TrackOptions& options);
 
 /// TrackResult as the JSON `plavis track --json` prints: frames, frames_per_second,
-/// evals_per_frame {mean, median, p95}, cost_median, frames_at_budget, calibration_rms_px.
+/// evals_per_frame {mean, median, p95}, cost_median, frames_at_budget, calibration_rms_px,
+/// optimiser.
 std::string TrackSummaryJson(const TrackResult& result);
 
 }  // namespace plavis::tracker
