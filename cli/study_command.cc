@@ -145,6 +145,8 @@ void AddRobustnessCommand(CLI::App& tracking) {
   r->add_flag("--json", args->json, "Print robustness.json on stdout");
   r->add_flag("--quiet", o.quiet, "No progress on stderr");
   r->callback([args] { RunRobustnessCommand(*args); });
+}
+
 struct OptimiserArgs {
   std::string out, model, session;
   std::string looks = "beads,teleconference";

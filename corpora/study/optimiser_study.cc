@@ -10,6 +10,7 @@
 #include "corpora/study/sentence_summary.h"
 #include "corpora/study/sentence_takes.h"
 #include "corpora/study/study_material.h"
+#include "corpora/study/study_parallel.h"
 #include "corpora/study/track_variant.h"
 #include "corpora/study/tracking_study.h"
 

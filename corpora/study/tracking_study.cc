@@ -38,13 +38,6 @@ Json SettingsJson(const StudyOptions& o) {
 
 }  // namespace
 
-Json LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  double a = 0, b = 0, c = 0;
-  if (!(in >> a >> b >> c)) return nullptr;
-  return {a, b, c};
-}
-
 Json RunTrackingStudy(const StudyOptions& options) {
   const StudyOptions o = options.Effective();
   o.Check();

@@ -21,8 +21,4 @@ namespace plavis::study {
 /// evaluation throw; nothing is left in options.out then (an existing folder stays as it was).
 core::Json RunTrackingStudy(const StudyOptions& options);
 
-/// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
-/// figures of speed depend on what else the machine runs.
-core::Json LoadAverage();
-
 }  // namespace plavis::study

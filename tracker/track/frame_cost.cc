@@ -133,24 +133,35 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
 }
 
 void TextureCost::PackModelRows() {
-  // Only the modelled texels, in texel order, each channel's T0 and M_T row side by side:
-  // one pass over one array per evaluation instead of T(α) written out and read back.
+  // Only the modelled texels, in texel order, with their T0 and M_T columns packed alike, and
+  // where each block of kBlock texel indices starts among them: the cost reads one compact
+  // array per column, a block at a time (in cache), instead of T(α) over every texel.
   const TextureModel& model = *model_;
   const int m = model.space.texel_count();
   const int modes = static_cast<int>(model.mt.cols());
-  row_size_ = 1 + modes;
   texels_.clear();
-  rows_.clear();
-  for (int t = 0; t < m; ++t) {
-    if (!model.valid[t]) continue;
-    texels_.push_back(t);
+  for (int t = 0; t < m; ++t)
+    if (model.valid[t]) texels_.push_back(t);
+  const Eigen::Index n = static_cast<Eigen::Index>(texels_.size());
+  t0_.resize(3 * n);
+  mt_.resize(3 * n, modes);
+  for (Eigen::Index j = 0; j < n; ++j) {
     for (int c = 0; c < 3; ++c) {
-      const Eigen::Index r = 3 * static_cast<Eigen::Index>(t) + c;
-      rows_.push_back(model.t0(r));
-      for (int j = 0; j < modes; ++j) rows_.push_back(model.mt(r, j));
+      const Eigen::Index r = 3 * static_cast<Eigen::Index>(texels_[j]) + c;
+      t0_(3 * j + c) = model.t0(r);
+      for (int k = 0; k < modes; ++k) mt_(3 * j + c, k) = model.mt(r, k);
     }
   }
-  coefficients_.resize(row_size_);
+  block_begin_.assign((m + kBlock - 1) / kBlock + 1, 0);
+  std::size_t j = 0;
+  for (std::size_t b = 0; b + 1 < block_begin_.size(); ++b) {
+    block_begin_[b] = static_cast<std::int32_t>(j);
+    while (j < texels_.size() && texels_[j] < static_cast<std::int32_t>((b + 1) * kBlock)) ++j;
+  }
+  block_begin_.back() = static_cast<std::int32_t>(j);
+  sampled_.resize(3 * kBlock);
+  predicted_.resize(3 * kBlock);
+  weight_.resize(kBlock);
 }
 
 double TextureCost::operator()(const double* p) {
@@ -162,7 +173,6 @@ double TextureCost::operator()(const double* p) {
       shape_->mean() + shape_->modes() * alpha_;
   // The support S(p): each texel's projection under the posed posture (eq. 3.2-3.3).
   sampler_.ProjectTexels(points_, P_, layout_.Pose(p, fixed_pose_));
-  for (int j = 1; j < row_size_; ++j) coefficients_[j] = static_cast<float>(alpha_(j - 1));
   const std::int32_t texels = sampling_ == TextureSampling::kNearest
                                   ? Accumulate<TextureSampling::kNearest>()
                                   : Accumulate<TextureSampling::kBilinear>();
@@ -173,13 +183,13 @@ double TextureCost::operator()(const double* p) {
 
 template <TextureSampling kSampling>
 std::int32_t TextureCost::Accumulate() {
-  // Per modelled texel in the support, fused in one pass (the same arithmetic, in the same
-  // order, as TextureSampler::SampleTexture followed by TextureModel::Predict):
+  // Block by block of kBlock texel indices, over the modelled texels only, the same arithmetic
+  // in the same order as TextureSampler::SampleTexture, then TextureModel::Predict, then the
+  // residual over every texel (a texel outside the support weighs 0 and adds +0 exactly):
   //   I_a(S(p)): the image at the texel's projection (nearest pixel or bilinear; eq. 3.3);
   //   T(α) = T0 + M_T α (eq. 3.1);
   //   e = I_a / L_a − T / L_s per channel, L = (R + G + B) / 3 (non-black; eq. 3.4).
-  // Squares are summed in float within blocks of 1024 texels (by texel index) and the blocks
-  // in double.
+  // Squares are summed in float within a block and the blocks in double.
   const cv::Mat& image = *image_;
   const int w = image.cols, h = image.rows;
   const float u_end = w - 0.5f, v_end = h - 0.5f;
@@ -189,59 +199,64 @@ std::int32_t TextureCost::Accumulate() {
   const float* u_of = sampler_.u();
   const float* v_of = sampler_.v();
   const float* z_of = sampler_.z();
-  const float* coefficient = coefficients_.data();
-  const int row_size = row_size_;
-  constexpr std::int32_t kBlock = 1024;
+  float* a = sampled_.data();
+  float* s = predicted_.data();
+  float* weight = weight_.data();
   double squared = 0;
-  float squared_f = 0;
-  std::int32_t block = 0, texels = 0;
-  const float* row = rows_.data();
-  for (const std::int32_t t : texels_) {
-    const float* rows = row;
-    row += 3 * row_size;
-    if (t / kBlock != block) {
-      squared += squared_f;
-      squared_f = 0;
-      block = t / kBlock;
+  std::int32_t texels = 0;
+  for (std::size_t b = 0; b + 1 < block_begin_.size(); ++b) {
+    const std::int32_t lo = block_begin_[b], n = block_begin_[b + 1] - lo;
+    if (n == 0) continue;
+    // 1. The image at the block's texels (0 outside the support).
+    for (std::int32_t i = 0; i < n; ++i) {
+      const std::int32_t t = texels_[lo + i];
+      float u = u_of[t], v = v_of[t];
+      float* rgb = a + 3 * i;
+      const bool inside = z_of[t] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end;
+      weight[i] = static_cast<float>(inside);
+      if (!inside) {
+        rgb[0] = rgb[1] = rgb[2] = 0.f;
+        continue;
+      }
+      if constexpr (kSampling == TextureSampling::kNearest) {
+        const std::uint8_t* px =
+            pixels + static_cast<int>(v + 0.5f) * step + 3 * static_cast<int>(u + 0.5f);
+        rgb[0] = px[2], rgb[1] = px[1], rgb[2] = px[0];
+      } else {
+        u = std::min(std::max(u, 0.f), u_max);
+        v = std::min(std::max(v, 0.f), v_max);
+        const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+        const int du = u0 + 1 < w ? 3 : 0;
+        const std::size_t dv = v0 + 1 < h ? step : 0;
+        const float au = u - u0, av = v - v0;
+        const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
+                    w11 = au * av;
+        const std::uint8_t* px = pixels + v0 * step + 3 * u0;
+        for (int c = 0; c < 3; ++c)
+          rgb[2 - c] = w00 * px[c] + w01 * px[du + c] + w10 * px[dv + c] + w11 * px[dv + du + c];
+      }
     }
-    float u = u_of[t], v = v_of[t];
-    if (!(z_of[t] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end)) continue;
-    float a[3];
-    if constexpr (kSampling == TextureSampling::kNearest) {
-      const std::uint8_t* px =
-          pixels + static_cast<int>(v + 0.5f) * step + 3 * static_cast<int>(u + 0.5f);
-      a[0] = px[2], a[1] = px[1], a[2] = px[0];
-    } else {
-      u = std::min(std::max(u, 0.f), u_max);
-      v = std::min(std::max(v, 0.f), v_max);
-      const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
-      const int du = u0 + 1 < w ? 3 : 0;
-      const std::size_t dv = v0 + 1 < h ? step : 0;
-      const float au = u - u0, av = v - v0;
-      const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
-                  w11 = au * av;
-      const std::uint8_t* px = pixels + v0 * step + 3 * u0;
-      for (int c = 0; c < 3; ++c)
-        a[2 - c] = w00 * px[c] + w01 * px[du + c] + w10 * px[dv + c] + w11 * px[dv + du + c];
+    // 2. T(α) there (vectorised over the block).
+    Eigen::Map<Eigen::VectorXf> predicted(s, 3 * n);
+    predicted = t0_.segment(3 * lo, 3 * n);
+    for (Eigen::Index k = 0; k < mt_.cols(); ++k)
+      predicted += static_cast<float>(alpha_(k)) * mt_.col(k).segment(3 * lo, 3 * n);
+    // 3. The residual.
+    float squared_f = 0;
+    for (std::int32_t i = 0; i < n; ++i) {
+      const float la = a[3 * i] + a[3 * i + 1] + a[3 * i + 2];
+      const float ls = s[3 * i] + s[3 * i + 1] + s[3 * i + 2];
+      const float ka = la > 0 ? 3.0f / la : 0.0f;
+      const float ks = ls > 0 ? 3.0f / ls : 0.0f;
+      const float e0 = a[3 * i] * ka - s[3 * i] * ks;
+      const float e1 = a[3 * i + 1] * ka - s[3 * i + 1] * ks;
+      const float e2 = a[3 * i + 2] * ka - s[3 * i + 2] * ks;
+      squared_f += weight[i] * (e0 * e0 + e1 * e1 + e2 * e2);
+      texels += static_cast<std::int32_t>(weight[i]);
     }
-    float s[3];
-    for (int c = 0; c < 3; ++c) {
-      const float* r = rows + c * row_size;
-      float value = r[0];
-      for (int j = 1; j < row_size; ++j) value += coefficient[j] * r[j];
-      s[c] = value;
-    }
-    const float la = a[0] + a[1] + a[2];
-    const float ls = s[0] + s[1] + s[2];
-    const float ka = la > 0 ? 3.0f / la : 0.0f;
-    const float ks = ls > 0 ? 3.0f / ls : 0.0f;
-    const float e0 = a[0] * ka - s[0] * ks;
-    const float e1 = a[1] * ka - s[1] * ks;
-    const float e2 = a[2] * ka - s[2] * ks;
-    squared_f += e0 * e0 + e1 * e1 + e2 * e2;
-    ++texels;
+    squared += squared_f;
   }
-  squared_ = squared + squared_f;
+  squared_ = squared;
   return texels;
 }
 

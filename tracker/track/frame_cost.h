@@ -120,11 +120,14 @@ class TextureCost {
   TextureSampler sampler_;
   Eigen::VectorXd alpha_;
   Eigen::Matrix3Xd points_;
-  /// The modelled texels (ascending) and, per texel and channel, T0 then M_T's row.
+  /// The modelled texels (ascending), their T0 and M_T rows (3 per texel), where each block of
+  /// kBlock texel indices starts among them, and one block's scratch.
+  static constexpr std::int32_t kBlock = 1024;
   std::vector<std::int32_t> texels_;
-  std::vector<float> rows_;
-  int row_size_ = 1;
-  std::vector<float> coefficients_;  // 1 (unused), α in float
+  Eigen::VectorXf t0_;
+  Eigen::MatrixXf mt_;
+  std::vector<std::int32_t> block_begin_;
+  std::vector<float> sampled_, predicted_, weight_;
   double squared_ = 0;
   std::int64_t residual_size_ = 0;
 };
