@@ -29,7 +29,8 @@ namespace plavis::tracker {
 struct TextureSpaceOptions {
   /// Side of a texel on the reference shape's frontal view (mm). 1 mm gives 14 288 texels on
   /// the virtual speaker's face, sampled in about 53 µs per posture on one core
-  /// (docs/APPEARANCE.md): what the tracker's 25 frames/s at ~300 evaluations per frame allows.
+  /// (docs/APPEARANCE.md); a whole evaluation of the tracker's ε (sampling, T(α), residual)
+  /// takes about 190 µs, about 13 frames/s at ~360 evaluations (docs/BENCHMARKS.md).
   double texel_mm = 1.0;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;
@@ -84,15 +85,6 @@ class TextureSampler {
   /// InputError for an image that is not CV_8UC3 or a posture of the wrong size.
   int SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points, const Matrix34& P,
                     const RigidMotion& pose, float* out_rgb, std::uint8_t* out_mask);
-
-  /// SampleTexture's first pass alone, for a caller that reads the image itself (the
-  /// tracker's fused cost, tracker/track/frame_cost.cc): each texel's projection, kept in
-  /// u(), v() (pixels) and z() (> 0 in front of the camera on a triangle facing it, else ≤ 0)
-  /// until the next call. Throws InputError for a posture of the wrong size.
-  void ProjectTexels(const Eigen::Matrix3Xd& points, const Matrix34& P, const RigidMotion& pose);
-  const float* u() const { return u_.data(); }
-  const float* v() const { return v_.data(); }
-  const float* z() const { return z_.data(); }
 
   const TextureSpace& space() const { return *space_; }
   TextureSampling sampling() const { return sampling_; }

@@ -118,7 +118,6 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
       P_(P),
       layout_(layout),
       penalty_(penalty),
-      sampling_(sampling),
       sampler_(model.space, sampling) {
   CheckParameters(model.parameters, shape, "texture");
   penalty_.Check();
@@ -127,137 +126,56 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
     throw core::InputError("tracker: the parameter layout does not match the shape model");
   if (model.space.point_count != shape.point_count())
     throw core::InputError("texture model: its texture space is not over the shape model's points");
-  alpha_.resize(k);
-  points_.resize(3, shape.point_count());
-  PackModelRows();
-}
-
-void TextureCost::PackModelRows() {
-  // Only the modelled texels, in texel order, with their T0 and M_T columns packed alike, and
-  // where each block of kBlock texel indices starts among them: the cost reads one compact
-  // array per column, a block at a time (in cache), instead of T(α) over every texel.
-  const TextureModel& model = *model_;
   const int m = model.space.texel_count();
-  const int modes = static_cast<int>(model.mt.cols());
-  texels_.clear();
-  for (int t = 0; t < m; ++t)
-    if (model.valid[t]) texels_.push_back(t);
-  const Eigen::Index n = static_cast<Eigen::Index>(texels_.size());
-  t0_.resize(3 * n);
-  mt_.resize(3 * n, modes);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (int c = 0; c < 3; ++c) {
-      const Eigen::Index r = 3 * static_cast<Eigen::Index>(texels_[j]) + c;
-      t0_(3 * j + c) = model.t0(r);
-      for (int k = 0; k < modes; ++k) mt_(3 * j + c, k) = model.mt(r, k);
-    }
-  }
-  block_begin_.assign((m + kBlock - 1) / kBlock + 1, 0);
-  std::size_t j = 0;
-  for (std::size_t b = 0; b + 1 < block_begin_.size(); ++b) {
-    block_begin_[b] = static_cast<std::int32_t>(j);
-    while (j < texels_.size() && texels_[j] < static_cast<std::int32_t>((b + 1) * kBlock)) ++j;
-  }
-  block_begin_.back() = static_cast<std::int32_t>(j);
-  sampled_.resize(3 * kBlock);
-  predicted_.resize(3 * kBlock);
-  weight_.resize(kBlock);
+  alpha_.resize(k);
+  posture_.resize(3 * shape.point_count());
+  points_.resize(3, shape.point_count());
+  sampled_.resize(3 * static_cast<std::size_t>(m));
+  predicted_.resize(3 * static_cast<std::size_t>(m));
+  mask_.resize(m);
 }
 
 double TextureCost::operator()(const double* p) {
   if (image_ == nullptr) throw core::Error("TextureCost: no frame set");
-  if (image_->empty() || image_->type() != CV_8UC3)
-    throw core::InputError("texture cost: expected an 8-bit 3-channel (BGR) image");
   alpha_ = Eigen::Map<const Eigen::VectorXd>(p, layout_.alpha_count);
   Eigen::Map<Eigen::VectorXd>(points_.data(), points_.size()).noalias() =
       shape_->mean() + shape_->modes() * alpha_;
-  // The support S(p): each texel's projection under the posed posture (eq. 3.2-3.3).
-  sampler_.ProjectTexels(points_, P_, layout_.Pose(p, fixed_pose_));
-  const std::int32_t texels = sampling_ == TextureSampling::kNearest
-                                  ? Accumulate<TextureSampling::kNearest>()
-                                  : Accumulate<TextureSampling::kBilinear>();
-  const std::int64_t count = 3 * static_cast<std::int64_t>(texels);
-  residual_size_ = count;
-  return TrackingCost(squared_, count, alpha_.data(), layout_.alpha_count, penalty_);
-}
-
-template <TextureSampling kSampling>
-std::int32_t TextureCost::Accumulate() {
-  // Block by block of kBlock texel indices, over the modelled texels only, the same arithmetic
-  // in the same order as TextureSampler::SampleTexture, then TextureModel::Predict, then the
-  // residual over every texel (a texel outside the support weighs 0 and adds +0 exactly):
-  //   I_a(S(p)): the image at the texel's projection (nearest pixel or bilinear; eq. 3.3);
-  //   T(α) = T0 + M_T α (eq. 3.1);
-  //   e = I_a / L_a − T / L_s per channel, L = (R + G + B) / 3 (non-black; eq. 3.4).
-  // Squares are summed in float within a block and the blocks in double.
-  const cv::Mat& image = *image_;
-  const int w = image.cols, h = image.rows;
-  const float u_end = w - 0.5f, v_end = h - 0.5f;
-  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
-  const std::size_t step = image.step;
-  const std::uint8_t* pixels = image.data;
-  const float* u_of = sampler_.u();
-  const float* v_of = sampler_.v();
-  const float* z_of = sampler_.z();
-  float* a = sampled_.data();
-  float* s = predicted_.data();
-  float* weight = weight_.data();
-  double squared = 0;
+  // I_a(S(p)): the analysed image under the projected posture (eq. 3.2-3.3), and T(α) (3.1).
+  sampler_.SampleTexture(*image_, points_, P_, layout_.Pose(p, fixed_pose_), sampled_.data(),
+                         mask_.data());
+  model_->Predict(alpha_, predicted_.data());
+  // e = I_a(S(p)) − I_s(p) on the intensity-normalised colours (eq. 3.4), over the texels of
+  // the support that the model holds. Written without branches (a texel outside is weighted
+  // 0) so that the compiler vectorises it.
+  const std::size_t m = mask_.size();
+  const float* a = sampled_.data();
+  const float* s = predicted_.data();
+  const std::uint8_t* mask = mask_.data();
+  const std::uint8_t* valid = model_->valid.data();
+  float squared_f = 0;
   std::int32_t texels = 0;
-  for (std::size_t b = 0; b + 1 < block_begin_.size(); ++b) {
-    const std::int32_t lo = block_begin_[b], n = block_begin_[b + 1] - lo;
-    if (n == 0) continue;
-    // 1. The image at the block's texels (0 outside the support).
-    for (std::int32_t i = 0; i < n; ++i) {
-      const std::int32_t t = texels_[lo + i];
-      float u = u_of[t], v = v_of[t];
-      float* rgb = a + 3 * i;
-      const bool inside = z_of[t] > 0 && u >= -0.5f && u < u_end && v >= -0.5f && v < v_end;
-      weight[i] = static_cast<float>(inside);
-      if (!inside) {
-        rgb[0] = rgb[1] = rgb[2] = 0.f;
-        continue;
-      }
-      if constexpr (kSampling == TextureSampling::kNearest) {
-        const std::uint8_t* px =
-            pixels + static_cast<int>(v + 0.5f) * step + 3 * static_cast<int>(u + 0.5f);
-        rgb[0] = px[2], rgb[1] = px[1], rgb[2] = px[0];
-      } else {
-        u = std::min(std::max(u, 0.f), u_max);
-        v = std::min(std::max(v, 0.f), v_max);
-        const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
-        const int du = u0 + 1 < w ? 3 : 0;
-        const std::size_t dv = v0 + 1 < h ? step : 0;
-        const float au = u - u0, av = v - v0;
-        const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av,
-                    w11 = au * av;
-        const std::uint8_t* px = pixels + v0 * step + 3 * u0;
-        for (int c = 0; c < 3; ++c)
-          rgb[2 - c] = w00 * px[c] + w01 * px[du + c] + w10 * px[dv + c] + w11 * px[dv + du + c];
-      }
-    }
-    // 2. T(α) there (vectorised over the block).
-    Eigen::Map<Eigen::VectorXf> predicted(s, 3 * n);
-    predicted = t0_.segment(3 * lo, 3 * n);
-    for (Eigen::Index k = 0; k < mt_.cols(); ++k)
-      predicted += static_cast<float>(alpha_(k)) * mt_.col(k).segment(3 * lo, 3 * n);
-    // 3. The residual.
-    float squared_f = 0;
-    for (std::int32_t i = 0; i < n; ++i) {
-      const float la = a[3 * i] + a[3 * i + 1] + a[3 * i + 2];
-      const float ls = s[3 * i] + s[3 * i + 1] + s[3 * i + 2];
-      const float ka = la > 0 ? 3.0f / la : 0.0f;
+  double squared = 0;
+  constexpr std::size_t kBlock = 1024;  // float partial sums, added up in double per block
+  for (std::size_t begin = 0; begin < m; begin += kBlock) {
+    const std::size_t end = std::min(m, begin + kBlock);
+    squared_f = 0;
+    for (std::size_t t = begin; t < end; ++t) {
+      const float w = static_cast<float>(mask[t] & valid[t]);
+      const float la = a[3 * t] + a[3 * t + 1] + a[3 * t + 2];
+      const float ls = s[3 * t] + s[3 * t + 1] + s[3 * t + 2];
+      const float ka = la > 0 ? 3.0f / la : 0.0f;  // non-black: RGB / L, L = (R + G + B) / 3
       const float ks = ls > 0 ? 3.0f / ls : 0.0f;
-      const float e0 = a[3 * i] * ka - s[3 * i] * ks;
-      const float e1 = a[3 * i + 1] * ka - s[3 * i + 1] * ks;
-      const float e2 = a[3 * i + 2] * ka - s[3 * i + 2] * ks;
-      squared_f += weight[i] * (e0 * e0 + e1 * e1 + e2 * e2);
-      texels += static_cast<std::int32_t>(weight[i]);
+      const float e0 = a[3 * t] * ka - s[3 * t] * ks;
+      const float e1 = a[3 * t + 1] * ka - s[3 * t + 1] * ks;
+      const float e2 = a[3 * t + 2] * ka - s[3 * t + 2] * ks;
+      squared_f += w * (e0 * e0 + e1 * e1 + e2 * e2);
+      texels += mask[t] & valid[t];
     }
     squared += squared_f;
   }
-  squared_ = squared;
-  return texels;
+  const std::int64_t count = 3 * static_cast<std::int64_t>(texels);
+  residual_size_ = count;
+  return TrackingCost(squared, count, alpha_.data(), layout_.alpha_count, penalty_);
 }
 
 }  // namespace plavis::tracker

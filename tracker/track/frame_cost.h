@@ -104,31 +104,19 @@ class TextureCost {
   std::int64_t residual_size() const { return residual_size_; }
 
  private:
-  /// Σ e² over the support and its size, in one pass over the modelled texels.
-  template <TextureSampling kSampling>
-  std::int32_t Accumulate();
-  void PackModelRows();
-
   const ShapeModel* shape_;
   const TextureModel* model_;
   Matrix34 P_;
   ParameterLayout layout_;
   PenaltyOptions penalty_;
-  TextureSampling sampling_;
   RigidMotion fixed_pose_;
   const cv::Mat* image_ = nullptr;
   TextureSampler sampler_;
   Eigen::VectorXd alpha_;
+  Eigen::VectorXd posture_;  // 3 N, viewed as 3 × N
   Eigen::Matrix3Xd points_;
-  /// The modelled texels (ascending), their T0 and M_T rows (3 per texel), where each block of
-  /// kBlock texel indices starts among them, and one block's scratch.
-  static constexpr std::int32_t kBlock = 1024;
-  std::vector<std::int32_t> texels_;
-  Eigen::VectorXf t0_;
-  Eigen::MatrixXf mt_;
-  std::vector<std::int32_t> block_begin_;
-  std::vector<float> sampled_, predicted_, weight_;
-  double squared_ = 0;
+  std::vector<float> sampled_, predicted_;
+  std::vector<std::uint8_t> mask_;
   std::int64_t residual_size_ = 0;
 };
 
