@@ -117,7 +117,6 @@ void RunInit(const InitArgs& args) {
                            "stimuli build)");
   if (args.experiment != 1 && args.experiment != 2)
     throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
-  fs::create_directories(dir);
   std::vector<std::string> conditions = args.conditions;
   if (args.experiment == 2 && conditions.empty()) {
     // Every condition of the set, in the manifest's order.
@@ -134,8 +133,8 @@ void RunInit(const InitArgs& args) {
   design["break_every"] = args.break_every;
   const experiment::ExperimentDesign parsed =
       experiment::ParseExperimentDesign(design, design_path.string());
-  const experiment::StimulusSet set =
-      experiment::ReadStimulusSet(dir / parsed.stimulus_set, parsed.container);
+  // Read where it was given (DIR may not exist yet: it is made only once the design is valid).
+  const experiment::StimulusSet set = experiment::ReadStimulusSet(args.stimuli, parsed.container);
   // The plf session's pre-video is the set's cross-fade, whatever its name.
   for (auto& s : design["sessions"])
     if (s.contains("pre_video")) {
@@ -146,6 +145,7 @@ void RunInit(const InitArgs& args) {
     }
   experiment::CheckDesignAgainstSet(experiment::ParseExperimentDesign(design, design_path.string()),
                                     set, design_path.string());
+  fs::create_directories(dir);
   core::WriteFileAtomically(design_path, design.dump(2) + "\n");
   std::fprintf(stderr, "wrote %s: %s, %zu stimuli of %s\n", design_path.c_str(),
                parsed.name.c_str(), set.stimuli.size(), set.root.c_str());
@@ -194,7 +194,8 @@ void AddExperimentCommands(CLI::App& app) {
   i->add_option("--conditions", init->conditions,
                 "Experiment 2: the conditions to mix (default: every condition of the set)")
       ->delimiter(',');
-  i->add_option("--order", init->order, "Session order: fixed | latin_square")
+  i->add_option("--order", init->order,
+                "Session order: fixed (the thesis) | latin_square | williams | permutations")
       ->capture_default_str();
   i->add_option("--break-every", init->break_every, "A break every N trials (0 = none)")
       ->capture_default_str();

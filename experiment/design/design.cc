@@ -7,6 +7,7 @@
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "core/random.h"
+#include "core/text.h"
 
 namespace plavis::experiment {
 namespace {
@@ -121,12 +122,19 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
   }
   if (json.contains("order")) {
     const std::string o = GetString(json, "order", "order", source);
-    if (o == "fixed")
-      d.order = SessionOrder::kFixed;
-    else if (o == "latin_square")
-      d.order = SessionOrder::kLatinSquare;
-    else
-      Fail(source, "order", "expected \"fixed\" or \"latin_square\", got \"" + o + "\"");
+    bool known = false;
+    for (const SessionOrder candidate : {SessionOrder::kFixed, SessionOrder::kLatinSquare,
+                                         SessionOrder::kWilliams, SessionOrder::kAllPermutations}) {
+      if (o == SessionOrderName(candidate)) {
+        d.order = candidate;
+        known = true;
+      }
+    }
+    if (!known) {
+      Fail(source, "order",
+           "expected \"fixed\", \"latin_square\", \"williams\" or \"permutations\", got \"" + o +
+               "\"");
+    }
   }
   if (json.contains("no_repeat_consecutive")) {
     const Json& v = json.at("no_repeat_consecutive");
@@ -160,6 +168,11 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
   const Json& sessions = json.at("sessions");
   if (!sessions.is_array() || sessions.empty())
     Fail(source, "sessions", "expected a non-empty array of sessions");
+  if (d.order == SessionOrder::kAllPermutations && sessions.size() > kMaxPermutedSessions) {
+    Fail(source, "order",
+         core::Format("\"permutations\" of %zu sessions: at most %d (%d! orders)", sessions.size(),
+                      kMaxPermutedSessions, kMaxPermutedSessions));
+  }
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     const std::string path = "sessions[" + std::to_string(i) + "]";
     const Json& s = sessions[i];
@@ -231,7 +244,7 @@ Json ExperimentDesignToJson(const ExperimentDesign& d) {
   j["container"] = d.container;
   j["language"] = d.language;
   j["seed"] = d.seed;
-  j["order"] = d.order == SessionOrder::kFixed ? "fixed" : "latin_square";
+  j["order"] = SessionOrderName(d.order);
   j["no_repeat_consecutive"] = d.no_repeat_consecutive;
   j["break_every"] = d.break_every;
   j["responses"] = Json::array();
@@ -382,11 +395,71 @@ std::uint64_t ParticipantSeed(std::uint64_t design_seed, int index) {
   return Mix64(design_seed ^ Mix64(static_cast<std::uint64_t>(index) + 0x9e3779b97f4a7c15ULL));
 }
 
+const char* SessionOrderName(SessionOrder order) {
+  switch (order) {
+    case SessionOrder::kFixed:
+      return "fixed";
+    case SessionOrder::kLatinSquare:
+      return "latin_square";
+    case SessionOrder::kWilliams:
+      return "williams";
+    case SessionOrder::kAllPermutations:
+      return "permutations";
+  }
+  return "fixed";
+}
+
+std::vector<std::vector<int>> WilliamsOrders(int n) {
+  if (n < 1) throw core::InputError("Williams design: expected at least one session");
+  // The first row 0, 1, n − 1, 2, n − 2, …: its successive differences are 1, −2, 3, −4, …
+  // (mod n), all different, which is what balances the carry-over.
+  std::vector<int> first(n);
+  for (int j = 0, low = 1, high = n - 1; j < n; ++j) {
+    if (j == 0)
+      first[j] = 0;
+    else if (j % 2 == 1)
+      first[j] = low++;
+    else
+      first[j] = high--;
+  }
+  std::vector<std::vector<int>> rows;
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> row(n);
+    for (int j = 0; j < n; ++j) row[j] = (first[j] + i) % n;
+    rows.push_back(row);
+  }
+  if (n % 2 == 1) {
+    for (int i = 0; i < n; ++i) rows.emplace_back(rows[i].rbegin(), rows[i].rend());
+  }
+  return rows;
+}
+
 std::vector<int> SessionOrderFor(const ExperimentDesign& design, int index) {
   const int n = static_cast<int>(design.sessions.size());
   std::vector<int> order(n);
-  const int shift = design.order == SessionOrder::kLatinSquare ? ((index - 1) % n + n) % n : 0;
-  for (int k = 0; k < n; ++k) order[k] = (k + shift) % n;
+  for (int k = 0; k < n; ++k) order[k] = k;
+  const auto wrap = [index](long long count) {
+    return static_cast<long long>(((index - 1) % count + count) % count);
+  };
+  switch (design.order) {
+    case SessionOrder::kFixed:
+      break;
+    case SessionOrder::kLatinSquare: {
+      const long long shift = wrap(n);
+      for (int k = 0; k < n; ++k) order[k] = static_cast<int>((k + shift) % n);
+      break;
+    }
+    case SessionOrder::kWilliams: {
+      const std::vector<std::vector<int>> rows = WilliamsOrders(n);
+      return rows[static_cast<std::size_t>(wrap(static_cast<long long>(rows.size())))];
+    }
+    case SessionOrder::kAllPermutations: {
+      long long count = 1;
+      for (int k = 2; k <= n; ++k) count *= k;
+      for (long long r = wrap(count); r > 0; --r) std::next_permutation(order.begin(), order.end());
+      break;
+    }
+  }
   return order;
 }
 

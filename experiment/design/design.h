@@ -35,11 +35,29 @@ struct SessionSpec {
   int blocks = 1;
 };
 
-/// How sessions are ordered across participants.
+/// How sessions are ordered across participants. The thesis's procedure is kFixed: its three
+/// sessions come in turn, nil, natural, then plf, introduced by the natural → plf cross-fade
+/// (section 5.4). To counterbalance, kWilliams balances first-order carry-over too.
 enum class SessionOrder {
   kFixed,        ///< the order of the design for everyone
   kLatinSquare,  ///< rotated by the participant index (participant k starts with session k mod n)
+  /// A Williams design (Williams 1949): n orders for an even n, 2n for an odd n, in which each
+  /// session is at each position equally often and each session follows each other session
+  /// equally often (balanced for first-order carry-over); participant k takes order (k − 1)
+  /// mod the number of orders (WilliamsOrders).
+  kWilliams,
+  /// Every permutation of the sessions, in lexicographic order; participant k takes
+  /// permutation (k − 1) mod n! (at most kMaxPermutedSessions sessions).
+  kAllPermutations,
 };
+inline constexpr int kMaxPermutedSessions = 8;
+/// "fixed", "latin_square", "williams", "permutations".
+const char* SessionOrderName(SessionOrder order);
+
+/// The orders of a Williams design of n sessions (n ≥ 1): row i of the first square is
+/// (f_j + i) mod n with f = 0, 1, n − 1, 2, n − 2, …; for an odd n the mirror image of each
+/// row follows (rows n … 2n − 1).
+std::vector<std::vector<int>> WilliamsOrders(int n);
 
 /// The parsed experiment.json. Defaults are those of the thesis's experiment I.
 struct ExperimentDesign {
@@ -121,8 +139,9 @@ struct PlannedTrial {
 /// nearby indices give unrelated streams (the contract's "hash(design seed, participant index)").
 std::uint64_t ParticipantSeed(std::uint64_t design_seed, int index);
 
-/// The order of the design's sessions for participant `index` (1-based, as p0001): fixed, or the
-/// Latin-square rotation starting with session (index − 1) mod n.
+/// The order of the design's sessions for participant `index` (1-based, as p0001): fixed, the
+/// Latin-square rotation starting with session (index − 1) mod n, the Williams design's order
+/// (index − 1) mod its count, or permutation (index − 1) mod n!.
 std::vector<int> SessionOrderFor(const ExperimentDesign& design, int index);
 
 /// Draws the whole plan of participant `index` (1-based) with core::Rng seeded by

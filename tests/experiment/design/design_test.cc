@@ -101,7 +101,8 @@ TEST(ExperimentDesign, ErrorsNameTheKey) {
   j = ExperimentOneJson();
   j["order"] = "random";
   EXPECT_EQ(message(j),
-            "exp.json: 'order': expected \"fixed\" or \"latin_square\", got \"random\"");
+            "exp.json: 'order': expected \"fixed\", \"latin_square\", \"williams\" or "
+            "\"permutations\", got \"random\"");
   j = ExperimentOneJson();
   j["responses"][3]["label"] = "b";
   EXPECT_EQ(message(j), "exp.json: 'responses[3].label': duplicate label \"b\"");
@@ -121,6 +122,84 @@ TEST(ExperimentDesign, LatinSquareOfThreeSessionsGivesTheThreeRotations) {
   EXPECT_EQ(SessionOrderFor(d, 4), (std::vector<int>{0, 1, 2}));
   const ExperimentDesign f = ParseExperimentDesign(ThreeSessions("fixed", 0), "x");
   EXPECT_EQ(SessionOrderFor(f, 2), (std::vector<int>{0, 1, 2}));
+}
+
+/// Over `orders`, how often session a comes right before session b, and how often session s is
+/// at position p: counted here, apart from the code that draws the orders.
+struct Balance {
+  std::map<std::pair<int, int>, int> follows;
+  std::map<std::pair<int, int>, int> at;
+};
+Balance Count(const std::vector<std::vector<int>>& orders) {
+  Balance b;
+  for (const auto& o : orders) {
+    for (std::size_t p = 0; p < o.size(); ++p) ++b.at[{o[p], static_cast<int>(p)}];
+    for (std::size_t p = 0; p + 1 < o.size(); ++p) ++b.follows[{o[p], o[p + 1]}];
+  }
+  return b;
+}
+
+TEST(ExperimentDesign, WilliamsOfThreeSessionsIsTheSixOrdersWrittenOutByHand) {
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("williams", 0), "x");
+  // The square 012 / 120 / 201 (first row 0, 1, n − 1) and, n being odd, its mirror images.
+  const std::vector<std::vector<int>> expected = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
+                                                  {2, 1, 0}, {0, 2, 1}, {1, 0, 2}};
+  std::vector<std::vector<int>> drawn;
+  for (int k = 1; k <= 6; ++k) drawn.push_back(SessionOrderFor(d, k));
+  EXPECT_EQ(drawn, expected);
+  EXPECT_EQ(SessionOrderFor(d, 7), expected[0]);  // the design repeats every 6 participants
+  EXPECT_EQ(ExperimentDesignToJson(d)["order"], "williams");
+  // nil → natural is no longer always together: each ordered pair twice, each session twice
+  // at each position (the cyclic Latin square has nil right before natural in all 3 orders).
+  const Balance b = Count(expected);
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c)
+      if (a != c) EXPECT_EQ(b.follows.at({a, c}), 2) << a << "→" << c;
+  for (int s = 0; s < 3; ++s)
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(b.at.at({s, p}), 2);
+}
+
+TEST(ExperimentDesign, WilliamsOfFourSessionsHasEachPairOnce) {
+  // First row 0 1 3 2, then +1, +2, +3 mod 4: written out by hand.
+  const std::vector<std::vector<int>> expected = {
+      {0, 1, 3, 2}, {1, 2, 0, 3}, {2, 3, 1, 0}, {3, 0, 2, 1}};
+  EXPECT_EQ(WilliamsOrders(4), expected);
+  const Balance b = Count(expected);
+  EXPECT_EQ(b.follows.size(), 12u);                         // all 4 × 3 ordered pairs …
+  for (const auto& [pair, n] : b.follows) EXPECT_EQ(n, 1);  // … once each
+  // Five sessions: 10 orders, first row 0 1 4 2 3; each of the 20 ordered pairs twice.
+  const std::vector<std::vector<int>> five = WilliamsOrders(5);
+  ASSERT_EQ(five.size(), 10u);
+  EXPECT_EQ(five[0], (std::vector<int>{0, 1, 4, 2, 3}));
+  EXPECT_EQ(five[1], (std::vector<int>{1, 2, 0, 3, 4}));
+  EXPECT_EQ(five[5], (std::vector<int>{3, 2, 4, 1, 0}));
+  const Balance b5 = Count(five);
+  EXPECT_EQ(b5.follows.size(), 20u);
+  for (const auto& [pair, n] : b5.follows) EXPECT_EQ(n, 2);
+  for (const auto& [cell, n] : b5.at) EXPECT_EQ(n, 2);
+  EXPECT_EQ(WilliamsOrders(1), (std::vector<std::vector<int>>{{0}, {0}}));
+}
+
+TEST(ExperimentDesign, PermutationsGoThroughEveryOrderLexicographically) {
+  const ExperimentDesign d = ParseExperimentDesign(ThreeSessions("permutations", 0), "x");
+  const std::vector<std::vector<int>> expected = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                                  {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 1; k <= 6; ++k) EXPECT_EQ(SessionOrderFor(d, k), expected[k - 1]) << k;
+  EXPECT_EQ(SessionOrderFor(d, 7), expected[0]);
+  // More than 8 sessions (9! orders) is refused, naming the key.
+  Json j = ThreeSessions("permutations", 0);
+  while (j["sessions"].size() < 9) {
+    Json s = j["sessions"][0];
+    s["name"] = "s" + std::to_string(j["sessions"].size());
+    j["sessions"].push_back(s);
+  }
+  try {
+    ParseExperimentDesign(j, "exp.json");
+    ADD_FAILURE() << "9 permuted sessions accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "exp.json: 'order': \"permutations\" of 9 sessions: at most 8 (8! orders)");
+  }
 }
 
 TEST(ExperimentDesign, PlanHasPracticeThenEveryStimulusOnce) {

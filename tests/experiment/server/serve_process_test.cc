@@ -184,6 +184,14 @@ TEST_F(ServeProcessTest, InitWritesExperimentOneOverTheSet) {
                 (dir / "nothing").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("not a stimulus set"), std::string::npos) << r.err;
+  // A bad option leaves no folder behind (the design is checked before DIR is made).
+  r = RunPlavis("experiment init '" + (dir / "y").string() + "' --stimuli '" + Set().string() +
+                "' --order random");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("'order': expected \"fixed\", \"latin_square\", \"williams\""),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "y"));
   r = RunPlavis("export '" + (dir / "exp").string() + "' --out '" + (dir / "l.tsv").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("no store"), std::string::npos) << r.err;
