@@ -32,7 +32,10 @@ run() {  # name, server threads, extra plavis simulate options...
   local name="$1" threads="$2"; shift 2
   local exp="$work/exp-$name"
   "$plavis" experiment init "$exp" --stimuli "$work/stimuli" >/dev/null
-  "$plavis" serve "$exp" --port 0 --threads "$threads" 2>"$work/serve-$name.log" &
+  # The log exists before the server starts (the backgrounded redirect may open it late, and a
+  # sed on a missing file would end this script under set -e).
+  : > "$work/serve-$name.log"
+  "$plavis" serve "$exp" --port 0 --threads "$threads" 2>>"$work/serve-$name.log" &
   server_pid=$!
   local port="" admin=""
   for _ in $(seq 100); do

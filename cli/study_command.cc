@@ -8,8 +8,8 @@
 #include "cli/command.h"
 #include "core/json.h"
 #include "core/text.h"
-#include "corpora/study/robustness.h"
 #include "corpora/study/optimiser_study.h"
+#include "corpora/study/robustness.h"
 #include "corpora/study/tracking_study.h"
 
 namespace plavis::cli {

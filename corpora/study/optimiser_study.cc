@@ -20,11 +20,7 @@ using Json = core::Json;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+using Clock = StudyClock;
 
 Json SettingsJson(const StudyOptions& o) {
   Json kinds = Json::array(), optimisers = Json::array();
@@ -96,8 +92,7 @@ Json RunOptimiserStudy(const OptimiserStudyOptions& options) {
   Json study;
   study["format"] = "plavis-optimiser-study-1";
   study["settings"] = SettingsJson(o);
-  study["machine"] = {{"cpus", std::thread::hardware_concurrency()},
-                      {"load_average_start", LoadAverage()}};
+  study["machine"] = MachineJson();
   core::AtomicDirectory out(o.out);
   const fs::path& root = out.staging();
 

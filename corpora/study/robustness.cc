@@ -28,11 +28,7 @@ using Json = core::Json;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+using Clock = StudyClock;
 
 /// One take: a sentence of a look with one level of head motion.
 struct TakeJob {
@@ -320,8 +316,7 @@ Json RunRobustness(const RobustnessOptions& options) {
   Json doc;
   doc["format"] = "plavis-tracking-robustness-1";
   doc["settings"] = SettingsJson(o);
-  doc["machine"] = {{"cpus", std::thread::hardware_concurrency()},
-                    {"load_average_start", LoadAverage()}};
+  doc["machine"] = MachineJson();
   core::AtomicDirectory out(o.out);
   const fs::path& root = out.staging();
 

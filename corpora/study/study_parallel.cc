@@ -40,6 +40,14 @@ core::Json LoadAverage() {
   return {a, b, c};
 }
 
+double Since(StudyClock::time_point start) {
+  return std::chrono::duration<double>(StudyClock::now() - start).count();
+}
+
+core::Json MachineJson() {
+  return {{"cpus", std::thread::hardware_concurrency()}, {"load_average_start", LoadAverage()}};
+}
+
 SharedProgress::SharedProgress(std::string label, std::int64_t total, bool quiet)
     : progress_(std::move(label), total, quiet) {}
 

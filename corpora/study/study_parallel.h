@@ -1,6 +1,7 @@
 #pragma once
 // Work spread over a few threads, and a progress bar they share.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -21,6 +22,14 @@ void ParallelFor(int count, int threads, const std::function<void(int)>& body,
 /// The 1-, 5- and 15-minute load averages (/proc/loadavg), or null where not available: the
 /// figures of speed depend on what else the machine runs.
 core::Json LoadAverage();
+
+/// The studies' clock, and the seconds since `start` on it.
+using StudyClock = std::chrono::steady_clock;
+double Since(StudyClock::time_point start);
+
+/// What a study records of the machine at its start: {"cpus", "load_average_start"} (the end's
+/// load average is added when it finishes).
+core::Json MachineJson();
 
 /// core::Progress updated from several threads (one update at a time).
 class SharedProgress {
