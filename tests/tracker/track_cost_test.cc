@@ -174,7 +174,7 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
 }
 
 /// ε computed the long way, in double: the image warped by TextureSampler::SampleTexture, T(α)
-/// by TextureModel::Predict, then eq. 3.4 and 3.9 written out (the cost fuses the three).
+/// by TextureModel::Predict, then eq. 3.4 and 3.9 written out in double precision.
 double TextureCostTheLongWay(const Square& sq, const TextureModel& model, const cv::Mat& image,
                              TextureSampling sampling, double alpha, std::int64_t* size) {
   const int m = model.space.texel_count();
