@@ -45,8 +45,10 @@ void PrintSummary(const core::Json& study) {
   }
 }
 
-void RunStudy(const StudyArgs& args) {
-  study::StudyOptions o;
+/// The options of `tracking study` and `tracking optimisers`, which share their command line.
+template <typename Options>
+Options ParseStudyArgs(const StudyArgs& args) {
+  Options o;
   o.out = args.out;
   o.model = args.model;
   o.session = args.session;
@@ -56,6 +58,11 @@ void RunStudy(const StudyArgs& args) {
   o.threads = args.threads;
   o.quick = args.quick;
   o.quiet = args.quiet;
+  return o;
+}
+
+void RunStudy(const StudyArgs& args) {
+  const auto o = ParseStudyArgs<study::StudyOptions>(args);
   const core::Json study = study::RunTrackingStudy(o);
   PrintSummary(study);
   if (args.json) std::cout << study.dump(2) << "\n";
@@ -147,29 +154,9 @@ void AddRobustnessCommand(CLI::App& tracking) {
   r->callback([args] { RunRobustnessCommand(*args); });
 }
 
-struct OptimiserArgs {
-  std::string out, model, session;
-  std::string looks = "beads,teleconference";
-  std::string kinds = "la_lin,la_cst";
-  std::string sentences = "10";
-  int threads = 2;
-  bool quick = false;
-  bool json = false;
-  bool quiet = false;
-};
-
 /// The study's table (optimisers.tsv) and verdict on stderr.
-void RunOptimisers(const OptimiserArgs& args) {
-  study::OptimiserStudyOptions o;
-  o.out = args.out;
-  o.model = args.model;
-  o.session = args.session;
-  o.looks = study::ParseLooks(args.looks);
-  o.kinds = study::ParseKinds(args.kinds);
-  o.sentences = study::ParseSentenceCount(args.sentences);
-  o.threads = args.threads;
-  o.quick = args.quick;
-  o.quiet = args.quiet;
+void RunOptimisers(const StudyArgs& args) {
+  const auto o = ParseStudyArgs<study::OptimiserStudyOptions>(args);
   const core::Json study = study::RunOptimiserStudy(o);
   std::fputs(study::OptimiserTable(study["comparison"]).c_str(), stderr);
   const core::Json& v = study["comparison"]["verdict"];
@@ -180,7 +167,8 @@ void RunOptimisers(const OptimiserArgs& args) {
 }
 
 void AddOptimisersCommand(CLI::App* tracking) {
-  auto args = std::make_shared<OptimiserArgs>();
+  auto args = std::make_shared<StudyArgs>();
+  args->kinds = "la_lin,la_cst";  // the models both optimisers fit
   auto* s = tracking->add_subcommand(
       "optimisers",
       "The optimiser study: the tracking study's held-out visemes and sentences tracked with "
