@@ -11,6 +11,11 @@ endif()
 
 option(PLAVIS_BUILD_TESTS "Build the test suite" ON)
 option(PLAVIS_BUILD_BENCH "Build the benchmarks" ON)
+# The analysis-only build: core, analysis and a `plavis` executable with only the `analyze`
+# commands. It needs the toolchain and five header packages (no OpenCV, FFmpeg, OpenGL, espeak
+# or SQLite), so `bash run.sh demo` builds it first and shows the first reports within minutes
+# of a fresh install (issue 9), before the whole suite is installed and compiled.
+option(PLAVIS_ANALYSIS_ONLY "Build only core, analysis and an analyze-only plavis" OFF)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
 set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-restrict)
 
@@ -23,6 +28,13 @@ find_package(CLI11 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math and Boost.Random
 find_package(PNG REQUIRED)
+if(PLAVIS_ANALYSIS_ONLY)
+  set(PLAVIS_BUILD_TESTS OFF)
+  add_subdirectory(core)
+  add_subdirectory(analysis)
+  add_subdirectory(cli)
+  return()
+endif()
 # Image processing of the tracker (issue 10): Debian's OpenCV 4.6, only the modules used. The
 # module packages (libopencv-{core,imgproc,imgcodecs,videoio}-dev) ship no CMake or pkg-config
 # file (those come with the libopencv-dev metapackage, which pulls all of OpenCV): without

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The one entry point that needs nothing but bash on a fresh Debian 12 machine:
-#   bash run.sh demo    install what the demo needs, build `plavis` alone, run the demo
+#   bash run.sh demo    the demo: first the analysis-only plavis (a minute to install, a minute
+#                       to build) and the thesis's reports, then what the rest needs, `plavis`
+#                       alone, and the rest of the demo
 #   bash run.sh test    install what is missing (test tools too), build everything, run ctest
 #   bash run.sh bench   install what is missing (with base R), build, run the benchmarks
 #   bash run.sh build   install what is missing, build everything
@@ -9,15 +11,25 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 what="${1:-demo}"
 shift || true
 
+build_dir="${PLAVIS_BUILD_DIR:-build}"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
 case "$what" in
-  demo) bash scripts/install-deps.sh --demo ;;
+  demo)
+    # The first reports within minutes of a fresh machine (issue 9): the analysis-only build
+    # needs the toolchain and five header packages, and compiles in about a minute.
+    bash scripts/install-deps.sh --analysis
+    cmake -S . -B "${build_dir}-analysis" -DCMAKE_BUILD_TYPE=Release \
+      -DPLAVIS_ANALYSIS_ONLY=ON >/dev/null
+    cmake --build "${build_dir}-analysis" -j "$jobs" --target plavis
+    bash scripts/demo.sh "${build_dir}-analysis" "$@" --part analysis
+    echo "== run.sh demo: the first reports are written, ${SECONDS} s after the start; now the rest"
+    bash scripts/install-deps.sh --demo ;;
   bench) bash scripts/install-deps.sh --bench ;;
   test|build) bash scripts/install-deps.sh ;;
   *) echo "usage: bash run.sh demo|test|bench|build" >&2; exit 2 ;;
 esac
 
-build_dir="${PLAVIS_BUILD_DIR:-build}"
-jobs="$(nproc 2>/dev/null || echo 2)"
 if [[ "$what" == demo ]]; then
   # The demo needs only the executable: no test suite, no benchmarks (and not their packages).
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DPLAVIS_BUILD_TESTS=OFF \
@@ -30,7 +42,7 @@ else
 fi
 
 case "$what" in
-  demo) bash scripts/demo.sh "$build_dir" "$@" ;;
+  demo) bash scripts/demo.sh "$build_dir" "$@" --part rest ;;
   test) cd "$build_dir" && ctest --output-on-failure -j "$jobs" "$@" ;;
   bench) bash bench/run_benchmarks.sh "$build_dir" "$@" ;;
   build) ;;

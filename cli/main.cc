@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 
   // The subcommand table, one entry per module, in layer order.
   plavis::cli::AddAnalyzeCommands(app);
+#ifndef PLAVIS_CLI_ANALYSIS_ONLY
   plavis::cli::AddModelCommands(app);
   plavis::cli::AddAppearanceCommands(app);
   plavis::cli::AddSpeakerCommands(app);
@@ -29,6 +30,10 @@ int main(int argc, char** argv) {
   plavis::cli::AddTrackingCommands(app);
   plavis::cli::AddExperimentCommands(app);
   plavis::cli::AddSimulateCommand(app);
+#else
+  app.footer("This is the analysis-only build of plavis (cmake -DPLAVIS_ANALYSIS_ONLY=ON): "
+             "only the analyze commands. The whole suite is built by bash run.sh build.");
+#endif
 
   // An unknown first word gets a message that lists the commands (CLI11 would only say that a
   // subcommand is required).

@@ -10,10 +10,28 @@
 #      and one utterance recorded and rendered → demo-out/stimuli/manifest.tsv
 #   5. the experiment served (plavis serve), 17 SIMULATED participants answering through the
 #      HTTP API, the response log exported and analysed → demo-out/experiment/report/report.html
-# Usage: scripts/demo.sh BUILD_DIR [--quick]
+# Usage: scripts/demo.sh BUILD_DIR [--quick] [--part all|analysis|rest]
+#   --part analysis runs steps 1-2 only (they need only the analysis-only build of plavis, which
+#   is what `bash run.sh demo` builds first), --part rest the others; the default is all.
 set -euo pipefail
 build_dir="${1:-build}"
-quick="${2:-}"
+shift || true
+quick=""
+part=all
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --quick) quick=--quick ;;
+    --part)
+      part="${2:-}"
+      shift || true ;;
+    *) echo "usage: scripts/demo.sh BUILD_DIR [--quick] [--part all|analysis|rest]" >&2; exit 2 ;;
+  esac
+  shift
+done
+case "$part" in
+  all | analysis | rest) ;;
+  *) echo "scripts/demo.sh: --part must be all, analysis or rest, not '$part'" >&2; exit 2 ;;
+esac
 plavis="$build_dir/cli/plavis"
 out="${PLAVIS_DEMO_OUT:-demo-out}"
 mkdir -p "$out"
@@ -21,13 +39,18 @@ source "$(dirname "$0")/demo-index.sh"
 bootstrap=2000
 [[ "$quick" == "--quick" ]] && bootstrap=200
 
-echo "== [${SECONDS} s] plavis analyze tables (thesis table 5.3, embedded)"
-"$plavis" analyze tables --out "$out/thesis" --bootstrap "$bootstrap"
-"$plavis" analyze counts corpora/data/thesis-table5.3-plf.tsv
+if [[ $part != rest ]]; then
+  echo "== [${SECONDS} s] plavis analyze tables (thesis table 5.3, embedded)"
+  "$plavis" analyze tables --out "$out/thesis" --bootstrap "$bootstrap"
+  "$plavis" analyze counts corpora/data/thesis-table5.3-plf.tsv
 
-echo "== [${SECONDS} s] plavis analyze simulate-log + analyze log (17 simulated participants)"
-"$plavis" analyze simulate-log --out "$out/simulated-log.tsv" --participants 17
-"$plavis" analyze log "$out/simulated-log.tsv" --out "$out/simulated" --bootstrap "$bootstrap"
+  echo "== [${SECONDS} s] plavis analyze simulate-log + analyze log (17 simulated participants)"
+  "$plavis" analyze simulate-log --out "$out/simulated-log.tsv" --participants 17
+  "$plavis" analyze log "$out/simulated-log.tsv" --out "$out/simulated" --bootstrap "$bootstrap"
+  write_index "$out"
+  echo "== [${SECONDS} s] first reports: $out/thesis/report.html and $out/simulated/report.html"
+fi
+[[ $part == analysis ]] && exit 0
 
 echo "== [${SECONDS} s] plavis speaker synth + model build (the virtual speaker's session, thesis chapter 1)"
 "$plavis" speaker synth --out "$out/speaker-session"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages plavis needs, from bash alone (a minimal Debian has no
 # compiler, make, cmake or pkg-config). Idempotent: does nothing when everything is present.
-# Needs root (or sudo). Three profiles, each a superset of the one before:
+# Needs root (or sudo). Four profiles, each a superset of the one before:
+#   scripts/install-deps.sh --analysis  the toolchain and the five header packages of the
+#                                      analysis-only build (the demo's first reports)
 #   scripts/install-deps.sh --demo   what `plavis` needs to build and run (bash run.sh demo)
 #   scripts/install-deps.sh          + the test suite's tools: GoogleTest, ffprobe, the browser
 #                                      test's chromium and Node.js (bash run.sh test)
@@ -10,30 +12,37 @@ set -euo pipefail
 
 profile=test
 case "${1:-}" in
+  --analysis) profile=analysis ;;
   --demo) profile=demo ;;
   --bench) profile=bench ;;
   "" | --test) ;;
-  *) echo "usage: scripts/install-deps.sh [--demo|--test|--bench]" >&2; exit 2 ;;
+  *) echo "usage: scripts/install-deps.sh [--analysis|--demo|--test|--bench]" >&2; exit 2 ;;
 esac
 
 packages=(
-  build-essential cmake pkg-config git ca-certificates   # toolchain
+  build-essential cmake                                   # toolchain
   libeigen3-dev                                           # linear algebra
-  libboost-dev libboost-math-dev                          # Boost.Math distributions
+  libboost-dev                                            # Boost.Math distributions (headers)
   nlohmann-json3-dev                                      # JSON
   libcli11-dev                                            # command line
   libpng-dev                                              # PNG images (previews, frames)
-  libosmesa6-dev libegl1-mesa-dev libgl-dev               # offscreen OpenGL (OSMesa, EGL)
-  libsndfile1-dev                                         # WAV in and out
-  libavformat-dev libavcodec-dev libavutil-dev            # MP4 / WebM muxing and decoding
-  libswscale-dev libswresample-dev                        # RGB → yuv420p, audio resampling
-  libespeak-ng-dev espeak-ng-data                         # the virtual speaker's voice
-  libopencv-core-dev libopencv-imgproc-dev                # the tracker's image processing:
-  libopencv-imgcodecs-dev libopencv-videoio-dev           #   only the OpenCV modules used
-  libsqlite3-dev                                          # the experiment's response store
-  libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the experiment's HTTP server (+ its pkg-config deps)
 )
-if [[ $profile != demo ]]; then
+if [[ $profile != analysis ]]; then
+  packages+=(
+    pkg-config git ca-certificates                        # toolchain
+    libboost-math-dev                                     # Boost.Math
+    libosmesa6-dev libegl1-mesa-dev libgl-dev             # offscreen OpenGL (OSMesa, EGL)
+    libsndfile1-dev                                       # WAV in and out
+    libavformat-dev libavcodec-dev libavutil-dev          # MP4 / WebM muxing and decoding
+    libswscale-dev libswresample-dev                      # RGB → yuv420p, audio resampling
+    libespeak-ng-dev espeak-ng-data                       # the virtual speaker's voice
+    libopencv-core-dev libopencv-imgproc-dev              # the tracker's image processing:
+    libopencv-imgcodecs-dev libopencv-videoio-dev         #   only the OpenCV modules used
+    libsqlite3-dev                                        # the experiment's response store
+    libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the HTTP server (+ its pkg-config deps)
+  )
+fi
+if [[ $profile != analysis && $profile != demo ]]; then
   packages+=(
     ffmpeg                                                # ffprobe: tests check files independently
     libgtest-dev libgmock-dev                             # tests
@@ -54,7 +63,7 @@ for p in "${packages[@]}"; do
   fi
 done
 # npm: Debian's package, unless a Node.js distribution that brings its own npm is installed.
-if [[ $profile != demo ]] && ! command -v npm >/dev/null 2>&1; then
+if [[ $profile != analysis && $profile != demo ]] && ! command -v npm >/dev/null 2>&1; then
   if ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
     missing+=(npm)
   fi
@@ -71,5 +80,8 @@ if [[ $(id -u) -ne 0 ]]; then
   fi
 fi
 export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
+# The package lists are fetched once an hour at most (run.sh demo installs in two steps).
+if [[ -z $(find /var/lib/apt/lists -maxdepth 1 -name '*_Packages*' -mmin -60 2>/dev/null) ]]; then
+  $sudo apt-get update -qq
+fi
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
