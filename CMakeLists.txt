@@ -14,10 +14,32 @@ option(PLAVIS_BUILD_BENCH "Build the benchmarks" ON)
 # The analysis-only build: core, analysis and a `plavis` executable with only the `analyze`
 # commands. It needs the toolchain and five header packages (no OpenCV, FFmpeg, OpenGL, espeak
 # or SQLite), so `bash run.sh demo` builds it first and shows the first reports within minutes
-# of a fresh install (issue 9), before the whole suite is installed and compiled.
+# of a fresh install, before the whole suite is installed and compiled (docs/BENCHMARKS.md,
+# "A newcomer's machine").
 option(PLAVIS_ANALYSIS_ONLY "Build only core, analysis and an analyze-only plavis" OFF)
+# Sanitizers for every target (bash run.sh sanitize: address,undefined), and the libFuzzer
+# harnesses of tests/fuzz (bash run.sh fuzz; Clang only: every target is instrumented for
+# coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer).
+set(PLAVIS_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+option(PLAVIS_FUZZ "Build the libFuzzer harnesses of tests/fuzz (Clang)" OFF)
+if(PLAVIS_SANITIZE)
+  add_compile_options(-fsanitize=${PLAVIS_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${PLAVIS_SANITIZE})
+endif()
+if(PLAVIS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PLAVIS_FUZZ needs Clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
-set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter -Wno-restrict)
+set(PLAVIS_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND PLAVIS_WARNINGS -Wno-restrict)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(PlavisHelpers)
@@ -76,6 +98,9 @@ add_subdirectory(experiment)
 add_subdirectory(cli)
 if(PLAVIS_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(PLAVIS_BUILD_TESTS OR PLAVIS_FUZZ)
+  add_subdirectory(tests/fuzz)  # the harnesses, or (in the test suite) their corpora replayed
 endif()
 if(PLAVIS_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -6,6 +6,10 @@
 #   bash run.sh test    install what is missing (test tools too), build everything, run ctest
 #   bash run.sh bench   install what is missing (with base R), build, run the benchmarks
 #   bash run.sh build   install what is missing, build everything
+#   bash run.sh fuzz [SECONDS]   build the libFuzzer harnesses with Clang (BUILD-fuzz) and run
+#                       each for SECONDS (default 60) from its committed corpus
+#   bash run.sh sanitize [CTEST ARGS]   build everything with AddressSanitizer and
+#                       UndefinedBehaviorSanitizer (BUILD-sanitize) and run the test suite
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 what="${1:-demo}"
@@ -16,8 +20,9 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 
 case "$what" in
   demo)
-    # The first reports within minutes of a fresh machine (issue 9): the analysis-only build
-    # needs the toolchain and five header packages, and compiles in about a minute.
+    # The first reports within minutes of a fresh machine (docs/BENCHMARKS.md): the
+    # analysis-only build needs the toolchain and five header packages, and compiles in about
+    # a minute.
     bash scripts/install-deps.sh --analysis
     cmake -S . -B "${build_dir}-analysis" -DCMAKE_BUILD_TYPE=Release \
       -DPLAVIS_ANALYSIS_ONLY=ON >/dev/null
@@ -27,7 +32,23 @@ case "$what" in
     bash scripts/install-deps.sh --demo ;;
   bench) bash scripts/install-deps.sh --bench ;;
   test|build) bash scripts/install-deps.sh ;;
-  *) echo "usage: bash run.sh demo|test|bench|build" >&2; exit 2 ;;
+  fuzz)
+    bash scripts/install-deps.sh --fuzz
+    CXX=clang++ cmake -S . -B "${build_dir}-fuzz" -DCMAKE_BUILD_TYPE=Release -DPLAVIS_FUZZ=ON \
+      -DPLAVIS_BUILD_TESTS=OFF -DPLAVIS_BUILD_BENCH=OFF >/dev/null
+    cmake --build "${build_dir}-fuzz" -j "$jobs" --target plavis_fuzzers
+    exec bash scripts/fuzz.sh "${build_dir}-fuzz" "$@" ;;
+  sanitize)
+    bash scripts/install-deps.sh
+    cmake -S . -B "${build_dir}-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DPLAVIS_SANITIZE=address,undefined -DPLAVIS_BUILD_TESTS=ON -DPLAVIS_BUILD_BENCH=OFF >/dev/null
+    cmake --build "${build_dir}-sanitize" -j "$jobs"
+    cd "${build_dir}-sanitize"
+    # Every report is an error; leaks too. Child processes (plavis run by the tests) inherit it.
+    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    exec ctest --output-on-failure -j "$jobs" --timeout 3000 "$@" ;;
+  *) echo "usage: bash run.sh demo|test|bench|build|fuzz|sanitize" >&2; exit 2 ;;
 esac
 
 if [[ "$what" == demo ]]; then

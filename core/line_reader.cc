@@ -5,12 +5,13 @@
 #include <cstdint>
 #include <cstring>
 
+#include <sys/stat.h>
+
 #include "core/error.h"
 
 namespace plavis::core {
 
-LineReader::LineReader(const std::string& path, std::size_t buffer_bytes)
-    : path_(path), buffer_(std::max<std::size_t>(buffer_bytes, 4096)) {
+LineReader::LineReader(const std::string& path, std::size_t buffer_bytes) : path_(path) {
   if (path == "-") {
     file_ = stdin;
     path_ = "<stdin>";
@@ -20,7 +21,14 @@ LineReader::LineReader(const std::string& path, std::size_t buffer_bytes)
       throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
     }
     owns_file_ = true;
+    // A small file gets a buffer of its size (it grows if the file does): zeroing a 1 MiB
+    // buffer for a few lines was most of the time of reading small files (seen in the fuzz
+    // harnesses of tests/fuzz).
+    struct stat st {};
+    if (::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode))
+      buffer_bytes = std::min<std::size_t>(buffer_bytes, static_cast<std::size_t>(st.st_size) + 1);
   }
+  buffer_.resize(std::max<std::size_t>(buffer_bytes, 4096));
 }
 
 LineReader::~LineReader() {

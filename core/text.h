@@ -24,6 +24,10 @@ std::vector<std::string_view> Split(std::string_view text, char sep);
 /// Trims ASCII blanks (space, tab, CR, LF) at both ends.
 std::string_view Trim(std::string_view text);
 
+/// Whether `text` is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, nothing
+/// above U+10FFFF). Text read from users' files goes into JSON, which must be UTF-8.
+bool IsValidUtf8(std::string_view text);
+
 /// Shortest round-trip decimal representation of a double ("%.17g" trimmed); used for TSV and
 /// JSON numbers that scripts read back.
 std::string FormatNumber(double value);

@@ -8,6 +8,7 @@
 #   scripts/install-deps.sh          + the test suite's tools: GoogleTest, ffprobe, the browser
 #                                      test's chromium and Node.js (bash run.sh test)
 #   scripts/install-deps.sh --bench  + what the benchmarks compare against (base R, hyperfine)
+# and, beside them, --fuzz: the demo's packages + Clang with libFuzzer (bash run.sh fuzz).
 set -euo pipefail
 
 profile=test
@@ -15,8 +16,9 @@ case "${1:-}" in
   --analysis) profile=analysis ;;
   --demo) profile=demo ;;
   --bench) profile=bench ;;
+  --fuzz) profile=fuzz ;;
   "" | --test) ;;
-  *) echo "usage: scripts/install-deps.sh [--analysis|--demo|--test|--bench]" >&2; exit 2 ;;
+  *) echo "usage: scripts/install-deps.sh [--analysis|--demo|--test|--bench|--fuzz]" >&2; exit 2 ;;
 esac
 
 packages=(
@@ -42,7 +44,10 @@ if [[ $profile != analysis ]]; then
     libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev  # the HTTP server (+ its pkg-config deps)
   )
 fi
-if [[ $profile != analysis && $profile != demo ]]; then
+if [[ $profile == fuzz ]]; then
+  packages+=(clang libclang-rt-14-dev llvm)                # libFuzzer, sanitizers, symbolizer
+fi
+if [[ $profile == test || $profile == bench ]]; then
   packages+=(
     ffmpeg                                                # ffprobe: tests check files independently
     libgtest-dev libgmock-dev                             # tests
@@ -63,7 +68,7 @@ for p in "${packages[@]}"; do
   fi
 done
 # npm: Debian's package, unless a Node.js distribution that brings its own npm is installed.
-if [[ $profile != analysis && $profile != demo ]] && ! command -v npm >/dev/null 2>&1; then
+if [[ $profile == test || $profile == bench ]] && ! command -v npm >/dev/null 2>&1; then
   if ! dpkg-query -W -f='${Status}' npm 2>/dev/null | grep -q "install ok installed"; then
     missing+=(npm)
   fi

@@ -79,6 +79,12 @@ class Tokenizer {
           token.text.push_back('"');
           ++pos_;
         } else {
+          // Labels go into JSON reports: UTF-8 or a clear error (found by tests/fuzz/textgrid).
+          if (!core::IsValidUtf8(token.text)) {
+            core::ThrowInput(source_, token.line, "",
+                             "a string that is not UTF-8 text (save the TextGrid as UTF-8 or "
+                             "UTF-16)");
+          }
           return token;
         }
       } else {
@@ -196,9 +202,12 @@ class Parser {
 
   long long Count(std::string_view what) {
     const Token token = Next();
+    // A count above 2^31 cannot be followed by that many items in a text file one reads
+    // (and would not fit the integer it is read into: found by tests/fuzz/textgrid).
     if (token.kind != TokenKind::kNumber || token.number < 0 ||
-        token.number != std::floor(token.number)) {
-      Fail(token, "expected a count, a whole number >= 0 (" + std::string(what) + ")");
+        token.number != std::floor(token.number) || token.number > 2147483647.0) {
+      Fail(token, "expected a count, a whole number from 0 to 2147483647 (" + std::string(what) +
+                      ")");
     }
     return static_cast<long long>(token.number);
   }

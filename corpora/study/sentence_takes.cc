@@ -34,7 +34,7 @@ std::unique_ptr<speaker::VirtualRecordings> MakeLookRecordings(
 }
 
 double ReadTakeStart(const fs::path& take_json) {
-  const core::Json j = core::Json::parse(core::ReadFile(take_json));
+  const core::Json j = core::ParseJson(core::ReadFile(take_json), take_json.string());
   if (!j.contains("t0_s") || !j["t0_s"].is_number())
     throw core::InputError(take_json.string() + ": no number 't0_s'");
   return j["t0_s"].get<double>();

@@ -228,13 +228,7 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
 
 ExperimentDesign ReadExperimentDesign(const std::filesystem::path& path) {
   const std::string text = core::ReadFile(path);
-  Json json;
-  try {
-    json = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw core::InputError(path.string() + ": not valid JSON: " + e.what());
-  }
-  return ParseExperimentDesign(json, path.string());
+  return ParseExperimentDesign(core::ParseJson(text, path.string()), path.string());
 }
 
 Json ExperimentDesignToJson(const ExperimentDesign& d) {
@@ -313,13 +307,7 @@ Json ExperimentTwoJson(const std::vector<std::string>& conditions) {
 StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view container) {
   const std::filesystem::path path = root / "manifest.json";
   const std::string source = path.string();
-  const std::string text = core::ReadFile(path);
-  Json json;
-  try {
-    json = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw core::InputError(source + ": not valid JSON: " + e.what());
-  }
+  const Json json = core::ParseJson(core::ReadFile(path), source);
   if (!json.is_object() || !json.contains("files") || !json["files"].is_array())
     Fail(source, "files",
          "expected the array of the set's files (a manifest of plavis stimuli build)");

@@ -286,12 +286,7 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
 StimulusDesign ReadDesign(const std::filesystem::path& path,
                           const std::vector<std::string>& known) {
   const std::string text = core::ReadFile(path);
-  Json json;
-  try {
-    json = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw core::InputError(path.string() + ": not valid JSON: " + e.what());
-  }
+  const Json json = core::ParseJson(text, path.string());
   StimulusDesign d = ParseDesign(json, path.string(), known);
   d.base_dir = path.parent_path();
   // Trajectory patterns are relative to the design file's folder.

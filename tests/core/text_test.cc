@@ -1,6 +1,7 @@
 #include "core/text.h"
 
 #include "core/error.h"
+#include "core/json.h"
 
 #include <gtest/gtest.h>
 
@@ -114,6 +115,62 @@ TEST(LineReader, LinesAcrossBufferRefills) {
   EXPECT_FALSE(reader.Next(line));
   std::filesystem::remove(path);
   EXPECT_THROW(LineReader("/nonexistent/plavis.tsv"), InputError);
+}
+
+// The byte sequences of RFC 3629's table (section 4), written out by hand.
+TEST(IsValidUtf8, AcceptsWellFormedSequencesAndRefusesTheOthers) {
+  EXPECT_TRUE(IsValidUtf8(""));
+  EXPECT_TRUE(IsValidUtf8("sim-P01 nil"));
+  EXPECT_TRUE(IsValidUtf8("\xC3\xA9t\xC3\xA9"));        // "été", U+00E9 twice
+  EXPECT_TRUE(IsValidUtf8("\xE2\x82\xAC"));              // U+20AC, three bytes
+  EXPECT_TRUE(IsValidUtf8("\xF0\x9F\x98\x80"));          // U+1F600, four bytes
+  EXPECT_TRUE(IsValidUtf8("\xF4\x8F\xBF\xBF"));          // U+10FFFF, the last code point
+  EXPECT_FALSE(IsValidUtf8("\xE9t\xE9"));                 // Latin-1 "été"
+  EXPECT_FALSE(IsValidUtf8("\x80"));                       // a continuation byte first
+  EXPECT_FALSE(IsValidUtf8("\xC3"));                       // cut after the lead byte
+  EXPECT_FALSE(IsValidUtf8("\xE2\x82"));                  // cut inside three bytes
+  EXPECT_FALSE(IsValidUtf8("\xC0\xAF"));                  // overlong '/'
+  EXPECT_FALSE(IsValidUtf8("\xE0\x80\xAF"));              // overlong '/', three bytes
+  EXPECT_FALSE(IsValidUtf8("\xED\xA0\x80"));              // U+D800, a surrogate
+  EXPECT_FALSE(IsValidUtf8("\xF4\x90\x80\x80"));          // U+110000, past the last
+  EXPECT_FALSE(IsValidUtf8("\xF5\x80\x80\x80"));          // F5 never starts a sequence
+  EXPECT_FALSE(IsValidUtf8("\xC3\x28"));                  // a lead byte, then ASCII
+}
+
+TEST(ParseJson, NamesTheSourceAndTheLineOfEveryFailure) {
+  EXPECT_EQ(ParseJson("{\"a\": [1, 2]}", "x.json")["a"][1], 2);
+  const auto message = [](std::string_view text) {
+    try {
+      ParseJson(text, "design.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A syntax error on the third line.
+  EXPECT_EQ(message("{\n\"a\": 1,\n\"b\": }").rfind("design.json:3: invalid JSON", 0), 0u)
+      << message("{\n\"a\": 1,\n\"b\": }");
+  // A number no double holds: nlohmann throws out_of_range, not parse_error (was uncaught).
+  EXPECT_EQ(message("{\"seed\": 1e999}").rfind("design.json: invalid JSON", 0), 0u)
+      << message("{\"seed\": 1e999}");
+}
+
+// A small regular file gets a buffer of its own size: still read whole, and it grows when the
+// file has grown after it was opened.
+TEST(LineReader, ReadsAFileThatGrowsAfterItWasOpened) {
+  const auto path = std::filesystem::temp_directory_path() / "plavis_line_reader_grow.txt";
+  { std::ofstream(path) << "a\n"; }
+  LineReader reader(path.string());
+  { std::ofstream(path, std::ios::app) << std::string(10000, 'x') << "\nlast\n"; }
+  std::string_view line;
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, "a");
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line.size(), 10000u);
+  ASSERT_TRUE(reader.Next(line));
+  EXPECT_EQ(line, "last");
+  EXPECT_FALSE(reader.Next(line));
+  std::filesystem::remove(path);
 }
 
 }  // namespace

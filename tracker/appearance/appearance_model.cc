@@ -67,11 +67,7 @@ void ReadFloats(const fs::path& path, std::size_t count, float* out) {
 class Meta {
  public:
   explicit Meta(const fs::path& path) : name_(path.string()) {
-    try {
-      json_ = Json::parse(core::ReadFile(path));
-    } catch (const Json::exception& e) {
-      throw core::InputError(name_ + ": invalid JSON: " + e.what());
-    }
+    json_ = core::ParseJson(core::ReadFile(path), name_);
     if (!json_.is_object()) throw core::InputError(name_ + ": expected a JSON object");
   }
   const Json& Field(const Json& object, const std::string& key, const std::string& where) const {

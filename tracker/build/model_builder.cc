@@ -116,12 +116,7 @@ SessionData ReadSession(const fs::path& dir) {
   s.dir = dir;
   if (!fs::is_directory(dir)) throw core::InputError(dir.string() + ": not a session folder");
   const fs::path session_json = dir / "session.json";
-  Json meta;
-  try {
-    meta = Json::parse(core::ReadFile(session_json));
-  } catch (const Json::exception& e) {
-    throw core::InputError(session_json.string() + ": invalid JSON: " + e.what());
-  }
+  Json meta = core::ParseJson(core::ReadFile(session_json), session_json.string());
   if (!meta.contains("cameras") || !meta["cameras"].is_array() || meta["cameras"].empty()) {
     throw core::InputError(session_json.string() + ": field 'cameras': expected a non-empty array");
   }

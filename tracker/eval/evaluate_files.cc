@@ -39,12 +39,7 @@ void AddModellingError(const NamedTrajectory& truth, const fs::path& model,
   std::error_code ec;
   const fs::path report = model / "build-report.json";
   if (!fs::exists(report, ec)) return;
-  core::Json j;
-  try {
-    j = core::Json::parse(core::ReadFile(report));
-  } catch (const core::Json::exception& e) {
-    throw core::InputError(report.string() + ": invalid JSON: " + e.what());
-  }
+  const core::Json j = core::ParseJson(core::ReadFile(report), report.string());
   if (!j.contains("viseme_rms_mm") || !j["viseme_rms_mm"].is_object()) return;
   for (const auto& [viseme, v] : j["viseme_rms_mm"].items()) {
     if (v.is_number()) input.modelling_error_mm.push_back(v.get<double>());

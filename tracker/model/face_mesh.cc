@@ -110,7 +110,9 @@ bool RecoverEdge(const std::vector<Eigen::Vector2d>& p, std::vector<std::array<i
     if (owners.count(Key(a, b))) return true;
     bool flipped = false;
     for (const auto& [edge, ts] : owners) {
-      const auto [c, d] = edge;
+      // Named copies, not a structured binding: lambdas may not capture bindings before
+      // C++20 compilers that implement P1091 (Clang 16), and the fuzz build uses Clang 14.
+      const int c = edge.first, d = edge.second;
       if (ts.size() != 2 || c == a || c == b || d == a || d == b || !Crosses(p, a, b, c, d)) {
         continue;
       }

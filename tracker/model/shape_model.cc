@@ -111,14 +111,7 @@ std::string StringMember(const core::Json& object, const char* key, const std::s
 }
 
 core::Json ParseJsonFile(const fs::path& path) {
-  const std::string text = core::ReadFile(path);
-  try {
-    return core::Json::parse(text);
-  } catch (const core::Json::parse_error& e) {
-    const std::size_t end = std::min<std::size_t>(e.byte, text.size());
-    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(end), '\n');
-    core::ThrowInput(path.string(), line, {}, std::string("invalid JSON: ") + e.what());
-  }
+  return core::ParseJson(core::ReadFile(path), path.string());
 }
 
 struct Header {

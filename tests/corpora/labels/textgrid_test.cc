@@ -210,6 +210,20 @@ TEST(TextGrid, ErrorsNameTheFileAndLine) {
             "the end of the file");
 }
 
+// Found by tests/fuzz/textgrid: a count no file can hold was cast to an integer (undefined
+// behaviour), and a Latin-1 label reached the evaluation's JSON, which refused it with an
+// internal error. Both are now input errors naming the line.
+TEST(TextGrid, RefusesAnImpossibleCountAndALabelThatIsNotUtf8) {
+  EXPECT_EQ(ErrorOf("File type = \"ooTextFile\"\n\"TextGrid\"\n0\n1\n<exists>\n1e300\n"),
+            "bad.TextGrid:6: expected a count, a whole number from 0 to 2147483647 (the number "
+            "of tiers), found '1e300'");
+  std::string latin1 = kShortFormat;
+  latin1.replace(latin1.find("\"a\""), 3, "\"\xE9\"");  // the label of interval 2, line 18
+  EXPECT_EQ(ErrorOf(latin1),
+            "bad.TextGrid:18: a string that is not UTF-8 text (save the TextGrid as UTF-8 or "
+            "UTF-16)");
+}
+
 TEST(TextGrid, ReadErrorNamesTheMissingFile) {
   testing::TempDir dir;
   try {

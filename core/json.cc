@@ -1,0 +1,23 @@
+#include "core/json.h"
+
+#include <algorithm>
+#include <string>
+
+#include "core/error.h"
+
+namespace plavis::core {
+
+Json ParseJson(std::string_view text, std::string_view source) {
+  try {
+    return Json::parse(text.begin(), text.end());
+  } catch (const Json::parse_error& e) {
+    const std::size_t end = std::min<std::size_t>(e.byte, text.size());
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(end), '\n');
+    ThrowInput(source, line, {}, std::string("invalid JSON: ") + e.what());
+  } catch (const Json::exception& e) {
+    // out_of_range for a number no double holds (1e999), found by tests/fuzz/design_json.
+    ThrowInput(source, 0, {}, std::string("invalid JSON: ") + e.what());
+  }
+}
+
+}  // namespace plavis::core
