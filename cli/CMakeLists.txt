@@ -5,19 +5,41 @@ if(PLAVIS_ANALYSIS_ONLY)
   add_executable(plavis main.cc analyze_command.cc)
   target_compile_definitions(plavis PRIVATE PLAVIS_CLI_ANALYSIS_ONLY)
   target_link_libraries(plavis PRIVATE plavis::analysis CLI11::CLI11)
+  set(PLAVIS_EXECUTABLES plavis)
 else()
+  # Two executables. plavis-suite has every command and links the whole suite: with their own
+  # dependencies, about 260 shared libraries (OpenCV's image codecs alone pull in GDAL and its
+  # formats), whose loading and initialisation cost every run a fixed time before main().
+  # plavis, the command users type, is the analyze-only executable: it runs `plavis analyze
+  # ...` itself (core and analysis, five shared libraries) and hands every other command line
+  # to plavis-suite (execv: the same process, arguments and environment). docs/ARCHITECTURE.md.
   file(GLOB PLAVIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-  add_executable(plavis ${PLAVIS_CLI_SOURCES})
-  target_link_libraries(plavis PRIVATE plavis::analysis plavis::tracker_build plavis::tracker_fit
-    plavis::tracker_eval plavis::tracker_appearance plavis::tracker_track plavis::corpora_study
-    plavis::stimuli_set plavis::corpora_speaker plavis::experiment_server
+  add_executable(plavis_suite ${PLAVIS_CLI_SOURCES})
+  set_target_properties(plavis_suite PROPERTIES OUTPUT_NAME plavis-suite)
+  target_link_libraries(plavis_suite PRIVATE plavis::analysis plavis::tracker_build
+    plavis::tracker_fit plavis::tracker_eval plavis::tracker_appearance plavis::tracker_track
+    plavis::corpora_study plavis::stimuli_set plavis::corpora_speaker plavis::experiment_server
     plavis::experiment_simulate CLI11::CLI11)
+  install(TARGETS plavis_suite RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/plavis)
+  add_executable(plavis main.cc analyze_command.cc)
+  # Where plavis finds plavis-suite: beside itself (the build tree), else at this path from
+  # its own folder (an installation: bin/ → libexec/plavis/).
+  file(RELATIVE_PATH PLAVIS_SUITE_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+    ${CMAKE_INSTALL_FULL_LIBEXECDIR}/plavis)
+  target_compile_definitions(plavis PRIVATE PLAVIS_CLI_FRONT
+    PLAVIS_SUITE_FROM_BIN="${PLAVIS_SUITE_FROM_BIN}")
+  target_link_libraries(plavis PRIVATE plavis::analysis CLI11::CLI11)
+  add_dependencies(plavis plavis_suite)  # building plavis builds the whole command set
+  set(PLAVIS_EXECUTABLES plavis plavis_suite)
 endif()
-target_include_directories(plavis PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_compile_options(plavis PRIVATE ${PLAVIS_WARNINGS})
 install(TARGETS plavis RUNTIME DESTINATION bin)
-plavis_embed_files(TARGET plavis FUNCTION plavis::cli::EmbeddedData FILES
-  consonants-fr.tsv=${PROJECT_SOURCE_DIR}/corpora/data/consonants-fr.tsv
-  thesis-table5.3-nil.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-nil.tsv
-  thesis-table5.3-natural.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-natural.tsv
-  thesis-table5.3-plf.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-plf.tsv)
+foreach(executable ${PLAVIS_EXECUTABLES})
+  target_include_directories(${executable} PRIVATE ${PROJECT_SOURCE_DIR}
+    ${PROJECT_BINARY_DIR}/generated)
+  target_compile_options(${executable} PRIVATE ${PLAVIS_WARNINGS})
+  plavis_embed_files(TARGET ${executable} FUNCTION plavis::cli::EmbeddedData FILES
+    consonants-fr.tsv=${PROJECT_SOURCE_DIR}/corpora/data/consonants-fr.tsv
+    thesis-table5.3-nil.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-nil.tsv
+    thesis-table5.3-natural.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-natural.tsv
+    thesis-table5.3-plf.tsv=${PROJECT_SOURCE_DIR}/corpora/data/thesis-table5.3-plf.tsv)
+endforeach()
