@@ -90,19 +90,31 @@ bool BootstrapOptions::Check(std::string* error) const {
 
 namespace {
 
-/// The percentile of sorted values with R's default (type 7) interpolation.
-double Quantile(const std::vector<double>& sorted, double q) {
-  const double h = (sorted.size() - 1) * q;
+/// The percentile of `values` at q with R's default (type 7) interpolation between the order
+/// statistics floor(h) and floor(h) + 1, h = (n - 1) q, found by selection rather than by a
+/// sort. On entry, no element of values[0, from) is above a later one (`from` is the *next of
+/// a call at a smaller q, or 0); on return, the same holds for *next = floor(h) + 1.
+double SelectQuantile(std::vector<double>& values, std::size_t from, double q, std::size_t* next) {
+  const double h = (values.size() - 1) * q;
   const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+  const auto at = values.begin() + static_cast<std::ptrdiff_t>(lo);
+  if (lo >= from)
+    std::nth_element(values.begin() + static_cast<std::ptrdiff_t>(from), at, values.end());
+  const double low = *at;
+  const double high = lo + 1 < values.size() ? *std::min_element(at + 1, values.end()) : low;
+  *next = lo + 1;
+  return low + (h - lo) * (high - low);
 }
 
+/// The percentile interval without sorting every replicate's value (a selection per bound: the
+/// same two order statistics, so the same interval as sorting them).
 Interval PercentileInterval(std::vector<double> values, double level) {
   if (values.empty()) return {};
-  std::sort(values.begin(), values.end());
   const double alpha = (1 - level) / 2;
-  return {Quantile(values, alpha), Quantile(values, 1 - alpha)};
+  std::size_t next = 0;
+  const double low = SelectQuantile(values, 0, alpha, &next);
+  const double high = SelectQuantile(values, next, 1 - alpha, &next);
+  return {low, high};
 }
 
 }  // namespace
@@ -163,7 +175,11 @@ void ClusteredCounts::AddParticipant(std::vector<std::uint32_t>& scratch,
   offsets.push_back(entries.size());
 }
 
-void DrawParticipants(core::Rng& rng, std::uint32_t n, std::uint32_t* counts) {
+namespace {
+
+/// DrawParticipants's draws, each passed to `count` (an index in [0, n)).
+template <typename Count>
+inline void Draw(core::Rng& rng, std::uint32_t n, Count&& count) {
   const std::uint32_t threshold = static_cast<std::uint32_t>(-n) % n;  // 2^32 mod n
   std::uint64_t bits = 0;
   int halves = 0;  // 32-bit halves of `bits` not used yet
@@ -177,9 +193,15 @@ void DrawParticipants(core::Rng& rng, std::uint32_t n, std::uint32_t* counts) {
     --halves;
     const std::uint64_t m = static_cast<std::uint64_t>(x) * n;
     if (static_cast<std::uint32_t>(m) < threshold) continue;  // rejected: the next half
-    ++counts[m >> 32];
+    count(static_cast<std::uint32_t>(m >> 32));
     ++k;
   }
+}
+
+}  // namespace
+
+void DrawParticipants(core::Rng& rng, std::uint32_t n, std::uint32_t* counts) {
+  Draw(rng, n, [counts](std::uint32_t i) { ++counts[i]; });
 }
 
 namespace {
@@ -313,17 +335,13 @@ void RunParticipantBootstrap(const ClusteredCounts& data, const BootstrapOptions
   const CellEntries cells = ByCell(data, data.groups * cells_per_group);
   std::vector<Real> weights(n_participants * kChunk), sums(data.groups * cells_per_group * kChunk);
   std::vector<double> column_sums;
-  std::vector<std::uint32_t> histogram(n_participants);
   for (int first = 0; first < options.replicates; first += kChunk) {
     const int width = std::min(kChunk, options.replicates - first);
-    // Each replicate's draws counted in a small histogram, then written into its lane.
+    // Each replicate's draws counted in its lane (whole numbers: exact in float too).
     std::fill(weights.begin(), weights.end(), Real(0));
     for (int l = 0; l < width; ++l) {
-      std::fill(histogram.begin(), histogram.end(), 0u);
-      DrawParticipants(rng, static_cast<std::uint32_t>(n_participants), histogram.data());
-      for (std::size_t p = 0; p < n_participants; ++p) {
-        weights[p * kChunk + l] = static_cast<Real>(histogram[p]);
-      }
+      Draw(rng, static_cast<std::uint32_t>(n_participants),
+           [&weights, l](std::uint32_t p) { weights[p * kChunk + l] += 1; });
     }
     Accumulate(cells, weights.data(), sums.data());  // cells without entries stay 0
     for (std::size_t g = 0; g < data.sum_of.size(); ++g) {

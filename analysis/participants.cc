@@ -196,7 +196,10 @@ ClusteredCounts ClusteredCountsOf(const LogCube& cube, const SharedLabels& label
     if (scratch[cell] == 0) touched.push_back(cell);
     scratch[cell] += count;
   };
-  out.entries.reserve(static_cast<std::size_t>(cube.stats.trials) * counted.size() / 2);
+  // At most one entry per trial and counted grouping, and per cube cell and other grouping:
+  // reserved at once (pages never written are never touched), so the list is never copied.
+  out.entries.reserve(static_cast<std::size_t>(cube.stats.trials) * counted.size() +
+                      cube.cells.size() * from_cells.size());
   for (std::uint32_t p = 0; p < trials.participants(); ++p) {
     for (std::uint32_t s = 0; s < trials.SlotsOf(p); ++s) {
       if (slot_row[s] < 0) continue;

@@ -1,6 +1,11 @@
 // `plavis analyze ...`: each subcommand parses its options and calls the analysis library.
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -246,12 +251,37 @@ struct LogArgs {
   ReportArgs report;
 };
 
+/// Asks the kernel to back the heap with 2 MiB pages (transparent huge pages, where the system
+/// grants them to regions that ask: /sys/kernel/mm/transparent_hugepage/enabled = madvise, as
+/// on Debian, or always). Every first touch of a 4 KiB page is a page fault, about 5 µs each on
+/// the benchmark's virtual machine: 5,600 of them, a sixth of the time of the whole report on
+/// a 10^6-row log with 1,792 participants. The heap is grown once by kHugeHeap of address
+/// space (memory is only used where it is touched) and that range advised; beyond it, or where
+/// the advice is refused, pages stay small, as before. Call after the mallopt of RunLog, which
+/// keep the heap from being trimmed.
+void UseHugePagesForTheHeap() {
+  constexpr std::size_t kHugeHeap = std::size_t{256} << 20;
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  constexpr int kGlibcTopPad = 128 << 10;  // glibc's default M_TOP_PAD
+  mallopt(M_TOP_PAD, static_cast<int>(kHugeHeap));
+  // Larger than the free space at the top of the heap: the heap grows, by kHugeHeap more.
+  void* first_block = std::malloc(kHugePage);
+  mallopt(M_TOP_PAD, kGlibcTopPad);
+  if (first_block == nullptr) return;
+  const auto begin =
+      (reinterpret_cast<std::uintptr_t>(first_block) + kHugePage - 1) & ~(kHugePage - 1);
+  const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  std::free(first_block);
+}
+
 void RunLog(const LogArgs& args) {
   // The analysis allocates and frees buffers of megabytes: keep freed memory in the heap for
   // the next ones instead of handing it back to the kernel, whose fresh pages each cost a page
   // fault (a fifth of the fixed cost of a 10^6-row log on the benchmark machine).
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  UseHugePagesForTheHeap();
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
   const bool default_by = args.by.empty();

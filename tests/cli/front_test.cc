@@ -45,8 +45,8 @@ TEST(CliFront, AnalyzeLoadsNoLibraryOfTheRestOfTheSuite) {
   EXPECT_NE(r.out.find("identification rate"), std::string::npos) << r.out;
   // The log is plavis's: the shell does not link the C++ library.
   EXPECT_NE(log.find("libstdc++.so"), std::string::npos) << log;
-  for (const char* library : {"libopencv_core", "libavcodec", "libgdal", "libOSMesa",
-                              "libsqlite3", "libespeak-ng", "libsndfile"}) {
+  for (const char* library : {"libopencv_core", "libavcodec", "libgdal", "libOSMesa", "libsqlite3",
+                              "libespeak-ng", "libsndfile"}) {
     EXPECT_EQ(log.find(library), std::string::npos) << library << " loaded by plavis analyze";
   }
 }
