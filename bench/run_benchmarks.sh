@@ -58,6 +58,41 @@ else
   echo "Rscript not found: install r-base-core (bash run.sh bench does) for the comparison"
 fi
 
+# The full report (--out: summary.json, report.html, figures/, confusion/) with default options
+# at 10^6 rows, where fixed costs count (issue 11): log (c), an online study of 1,792
+# participants (570 rows each), and (b'); the same run as R's on (c). In --quick mode, (c) has
+# the size of (a) and R is not run again.
+echo "== plavis analyze log --out (the full report, default options), 10^6 rows, one core"
+many_participants=1792
+[[ "$quick" == "--quick" ]] && many_participants=$participants
+many="$work/many-$many_participants.tsv"
+[[ -f "$many" ]] || "$plavis" analyze simulate-log --out "$many" --participants "$many_participants"
+echo "log (c): $many, $(( $(wc -l < "$many") - 1 )) rows, $many_participants participants"
+measure report_c taskset -c 0 "$plavis" analyze log "$many" --out "$work/report-c" --quiet
+measure report_b1e6 taskset -c 0 "$plavis" analyze log "$small" --out "$work/report-b1e6" --quiet
+# plavis runs analyze with core and analysis only; plavis-suite, which it hands the other
+# commands to, loads the whole suite's shared libraries (cli/CMakeLists.txt): their cost.
+suite="$build_dir/cli/plavis-suite"
+runs=20
+[[ "$quick" == "--quick" ]] && runs=3
+start_up() {  # name, command...: mean wall time of `runs` runs, in ms
+  local name="$1"; shift
+  local start end
+  start=$(date +%s%N)
+  for i in $(seq "$runs"); do "$@" >/dev/null 2>&1; done
+  end=$(date +%s%N)
+  echo "$name: $(( (end - start) / runs / 1000000 )) ms per run (mean of $runs)"
+}
+start_up "start-up, plavis analyze --help" taskset -c 0 "$plavis" analyze --help
+if [[ -x "$suite" ]]; then
+  start_up "start-up, plavis-suite analyze --help" taskset -c 0 "$suite" analyze --help
+  measure report_c_suite taskset -c 0 "$suite" analyze log "$many" --out "$work/report-c-suite" --quiet
+fi
+if [[ "$quick" != "--quick" ]] && command -v Rscript >/dev/null 2>&1; then
+  measure R_c taskset -c 0 Rscript bench/analyze_log.R "$many"
+  echo "ratio R / plavis on (c), the full report: $(awk -v a="$R_c_seconds" -v b="$report_c_seconds" 'BEGIN{printf "%.1f", a/b}')"
+fi
+
 echo "== plavis model build (68 visemes of the virtual speaker), one core"
 session="$work/speaker-session"
 [[ -d "$session" ]] || "$plavis" speaker synth --out "$session" --quiet
