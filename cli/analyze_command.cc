@@ -256,9 +256,10 @@ struct LogArgs {
 /// on Debian, or always). Every first touch of a 4 KiB page is a page fault, about 5 µs each on
 /// the benchmark's virtual machine: 5,600 of them, a sixth of the time of the whole report on
 /// a 10^6-row log with 1,792 participants. The heap is grown once by kHugeHeap of address
-/// space (memory is only used where it is touched) and that range advised; beyond it, or where
-/// the advice is refused, pages stay small, as before. Call after the mallopt of RunLog, which
-/// keep the heap from being trimmed.
+/// space (memory is only used where it is touched, now by 2 MiB at a time: the peak resident
+/// size rounds up) and that range advised; beyond it, or where the advice is refused, pages
+/// stay small, as before. Call after RunLog's mallopt(M_TRIM_THRESHOLD), which keeps the range
+/// in the heap.
 void UseHugePagesForTheHeap() {
   constexpr std::size_t kHugeHeap = std::size_t{256} << 20;
   constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
