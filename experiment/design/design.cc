@@ -148,19 +148,24 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
   const Json& responses = json.at("responses");
   if (!responses.is_array() || responses.size() < 2)
     Fail(source, "responses", "expected an array of at least 2 buttons");
-  std::set<std::string> labels, keys;
+  std::set<std::string> labels, keys, texts;
   for (std::size_t i = 0; i < responses.size(); ++i) {
     const std::string path = "responses[" + std::to_string(i) + "]";
     const Json& r = responses[i];
-    if (!r.is_object()) Fail(source, path, "expected an object {\"label\", \"key\"}");
-    CheckKeys(r, {"label", "key"}, path, source);
+    if (!r.is_object()) Fail(source, path, "expected an object {\"label\", \"key\", \"text\"}");
+    CheckKeys(r, {"label", "key", "text"}, path, source);
     if (!r.contains("label")) Fail(source, path + ".label", "missing");
     if (!r.contains("key")) Fail(source, path + ".key", "missing");
     ResponseButton b{GetString(r, "label", path + ".label", source),
-                     GetString(r, "key", path + ".key", source)};
+                     GetString(r, "key", path + ".key", source), ""};
+    b.text = r.contains("text") ? GetString(r, "text", path + ".text", source) : b.label;
     if (!labels.insert(b.label).second)
       Fail(source, path + ".label", "duplicate label \"" + b.label + "\"");
     if (!keys.insert(b.key).second) Fail(source, path + ".key", "duplicate key \"" + b.key + "\"");
+    // Two buttons that read alike could not be told apart by the participant.
+    if (!texts.insert(b.text).second)
+      Fail(source, path + (r.contains("text") ? ".text" : ".label"),
+           "two buttons would show \"" + b.text + "\"");
     d.responses.push_back(b);
   }
 
@@ -248,7 +253,7 @@ Json ExperimentDesignToJson(const ExperimentDesign& d) {
   j["no_repeat_consecutive"] = d.no_repeat_consecutive;
   j["break_every"] = d.break_every;
   j["responses"] = Json::array();
-  for (const auto& r : d.responses) j["responses"].push_back({{"label", r.label}, {"key", r.key}});
+  for (const auto& r : d.responses) j["responses"].push_back(ResponseButtonJson(r));
   j["sessions"] = Json::array();
   for (const auto& s : d.sessions) {
     Json o = {{"name", s.name}};
@@ -267,13 +272,19 @@ Json ExperimentDesignToJson(const ExperimentDesign& d) {
   return j;
 }
 
+Json ResponseButtonJson(const ResponseButton& button) {
+  return {{"label", button.label}, {"key", button.key}, {"text", button.text}};
+}
+
 Json ExperimentOneJson() {
   // SPEC.md 5 / thesis section 5.3: the 10 consonants of the French inventory used there, in
-  // SAMPA; keys j for /Z/ and r for /R/ (letters of a French keyboard that name the sound).
+  // SAMPA (the code the log keeps); the buttons show the French letter that spells each (j for
+  // /Z/, r for /R/), which is also its key on a French keyboard.
   Json responses = Json::array();
   const char* labels[] = {"b", "d", "g", "v", "z", "Z", "R", "l", "m", "n"};
-  const char* keys[] = {"b", "d", "g", "v", "z", "j", "r", "l", "m", "n"};
-  for (int i = 0; i < 10; ++i) responses.push_back({{"label", labels[i]}, {"key", keys[i]}});
+  const char* letters[] = {"b", "d", "g", "v", "z", "j", "r", "l", "m", "n"};
+  for (int i = 0; i < 10; ++i)
+    responses.push_back({{"label", labels[i]}, {"key", letters[i]}, {"text", letters[i]}});
   return Json{{"name", "experiment-I"},
               {"stimulus_set", "stimuli"},
               {"container", "mp4"},

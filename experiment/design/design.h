@@ -14,10 +14,13 @@
 
 namespace plavis::experiment {
 
-/// A response button: the label stored in the log (a SAMPA consonant) and its keyboard key.
+/// A response button: its code, stored in the log (a SAMPA consonant: "Z"), the text the
+/// participant reads on it (an orthographic letter: "j"; a key of the page's strings is looked up
+/// per language) and its keyboard key. A design without "text" shows the code.
 struct ResponseButton {
   std::string label;
   std::string key;
+  std::string text;  ///< never empty once parsed: the label when the design gives none
 };
 
 /// One session: which conditions' stimuli (one for experiment I's sessions, several mixed for
@@ -85,8 +88,10 @@ struct ExperimentDesign {
 ExperimentDesign ParseExperimentDesign(const core::Json& json, std::string_view source);
 /// Reads and parses a file (errors name the file).
 ExperimentDesign ReadExperimentDesign(const std::filesystem::path& path);
-/// The design as JSON (every default filled in), parseable again.
+/// The design as JSON (every default filled in, a button's text too), parseable again.
 core::Json ExperimentDesignToJson(const ExperimentDesign& design);
+/// A button as the design and the server's API write it: {"label", "key", "text"}.
+core::Json ResponseButtonJson(const ResponseButton& button);
 /// The thesis's experiment I (SPEC.md 5): the 10 consonants b d g v z Z R l m n, sessions nil,
 /// natural, plf with 4 practice trials each, the cross-fade before plf.
 core::Json ExperimentOneJson();

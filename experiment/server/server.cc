@@ -468,7 +468,7 @@ Json ExperimentServer::ParticipantJson(const Participant& p, bool with_progress)
   Json j = {{"participant", p.id}, {"token", p.token}, {"language", p.language}};
   if (p.simulated) j["simulated"] = true;
   Json buttons = Json::array();
-  for (const auto& b : design_.responses) buttons.push_back({{"label", b.label}, {"key", b.key}});
+  for (const auto& b : design_.responses) buttons.push_back(ResponseButtonJson(b));
   j["responses"] = buttons;
   if (with_progress) {
     const ProgressCount c = store_->Progress(p.id);
@@ -726,7 +726,7 @@ void ExperimentServer::Routes() {
   // The design as the page needs it (no token): GET /api/design, and /api/config (the same).
   const auto design_handler = Guard([this](const httplib::Request&, httplib::Response& res) {
     Json buttons = Json::array();
-    for (const auto& b : design_.responses) buttons.push_back({{"label", b.label}, {"key", b.key}});
+    for (const auto& b : design_.responses) buttons.push_back(ResponseButtonJson(b));
     Json sessions = Json::array();
     for (const auto& x : design_.sessions) sessions.push_back(x.name);
     SendJson(res, 200,

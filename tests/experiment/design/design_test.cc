@@ -55,6 +55,10 @@ TEST(ExperimentDesign, ParsesExperimentOne) {
   ASSERT_EQ(d.responses.size(), 10u);
   EXPECT_EQ(d.responses[5].label, "Z");
   EXPECT_EQ(d.responses[5].key, "j");
+  // French letters on the buttons (thesis 5.3: « j » for /Z/, « r » for /R/), codes in the log.
+  std::vector<std::string> texts;
+  for (const auto& r : d.responses) texts.push_back(r.text);
+  EXPECT_EQ(texts, (std::vector<std::string>{"b", "d", "g", "v", "z", "j", "r", "l", "m", "n"}));
   ASSERT_EQ(d.sessions.size(), 3u);
   EXPECT_EQ(d.sessions[2].pre_video, "crossfade-natural-plf.mp4");
   EXPECT_EQ(d.sessions[2].warning, "warning_plf");
@@ -75,11 +79,37 @@ TEST(ExperimentDesign, ShippedExamplesParse) {
   ASSERT_EQ(one.sessions.size(), 3u);
   EXPECT_EQ(one.sessions[0].conditions, std::vector<std::string>{"nil"});
   EXPECT_EQ(one.sessions[2].pre_video, "crossfade-natural-plf.mp4");
-  EXPECT_EQ(one.responses.size(), 10u);
+  ASSERT_EQ(one.responses.size(), 10u);
+  EXPECT_EQ(one.responses[5].label, "Z");
+  EXPECT_EQ(one.responses[5].text, "j");
+  EXPECT_EQ(one.responses[6].label, "R");
+  EXPECT_EQ(one.responses[6].text, "r");
+  // The shipped file is what `plavis experiment init` writes for experiment I.
+  EXPECT_EQ(ExperimentDesignToJson(one),
+            ExperimentDesignToJson(ParseExperimentDesign(ExperimentOneJson(), "x")));
   const ExperimentDesign two = ReadExperimentDesign(dir / "experiment-II.json");
   ASSERT_EQ(two.sessions.size(), 1u);
   EXPECT_EQ(two.sessions[0].conditions.size(), 2u);
   EXPECT_GT(two.break_every, 0);
+  ASSERT_EQ(two.responses.size(), 10u);
+  EXPECT_EQ(two.responses[5].text, "j");
+  EXPECT_EQ(ExperimentTwoJson()["responses"], ExperimentOneJson()["responses"]);
+}
+
+TEST(ExperimentDesign, ButtonTextDefaultsToTheLabel) {
+  // A design written before buttons had texts still loads; its buttons show their labels.
+  Json j = ExperimentOneJson();
+  for (auto& r : j["responses"]) r.erase("text");
+  const ExperimentDesign d = ParseExperimentDesign(j, "old.json");
+  EXPECT_EQ(d.responses[5].label, "Z");
+  EXPECT_EQ(d.responses[5].text, "Z");
+  EXPECT_EQ(ExperimentDesignToJson(d)["responses"][5],
+            (Json{{"label", "Z"}, {"key", "j"}, {"text", "Z"}}));
+  // A text of its own, on one button only.
+  j["responses"][6]["text"] = "r";
+  const ExperimentDesign mixed = ParseExperimentDesign(j, "mixed.json");
+  EXPECT_EQ(mixed.responses[6].text, "r");
+  EXPECT_EQ(mixed.responses[5].text, "Z");
 }
 
 TEST(ExperimentDesign, ErrorsNameTheKey) {
@@ -109,6 +139,24 @@ TEST(ExperimentDesign, ErrorsNameTheKey) {
   j = ExperimentOneJson();
   j["responses"][0].erase("key");
   EXPECT_EQ(message(j), "exp.json: 'responses[0].key': missing");
+  j = ExperimentOneJson();
+  j["responses"][2]["text"] = "";
+  EXPECT_EQ(message(j), "exp.json: 'responses[2].text': expected a non-empty string");
+  j = ExperimentOneJson();
+  j["responses"][5]["text"] = 7;
+  EXPECT_EQ(message(j), "exp.json: 'responses[5].text': expected a string, got number");
+  j = ExperimentOneJson();
+  j["responses"][6]["text"] = "b";  // /R/ shown as « b », like /b/
+  EXPECT_EQ(message(j), "exp.json: 'responses[6].text': two buttons would show \"b\"");
+  j = ExperimentOneJson();
+  for (auto& r : j["responses"]) r.erase("text");
+  j["responses"][0]["text"] = "Z";  // /b/ shown as « Z », the label /Z/ shows by default
+  EXPECT_EQ(message(j), "exp.json: 'responses[5].label': two buttons would show \"Z\"");
+  j = ExperimentOneJson();
+  j["responses"][0]["colour"] = "red";
+  EXPECT_NE(message(j).find("'responses[0].colour': unknown key (known: key, label, text)"),
+            std::string::npos)
+      << message(j);
   j = ExperimentOneJson();
   j["break_every"] = "10";
   EXPECT_EQ(message(j), "exp.json: 'break_every': expected an integer, got string");

@@ -173,6 +173,10 @@ TEST_F(ServeProcessTest, InitWritesExperimentOneOverTheSet) {
   EXPECT_EQ(d.name, "experiment-I");
   EXPECT_EQ(fs::weakly_canonical(dir / "exp" / d.stimulus_set), fs::weakly_canonical(Set()));
   EXPECT_EQ(d.sessions[2].pre_video, "crossfade-natural-plf.mp4");
+  // The buttons show French letters, « j » for the code Z and « r » for R.
+  ASSERT_EQ(d.responses.size(), 10u);
+  EXPECT_EQ(d.responses[5].label + d.responses[5].text, "Zj");
+  EXPECT_EQ(d.responses[6].label + d.responses[6].text, "Rr");
   // The quick set: a × {b, g} × {−6, +6} dB + McGurk at both SNRs = 6 stimuli per condition.
   const StimulusSet set = ReadStimulusSet(dir / "exp" / d.stimulus_set, "mp4");
   EXPECT_EQ(set.stimuli.size(), 18u);

@@ -113,7 +113,11 @@ TEST(ExperimentServer, ParticipantRunsThroughTheApi) {
   EXPECT_EQ(p["language"], "fr");
   const std::string token = p["token"];
   EXPECT_EQ(token.size(), 32u);
-  EXPECT_EQ(p["responses"].size(), 10u);
+  ASSERT_EQ(p["responses"].size(), 10u);
+  // The button /Z/ shows the letter j (ExperimentOneJson), and so does /api/design's.
+  const Json z = {{"label", "Z"}, {"key", "j"}, {"text", "j"}};
+  EXPECT_EQ(p["responses"][5], z);
+  EXPECT_EQ(Body(c.Get("/api/design"))["responses"][5], z);
 
   const std::vector<StoredTrial> plan = run.server().store().Plan("p0001");
   ASSERT_EQ(plan.size(), 2u + 3u + 3u);  // 2 practice + 3 nil, then 3 natural
@@ -135,6 +139,8 @@ TEST(ExperimentServer, ParticipantRunsThroughTheApi) {
   EXPECT_EQ(n["break"], false);
   EXPECT_EQ(n["progress"], (Json{{"done", 0}, {"total", 8}}));
 
+  // The log keeps the code: the text a button shows ("j") is no response.
+  EXPECT_EQ(Submit(c, token, Answer("nil", 0, "j"))->status, 400);
   auto first = Submit(c, token, Answer("nil", 0, "b"));
   ASSERT_EQ(first->status, 200) << first->body;
   EXPECT_EQ(Body(first), (Json{{"stored", true}, {"duplicate", false}}));
