@@ -86,7 +86,8 @@ add_test(NAME demo_quick
 set_tests_properties(demo_quick PROPERTIES ENVIRONMENT "PLAVIS_DEMO_OUT=${PROJECT_BINARY_DIR}/demo-quick")
 
 # The participant page in Debian's chromium (playwright-core from npm) against `plavis serve`:
-# scripts/browser-test.sh (api.test.js, then session.test.js clicked through end to end).
+# scripts/browser-test.sh (api.test.js, session.test.js clicked through end to end, then
+# page.test.js: four windows with touch and keyboard, an axe-core audit of every screen).
 add_test(NAME browser_session
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/browser-test.sh ${PROJECT_BINARY_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

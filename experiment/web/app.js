@@ -48,7 +48,7 @@
     language: 'fr',
     strings: {},
     token: null,
-    responses: [],  // [{label, key, text?}]
+    responses: [],  // [{label, key, text?}]: label = the code logged, text = what is shown
     answerable: false,
     resolveAnswer: null,
   };
@@ -79,6 +79,9 @@
   function applyStrings() {
     document.documentElement.lang = state.language;
     for (const node of document.querySelectorAll('[data-s]')) node.textContent = s(node.dataset.s);
+    for (const node of document.querySelectorAll('[data-s-label]')) {
+      node.setAttribute('aria-label', s(node.dataset.sLabel));
+    }
     document.title = s('title');
   }
 
@@ -399,8 +402,17 @@
     el.progressText.textContent = text;
   }
 
+  // What a button shows: the design's text (a key of the strings is looked up, so that a design
+  // can word a button per language), else the code itself (designs from before texts existed).
+  const displayText = (response) => textOrKey(response.text) || response.label;
+
   function buildButtons() {
     el.responseButtons.replaceChildren();
+    const count = state.responses.length;
+    // Buttons per row: all in one row up to 10, else two rows; half of them in narrow layouts.
+    const half = Math.ceil(count / 2);
+    el.responseButtons.style.setProperty('--per-row', String(count <= 10 ? count : half));
+    el.responseButtons.style.setProperty('--per-row-narrow', String(half));
     for (const response of state.responses) {
       const button = document.createElement('button');
       button.type = 'button';
@@ -410,11 +422,16 @@
       if (response.key) button.setAttribute('aria-keyshortcuts', response.key);
       const label = document.createElement('span');
       label.className = 'label';
-      label.textContent = response.text || response.label;
+      label.textContent = displayText(response);
       button.append(label);
       if (response.key) {
         const kbd = document.createElement('kbd');
         kbd.textContent = response.key;
+        // A key that repeats the text ("j" under « j ») is not read out twice: the button's name
+        // is its text, and aria-keyshortcuts carries the key.
+        if (response.key.toLowerCase() === label.textContent.toLowerCase()) {
+          kbd.setAttribute('aria-hidden', 'true');
+        }
         button.append(kbd);
       }
       button.addEventListener('click', () => answer(response.label, button));
@@ -481,6 +498,19 @@
     }
   }
 
+  // The size the video is shown at (CSS px), in which window: it differs between participants'
+  // screens, which an analysis may want to know. An event "layout" the first time and whenever
+  // it changed since the last trial (a resized window, a phone turned).
+  let lastLayout = '';
+  function reportLayout() {
+    const box = el.video.getBoundingClientRect();
+    const detail = `video ${Math.round(box.width)}x${Math.round(box.height)} in window ` +
+        `${window.innerWidth}x${window.innerHeight} at ${window.devicePixelRatio} dppx`;
+    if (detail === lastLayout) return;
+    lastLayout = detail;
+    logEvent('layout', detail);
+  }
+
   async function runTrial(trial) {
     showScreen('trial');
     el.app.dataset.session = trial.session;
@@ -496,6 +526,7 @@
     const played = await loadAndPlay(trial.stimulus_url, trial.stimulus);
     const enabledAt = performance.now();
     setButtonsEnabled(true);
+    reportLayout();
     el.app.dataset.answerable = 'true';
     el.responses.focus();  // announces the group's label ("choose")
     setStatus('');
@@ -522,7 +553,8 @@
           'response ' + trial.session + '/' + trial.trial + ' refused: HTTP ' + error.status + ' ' +
               error.message);
     }
-    setStatus(s('answered', {response: label}));
+    const chosen = state.responses.find((r) => r.label === label);
+    setStatus(s('answered', {response: chosen ? displayText(chosen) : label}));
   }
 
   async function runSession() {
@@ -641,6 +673,7 @@
       const params = new URLSearchParams(location.search);
       if (!params.has('lang') && participant.language && participant.language !== state.language) {
         await loadStrings(participant.language);  // a resumed participant keeps their language
+        buildButtons();  // texts that are string keys, in that language
       }
       el.tokenNote.textContent = s('token_note', {token: participant.token});
       el.tokenNote.hidden = false;

@@ -11,19 +11,20 @@ const path = require('path');
 const kDurationS = 0.5;
 const kSize = '384x576';
 
-// The 10 voiced consonants of experiment I (SPEC.md 5) and their keys (contract).
+// The 10 voiced consonants of experiment I (SPEC.md 5): the SAMPA code the log keeps, the key
+// (contract) and the French letter the button shows (thesis 5.3: « j » for /Z/, « r » for /R/).
 const kResponses = [
-  ['b', 'b'],
-  ['d', 'd'],
-  ['g', 'g'],
-  ['v', 'v'],
-  ['z', 'z'],
-  ['Z', 'j'],
-  ['R', 'r'],
-  ['l', 'l'],
-  ['m', 'm'],
-  ['n', 'n'],
-].map(([label, key]) => ({label, key}));
+  ['b', 'b', 'b'],
+  ['d', 'd', 'd'],
+  ['g', 'g', 'g'],
+  ['v', 'v', 'v'],
+  ['z', 'z', 'z'],
+  ['Z', 'j', 'j'],
+  ['R', 'r', 'r'],
+  ['l', 'l', 'l'],
+  ['m', 'm', 'm'],
+  ['n', 'n', 'n'],
+].map(([label, key, text]) => ({label, key, text}));
 
 // A point-light-like still: white 6 x 6 squares on black (the plf condition is white on black).
 const kPlfDots = [

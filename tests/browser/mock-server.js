@@ -91,6 +91,63 @@ function avoidConsecutive(items, key) {
   return items;
 }
 
+// The session orders of experiment/design (SessionOrderFor), for participant `index` (0-based
+// here, participant k = index + 1 there): the same orders as the C++ server, so that a page
+// developed on the mock meets the sessions in the order `plavis serve` gives.
+const kOrders = ['fixed', 'latin_square', 'williams', 'permutations'];
+
+// Williams (1949): row i of the first square is (f_j + i) mod n with f = 0, 1, n − 1, 2, n − 2,
+// …; for an odd n the mirror image of each row follows.
+function williamsOrders(n) {
+  const first = [];
+  for (let j = 0, low = 1, high = n - 1; j < n; ++j) {
+    first.push(j === 0 ? 0 : j % 2 === 1 ? low++ : high--);
+  }
+  const rows = [];
+  for (let i = 0; i < n; ++i) rows.push(first.map((f) => (f + i) % n));
+  if (n % 2 === 1) {
+    for (let i = 0; i < n; ++i) rows.push(rows[i].slice().reverse());
+  }
+  return rows;
+}
+
+// The r-th permutation of 0 … n − 1 in lexicographic order (the factorial number system).
+function nthPermutation(n, r) {
+  const left = [...Array(n).keys()];
+  const factorial = (k) => (k <= 1 ? 1 : k * factorial(k - 1));
+  const order = [];
+  for (let k = n - 1; k >= 0; --k) {
+    const f = factorial(k);
+    order.push(left.splice(Math.floor(r / f), 1)[0]);
+    r %= f;
+  }
+  return order;
+}
+
+function sessionOrder(order, n, index) {
+  const identity = [...Array(n).keys()];
+  switch (order || 'fixed') {
+    case 'fixed':
+      return identity;
+    case 'latin_square':
+      return identity.map((k) => (k + index) % n);
+    case 'williams': {
+      const rows = williamsOrders(n);
+      return rows[index % rows.length];
+    }
+    case 'permutations': {
+      let count = 1;
+      for (let k = 2; k <= n; ++k) count *= k;
+      return nthPermutation(n, index % count);
+    }
+  }
+  throw new Error(`order "${order}": expected one of ${kOrders.join(', ')}`);
+}
+
+// A session's conditions, as experiment/design reads them: "conditions", else "condition",
+// else the session's name.
+const conditionsOf = (session) => session.conditions || [session.condition || session.name];
+
 function loadExperiment(experimentDir) {
   const designPath = path.join(experimentDir, 'experiment.json');
   const design = JSON.parse(fs.readFileSync(designPath, 'utf8'));
@@ -98,11 +155,16 @@ function loadExperiment(experimentDir) {
   const manifest = JSON.parse(fs.readFileSync(path.join(setDir, 'manifest.json'), 'utf8'));
   const container = design.container || 'mp4';
   const files = manifest.files.filter((f) => (f.container || 'mp4') === container);
+  if (design.order !== undefined && !kOrders.includes(design.order)) {
+    throw new Error(`${designPath}: 'order': expected one of ${kOrders.join(', ')}`);
+  }
   for (const session of design.sessions) {
-    if (!files.some((f) => f.condition === session.condition)) {
-      throw new Error(
-          `${designPath}: session "${session.name}": no stimulus of condition ` +
-          `"${session.condition}" in ${setDir}/manifest.json`);
+    for (const condition of conditionsOf(session)) {
+      if (!files.some((f) => f.condition === condition)) {
+        throw new Error(
+            `${designPath}: session "${session.name}": no stimulus of condition ` +
+            `"${condition}" in ${setDir}/manifest.json`);
+      }
     }
   }
   const strings = {};
@@ -118,14 +180,11 @@ function loadExperiment(experimentDir) {
 function makePlan(experiment, index) {
   const {design, files} = experiment;
   const random = rng(((design.seed || 0) ^ Math.imul(index + 1, 0x9e3779b1)) >>> 0);
-  let sessions = design.sessions.map((session, i) => ({session, index: i}));
-  if (design.order === 'latin_square') {
-    const shift = index % sessions.length;
-    sessions = sessions.slice(shift).concat(sessions.slice(0, shift));
-  }
+  const sessions = sessionOrder(design.order, design.sessions.length, index)
+                       .map((i) => ({session: design.sessions[i], index: i}));
   const plan = [];
-  for (const {session, index: sessionIndex} of sessions) {
-    const pool = files.filter((f) => f.condition === session.condition);
+  for (const [rank, {session, index: sessionIndex}] of sessions.entries()) {
+    const pool = files.filter((f) => conditionsOf(session).includes(f.condition));
     const practice = [];
     for (let i = 0; i < (session.practice || 0); ++i) {
       practice.push(pool[Math.floor(random() * pool.length)]);
@@ -133,7 +192,7 @@ function makePlan(experiment, index) {
     let main = shuffle(pool.slice(), random);
     if (design.no_repeat_consecutive) main = avoidConsecutive(main, (f) => f.id);
     [...practice, ...main].forEach((file, trial) => {
-      plan.push({session, sessionIndex, trial, practice: trial < practice.length, file});
+      plan.push({session, sessionIndex, rank, trial, practice: trial < practice.length, file});
     });
   }
   return plan;
@@ -143,6 +202,9 @@ function startMockServer(options) {
   const experiment = loadExperiment(options.experimentDir);
   const {design} = experiment;
   const labels = new Set(design.responses.map((r) => r.label));
+  // As experiment/design: a button without a text of its own shows its label.
+  const buttons =
+      design.responses.map((r) => ({label: r.label, key: r.key, text: r.text || r.label}));
   const adminToken = options.adminToken || crypto.randomBytes(16).toString('hex');
   const participants = new Map();  // token → participant
   const byKey = new Map();  // idempotency_key → participant (as plavis serve: issue 12)
@@ -157,7 +219,7 @@ function startMockServer(options) {
       p.plan.findIndex((t) => !p.answers.has(t.session.name + '/' + t.trial));
 
   function publicParticipant(p) {
-    return {participant: p.id, token: p.token, language: p.language};
+    return {participant: p.id, token: p.token, language: p.language, responses: buttons};
   }
 
   function createParticipant(language) {
@@ -192,7 +254,8 @@ function startMockServer(options) {
     return {
       done: false,
       session: t.session.name,
-      session_index: t.sessionIndex,
+      session_index: t.rank,  // the session's rank in this participant's order
+      sessions: design.sessions.length,
       trial: t.trial,
       practice: t.practice,
       stimulus: t.file.file,
@@ -251,7 +314,7 @@ function startMockServer(options) {
         const values = {
           participant: p.id,
           session: t.session.name,
-          block: t.sessionIndex,
+          block: t.rank,  // one block per session (the mock knows no "blocks")
           trial: t.trial,
           condition: f.condition,
           stimulus: f.id,
@@ -393,7 +456,7 @@ function startMockServer(options) {
           name: design.name,
           language: design.language,
           languages: Object.keys(experiment.strings),
-          responses: design.responses,
+          responses: buttons,
           break_every: design.break_every || 0,
           sessions: design.sessions.map((x) => x.name),
         });
@@ -517,7 +580,7 @@ function startMockServer(options) {
   });
 }
 
-module.exports = {startMockServer};
+module.exports = {startMockServer, sessionOrder};
 
 if (require.main === module) {
   const args = process.argv.slice(2);
