@@ -29,9 +29,45 @@ const kScreenshot =
     process.env.PLAVIS_SCREENSHOT || path.join(kRoot, 'docs', 'img', 'experiment-page.png');
 const kChromium = process.env.PLAVIS_CHROMIUM || '/usr/bin/chromium';
 const kThinkMs = 300;    // the test waits this long after the buttons are enabled
-const kRtSlackMs = 400;  // Playwright's own latency between "wait" and the click landing
+// rt_ms against the test's own clock of the same answer (kRtProbe): both are performance.now()
+// differences in the page, taken a few instructions apart, whatever the machine's load.
+const kRtProbeToleranceMs = 5;
 const kTrialTimeoutMs = 15000;
 const kStallMs = 2300;  // a simulated stall, longer than the page's 2 s report threshold
+
+// The test's own clock of every answer, independent of app.js's rt_ms (an init script of each
+// browser context): when #responses stops being aria-disabled (a MutationObserver, whose
+// callback runs right after the task that enabled the buttons) and the last click or keydown
+// that reached the window before it was disabled again (a capturing listener, which runs before
+// the page's own handlers). window.__rtProbe maps "session/trial" to their difference in ms.
+function kRtProbe() {
+  window.__rtProbe = {};
+  let enabledAt = null;
+  let lastEventAt = null;
+  for (const type of ['click', 'keydown']) {
+    window.addEventListener(type, () => { lastEventAt = performance.now(); }, true);
+  }
+  const watch = () => {
+    const responses = document.getElementById('responses');
+    new MutationObserver(() => {
+      const app = document.getElementById('app');
+      const key = app.dataset.session + '/' + app.dataset.trial;
+      if (responses.getAttribute('aria-disabled') === 'false') {
+        if (enabledAt === null) enabledAt = performance.now();
+      } else if (enabledAt !== null) {
+        if (lastEventAt !== null && lastEventAt >= enabledAt && !(key in window.__rtProbe)) {
+          window.__rtProbe[key] = lastEventAt - enabledAt;
+        }
+        enabledAt = null;
+      }
+    }).observe(responses, {attributes: true, attributeFilter: ['aria-disabled']});
+  };
+  if (document.readyState === 'loading') {
+    document.addEventListener('DOMContentLoaded', watch);
+  } else {
+    watch();
+  }
+}
 
 function log(message) {
   process.stderr.write(message + '\n');
@@ -159,7 +195,9 @@ async function main() {
   const posts = seen.posts;
   try {
     // ------------------------------------------------------------------ first browser (fr)
+    const probes = {};  // "session/trial" → the test's own rt (kRtProbe), collected per page
     const context1 = await browser.newContext({viewport: {width: 1280, height: 900}});
+    await context1.addInitScript(kRtProbe);
     const page = await context1.newPage();
     const pageErrors = [];
     page.on('pageerror', (error) => pageErrors.push(error.message));
@@ -249,6 +287,7 @@ async function main() {
     await page.waitForFunction(
         () => document.getElementById('app').dataset.screen === 'message', null,
         {timeout: kTrialTimeoutMs});  // the break: nil/1 is stored
+    Object.assign(probes, await page.evaluate(() => window.__rtProbe));  // a reload clears it
     await page.reload();
     await page.waitForSelector('#app[data-ready="true"]');
     assert.equal(await page.inputValue('#token-input'), token, 'token kept in localStorage');
@@ -314,6 +353,7 @@ async function main() {
         {timeout: kTrialTimeoutMs});
     await page.unrouteAll({behavior: 'wait'});
     assert.deepEqual(pageErrors, []);
+    Object.assign(probes, await page.evaluate(() => window.__rtProbe));
     await context1.close();
 
     // ------------------------------------------------------------------ another browser (en)
@@ -324,6 +364,7 @@ async function main() {
     assert.deepEqual([next.json.session, next.json.trial], ['plf', 1]);
     const brokenUrl = next.json.stimulus_url;
     const context2 = await browser.newContext({viewport: {width: 1280, height: 900}});
+    await context2.addInitScript(kRtProbe);
     const page2 = await context2.newPage();
     page2.on('pageerror', (error) => pageErrors.push(error.message));
     watchRequests(page2, seen);
@@ -389,6 +430,7 @@ async function main() {
         await page2.textContent('#progress-text'),
         kStrings.en.progress.replace('{done}', '6').replace('{total}', '6'));
     assert.deepEqual(pageErrors, []);
+    Object.assign(probes, await page2.evaluate(() => window.__rtProbe));
     await context2.close();
 
     // ------------------------------------------------------------------ what the server holds
@@ -408,9 +450,13 @@ async function main() {
       assert.equal(row.practice, row.trial === '0' ? '1' : '0', `${key}: practice flag`);
       const rt = Number(row.rt_ms);
       const rtFirst = Number(row.rt_first_frame_ms);
-      // From the enabling of the buttons: at least the test's wait, plus Playwright's latency.
+      // From the enabling of the buttons: at least the test's wait, and the time the test's own
+      // probe saw between the enabling and the answering event.
       const waited = kThinkMs + (want.extraMs || 0);
-      assert.ok(rt >= waited && rt <= waited + kRtSlackMs, `${key}: rt_ms ${rt}, waited ${waited}`);
+      assert.ok(rt >= waited, `${key}: rt_ms ${rt}, waited ${waited}`);
+      assert.ok(key in probes, `${key}: the probe saw no answer`);
+      assert.ok(Math.abs(rt - probes[key]) <= kRtProbeToleranceMs,
+                `${key}: rt_ms ${rt}, the probe's ${probes[key].toFixed(1)} ms`);
       // From the first frame: the whole stimulus (0.5 s, buttons enabled at its end) + rt_ms.
       const playback = rtFirst - rt - (want.stallMs || 0);
       assert.ok(
