@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -50,6 +51,15 @@ void RunServe(const ServeArgs& args) {
     std::fprintf(stderr,
                  "plavis serve: warning: this executable holds no participant page "
                  "(experiment/web/index.html was missing at build time): GET / answers 404\n");
+  const std::string raised =
+      server.open_file_limit() != server.open_file_limit_before()
+          ? ", raised from " + std::to_string(server.open_file_limit_before())
+          : std::string();
+  std::fprintf(stderr,
+               "plavis serve: %d workers; idle keep-alive connections parked, at most %zu "
+               "(open-file limit %ld%s)\n",
+               args.options.threads, server.max_idle_connections(), server.open_file_limit(),
+               raised.c_str());
   std::fprintf(stderr, "plavis serve: listening on http://%s:%d/\n", args.options.host.c_str(),
                port);
   std::fprintf(stderr, "plavis serve: admin token: %s\n", server.admin_token().c_str());
@@ -166,7 +176,7 @@ void AddExperimentCommands(CLI::App& app) {
   s->add_option("--port", serve->options.port, "Port (0 = any free port, printed at start-up)")
       ->capture_default_str();
   s->add_option("--threads", serve->options.threads,
-                "Worker threads (browsers served at once, keep-alive included)")
+                "Worker threads: requests served at once (idle keep-alive connections hold none)")
       ->capture_default_str();
   s->callback([serve] { RunServe(*serve); });
 

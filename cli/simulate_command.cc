@@ -32,8 +32,9 @@ void AddSimulateCommand(CLI::App& app) {
                 "Retries of a call on network errors, timeouts, 5xx, 408, 429")
       ->capture_default_str();
   s->add_flag("--keep-alive", options->keep_alive,
-              "One persistent connection per participant, as browsers keep (the server needs "
-              "--threads >= --concurrency)");
+              "One persistent connection per participant, as browsers keep");
+  s->add_flag("--fetch-media", options->fetch_media,
+              "Fetch the page's assets and every stimulus as the page does, timed");
   s->callback([options] {
     const experiment::SimulationSummary summary = experiment::RunSimulation(*options);
     std::fputs(experiment::FormatSummary(*options, summary).c_str(), stdout);

@@ -3,22 +3,37 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <poll.h>
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <condition_variable>
+#include <cstdint>
 #include <cstring>
+#include <deque>
+#include <map>
+#include <mutex>
 #include <optional>
+#include <set>
 #include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "core/error.h"
 
 namespace plavis::experiment {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// When the connection being served on this thread was accepted (set by the stamping pool).
+/// When the connection being served on this thread was accepted (set by the scheduler around
+/// the job of httplib's accept loop).
 thread_local std::optional<Clock::time_point> t_accepted_at;
 
 /// What handlers tell the connection loop on this thread.
@@ -65,17 +80,9 @@ class BoundedStream : public httplib::Stream {
     deadline_ = deadline;
     consumed_ = 0;
   }
-  /// Waits for the first byte of the next request until `deadline`, checking `stopping` every
-  /// 50 ms. False when the connection idled too long, was closed, or the server stops.
-  template <typename Stopping>
-  bool WaitForRequest(Clock::time_point deadline, Stopping stopping) {
-    if (off_ < len_) return true;
-    do {
-      const auto slice = std::min(deadline, Clock::now() + std::chrono::milliseconds(50));
-      if (PollUntil(fd_, POLLIN, slice)) return true;
-    } while (Clock::now() < deadline && !stopping());
-    return false;
-  }
+  /// Whether a request's bytes are buffered or have arrived (a closed connection is readable:
+  /// its end is read by the next request).
+  bool Readable() const { return off_ < len_ || PollUntil(fd_, POLLIN, Clock::now()); }
 
   bool is_readable() const override { return off_ < len_ || PollUntil(fd_, POLLIN, deadline_); }
   bool is_writable() const override {
@@ -121,6 +128,7 @@ class BoundedStream : public httplib::Stream {
   /// first and what the client still sends is read and dropped for limits.linger, so that the
   /// kernel does not answer it with a reset that could destroy the response in flight.
   void Close(bool drain) {
+    if (fd_ < 0) return;
     if (drain) {
       ::shutdown(fd_, SHUT_WR);
       const auto until = Clock::now() + limits_.linger;
@@ -133,6 +141,7 @@ class BoundedStream : public httplib::Stream {
     }
     ::shutdown(fd_, SHUT_RDWR);
     ::close(fd_);
+    fd_ = -1;
   }
 
  private:
@@ -172,57 +181,281 @@ class ScopedConnection {
   ScopedConnection& operator=(const ScopedConnection&) = delete;
 };
 
-class StampingThreadPool : public httplib::TaskQueue {
+/// A file descriptor closed on destruction (RAII for epoll_create1 and eventfd).
+class OwnedFd {
  public:
-  explicit StampingThreadPool(int threads) : pool_(static_cast<std::size_t>(threads)) {}
+  explicit OwnedFd(int fd) : fd_(fd) {}
+  ~OwnedFd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  OwnedFd(const OwnedFd&) = delete;
+  OwnedFd& operator=(const OwnedFd&) = delete;
+  int get() const { return fd_; }
+
+ private:
+  int fd_;
+};
+
+}  // namespace
+
+/// A connection between its requests: its stream (buffer and socket), when it was accepted, when
+/// it may be closed for idling, and how many requests it may still make. Closed on destruction.
+struct BoundedHttpServer::Connection {
+  Connection(int fd, const ConnectionLimits& limits, Clock::time_point accepted_at,
+             std::size_t requests)
+      : stream(fd, limits), accepted(accepted_at), remaining(requests) {}
+  ~Connection() { stream.Close(false); }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  BoundedStream stream;
+  Clock::time_point accepted;
+  Clock::time_point idle_deadline;  ///< after the first request: the keep-alive deadline
+  std::size_t remaining;
+  bool first = true;
+};
+
+/// httplib's task queue for this server: `limits.threads` workers over one FIFO queue of jobs
+/// (connections just accepted, parked connections that became readable), and the park: one
+/// thread that watches the idle connections with epoll and queues each as a job when it
+/// becomes readable, or closes it at its idle deadline.
+class BoundedHttpServer::Scheduler : public httplib::TaskQueue {
+ public:
+  explicit Scheduler(BoundedHttpServer& server)
+      : server_(server),
+        epoll_(::epoll_create1(EPOLL_CLOEXEC)),
+        wake_(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK)) {
+    if (epoll_.get() < 0 || wake_.get() < 0)
+      throw core::Error(std::string("experiment server: epoll/eventfd: ") + std::strerror(errno));
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.u64 = kWakeId;
+    ::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, wake_.get(), &ev);
+    for (int k = 0; k < server_.limits_.threads; ++k) workers_.emplace_back([this] { Work(); });
+    watcher_ = std::thread([this] { Watch(); });
+  }
+  ~Scheduler() override { shutdown(); }
+  Scheduler(const Scheduler&) = delete;
+  Scheduler& operator=(const Scheduler&) = delete;
+
+  /// A connection just accepted, from httplib's accept loop: stamped with its acceptance.
   void enqueue(std::function<void()> fn) override {
-    pool_.enqueue([fn = std::move(fn), accepted = Clock::now()] {
+    Push([fn = std::move(fn), accepted = Clock::now()] {
       t_accepted_at = accepted;
       fn();
       t_accepted_at.reset();
     });
   }
-  void shutdown() override { pool_.shutdown(); }
+
+  /// Closes the parked connections, then lets the workers finish their jobs (which close their
+  /// connections: the server is stopping) and joins every thread.
+  void shutdown() override {
+    {
+      std::lock_guard lock(park_mutex_);
+      if (stopping_) return;
+      stopping_ = true;
+    }
+    const std::uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = ::write(wake_.get(), &one, sizeof one);
+    watcher_.join();
+    {
+      std::lock_guard lock(jobs_mutex_);
+      shut_ = true;
+    }
+    jobs_ready_.notify_all();
+    for (std::thread& t : workers_) t.join();
+  }
+
+  bool stopping() const {
+    std::lock_guard lock(park_mutex_);
+    return stopping_;
+  }
+
+  /// Parks `c` (taken from the caller) until it is readable or `deadline`. False, with `c`
+  /// left to the caller, when the server stops or epoll refuses the socket.
+  bool Park(std::shared_ptr<Connection>& c, Clock::time_point deadline) {
+    std::shared_ptr<Connection> evicted;  // closed after the lock is released
+    std::lock_guard lock(park_mutex_);
+    if (stopping_) return false;
+    if (parked_.size() >= server_.limits_.max_idle_connections && !by_deadline_.empty())
+      evicted = Unpark(by_deadline_.begin()->second);
+    const std::uint64_t id = ++last_id_;
+    epoll_event ev{};
+    ev.events = EPOLLIN | EPOLLRDHUP;
+    ev.data.u64 = id;
+    if (::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, c->stream.socket(), &ev) != 0) return false;
+    by_deadline_.emplace(deadline, id);
+    parked_.emplace(id, Parked{std::move(c), deadline});
+    ++server_.idle_count_;
+    return true;
+  }
+
+  /// The scheduler whose worker runs on this thread (null elsewhere).
+  static thread_local Scheduler* current;
 
  private:
-  httplib::ThreadPool pool_;
+  static constexpr std::uint64_t kWakeId = 0;
+  /// The park's thread wakes at least this often (its deadlines are this precise).
+  static constexpr std::chrono::milliseconds kTick{100};
+
+  struct Parked {
+    std::shared_ptr<Connection> connection;
+    Clock::time_point deadline;
+  };
+
+  void Push(std::function<void()> job) {
+    {
+      std::lock_guard lock(jobs_mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    jobs_ready_.notify_one();
+  }
+
+  void Work() {
+    current = this;
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock lock(jobs_mutex_);
+        jobs_ready_.wait(lock, [this] { return !jobs_.empty() || shut_; });
+        if (jobs_.empty()) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      job();
+    }
+  }
+
+  /// Takes connection `id` out of the park (under park_mutex_).
+  std::shared_ptr<Connection> Unpark(std::uint64_t id) {
+    const auto it = parked_.find(id);
+    std::shared_ptr<Connection> c = std::move(it->second.connection);
+    ::epoll_ctl(epoll_.get(), EPOLL_CTL_DEL, c->stream.socket(), nullptr);
+    by_deadline_.erase({it->second.deadline, id});
+    parked_.erase(it);
+    --server_.idle_count_;
+    return c;
+  }
+
+  /// The park's thread: readable connections to the workers, expired ones closed.
+  void Watch() {
+    std::array<epoll_event, 256> events;
+    for (;;) {
+      const int n = ::epoll_wait(epoll_.get(), events.data(), static_cast<int>(events.size()),
+                                 static_cast<int>(NextTimeout().count()));
+      std::vector<std::shared_ptr<Connection>> ready, expired;
+      {
+        std::lock_guard lock(park_mutex_);
+        if (stopping_) break;
+        for (int k = 0; k < n; ++k)
+          if (events[k].data.u64 != kWakeId && parked_.count(events[k].data.u64) != 0)
+            ready.push_back(Unpark(events[k].data.u64));
+        const Clock::time_point now = Clock::now();
+        while (!by_deadline_.empty() && by_deadline_.begin()->first <= now)
+          expired.push_back(Unpark(by_deadline_.begin()->second));
+      }
+      for (std::shared_ptr<Connection>& c : ready)
+        Push([this, c = std::move(c)]() mutable { server_.Serve(std::move(c)); });
+    }  // `expired` closes its connections here, outside the lock
+    std::map<std::uint64_t, Parked> closing;
+    {
+      std::lock_guard lock(park_mutex_);
+      closing.swap(parked_);
+      by_deadline_.clear();
+      server_.idle_count_ = 0;
+    }
+  }
+
+  /// Until the nearest idle deadline, at most kTick.
+  std::chrono::milliseconds NextTimeout() const {
+    std::lock_guard lock(park_mutex_);
+    if (by_deadline_.empty()) return kTick;
+    const auto left =
+        std::chrono::ceil<std::chrono::milliseconds>(by_deadline_.begin()->first - Clock::now());
+    return std::clamp(left, std::chrono::milliseconds(0), kTick);
+  }
+
+  BoundedHttpServer& server_;
+  OwnedFd epoll_, wake_;
+  std::vector<std::thread> workers_;
+  std::thread watcher_;
+
+  std::mutex jobs_mutex_;
+  std::condition_variable jobs_ready_;
+  std::deque<std::function<void()>> jobs_;
+  bool shut_ = false;
+
+  mutable std::mutex park_mutex_;
+  bool stopping_ = false;
+  std::uint64_t last_id_ = kWakeId;
+  std::map<std::uint64_t, Parked> parked_;
+  std::set<std::pair<Clock::time_point, std::uint64_t>> by_deadline_;
 };
 
-}  // namespace
+thread_local BoundedHttpServer::Scheduler* BoundedHttpServer::Scheduler::current = nullptr;
 
-bool BoundedHttpServer::process_and_close_socket(socket_t sock) {
-  const Clock::time_point accepted = t_accepted_at.value_or(Clock::now());
-  BoundedStream stream(sock, limits_);
-  ConnectionState state;
-  ScopedConnection scoped(&state);
-  auto stopping = [this] { return svr_sock_ == INVALID_SOCKET; };
-  bool ret = false;
-  // The first request's time runs from the acceptance; idling between requests is bounded by
-  // the keep-alive timeout, and each later request has request_timeout from its first byte.
-  Clock::time_point start_by = accepted + limits_.request_timeout;
-  bool first = true;
-  for (std::size_t count = keep_alive_max_count_; count > 0 && !stopping(); --count) {
-    if (!stream.WaitForRequest(start_by, stopping)) break;
-    stream.BeginRequest(first ? accepted + limits_.request_timeout
-                              : Clock::now() + limits_.request_timeout);
-    first = false;
-    bool connection_closed = false;
-    ret = process_request(stream, count == 1, connection_closed, nullptr);
-    if (!ret || connection_closed || state.close || stream.failed()) break;
-    start_by = Clock::now() + std::chrono::seconds(keep_alive_timeout_sec_);
-  }
-  // Drained only after a refused body: a slow client cut at its deadline is closed at once.
-  stream.Close(state.close);
-  return ret;
+BoundedHttpServer::BoundedHttpServer(ConnectionLimits limits) : limits_(limits) {
+  new_task_queue = [this] { return new Scheduler(*this); };
 }
 
-httplib::TaskQueue* NewStampingThreadPool(int threads) { return new StampingThreadPool(threads); }
+std::size_t BoundedHttpServer::idle_connections() const { return idle_count_; }
+
+bool BoundedHttpServer::process_and_close_socket(socket_t sock) {
+  Serve(std::make_shared<Connection>(sock, limits_, t_accepted_at.value_or(Clock::now()),
+                                     keep_alive_max_count_));
+  return true;
+}
+
+void BoundedHttpServer::Serve(std::shared_ptr<Connection> c) {
+  ConnectionState state;
+  ScopedConnection scoped(&state);
+  Scheduler* const scheduler = Scheduler::current;
+  auto stopping = [this, scheduler] {
+    return svr_sock_ == INVALID_SOCKET || (scheduler != nullptr && scheduler->stopping());
+  };
+  while (c->remaining > 0 && !stopping()) {
+    // The first request's time runs from the acceptance; idling between requests is bounded by
+    // the keep-alive timeout, and each later request has request_timeout from its first byte.
+    const Clock::time_point idle_deadline =
+        c->first ? c->accepted + limits_.request_timeout : c->idle_deadline;
+    if (!c->stream.Readable()) {
+      // Nothing to read: the worker is given back, the connection parked until it is.
+      if (Clock::now() >= idle_deadline || scheduler == nullptr) break;
+      if (scheduler->Park(c, idle_deadline)) return;
+      break;
+    }
+    c->stream.BeginRequest(c->first ? c->accepted + limits_.request_timeout
+                                    : Clock::now() + limits_.request_timeout);
+    c->first = false;
+    bool connection_closed = false;
+    const bool ok = process_request(c->stream, c->remaining == 1, connection_closed, nullptr);
+    --c->remaining;
+    if (!ok || connection_closed || state.close || c->stream.failed()) break;
+    c->idle_deadline = Clock::now() + limits_.keep_alive;
+  }
+  // Drained only after a refused body: a slow client cut at its deadline is closed at once.
+  c->stream.Close(state.close);
+}
 
 void CloseConnectionAfterResponse(const httplib::Request& req) {
   if (t_connection != nullptr) t_connection->close = true;
   auto& headers = const_cast<httplib::Headers&>(req.headers);
   headers.erase("Connection");
   headers.emplace("Connection", "close");
+}
+
+OpenFileLimit RaiseOpenFileLimit() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return {};
+  OpenFileLimit out{static_cast<long>(limit.rlim_cur), static_cast<long>(limit.rlim_cur)};
+  // An infinite hard limit still stops at the kernel's nr_open (1,048,576 by default).
+  const rlim_t target = limit.rlim_max == RLIM_INFINITY ? rlim_t{1} << 20 : limit.rlim_max;
+  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < target) {
+    rlimit raised = limit;
+    raised.rlim_cur = target;
+    if (::setrlimit(RLIMIT_NOFILE, &raised) == 0) out.after = static_cast<long>(target);
+  }
+  return out;
 }
 
 }  // namespace plavis::experiment

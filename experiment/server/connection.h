@@ -1,23 +1,37 @@
 #pragma once
-// The connection layer under the experiment server (issue 12, "A slow or lying client ties up a
-// worker"): httplib's own per-connection loop reads a request for as long as its client sends a
-// byte every read timeout, and a line or a header block of any length. This loop, in place of
-// httplib's (Server::process_and_close_socket is virtual), gives every request a deadline and a
-// byte budget:
-//   - the request line, headers and body must arrive within `request_timeout` of the request's
-//     start (for a connection's first request: of its acceptance, so that time spent waiting
-//     for a worker counts), but bytes that have already arrived are always read, whatever the
-//     time: a connection that waited in the queue with its request complete is served;
-//   - a request may not be longer than `max_request_bytes` (head and body together);
-//   - a handler can ask for its connection to be closed after its response (a body left
+// The connection layer under the experiment server (issue 12). httplib's own per-connection
+// loop holds a worker thread for the whole life of a connection: it reads a request for as long
+// as its client sends a byte every read timeout, and between requests it waits, on its worker,
+// for the next one. This layer, in place of httplib's (Server::process_and_close_socket is
+// virtual, and the task queue is Server::new_task_queue), changes both:
+//
+//   - Every request has a deadline and a byte budget ("A slow or lying client ties up a
+//     worker"): the request line, headers and body must arrive within `request_timeout` of the
+//     request's start (for a connection's first request: of its acceptance, so that time spent
+//     waiting for a worker counts), but bytes that have already arrived are always read,
+//     whatever the time: a connection that waited in the queue with its request complete is
+//     served. A request may not be longer than `max_request_bytes` (head and body together).
+//   - A connection holds a worker only while it has a request to serve ("1,000 keep-alive
+//     participants"). A connection with nothing to read — just accepted, or idle between two
+//     requests as browsers keep them — is parked in an epoll set watched by one thread, and
+//     handed back to the worker pool (the back of its queue) when it becomes readable. Parked
+//     connections cost a file descriptor and a few hundred bytes, not a thread, so the number of
+//     workers bounds the requests served at once, never the browsers connected. A parked
+//     connection is closed when its idle deadline passes (the first request's request_timeout
+//     from the acceptance, then keep_alive between requests), and when `max_idle_connections`
+//     are parked already the one nearest its deadline is closed to make room (a browser opens a
+//     new connection for its next request).
+//   - A handler can ask for its connection to be closed after its response (a body left
 //     unread), and the close then drains what the client is still sending for a moment so the
 //     response is not lost to a TCP reset.
 // Internal to experiment/server: it includes httplib.h, which server.h does not.
 
 #include <httplib.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <memory>
 
 namespace plavis::experiment {
 
@@ -28,25 +42,50 @@ struct ConnectionLimits {
   std::chrono::milliseconds linger{200};
   /// At most this much is drained (a client sending a huge body is cut sooner).
   std::size_t max_linger_bytes = 256 * 1024;
+  /// Worker threads: the requests served at once (parked connections hold none).
+  int threads = 64;
+  /// A connection idle for this long between two requests is closed.
+  std::chrono::milliseconds keep_alive{5000};
+  /// Parked (idle) connections kept at most; past it, the one nearest its deadline is closed.
+  std::size_t max_idle_connections = 10000;
 };
 
-/// An httplib::Server whose connections are served by the bounded loop above.
+/// An httplib::Server whose connections are served by the bounded loop above, on its own
+/// worker pool with the idle connections parked. Set its keep-alive count with httplib's
+/// set_keep_alive_max_count; the keep-alive timeout and the workers come from the limits
+/// (set_keep_alive_timeout and new_task_queue are not to be used).
 class BoundedHttpServer : public httplib::Server {
  public:
-  explicit BoundedHttpServer(ConnectionLimits limits) : limits_(limits) {}
+  explicit BoundedHttpServer(ConnectionLimits limits);
+
+  /// Connections parked now (idle, holding no worker): for tests and the load benchmark.
+  std::size_t idle_connections() const;
 
  private:
+  class Scheduler;
+  struct Connection;
   bool process_and_close_socket(socket_t sock) override;
-  ConnectionLimits limits_;
-};
+  /// Serves the requests `c` has to read now, on the calling worker, then parks or closes it.
+  void Serve(std::shared_ptr<Connection> c);
 
-/// A thread pool of `threads` workers that records, for each connection, when it was accepted
-/// (the start of its first request's deadline). Owned by httplib (Server::new_task_queue).
-httplib::TaskQueue* NewStampingThreadPool(int threads);
+  ConnectionLimits limits_;
+  std::atomic<std::size_t> idle_count_{0};
+};
 
 /// Asks that the connection of the request being handled on this thread be closed after the
 /// response (its body was not read, or not whole): the response says "Connection: close". The
 /// Request is httplib's own non-const object, passed to handlers as const.
 void CloseConnectionAfterResponse(const httplib::Request& req);
+
+/// The process's open-file limit (RLIMIT_NOFILE) before and after RaiseOpenFileLimit.
+struct OpenFileLimit {
+  long before = 0;
+  long after = 0;
+};
+
+/// Raises the soft open-file limit to the hard limit (every parked connection is a file
+/// descriptor, and Debian's default soft limit is 1024). Never fails: when the limit cannot be
+/// changed, after == before.
+OpenFileLimit RaiseOpenFileLimit();
 
 }  // namespace plavis::experiment

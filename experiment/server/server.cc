@@ -406,7 +406,17 @@ ExperimentServer::ExperimentServer(const std::filesystem::path& experiment_dir,
   std::sort(languages_.begin(), languages_.end());
   languages_.erase(std::unique(languages_.begin(), languages_.end()), languages_.end());
 
+  const OpenFileLimit files = RaiseOpenFileLimit();
+  open_files_before_ = files.before;
+  open_files_ = files.after;
+  const long reserve = 2L * options_.threads + 64;
+  max_idle_ = options_.max_idle_connections > 0
+                  ? options_.max_idle_connections
+                  : static_cast<std::size_t>(std::max(16L, open_files_ - reserve));
   ConnectionLimits limits;
+  limits.threads = options_.threads;
+  limits.keep_alive = std::chrono::seconds(options_.keep_alive_s);
+  limits.max_idle_connections = max_idle_;
   limits.request_timeout = std::chrono::milliseconds(options_.request_timeout_ms);
   // The head, and the body with room for a chunked body's framing (sizes and CRLFs).
   limits.max_request_bytes = options_.max_head_bytes + 2 * options_.max_body_bytes + 4096;
@@ -528,6 +538,8 @@ Json ExperimentServer::NextJson(const Participant& p) {
 void ExperimentServer::Routes() {
   httplib::Server& s = *http_;
   s.set_payload_max_length(options_.max_body_bytes);
+  // The parked connections' idle deadline is limits.keep_alive (connection.cc); httplib's own
+  // value only goes into the responses' "Keep-Alive: timeout=N" header, which must say the same.
   s.set_keep_alive_timeout(options_.keep_alive_s);
   s.set_keep_alive_max_count(1000);
   // SO_REUSEADDR only: a restarted server binds at once despite connections in TIME_WAIT, but
@@ -541,8 +553,6 @@ void ExperimentServer::Routes() {
   // client's delayed ACK add ~40 ms to every answer (measured: submit median 44 ms without,
   // 0.6 ms with; docs/EXPERIMENT.md).
   s.set_tcp_nodelay(true);
-  const int threads = options_.threads;
-  s.new_task_queue = [threads] { return NewStampingThreadPool(threads); };
   // Every request's framing is checked before anything of its body is read (CheckFraming).
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     try {

@@ -45,10 +45,17 @@ struct ServerOptions {
   /// arrived are read whatever the time.
   int request_timeout_ms = 5000;
   int preload = 3;  ///< stimulus URLs sent ahead in /api/next
-  /// Worker threads. A keep-alive connection holds a worker until it closes or idles for
-  /// keep_alive_s, so this bounds the number of browsers served at once.
+  /// Worker threads: the requests served at once. A connection holds a worker only while it
+  /// has a request to read and answer; between requests (keep-alive) it is parked in an epoll
+  /// set (connection.h), so this does not bound the browsers connected.
   int threads = 64;
+  /// A keep-alive connection idle for this long between two requests is closed.
   int keep_alive_s = 5;
+  /// Idle keep-alive connections kept at most (past it, the one nearest its idle deadline is
+  /// closed). 0: as many as the open-file limit allows, raised to its hard limit at start:
+  /// the limit − 2 × threads − 64 (a worker may hold a stimulus file open; the store, the
+  /// listening socket and the standard streams).
+  std::size_t max_idle_connections = 0;
   /// Pending connections the kernel queues before accept (Debian's httplib uses 5).
   int listen_backlog = 1024;
   /// Throws InputError naming the option when a value is out of range.
@@ -96,6 +103,11 @@ class ExperimentServer {
   void Stop();
 
   const std::string& admin_token() const { return admin_token_; }
+  /// The open-file limit as the constructor found and raised it (RLIMIT_NOFILE, soft).
+  long open_file_limit_before() const { return open_files_before_; }
+  long open_file_limit() const { return open_files_; }
+  /// The idle keep-alive connections kept at most (max_idle_connections, or derived).
+  std::size_t max_idle_connections() const { return max_idle_; }
   const ExperimentDesign& design() const { return design_; }
   Store& store() { return *store_; }
   /// The languages a participant may choose: the shipped string files, the design's overrides
@@ -122,6 +134,8 @@ class ExperimentServer {
   std::unique_ptr<Store> store_;
   std::string admin_token_;
   std::vector<std::string> languages_;
+  long open_files_before_ = 0, open_files_ = 0;
+  std::size_t max_idle_ = 0;
   std::unique_ptr<httplib::Server> http_;
   std::mutex cache_mutex_;
   std::map<std::string, Participant> by_token_;

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <optional>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "core/error.h"
@@ -70,6 +71,8 @@ struct Tally {
   std::int64_t stored = 0, duplicates = 0, rejected = 0, retries = 0;
   std::map<std::string, std::int64_t> causes;
   std::vector<double> latency_ms;
+  std::vector<double> asset_ms, stimulus_ms;
+  std::int64_t stimulus_bytes = 0;
 };
 
 /// One HTTP client with the retry policy of the page (contract "Page needs" 9).
@@ -173,11 +176,47 @@ std::string CreationKey() {
   return key;
 }
 
+/// GET `path` (retried as every call), expecting 200; returns the body's size and records the
+/// successful attempt's duration in `latency_ms`.
+std::size_t FetchTimed(Caller& caller, const std::string& url, const std::string& path,
+                       const std::string& token, std::vector<double>& latency_ms) {
+  double ms = 0;
+  const httplib::Result r = caller.Call(path, nullptr, token, &ms);
+  if (r->status != 200)
+    throw core::InputError("simulate: " + url + path + ": expected HTTP 200, got " +
+                           std::to_string(r->status) + ": " + r->body.substr(0, 200));
+  latency_ms.push_back(ms);
+  return r->body.size();
+}
+
+/// The page's own files, as a browser loads them before the participant starts.
+void FetchAssets(Caller& caller, const std::string& url, Tally* tally) {
+  for (const char* path : {"/", "/static/style.css", "/static/app.js", "/api/design"})
+    FetchTimed(caller, url, path, "", tally->asset_ms);
+}
+
+/// The stimuli an /api/next answer names that were not fetched yet (the page keeps each in
+/// memory from its first fetch: app.js preload()).
+void FetchStimuli(Caller& caller, const std::string& url, const Json& next,
+                  const std::string& token, std::set<std::string>& fetched, Tally* tally) {
+  std::vector<std::string> wanted;
+  if (next.contains("session_start") && next["session_start"].is_object() &&
+      next["session_start"].value("pre_video", Json()).is_string())
+    wanted.push_back(next["session_start"]["pre_video"].get<std::string>());
+  wanted.push_back(next.at("stimulus_url").get<std::string>());
+  for (const Json& u : next.value("preload", Json::array())) wanted.push_back(u.get<std::string>());
+  for (const std::string& path : wanted)
+    if (fetched.insert(path).second)
+      tally->stimulus_bytes +=
+          static_cast<std::int64_t>(FetchTimed(caller, url, path, token, tally->stimulus_ms));
+}
+
 /// A virtual participant from creation to the end of their plan; returns their id.
 std::string RunParticipant(const SimulationOptions& options,
                            const std::map<std::string, StimulusFacts>& manifest, Tally* tally) {
   const std::string& url = options.server_url;
   Caller caller(options, tally);
+  if (options.fetch_media) FetchAssets(caller, url, tally);
   Json create = {{"simulated", true}, {"idempotency_key", CreationKey()}};
   if (!options.language.empty()) create["language"] = options.language;
   const std::string create_body = create.dump();
@@ -197,9 +236,11 @@ std::string RunParticipant(const SimulationOptions& options,
   const VirtualTraits traits = DrawTraits(options.model, trait_rng);
   auto clock = std::chrono::system_clock::now();  // the participant's virtual clock
   int consecutive_rejections = 0;
+  std::set<std::string> fetched;
   for (;;) {
     const Json next = ParseAnswer(caller.Call("/api/next", nullptr, token), "/api/next", 200, url);
     if (next.value("done", false)) break;
+    if (options.fetch_media) FetchStimuli(caller, url, next, token, fetched, tally);
     const std::string session = next.at("session").get<std::string>();
     const int trial = next.at("trial").get<int>();
     const std::string file = next.at("stimulus").get<std::string>();
@@ -268,13 +309,16 @@ void SimulationOptions::Check() const {
   model.Check();
 }
 
-double SimulationSummary::LatencyPercentileMs(double percent) const {
-  if (submit_latency_ms.empty()) return 0;
-  std::vector<double> v = submit_latency_ms;
+double NearestRankPercentile(std::vector<double> v, double percent) {
+  if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   const double rank = std::ceil(percent / 100 * static_cast<double>(v.size()));
   const std::size_t i = static_cast<std::size_t>(std::clamp(rank, 1.0, double(v.size()))) - 1;
   return v[i];
+}
+
+double SimulationSummary::LatencyPercentileMs(double percent) const {
+  return NearestRankPercentile(submit_latency_ms, percent);
 }
 
 SimulationSummary RunSimulation(const SimulationOptions& options) {
@@ -309,6 +353,11 @@ SimulationSummary RunSimulation(const SimulationOptions& options) {
       for (const auto& [cause, n] : tally.causes) summary.retry_causes[cause] += n;
       summary.submit_latency_ms.insert(summary.submit_latency_ms.end(), tally.latency_ms.begin(),
                                        tally.latency_ms.end());
+      summary.asset_latency_ms.insert(summary.asset_latency_ms.end(), tally.asset_ms.begin(),
+                                      tally.asset_ms.end());
+      summary.stimulus_latency_ms.insert(summary.stimulus_latency_ms.end(),
+                                         tally.stimulus_ms.begin(), tally.stimulus_ms.end());
+      summary.stimulus_bytes += tally.stimulus_bytes;
     }
   };
   std::vector<std::thread> threads;
@@ -353,6 +402,18 @@ std::string FormatSummary(const SimulationOptions& options, const SimulationSumm
   for (std::size_t i = 0; i < bins.size(); ++i)
     out += i < std::size(edges) ? core::Format(" <%g: %d;", edges[i], bins[i])
                                 : core::Format(" >=%g: %d\n", edges[i - 1], bins[i]);
+  auto fetches = [&out](const char* what, const std::vector<double>& ms) {
+    if (ms.empty()) return;
+    out += core::Format(
+        "SIMULATED %s fetch latency (%zu GETs): p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", what,
+        ms.size(), NearestRankPercentile(ms, 50), NearestRankPercentile(ms, 99),
+        NearestRankPercentile(ms, 100));
+  };
+  fetches("page asset", s.asset_latency_ms);
+  fetches("stimulus", s.stimulus_latency_ms);
+  if (!s.stimulus_latency_ms.empty())
+    out += core::Format("SIMULATED stimulus bytes received: %lld\n",
+                        static_cast<long long>(s.stimulus_bytes));
   out += core::Format("SIMULATED run time: %.2f s (%.0f responses/s)\n", s.wall_s,
                       s.wall_s > 0 ? s.responses_submitted / s.wall_s : 0.0);
   return out;

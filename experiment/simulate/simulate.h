@@ -37,9 +37,15 @@ struct SimulationOptions {
   double retry_max_ms = 4000;
   double timeout_s = 10;
   /// One persistent HTTP/1.1 connection per participant, as a browser keeps, instead of one
-  /// connection per call. The server holds a worker thread per open connection (ServerOptions::
-  /// threads), so it needs at least `concurrency` threads then.
+  /// connection per call (the server parks idle connections: its workers need not match).
   bool keep_alive = false;
+  /// Fetch what the page fetches, timed: before creating the participant the page and its
+  /// assets (GET /, /static/style.css, /static/app.js, /api/design), and during each trial,
+  /// before answering, every stimulus the server names (the current one, the session's
+  /// pre-video and the preload list) that this participant has not fetched yet, whole. One
+  /// request at a time on the participant's connection (a browser would run the preloads in
+  /// parallel on up to 6).
+  bool fetch_media = false;
   PerceptualModelOptions model;
   /// Throws InputError naming the option when a value is out of range.
   void Check() const;
@@ -56,10 +62,18 @@ struct SimulationSummary {
   /// error name).
   std::map<std::string, std::int64_t> retry_causes;
   std::vector<double> submit_latency_ms;  ///< one per answered POST /api/responses attempt
+  /// With fetch_media: one per page asset and per stimulus fetched (the successful attempt,
+  /// body read whole), and the stimulus bytes received.
+  std::vector<double> asset_latency_ms, stimulus_latency_ms;
+  std::int64_t stimulus_bytes = 0;
   double wall_s = 0;
   /// Nearest-rank percentile of submit_latency_ms (0 when there is none).
   double LatencyPercentileMs(double percent) const;
 };
+
+/// Nearest-rank percentile of `values` (0 when empty): the smallest value with at least
+/// `percent` % of the values at or below it.
+double NearestRankPercentile(std::vector<double> values, double percent);
 
 /// Runs the virtual participants to the end of their plans. The participant the server stores
 /// as `id` draws their traits from Rng(mix(seed, id)) and each trial's answer from

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <utility>
 
 // test_util.h brings Eigen, which must come before httplib.h: httplib includes <resolv.h>,
 // whose macro _res would rename a parameter of Eigen's templates.
@@ -488,11 +490,41 @@ class RawConnection {
   }
   /// Whether the last ReadUntilClosed saw the server close.
   bool closed() const { return closed_; }
+  /// One whole response (head and Content-Length body) on a connection left open, or what
+  /// arrived before `timeout` or the server's close (closed() then says which).
+  std::string ReadResponse(double timeout_s = 10) {
+    const auto until = Clock::now() + std::chrono::duration<double>(timeout_s);
+    char buffer[4096];
+    for (;;) {
+      const std::size_t head = pending_.find("\r\n\r\n");
+      if (head != std::string::npos) {
+        const std::size_t at = pending_.find("Content-Length: ");
+        const std::size_t length =
+            at != std::string::npos && at < head ? std::stoul(pending_.substr(at + 16)) : 0;
+        if (pending_.size() >= head + 4 + length) {
+          std::string out = pending_.substr(0, head + 4 + length);
+          pending_.erase(0, out.size());
+          return out;
+        }
+      }
+      if (Clock::now() >= until) break;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 20) <= 0) continue;
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) {
+        closed_ = true;
+        break;
+      }
+      pending_.append(buffer, static_cast<std::size_t>(n));
+    }
+    return std::exchange(pending_, std::string());
+  }
 
  private:
   int fd_;
   bool connected_ = false;
   bool closed_ = false;
+  std::string pending_;  // read past the last whole response
 };
 
 /// The status code of a raw HTTP response ("HTTP/1.1 413 ..." → 413), or 0.
@@ -871,6 +903,156 @@ TEST(ExperimentServerHardening, DamagedStoreAtStartUpIsAnErrorAndLeftAsItIs) {
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(core::ReadFile(db), bytes) << message << ": the file was modified";
   }
+}
+
+// ---- issue 12: idle keep-alive connections hold no worker ------------------------------------
+
+/// A keep-alive request for the design (no body, no token).
+constexpr const char* kConfigRequest = "GET /api/config HTTP/1.1\r\nHost: x\r\n\r\n";
+
+/// `n` keep-alive connections, each of which has made one request and been answered 200.
+std::vector<std::unique_ptr<RawConnection>> IdleConnections(int port, int n) {
+  std::vector<std::unique_ptr<RawConnection>> idle;
+  for (int k = 0; k < n; ++k) {
+    idle.push_back(std::make_unique<RawConnection>(port));
+    EXPECT_TRUE(idle.back()->connected());
+    idle.back()->Send(kConfigRequest);
+  }
+  for (auto& c : idle) EXPECT_EQ(StatusOf(c->ReadResponse()), 200);
+  return idle;
+}
+
+TEST(ExperimentServerKeepAlive, IdleConnectionsFarBeyondTheWorkersLetANewClientThrough) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 2;
+  options.keep_alive_s = 30;
+  Running run(dir.path(), options);
+  // 300 browsers that loaded the page and keep their connection open, 150 times the workers:
+  // with a worker per connection they would hold both for their whole keep-alive (30 s).
+  auto idle = IdleConnections(run.port(), 300);
+  const auto t0 = Clock::now();
+  httplib::Client c = run.Client();
+  c.set_keep_alive(true);
+  c.set_read_timeout(20);
+  auto created = c.Post("/api/participants", "{}", "application/json");
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const std::string token = Body(created)["token"];
+  auto next = c.Get("/api/next", Bearer(token));
+  ASSERT_TRUE(next);
+  EXPECT_EQ(Body(next)["trial"], 0);
+  auto answer = Submit(c, token, Answer("nil", 0, "b"));
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(Body(answer), (Json{{"stored", true}, {"duplicate", false}}));
+  const double waited = SecondsSince(t0);
+  // Three calls of about a millisecond each; 1 s of margin on a loaded 2-core machine.
+  EXPECT_LT(waited, 1.0) << "idle keep-alive connections held the workers";
+  EXPECT_EQ(run.server().store().ResponseCount(), 1);
+  // Every idle connection is still open, and its next request is answered on it.
+  for (auto& k : idle) {
+    ASSERT_TRUE(k->Send(kConfigRequest));
+    const std::string r = k->ReadResponse();
+    EXPECT_EQ(StatusOf(r), 200);
+    EXPECT_EQ(BodyOf(r)["name"], ExperimentOneJson()["name"]);
+    EXPECT_FALSE(k->closed());
+  }
+  std::fprintf(stderr, "keep-alive: 3 calls past 300 idle connections on 2 workers: %.3f s\n",
+               waited);
+}
+
+TEST(ExperimentServerKeepAlive, AConnectionIdleWithinTheKeepAliveIsServedAndPastItClosed) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 1;
+  options.keep_alive_s = 2;
+  Running run(dir.path(), options);
+  auto idle = IdleConnections(run.port(), 3);
+  // 1.2 s of silence (under the 2 s keep-alive), then the next request on the same connection.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  ASSERT_TRUE(idle[0]->Send(kConfigRequest));
+  EXPECT_EQ(StatusOf(idle[0]->ReadResponse()), 200);
+  // The two others have now been idle for 1.2 s, and idle[0] for none: 1.3 s more puts the
+  // two past their keep-alive (closed by the server, at most 0.1 s late), idle[0] within it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1300));
+  for (int k : {1, 2}) {
+    EXPECT_EQ(idle[k]->ReadUntilClosed(0.5), "");
+    EXPECT_TRUE(idle[k]->closed()) << "connection " << k << " outlived its keep-alive";
+  }
+  ASSERT_TRUE(idle[0]->Send(kConfigRequest));
+  EXPECT_EQ(StatusOf(idle[0]->ReadResponse()), 200);
+  EXPECT_FALSE(idle[0]->closed());
+}
+
+TEST(ExperimentServerKeepAlive, SilentNewConnectionsAreClosedAtTheRequestTimeout) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 2;
+  options.request_timeout_ms = 500;
+  Running run(dir.path(), options);
+  // 50 connections that never send a byte: parked from their acceptance, closed when their
+  // first request's time (500 ms from the acceptance) is up, without holding the workers.
+  std::vector<std::unique_ptr<RawConnection>> silent;
+  for (int k = 0; k < 50; ++k) silent.push_back(std::make_unique<RawConnection>(run.port()));
+  const auto t0 = Clock::now();
+  auto r = run.Client().Get("/api/config");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_LT(SecondsSince(t0), 0.4) << "silent connections held the workers";
+  for (auto& k : silent) {
+    EXPECT_EQ(k->ReadUntilClosed(2.0), "");
+    EXPECT_TRUE(k->closed());
+  }
+  // Closed at 0.5 s (+ the park's 0.1 s tick), not at the 5 s keep-alive.
+  EXPECT_LT(SecondsSince(t0), 1.5);
+}
+
+TEST(ExperimentServerKeepAlive, PastTheIdleCapTheConnectionsNearestTheirDeadlineAreClosed) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 2;
+  options.max_idle_connections = 4;
+  Running run(dir.path(), options);
+  EXPECT_EQ(run.server().max_idle_connections(), 4u);
+  // Ten connections parked one after the other: each new one past the fourth closes the one
+  // parked first (the nearest its keep-alive deadline), so 0-5 are closed and 6-9 kept.
+  std::vector<std::unique_ptr<RawConnection>> idle;
+  for (int k = 0; k < 10; ++k) {
+    idle.push_back(std::make_unique<RawConnection>(run.port()));
+    idle.back()->Send(kConfigRequest);
+    EXPECT_EQ(StatusOf(idle.back()->ReadResponse()), 200);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // parked before the next
+  }
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(idle[k]->ReadUntilClosed(0.5), "");
+    EXPECT_TRUE(idle[k]->closed()) << "connection " << k;
+  }
+  for (int k = 6; k < 10; ++k) {
+    ASSERT_TRUE(idle[k]->Send(kConfigRequest));
+    EXPECT_EQ(StatusOf(idle[k]->ReadResponse()), 200) << "connection " << k;
+    EXPECT_FALSE(idle[k]->closed()) << "connection " << k;
+  }
+}
+
+TEST(ExperimentServerKeepAlive, TheOpenFileLimitIsRaisedToItsHardLimit) {
+  rlimit limit{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &limit), 0);
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ServerOptions options;
+  options.threads = 8;
+  Running run(dir.path(), options);
+  ASSERT_EQ(run.Client().Get("/api/config")->status, 200);  // serving (a Stop() before is lost)
+  const long hard = limit.rlim_max == RLIM_INFINITY ? 1L << 20 : static_cast<long>(limit.rlim_max);
+  EXPECT_EQ(run.server().open_file_limit(), hard);
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &limit), 0);
+  EXPECT_EQ(static_cast<long>(limit.rlim_cur), hard);
+  // The idle cap left the workers (a stimulus file each) and 64 descriptors aside.
+  EXPECT_EQ(run.server().max_idle_connections(), static_cast<std::size_t>(hard - 2 * 8 - 64));
 }
 
 TEST(ExperimentServer, TokensAre128RandomBits) {

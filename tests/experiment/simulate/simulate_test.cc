@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -374,6 +375,39 @@ TEST(Simulate, LostAcknowledgementsAreRetriedWithTheSameBodyAndStoredOnce) {
   const std::vector<std::string>& b = proxy.bodies();
   ASSERT_EQ(b.size(), static_cast<std::size_t>(kTrials + 20));
   for (std::size_t i = 9; i + 1 < b.size(); i += 10) EXPECT_EQ(b[i], b[i + 1]) << i;
+}
+
+TEST(Simulate, KeepAliveParticipantsBeyondTheWorkersFetchTheirMediaOnce) {
+  // Ten participants keep their connection on a server of 8 workers (idle connections are
+  // parked: issue 12), and fetch what the page fetches.
+  TempDir dir;
+  WriteExperiment(dir.path());
+  Running run(dir.path());
+  SimulationOptions o = Options(run.Url(), 10, 20050704);
+  o.concurrency = 10;
+  o.keep_alive = true;
+  o.fetch_media = true;
+  const SimulationSummary s = RunSimulation(o);
+  EXPECT_EQ(s.participants, 10);
+  EXPECT_EQ(s.responses_submitted, 10 * kTrials);
+  EXPECT_EQ(s.retries, 0);
+  // Four page files each (/, style.css, app.js, /api/design).
+  EXPECT_EQ(s.asset_latency_ms.size(), 10u * 4u);
+  // Each distinct stimulus of a participant's stored plan once (no pre-video in this design),
+  // every fixture file being the 4 bytes "fake".
+  std::size_t distinct = 0;
+  for (const Participant& p : run.server().store().Participants()) {
+    std::set<std::string> files;
+    for (const StoredTrial& t : run.server().store().Plan(p.id)) files.insert(t.stimulus.file);
+    distinct += files.size();
+  }
+  EXPECT_EQ(s.stimulus_latency_ms.size(), distinct);
+  EXPECT_EQ(s.stimulus_bytes, static_cast<std::int64_t>(4 * distinct));
+  const std::string text = FormatSummary(o, s);
+  EXPECT_NE(text.find(core::Format("SIMULATED stimulus fetch latency (%zu GETs)", distinct)),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("SIMULATED page asset fetch latency (40 GETs)"), std::string::npos) << text;
 }
 
 TEST(Simulate, CommandPrintsALabelledSummary) {
