@@ -81,8 +81,12 @@ void RunServe(const ServeArgs& args) {
   // Run() returns after Stop(), or when the listening socket failed: then wake the stopper.
   if (!signalled) pthread_kill(stopper.native_handle(), SIGTERM);
   stopper.join();
-  std::fprintf(stderr, "plavis serve: stopped; %d responses stored\n",
-               server.store().ResponseCount());
+  const experiment::CommitCounts commits = server.store().commit_counts();
+  std::fprintf(stderr,
+               "plavis serve: stopped; %d responses stored (%lld new in this run, in %lld "
+               "commits)\n",
+               server.store().ResponseCount(), static_cast<long long>(commits.answers),
+               static_cast<long long>(commits.commits));
 }
 
 // ---- export ---------------------------------------------------------------------------------

@@ -212,6 +212,8 @@ Store::Store(const std::filesystem::path& path) : db_((CheckExistingFile(path), 
   if (!mode.Step() || mode.Text(0) != "wal")
     throw core::Error(path.string() + ": SQLite refused WAL mode (journal_mode = " + mode.Text(0) +
                       ")");
+  reader_.emplace(path);
+  reader_->Exec("PRAGMA query_only = ON");
 }
 
 Participant Store::CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
@@ -273,17 +275,17 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
 }
 
 std::optional<Participant> Store::FindByToken(const std::string& token) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(
-      db_, std::string("SELECT ") + kParticipantColumns + " FROM participants WHERE token = ?1");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kParticipantColumns +
+                             " FROM participants WHERE token = ?1");
   s.Bind(1, token);
   if (!s.Step()) return std::nullopt;
   return ReadParticipant(s);
 }
 
 std::vector<Participant> Store::Participants() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_,
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_,
                std::string("SELECT ") + kParticipantColumns + " FROM participants ORDER BY idx");
   std::vector<Participant> out;
   while (s.Step()) out.push_back(ReadParticipant(s));
@@ -291,9 +293,9 @@ std::vector<Participant> Store::Participants() {
 }
 
 std::vector<StoredTrial> Store::Plan(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, std::string("SELECT ") + kTrialColumns +
-                        " FROM trials WHERE participant = ?1 ORDER BY position");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kTrialColumns +
+                             " FROM trials WHERE participant = ?1 ORDER BY position");
   s.Bind(1, participant);
   std::vector<StoredTrial> out;
   while (s.Step()) out.push_back(ReadTrial(s));
@@ -301,19 +303,19 @@ std::vector<StoredTrial> Store::Plan(const std::string& participant) {
 }
 
 std::optional<StoredTrial> Store::NextTrial(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, std::string("SELECT ") + kTrialColumns +
-                        " FROM trials t WHERE participant = ?1 AND NOT EXISTS (SELECT 1 FROM "
-                        "responses r WHERE r.participant = t.participant AND r.session = "
-                        "t.session AND r.trial = t.trial) ORDER BY position LIMIT 1");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kTrialColumns +
+                             " FROM trials t WHERE participant = ?1 AND NOT EXISTS (SELECT 1 FROM "
+                             "responses r WHERE r.participant = t.participant AND r.session = "
+                             "t.session AND r.trial = t.trial) ORDER BY position LIMIT 1");
   s.Bind(1, participant);
   if (!s.Step()) return std::nullopt;
   return ReadTrial(s);
 }
 
 ProgressCount Store::Progress(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_,
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_,
                "SELECT (SELECT COUNT(*) FROM responses WHERE participant = ?1), "
                "(SELECT COUNT(*) FROM trials WHERE participant = ?1)");
   s.Bind(1, participant);
@@ -321,10 +323,75 @@ ProgressCount Store::Progress(const std::string& participant) {
   return ProgressCount{static_cast<int>(s.Int(0)), static_cast<int>(s.Int(1))};
 }
 
+/// An answer waiting for the transaction that commits it (on its caller's stack).
+struct Store::PendingSubmit {
+  const std::string& participant;
+  const ResponseInput& input;
+  const std::string& received_at;
+  SubmitStatus status = SubmitStatus::kStored;
+  std::exception_ptr error;
+  bool done = false;  // its transaction has ended (committed, or failed: error)
+};
+
 SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& input,
                            const std::string& received_at) {
+  PendingSubmit me{participant, input, received_at, SubmitStatus::kStored, nullptr, false};
+  std::unique_lock lock(queue_mutex_);
+  queue_.push_back(&me);
+  while (!me.done) {
+    if (committing_) {  // another caller commits: this answer waits for the next transaction
+      committed_.wait(lock);
+      continue;
+    }
+    // Commit every answer waiting now, this one included, in one transaction.
+    std::vector<PendingSubmit*> batch;
+    batch.swap(queue_);
+    committing_ = true;
+    lock.unlock();
+    CommitBatch(batch);
+    lock.lock();
+    committing_ = false;
+    for (PendingSubmit* p : batch) p->done = true;
+    committed_.notify_all();
+  }
+  if (me.error) std::rethrow_exception(me.error);
+  return me.status;  // acknowledged only now: its transaction is on disk
+}
+
+CommitCounts Store::commit_counts() {
   std::lock_guard lock(mutex_);
-  SqliteTransaction tx(db_);
+  return counts_;
+}
+
+void Store::CommitBatch(const std::vector<PendingSubmit*>& batch) {
+  std::lock_guard lock(mutex_);
+  try {
+    SqliteTransaction tx(db_);
+    for (PendingSubmit* p : batch) {
+      db_.Exec("SAVEPOINT answer");
+      try {
+        p->status = SubmitInTransaction(p->participant, p->input, p->received_at);
+        db_.Exec("RELEASE answer");
+      } catch (const StoreUnavailable&) {
+        throw;  // the disk: the whole transaction fails
+      } catch (...) {
+        p->error = std::current_exception();
+        db_.Exec("ROLLBACK TO answer");
+        db_.Exec("RELEASE answer");
+      }
+    }
+    tx.Commit();  // synchronous = FULL: every answer of the batch is on disk when this returns
+    ++counts_.commits;
+    for (const PendingSubmit* p : batch)
+      counts_.answers += p->status == SubmitStatus::kStored && !p->error;
+  } catch (...) {
+    // Rolled back (the transaction's destructor): nothing of the batch is stored.
+    for (PendingSubmit* p : batch) p->error = std::current_exception();
+  }
+}
+
+SubmitStatus Store::SubmitInTransaction(const std::string& participant, const ResponseInput& input,
+                                        const std::string& received_at) {
   SqliteStmt trial(db_,
                    "SELECT position, audio_consonant FROM trials WHERE participant = ?1 AND "
                    "session = ?2 AND trial = ?3");
@@ -364,7 +431,6 @@ SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& 
       .Bind(9, input.answered_at)
       .Bind(10, received_at)
       .Run();
-  tx.Commit();  // synchronous = FULL: on disk when this returns
   return SubmitStatus::kStored;
 }
 
@@ -384,25 +450,25 @@ void Store::AddEvent(const std::string& participant, const std::string& kind,
 }
 
 int Store::ResponseCount() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, "SELECT COUNT(*) FROM responses");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, "SELECT COUNT(*) FROM responses");
   s.Step();
   return static_cast<int>(s.Int(0));
 }
 
 int Store::EventCount() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, "SELECT COUNT(*) FROM events");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, "SELECT COUNT(*) FROM events");
   s.Step();
   return static_cast<int>(s.Int(0));
 }
 
 std::string Store::ExportTsv() {
-  std::lock_guard lock(mutex_);
+  std::lock_guard lock(read_mutex_);
   std::string out;
   for (const auto& c : ResponseLogColumns()) out += (out.empty() ? "" : "\t") + c;
   out += "\n";
-  SqliteStmt s(db_,
+  SqliteStmt s(*reader_,
                "SELECT r.participant, r.session, t.block, r.trial, t.condition, t.stimulus, "
                "t.vowel, t.audio_consonant, t.video_consonant, t.snr_db, r.response, r.correct, "
                "r.rt_ms, t.practice, r.presented_at, r.answered_at, r.rt_first_frame_ms "

@@ -2,9 +2,15 @@
 // The durable store of an experiment (issue 5, "Store and export"): participants, their plans
 // drawn once at creation, their responses and the page's events, in one SQLite file in WAL mode
 // with synchronous = FULL, so that a response is on disk before the server acknowledges it.
+// Answers that arrive together are committed together (group commit, issue 12): one
+// transaction and one fsync for every answer waiting when the previous commit ends, and none
+// is acknowledged before its commit has returned. Reads go through a second connection, so
+// they never wait for a commit's fsync (WAL: readers see every committed transaction).
 // docs/EXPERIMENT.md gives the schema.
 
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <optional>
@@ -70,8 +76,15 @@ std::string NowIso8601();
 /// The columns of the response log, in order (FORMATS.md "Response log" + rt_first_frame_ms).
 const std::vector<std::string>& ResponseLogColumns();
 
-/// The store. Thread-safe: one connection, every call under a mutex (SQLite serialises writers
-/// anyway; the submit call is a few hundred microseconds plus the fsync).
+/// How the answers were committed since the store was opened (group commit): `answers` newly
+/// stored in `commits` transactions.
+struct CommitCounts {
+  std::int64_t commits = 0;
+  std::int64_t answers = 0;
+};
+
+/// The store. Thread-safe: a writing connection under one mutex (SQLite serialises writers
+/// anyway), a reading connection under another.
 class Store {
  public:
   /// Opens or creates the database, sets WAL + synchronous = FULL and creates the schema (a
@@ -98,12 +111,17 @@ class Store {
   std::optional<StoredTrial> NextTrial(const std::string& participant);
   ProgressCount Progress(const std::string& participant);
 
-  /// Stores a response in one transaction committed (fsync) before returning; idempotent on
-  /// (participant, session, trial) as SubmitStatus says. `correct` is computed from the
-  /// stimulus's audio consonant. The response label is not checked here (the server checks it
-  /// against the design's buttons).
+  /// Stores a response, committed (fsync) before returning; idempotent on (participant,
+  /// session, trial) as SubmitStatus says. `correct` is computed from the stimulus's audio
+  /// consonant. The response label is not checked here (the server checks it against the
+  /// design's buttons). Concurrent calls are grouped: the first caller commits its answer;
+  /// those that arrive meanwhile wait, and the first of them commits all of them in one
+  /// transaction, each answer in its own savepoint (a failed answer does not fail the others),
+  /// in their order of arrival. A failed commit (disk full: StoreUnavailable) fails every answer
+  /// of its transaction, none of which is then stored.
   SubmitStatus Submit(const std::string& participant, const ResponseInput& input,
                       const std::string& received_at);
+  CommitCounts commit_counts();
 
   /// Stores a page event (stall, error, play, visibility, ...).
   void AddEvent(const std::string& participant, const std::string& kind, const std::string& detail,
@@ -117,8 +135,24 @@ class Store {
   std::string ExportTsv();
 
  private:
-  std::mutex mutex_;
+  struct PendingSubmit;
+  /// Stores `batch` in one transaction (under mutex_); never throws: each answer gets its
+  /// status or its error.
+  void CommitBatch(const std::vector<PendingSubmit*>& batch);
+  /// One answer inside the open transaction.
+  SubmitStatus SubmitInTransaction(const std::string& participant, const ResponseInput& input,
+                                   const std::string& received_at);
+
+  std::mutex mutex_;  // the writing connection
   SqliteDb db_;
+  std::mutex read_mutex_;  // the reading connection
+  std::optional<SqliteDb> reader_;
+  // Group commit: the answers waiting for a commit, and whether one is running.
+  std::mutex queue_mutex_;
+  std::condition_variable committed_;
+  std::vector<PendingSubmit*> queue_;
+  bool committing_ = false;
+  CommitCounts counts_;
 };
 
 /// Writes `store`'s response log to `out` atomically (core::AtomicFile).

@@ -20,6 +20,7 @@
 
 #include "core/atomic_output.h"
 #include "core/json.h"
+#include "core/text.h"
 #include "experiment/design/design.h"
 #include "tests/test_util.h"
 // clang-format off
@@ -287,6 +288,64 @@ TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
   EXPECT_EQ(summary["input"]["practice_excluded"], practice_rows);
   EXPECT_EQ(summary["input"]["participants"], 3);
   EXPECT_EQ(second.Signal(SIGTERM), 0);  // a clean stop
+}
+
+TEST_F(ServeProcessTest, ConcurrentAnswersAreDurableWhenAcknowledged) {
+  // Group commit (issue 12): twelve participants answer as fast as they can, each on its own
+  // connection, so that answers share commits; the server is SIGKILLed while they go on. Every
+  // answer acknowledged before the kill is in the store the restarted server reads.
+  TempDir dir;
+  const fs::path exp = dir / "exp";
+  ASSERT_EQ(RunPlavis("experiment init '" + exp.string() + "' --stimuli '" + Set().string() + "'")
+                .exit_code,
+            0);
+  constexpr int kParticipants = 12;
+  const int total = 3 * (4 + 6);
+  std::vector<std::string> tokens;
+  std::vector<std::vector<Answer>> acked(kParticipants);
+  {
+    ServeProcess first(exp, dir / "serve1.log");
+    ASSERT_GT(first.port(), 0) << core::ReadFile(dir / "serve1.log");
+    httplib::Client c("127.0.0.1", first.port());
+    for (int k = 0; k < kParticipants; ++k) {
+      auto r = c.Post("/api/participants", "{}", "application/json");
+      ASSERT_TRUE(r);
+      ASSERT_EQ(r->status, 201) << r->body;
+      tokens.push_back(Json::parse(r->body)["token"]);
+    }
+    std::atomic<int> count = 0;
+    std::vector<std::thread> answering;
+    for (int k = 0; k < kParticipants; ++k)
+      answering.emplace_back(
+          [&, k] { AnswerTrials(first.port(), tokens[k], total, &acked[k], &count); });
+    // Killed right after the hundredth acknowledgement, a third of the way through.
+    while (count < 100) std::this_thread::yield();
+    EXPECT_EQ(first.Signal(SIGKILL), -SIGKILL);
+    for (std::thread& t : answering) t.join();
+  }
+  std::size_t acknowledged = 0;
+  for (const auto& a : acked) acknowledged += a.size();
+  ASSERT_GE(acknowledged, 100u);
+  ASSERT_LT(acknowledged, static_cast<std::size_t>(kParticipants * total));  // killed mid-way
+
+  ServeProcess second(exp, dir / "serve2.log");
+  ASSERT_GT(second.port(), 0) << core::ReadFile(dir / "serve2.log");
+  httplib::Client c("127.0.0.1", second.port());
+  int rows = 0, practice_rows = 0;
+  const auto logged =
+      LogAnswers(c.Get("/api/admin/export", Bearer(second.admin()))->body, &rows, &practice_rows);
+  for (int k = 0; k < kParticipants; ++k) {
+    const std::string id = core::Format("p%04d", k + 1);
+    const std::set<Answer> stored = logged.count(id) ? logged.at(id) : std::set<Answer>();
+    for (const Answer& a : acked[k])
+      EXPECT_TRUE(stored.count(a))
+          << id << " " << a.session << "/" << a.trial << " acknowledged but lost";
+    // At most the one answer in flight at the kill was stored without its acknowledgement.
+    EXPECT_GE(stored.size(), acked[k].size()) << id;
+    EXPECT_LE(stored.size(), acked[k].size() + 1) << id;
+  }
+  std::fprintf(stderr, "group commit: %zu answers acknowledged before the kill, %d stored\n",
+               acknowledged, rows);
 }
 
 /// Sets the largest file `pid` may write (RLIMIT_FSIZE, soft limit; prlimit(2) on a process of

@@ -2,11 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
 #include <regex>
+#include <thread>
+#include <vector>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "experiment/store/sqlite.h"
 #include "tests/test_util.h"
 
@@ -100,6 +105,48 @@ TEST(ExperimentStore, ResponseSubmittedTwiceIsStoredOnce) {
   const std::string log = store.ExportTsv();
   EXPECT_NE(log.find("\tb\t1\t812.4\t1\t"), std::string::npos) << log;  // the first answer kept
   EXPECT_EQ(log.find("\td\t"), std::string::npos) << log;
+}
+
+TEST(ExperimentStore, ConcurrentAnswersShareACommitAndNoneReturnsBeforeIt) {
+  Fixture f;
+  Store store(f.db());
+  for (int k = 0; k < 8; ++k)
+    store.CreateParticipant(f.design, f.set, "fr", false, "token" + std::to_string(k));
+  // Another connection holds the write lock: the first answer's commit waits for it (SQLite's
+  // busy timeout, 5 s) while the seven others arrive and queue behind it.
+  SqliteDb other(f.db());
+  other.Exec("BEGIN IMMEDIATE");
+  std::vector<SubmitStatus> statuses(8, SubmitStatus::kDuplicate);
+  std::atomic<int> returned = 0;
+  std::vector<std::thread> answering;
+  for (int k = 0; k < 8; ++k)
+    answering.emplace_back([&, k] {
+      // Six answer their first trial; p0007 a trial that is not in its plan, p0008 a trial
+      // that is not its current one: each answer has its own status in the shared commit.
+      const ResponseInput in = k == 6   ? Answer("nil", 7, "b")
+                               : k == 7 ? Answer("natural", 0, "b")
+                                        : Answer("nil", 0, "b");
+      statuses[k] = store.Submit(core::Format("p%04d", k + 1), in, "r");
+      ++returned;
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(returned, 0) << "an answer was acknowledged before its commit";
+  EXPECT_EQ(store.ResponseCount(), 0);
+  other.Exec("COMMIT");
+  for (std::thread& t : answering) t.join();
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(statuses[k], SubmitStatus::kStored) << k;
+  EXPECT_EQ(statuses[6], SubmitStatus::kUnknownTrial);
+  EXPECT_EQ(statuses[7], SubmitStatus::kOutOfOrder);
+  EXPECT_EQ(store.ResponseCount(), 6);
+  // The first commit holds the answers that had arrived when it began (at least one), the
+  // second all the others: two commits at most, where one per answer would make eight.
+  const CommitCounts counts = store.commit_counts();
+  EXPECT_EQ(counts.answers, 6);
+  EXPECT_GE(counts.commits, 1);
+  EXPECT_LE(counts.commits, 2);
+  // And they are on disk: a new connection (a restart) reads them.
+  Store reopened(f.db());
+  EXPECT_EQ(reopened.ResponseCount(), 6);
 }
 
 TEST(ExperimentStore, RefusesUnknownAndOutOfOrderTrials) {
