@@ -73,6 +73,7 @@ run() {  # name, participants, server threads, extra plavis simulate options...
   peak_rss=$(awk '/^VmHWM:/ { printf "%.1f", $2 / 1024 }' "/proc/$server_pid/status")
   echo "server: $(awk -v a="$cpu0" -v b="$cpu1" -v t0="$t0" -v t1="$t1" 'BEGIN { printf "%.2f CPU s over %.2f s (%.0f %% of one core)", b - a, t1 - t0, 100 * (b - a) / (t1 - t0) }'), peak RSS $peak_rss MiB; $(grep -m1 'workers;' "$work/serve-$name.log" | sed 's/^plavis serve: //')"
   stop_server
+  grep -m1 'stopped;' "$work/serve-$name.log" | sed 's/^plavis serve: /server: /' || true
   # The store as the lab reads it, after the server is gone.
   "$plavis" export "$exp" --out "$work/export-$name.tsv" 2>/dev/null
   # Trials per participant from the design and the manifest: practice + every stimulus of the

@@ -83,9 +83,9 @@ void RunServe(const ServeArgs& args) {
   stopper.join();
   const experiment::CommitCounts commits = server.store().commit_counts();
   std::fprintf(stderr,
-               "plavis serve: stopped; %d responses stored (%lld new in this run, in %lld "
-               "commits)\n",
-               server.store().ResponseCount(), static_cast<long long>(commits.answers),
+               "plavis serve: stopped; %d responses stored; %lld writes (answers, creations, "
+               "events) in %lld commits\n",
+               server.store().ResponseCount(), static_cast<long long>(commits.writes),
                static_cast<long long>(commits.commits));
 }
 

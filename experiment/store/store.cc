@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
@@ -220,18 +221,30 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
                                      const std::string& language, bool simulated,
                                      const std::string& token, const std::string& idempotency_key,
                                      bool* created) {
-  std::lock_guard lock(mutex_);
   if (created != nullptr) *created = false;
-  SqliteTransaction tx(db_);
+  Participant p;
+  bool inserted = false;
+  Write([&] {
+    inserted = InsertParticipant(design, set, language, simulated, token, idempotency_key, p);
+  });
+  if (created != nullptr) *created = inserted;  // committed: Write returned
+  return p;
+}
+
+bool Store::InsertParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                              const std::string& language, bool simulated, const std::string& token,
+                              const std::string& idempotency_key, Participant& p) {
   if (!idempotency_key.empty()) {
     SqliteStmt same(db_, std::string("SELECT ") + kParticipantColumns +
                              " FROM participants WHERE idempotency_key = ?1");
     same.Bind(1, idempotency_key);
-    if (same.Step()) return ReadParticipant(same);  // a retried creation
+    if (same.Step()) {  // a retried creation
+      p = ReadParticipant(same);
+      return false;
+    }
   }
   SqliteStmt max(db_, "SELECT COALESCE(MAX(idx), 0) FROM participants");
   max.Step();
-  Participant p;
   p.index = static_cast<int>(max.Int(0)) + 1;
   p.id = core::Format(simulated ? "sim-%04d" : "p%04d", p.index);
   p.token = token;
@@ -269,9 +282,7 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
         .Bind(14, t.stimulus.snr_db)
         .Run();
   }
-  tx.Commit();
-  if (created != nullptr) *created = true;
-  return p;
+  return true;
 }
 
 std::optional<Participant> Store::FindByToken(const std::string& token) {
@@ -323,39 +334,34 @@ ProgressCount Store::Progress(const std::string& participant) {
   return ProgressCount{static_cast<int>(s.Int(0)), static_cast<int>(s.Int(1))};
 }
 
-/// An answer waiting for the transaction that commits it (on its caller's stack).
-struct Store::PendingSubmit {
-  const std::string& participant;
-  const ResponseInput& input;
-  const std::string& received_at;
-  SubmitStatus status = SubmitStatus::kStored;
+/// A write waiting for the transaction that commits it (on its caller's stack).
+struct Store::PendingWrite {
+  std::function<void()> write;
   std::exception_ptr error;
-  bool done = false;  // its transaction has ended (committed, or failed: error)
+  bool done;  // its transaction has ended (committed, or failed: error)
 };
 
-SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& input,
-                           const std::string& received_at) {
-  PendingSubmit me{participant, input, received_at, SubmitStatus::kStored, nullptr, false};
+void Store::Write(std::function<void()> write) {
+  PendingWrite me{std::move(write), nullptr, false};
   std::unique_lock lock(queue_mutex_);
   queue_.push_back(&me);
   while (!me.done) {
-    if (committing_) {  // another caller commits: this answer waits for the next transaction
+    if (committing_) {  // another caller commits: this write waits for the next transaction
       committed_.wait(lock);
       continue;
     }
-    // Commit every answer waiting now, this one included, in one transaction.
-    std::vector<PendingSubmit*> batch;
+    // Commit every write waiting now, this one included, in one transaction.
+    std::vector<PendingWrite*> batch;
     batch.swap(queue_);
     committing_ = true;
     lock.unlock();
     CommitBatch(batch);
     lock.lock();
     committing_ = false;
-    for (PendingSubmit* p : batch) p->done = true;
+    for (PendingWrite* p : batch) p->done = true;
     committed_.notify_all();
   }
   if (me.error) std::rethrow_exception(me.error);
-  return me.status;  // acknowledged only now: its transaction is on disk
 }
 
 CommitCounts Store::commit_counts() {
@@ -363,31 +369,37 @@ CommitCounts Store::commit_counts() {
   return counts_;
 }
 
-void Store::CommitBatch(const std::vector<PendingSubmit*>& batch) {
+void Store::CommitBatch(const std::vector<PendingWrite*>& batch) {
   std::lock_guard lock(mutex_);
   try {
     SqliteTransaction tx(db_);
-    for (PendingSubmit* p : batch) {
-      db_.Exec("SAVEPOINT answer");
+    for (PendingWrite* p : batch) {
+      db_.Exec("SAVEPOINT write");
       try {
-        p->status = SubmitInTransaction(p->participant, p->input, p->received_at);
-        db_.Exec("RELEASE answer");
+        p->write();
+        db_.Exec("RELEASE write");
       } catch (const StoreUnavailable&) {
         throw;  // the disk: the whole transaction fails
       } catch (...) {
         p->error = std::current_exception();
-        db_.Exec("ROLLBACK TO answer");
-        db_.Exec("RELEASE answer");
+        db_.Exec("ROLLBACK TO write");
+        db_.Exec("RELEASE write");
       }
     }
-    tx.Commit();  // synchronous = FULL: every answer of the batch is on disk when this returns
+    tx.Commit();  // synchronous = FULL: every write of the batch is on disk when this returns
     ++counts_.commits;
-    for (const PendingSubmit* p : batch)
-      counts_.answers += p->status == SubmitStatus::kStored && !p->error;
+    counts_.writes += static_cast<std::int64_t>(batch.size());
   } catch (...) {
     // Rolled back (the transaction's destructor): nothing of the batch is stored.
-    for (PendingSubmit* p : batch) p->error = std::current_exception();
+    for (PendingWrite* p : batch) p->error = std::current_exception();
   }
+}
+
+SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& input,
+                           const std::string& received_at) {
+  SubmitStatus status = SubmitStatus::kStored;
+  Write([&] { status = SubmitInTransaction(participant, input, received_at); });
+  return status;  // acknowledged only now: its transaction is on disk
 }
 
 SubmitStatus Store::SubmitInTransaction(const std::string& participant, const ResponseInput& input,
@@ -437,16 +449,17 @@ SubmitStatus Store::SubmitInTransaction(const std::string& participant, const Re
 void Store::AddEvent(const std::string& participant, const std::string& kind,
                      const std::string& detail, const std::string& at,
                      const std::string& received_at) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt(db_,
-             "INSERT INTO events (participant, kind, detail, at, received_at) VALUES (?1, ?2, "
-             "?3, ?4, ?5)")
-      .Bind(1, participant)
-      .Bind(2, kind)
-      .Bind(3, detail)
-      .Bind(4, at)
-      .Bind(5, received_at)
-      .Run();
+  Write([&] {
+    SqliteStmt(db_,
+               "INSERT INTO events (participant, kind, detail, at, received_at) VALUES (?1, ?2, "
+               "?3, ?4, ?5)")
+        .Bind(1, participant)
+        .Bind(2, kind)
+        .Bind(3, detail)
+        .Bind(4, at)
+        .Bind(5, received_at)
+        .Run();
+  });
 }
 
 int Store::ResponseCount() {

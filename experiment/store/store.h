@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -76,11 +77,11 @@ std::string NowIso8601();
 /// The columns of the response log, in order (FORMATS.md "Response log" + rt_first_frame_ms).
 const std::vector<std::string>& ResponseLogColumns();
 
-/// How the answers were committed since the store was opened (group commit): `answers` newly
-/// stored in `commits` transactions.
+/// How the writes (answers, creations, events) were committed since the store was opened
+/// (group commit): `writes` calls in `commits` transactions.
 struct CommitCounts {
   std::int64_t commits = 0;
-  std::int64_t answers = 0;
+  std::int64_t writes = 0;
 };
 
 /// The store. Thread-safe: a writing connection under one mutex (SQLite serialises writers
@@ -94,10 +95,10 @@ class Store {
   explicit Store(const std::filesystem::path& path);
 
   /// Creates a participant with the next index and stores their plan (PlanParticipant), in one
-  /// transaction. `token` must be unique (the server draws 128 random bits). With an
-  /// `idempotency_key` (the page's, stored with the participant), a participant already
-  /// created with that key is returned instead and nothing is written: a retried creation
-  /// makes no second participant. `*created` (when given) tells which happened.
+  /// transaction (grouped with concurrent writes, as Submit's). `token` must be unique (the server
+  /// draws 128 random bits). With an `idempotency_key` (the page's, stored with the participant), a
+  /// participant already created with that key is returned instead and nothing is written: a
+  /// retried creation makes no second participant. `*created` (when given) tells which happened.
   Participant CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
                                 const std::string& language, bool simulated,
                                 const std::string& token, const std::string& idempotency_key = {},
@@ -135,22 +136,33 @@ class Store {
   std::string ExportTsv();
 
  private:
-  struct PendingSubmit;
-  /// Stores `batch` in one transaction (under mutex_); never throws: each answer gets its
-  /// status or its error.
-  void CommitBatch(const std::vector<PendingSubmit*>& batch);
+  struct PendingWrite;
+  /// Runs `write` on the writing connection inside a transaction and returns once that
+  /// transaction is committed (fsynced): the group commit. Writes that arrive while a commit
+  /// runs wait, and the first of them commits all of them in one transaction, in their order of
+  /// arrival, each in its own savepoint (an exception rolls back its own write only, and is
+  /// rethrown to its caller). A failed commit (StoreUnavailable) fails every write of its
+  /// transaction, none of which is stored.
+  void Write(std::function<void()> write);
+  /// Commits `batch` in one transaction (under mutex_); never throws: each write gets its error.
+  void CommitBatch(const std::vector<PendingWrite*>& batch);
   /// One answer inside the open transaction.
   SubmitStatus SubmitInTransaction(const std::string& participant, const ResponseInput& input,
                                    const std::string& received_at);
+  /// One creation inside the open transaction: false (and `p` the existing participant) for a
+  /// retried creation with a known idempotency key.
+  bool InsertParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                         const std::string& language, bool simulated, const std::string& token,
+                         const std::string& idempotency_key, Participant& p);
 
   std::mutex mutex_;  // the writing connection
   SqliteDb db_;
   std::mutex read_mutex_;  // the reading connection
   std::optional<SqliteDb> reader_;
-  // Group commit: the answers waiting for a commit, and whether one is running.
+  // Group commit: the writes waiting for a commit, and whether one is running.
   std::mutex queue_mutex_;
   std::condition_variable committed_;
-  std::vector<PendingSubmit*> queue_;
+  std::vector<PendingWrite*> queue_;
   bool committing_ = false;
   CommitCounts counts_;
 };

@@ -138,12 +138,13 @@ TEST(ExperimentStore, ConcurrentAnswersShareACommitAndNoneReturnsBeforeIt) {
   EXPECT_EQ(statuses[6], SubmitStatus::kUnknownTrial);
   EXPECT_EQ(statuses[7], SubmitStatus::kOutOfOrder);
   EXPECT_EQ(store.ResponseCount(), 6);
-  // The first commit holds the answers that had arrived when it began (at least one), the
-  // second all the others: two commits at most, where one per answer would make eight.
+  // The eight creations, one after the other, made eight commits. Then the first answer's
+  // commit holds the answers that had arrived when it began (at least one), the next all the
+  // others: two commits at most, where one per answer would make eight.
   const CommitCounts counts = store.commit_counts();
-  EXPECT_EQ(counts.answers, 6);
-  EXPECT_GE(counts.commits, 1);
-  EXPECT_LE(counts.commits, 2);
+  EXPECT_EQ(counts.writes, 8 + 8);
+  EXPECT_GE(counts.commits, 8 + 1);
+  EXPECT_LE(counts.commits, 8 + 2);
   // And they are on disk: a new connection (a restart) reads them.
   Store reopened(f.db());
   EXPECT_EQ(reopened.ResponseCount(), 6);
