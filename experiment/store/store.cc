@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
@@ -212,24 +213,38 @@ Store::Store(const std::filesystem::path& path) : db_((CheckExistingFile(path), 
   if (!mode.Step() || mode.Text(0) != "wal")
     throw core::Error(path.string() + ": SQLite refused WAL mode (journal_mode = " + mode.Text(0) +
                       ")");
+  reader_.emplace(path);
+  reader_->Exec("PRAGMA query_only = ON");
 }
 
 Participant Store::CreateParticipant(const ExperimentDesign& design, const StimulusSet& set,
                                      const std::string& language, bool simulated,
                                      const std::string& token, const std::string& idempotency_key,
                                      bool* created) {
-  std::lock_guard lock(mutex_);
   if (created != nullptr) *created = false;
-  SqliteTransaction tx(db_);
+  Participant p;
+  bool inserted = false;
+  Write([&] {
+    inserted = InsertParticipant(design, set, language, simulated, token, idempotency_key, p);
+  });
+  if (created != nullptr) *created = inserted;  // committed: Write returned
+  return p;
+}
+
+bool Store::InsertParticipant(const ExperimentDesign& design, const StimulusSet& set,
+                              const std::string& language, bool simulated, const std::string& token,
+                              const std::string& idempotency_key, Participant& p) {
   if (!idempotency_key.empty()) {
     SqliteStmt same(db_, std::string("SELECT ") + kParticipantColumns +
                              " FROM participants WHERE idempotency_key = ?1");
     same.Bind(1, idempotency_key);
-    if (same.Step()) return ReadParticipant(same);  // a retried creation
+    if (same.Step()) {  // a retried creation
+      p = ReadParticipant(same);
+      return false;
+    }
   }
   SqliteStmt max(db_, "SELECT COALESCE(MAX(idx), 0) FROM participants");
   max.Step();
-  Participant p;
   p.index = static_cast<int>(max.Int(0)) + 1;
   p.id = core::Format(simulated ? "sim-%04d" : "p%04d", p.index);
   p.token = token;
@@ -267,23 +282,21 @@ Participant Store::CreateParticipant(const ExperimentDesign& design, const Stimu
         .Bind(14, t.stimulus.snr_db)
         .Run();
   }
-  tx.Commit();
-  if (created != nullptr) *created = true;
-  return p;
+  return true;
 }
 
 std::optional<Participant> Store::FindByToken(const std::string& token) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(
-      db_, std::string("SELECT ") + kParticipantColumns + " FROM participants WHERE token = ?1");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kParticipantColumns +
+                             " FROM participants WHERE token = ?1");
   s.Bind(1, token);
   if (!s.Step()) return std::nullopt;
   return ReadParticipant(s);
 }
 
 std::vector<Participant> Store::Participants() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_,
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_,
                std::string("SELECT ") + kParticipantColumns + " FROM participants ORDER BY idx");
   std::vector<Participant> out;
   while (s.Step()) out.push_back(ReadParticipant(s));
@@ -291,9 +304,9 @@ std::vector<Participant> Store::Participants() {
 }
 
 std::vector<StoredTrial> Store::Plan(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, std::string("SELECT ") + kTrialColumns +
-                        " FROM trials WHERE participant = ?1 ORDER BY position");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kTrialColumns +
+                             " FROM trials WHERE participant = ?1 ORDER BY position");
   s.Bind(1, participant);
   std::vector<StoredTrial> out;
   while (s.Step()) out.push_back(ReadTrial(s));
@@ -301,19 +314,19 @@ std::vector<StoredTrial> Store::Plan(const std::string& participant) {
 }
 
 std::optional<StoredTrial> Store::NextTrial(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, std::string("SELECT ") + kTrialColumns +
-                        " FROM trials t WHERE participant = ?1 AND NOT EXISTS (SELECT 1 FROM "
-                        "responses r WHERE r.participant = t.participant AND r.session = "
-                        "t.session AND r.trial = t.trial) ORDER BY position LIMIT 1");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, std::string("SELECT ") + kTrialColumns +
+                             " FROM trials t WHERE participant = ?1 AND NOT EXISTS (SELECT 1 FROM "
+                             "responses r WHERE r.participant = t.participant AND r.session = "
+                             "t.session AND r.trial = t.trial) ORDER BY position LIMIT 1");
   s.Bind(1, participant);
   if (!s.Step()) return std::nullopt;
   return ReadTrial(s);
 }
 
 ProgressCount Store::Progress(const std::string& participant) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_,
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_,
                "SELECT (SELECT COUNT(*) FROM responses WHERE participant = ?1), "
                "(SELECT COUNT(*) FROM trials WHERE participant = ?1)");
   s.Bind(1, participant);
@@ -321,10 +334,76 @@ ProgressCount Store::Progress(const std::string& participant) {
   return ProgressCount{static_cast<int>(s.Int(0)), static_cast<int>(s.Int(1))};
 }
 
+/// A write waiting for the transaction that commits it (on its caller's stack).
+struct Store::PendingWrite {
+  std::function<void()> write;
+  std::exception_ptr error;
+  bool done;  // its transaction has ended (committed, or failed: error)
+};
+
+void Store::Write(std::function<void()> write) {
+  PendingWrite me{std::move(write), nullptr, false};
+  std::unique_lock lock(queue_mutex_);
+  queue_.push_back(&me);
+  while (!me.done) {
+    if (committing_) {  // another caller commits: this write waits for the next transaction
+      committed_.wait(lock);
+      continue;
+    }
+    // Commit every write waiting now, this one included, in one transaction.
+    std::vector<PendingWrite*> batch;
+    batch.swap(queue_);
+    committing_ = true;
+    lock.unlock();
+    CommitBatch(batch);
+    lock.lock();
+    committing_ = false;
+    for (PendingWrite* p : batch) p->done = true;
+    committed_.notify_all();
+  }
+  if (me.error) std::rethrow_exception(me.error);
+}
+
+CommitCounts Store::commit_counts() {
+  std::lock_guard lock(mutex_);
+  return counts_;
+}
+
+void Store::CommitBatch(const std::vector<PendingWrite*>& batch) {
+  std::lock_guard lock(mutex_);
+  try {
+    SqliteTransaction tx(db_);
+    for (PendingWrite* p : batch) {
+      db_.Exec("SAVEPOINT write");
+      try {
+        p->write();
+        db_.Exec("RELEASE write");
+      } catch (const StoreUnavailable&) {
+        throw;  // the disk: the whole transaction fails
+      } catch (...) {
+        p->error = std::current_exception();
+        db_.Exec("ROLLBACK TO write");
+        db_.Exec("RELEASE write");
+      }
+    }
+    tx.Commit();  // synchronous = FULL: every write of the batch is on disk when this returns
+    ++counts_.commits;
+    counts_.writes += static_cast<std::int64_t>(batch.size());
+  } catch (...) {
+    // Rolled back (the transaction's destructor): nothing of the batch is stored.
+    for (PendingWrite* p : batch) p->error = std::current_exception();
+  }
+}
+
 SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& input,
                            const std::string& received_at) {
-  std::lock_guard lock(mutex_);
-  SqliteTransaction tx(db_);
+  SubmitStatus status = SubmitStatus::kStored;
+  Write([&] { status = SubmitInTransaction(participant, input, received_at); });
+  return status;  // acknowledged only now: its transaction is on disk
+}
+
+SubmitStatus Store::SubmitInTransaction(const std::string& participant, const ResponseInput& input,
+                                        const std::string& received_at) {
   SqliteStmt trial(db_,
                    "SELECT position, audio_consonant FROM trials WHERE participant = ?1 AND "
                    "session = ?2 AND trial = ?3");
@@ -364,45 +443,45 @@ SubmitStatus Store::Submit(const std::string& participant, const ResponseInput& 
       .Bind(9, input.answered_at)
       .Bind(10, received_at)
       .Run();
-  tx.Commit();  // synchronous = FULL: on disk when this returns
   return SubmitStatus::kStored;
 }
 
 void Store::AddEvent(const std::string& participant, const std::string& kind,
                      const std::string& detail, const std::string& at,
                      const std::string& received_at) {
-  std::lock_guard lock(mutex_);
-  SqliteStmt(db_,
-             "INSERT INTO events (participant, kind, detail, at, received_at) VALUES (?1, ?2, "
-             "?3, ?4, ?5)")
-      .Bind(1, participant)
-      .Bind(2, kind)
-      .Bind(3, detail)
-      .Bind(4, at)
-      .Bind(5, received_at)
-      .Run();
+  Write([&] {
+    SqliteStmt(db_,
+               "INSERT INTO events (participant, kind, detail, at, received_at) VALUES (?1, ?2, "
+               "?3, ?4, ?5)")
+        .Bind(1, participant)
+        .Bind(2, kind)
+        .Bind(3, detail)
+        .Bind(4, at)
+        .Bind(5, received_at)
+        .Run();
+  });
 }
 
 int Store::ResponseCount() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, "SELECT COUNT(*) FROM responses");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, "SELECT COUNT(*) FROM responses");
   s.Step();
   return static_cast<int>(s.Int(0));
 }
 
 int Store::EventCount() {
-  std::lock_guard lock(mutex_);
-  SqliteStmt s(db_, "SELECT COUNT(*) FROM events");
+  std::lock_guard lock(read_mutex_);
+  SqliteStmt s(*reader_, "SELECT COUNT(*) FROM events");
   s.Step();
   return static_cast<int>(s.Int(0));
 }
 
 std::string Store::ExportTsv() {
-  std::lock_guard lock(mutex_);
+  std::lock_guard lock(read_mutex_);
   std::string out;
   for (const auto& c : ResponseLogColumns()) out += (out.empty() ? "" : "\t") + c;
   out += "\n";
-  SqliteStmt s(db_,
+  SqliteStmt s(*reader_,
                "SELECT r.participant, r.session, t.block, r.trial, t.condition, t.stimulus, "
                "t.vowel, t.audio_consonant, t.video_consonant, t.snr_db, r.response, r.correct, "
                "r.rt_ms, t.practice, r.presented_at, r.answered_at, r.rt_first_frame_ms "
