@@ -12,6 +12,7 @@
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "core/json.h"
+#include "core/text.h"
 #include "corpora/speaker/recording_session.h"
 #include "corpora/speaker/sentences.h"
 #include "corpora/speaker/speaker_recordings.h"
@@ -119,12 +120,22 @@ void RunBuild(const BuildArgs& args) {
   options.quiet = args.quiet;
   options.check = !args.no_check;
   const stimuli::SetBuildSummary s = stimuli::BuildStimulusSet(design, source, args.out, options);
+  // The manifest's rows first (the cross-fade is not a row of manifest.tsv).
+  const std::string crossfade =
+      s.crossfade_files > 0 ? " + " + std::to_string(s.crossfade_files) + " cross-fade" : "";
+  const std::string checks =
+      options.check
+          ? core::Format(
+                "max |SNR error| %.4f dB (WAV), %.3f dB (decoded MP4/WebM "
+                "audio), max |A/V offset| %.2f ms",
+                s.max_snr_error_db, s.max_delivered_snr_error_db, s.max_av_offset_error_ms)
+          : core::Format("max |SNR error| %.4f dB (WAV); files not decoded back",
+                         s.max_snr_error_db);
   std::fprintf(stderr,
-               "wrote %s: %d A/V files and %d WAV in %.1f s (%d videos encoded once, %d frames "
-               "rendered); max |SNR error| %.4f dB, max |A/V offset| %.2f ms%s\n",
-               args.out.c_str(), s.files, s.wav_files, s.seconds, s.videos_encoded,
-               s.frames_rendered, s.max_snr_error_db, s.max_av_offset_error_ms,
-               options.check ? "" : " (not checked)");
+               "wrote %s: %d A/V files (the rows of manifest.tsv)%s and %d WAV in %.1f s (%d "
+               "videos encoded once, %d frames rendered); %s\n",
+               args.out.c_str(), s.files, crossfade.c_str(), s.wav_files, s.seconds,
+               s.videos_encoded, s.frames_rendered, checks.c_str());
   auto rate = [](double frames, double seconds) { return seconds > 0 ? frames / seconds : 0.0; };
   std::fprintf(stderr,
                "  per thread: render natural %.0f frames/s, plf %.0f frames/s; encode %.0f "
@@ -134,20 +145,24 @@ void RunBuild(const BuildArgs& args) {
                s.files > 0 ? 1e3 * s.mux_seconds / s.files : 0.0,
                s.files > 0 ? 1e3 * s.check_seconds / s.files : 0.0);
   if (args.json) {
-    core::Json j = {{"files", s.files},
-                    {"wav_files", s.wav_files},
-                    {"videos_encoded", s.videos_encoded},
-                    {"seconds", s.seconds},
-                    {"natural_frames", s.natural_frames},
-                    {"natural_render_s", s.natural_seconds},
-                    {"plf_frames", s.plf_frames},
-                    {"plf_render_s", s.plf_seconds},
-                    {"encoded_frames", s.encoded_frames},
-                    {"encode_s", s.encode_seconds},
-                    {"mux_s", s.mux_seconds},
-                    {"check_s", s.check_seconds},
-                    {"max_snr_error_db", s.max_snr_error_db},
-                    {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
+    core::Json j = {
+        {"files", s.files},
+        {"crossfade_files", s.crossfade_files},
+        {"wav_files", s.wav_files},
+        {"videos_encoded", s.videos_encoded},
+        {"seconds", s.seconds},
+        {"natural_frames", s.natural_frames},
+        {"natural_render_s", s.natural_seconds},
+        {"plf_frames", s.plf_frames},
+        {"plf_render_s", s.plf_seconds},
+        {"encoded_frames", s.encoded_frames},
+        {"encode_s", s.encode_seconds},
+        {"mux_s", s.mux_seconds},
+        {"check_s", s.check_seconds},
+        {"max_snr_error_db", s.max_snr_error_db},
+        {"max_delivered_snr_error_db",
+         options.check ? core::Json(s.max_delivered_snr_error_db) : core::Json(nullptr)},
+        {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
     std::cout << j.dump(2) << "\n";
   }
 }

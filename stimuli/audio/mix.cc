@@ -147,6 +147,8 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
   mix.speech_gain = speech_gain;
   mix.noise_gain = noise_gain;
   mix.speech_offset = lead_in;
+  for (const Segment& segment : active)
+    mix.active.push_back({lead_in + segment.begin, lead_in + segment.end});
   for (Audio* audio : {&mix.mixture, &mix.speech_part, &mix.noise_part}) {
     audio->sample_rate = rate;
     audio->samples.assign(total, 0.0f);

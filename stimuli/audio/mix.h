@@ -63,6 +63,9 @@ struct Mix {
   double quantised_snr_db = 0;
   double peak_dbfs = 0;            ///< 20 log10 max |mixture|
   std::int64_t speech_offset = 0;  ///< first sample of the speech in the mixture (the lead-in)
+  /// The active segments over which P_speech was measured, in the mixture's samples (the input
+  /// segments shifted by speech_offset).
+  std::vector<Segment> active;
 };
 
 /// Mixes `speech` with `noise` at exactly `options.snr_db` (SPEC §6): SNR = 10 log10(P_speech

@@ -127,10 +127,41 @@ Lag CrossCorrelationPeak(const std::string& context, const std::vector<float>& d
   return best;
 }
 
+// Appends a decoded float frame (packed or planar, any channel count) mixed to mono: the mean
+// of its channels.
+void AppendMono(const std::string& context, const AVFrame& frame, std::vector<float>& out) {
+  const auto format = static_cast<AVSampleFormat>(frame.format);
+  const int channels = frame.ch_layout.nb_channels;
+  if ((format != AV_SAMPLE_FMT_FLT && format != AV_SAMPLE_FMT_FLTP) || channels < 1) {
+    const char* name = av_get_sample_fmt_name(format);
+    throw core::Error(context + ": decoded audio in " + (name != nullptr ? name : "?") +
+                      ", expected float samples");
+  }
+  const bool planar = format == AV_SAMPLE_FMT_FLTP;
+  for (int i = 0; i < frame.nb_samples; ++i) {
+    double sum = 0;
+    for (int c = 0; c < channels; ++c) {
+      sum += planar ? reinterpret_cast<const float*>(frame.extended_data[c])[i]
+                    : reinterpret_cast<const float*>(frame.extended_data[0])[i * channels + c];
+    }
+    out.push_back(static_cast<float>(sum / channels));
+  }
+}
+
 }  // namespace
 
 DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool keep_frames,
                         bool decode_video) {
+  DecodeOptions options;
+  options.keep_frames = keep_frames;
+  options.decode_video = decode_video;
+  return DecodeBack(path, reference, options);
+}
+
+DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
+                        const DecodeOptions& options) {
+  const bool keep_frames = options.keep_frames;
+  const bool decode_video = options.decode_video;
   const std::string context = path.string();
   if (keep_frames && !decode_video)
     throw core::InputError(context + ": keep_frames needs the video to be decoded");
@@ -227,6 +258,7 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool 
       report.audio_sample_rate = frame.sample_rate;
     }
     audio_samples += frame.nb_samples;
+    if (options.keep_audio) AppendMono(context, frame, report.audio);
     if (reference == nullptr) return;
     if (!to_mono) {
       SwrContext* swr = nullptr;

@@ -38,16 +38,29 @@ struct DecodeReport {
   double av_offset_correlation = std::numeric_limits<double>::quiet_NaN();
   /// The decoded frames as RGB (BT.601 limited range to full range), if asked for.
   std::vector<core::Image> frames;
+  /// The decoded audio mixed to mono at audio_sample_rate, every decoded sample from the first
+  /// (at audio_start_s), if asked for (DecodeOptions::keep_audio).
+  std::vector<float> audio;
+};
+
+/// What DecodeBack keeps and decodes.
+struct DecodeOptions {
+  bool keep_frames = false;  ///< DecodeReport::frames; needs decode_video
+  /// false: the video packets are demuxed but not decoded — frame count, timestamps and
+  /// durations then come from the packets (as the demuxer presents them, edit lists applied),
+  /// the audio is still decoded whole. The stimulus builder uses it for the files that share an
+  /// already decoded video stream.
+  bool decode_video = true;
+  bool keep_audio = false;  ///< DecodeReport::audio
 };
 
 /// Decodes the whole of `path` (video and first audio stream). `reference` (may be null) is the
 /// audio signal that was muxed; its start_s is ignored (it is what av_offset_s measures).
 /// Throws core::InputError naming the path when it cannot be opened or has no video stream;
 /// core::Error naming the path when decoding fails.
-/// `decode_video` false: the video packets are demuxed but not decoded — frame count,
-/// timestamps and durations then come from the packets (as the demuxer presents them, edit
-/// lists applied), the audio is still decoded whole for the offset. The stimulus builder uses
-/// it for the files that share an already decoded video stream. `keep_frames` needs it true.
+DecodeReport DecodeBack(const std::filesystem::path& path, const AudioInput* reference,
+                        const DecodeOptions& options);
+/// The same with DecodeOptions{keep_frames, decode_video}.
 DecodeReport DecodeBack(const std::filesystem::path& path, const AudioInput* reference,
                         bool keep_frames = false, bool decode_video = true);
 

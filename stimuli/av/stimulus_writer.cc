@@ -24,6 +24,22 @@ void AudioOptions::Check(Container container) const {
     throw core::InputError("audio option opus_bitrate: expected 6000..510000 bit/s, got " +
                            std::to_string(opus_bitrate));
   }
+  if (aac_coder != "twoloop" && aac_coder != "fast") {
+    throw core::InputError("audio option aac_coder: expected twoloop or fast, got '" + aac_coder +
+                           "'");
+  }
+  if (swr_filter_size < 8 || swr_filter_size > 1024) {
+    throw core::InputError("audio option swr_filter_size: expected 8..1024 taps, got " +
+                           std::to_string(swr_filter_size));
+  }
+  if (!(soxr_cutoff >= 0.8 && soxr_cutoff <= 0.995)) {
+    throw core::InputError("audio option soxr_cutoff: expected 0.8..0.995 (libsoxr), got " +
+                           std::to_string(soxr_cutoff));
+  }
+  if (soxr_precision < 15 || soxr_precision > 33) {
+    throw core::InputError("audio option soxr_precision: expected 15..33 bits, got " +
+                           std::to_string(soxr_precision));
+  }
   if (container == Container::kWebm) {
     if (sample_rate != 48000) {
       throw core::InputError("audio option sample_rate: WebM (Opus) expects 48000 Hz, got " +
@@ -74,10 +90,11 @@ class TemporaryFile {
   bool kept_ = false;
 };
 
-// Mono float resampling with libswresample (its default windowed-sinc filter; the library
-// compensates the filter's delay, so output sample 0 is input time 0).
+// Mono float resampling with libswresample, by its own filter or libsoxr (both compensate the
+// filter's delay, so output sample 0 is input time 0).
 std::vector<float> Resample(const std::string& context, const float* samples, std::size_t count,
-                            int in_rate, int out_rate) {
+                            int in_rate, const AudioOptions& options) {
+  const int out_rate = options.sample_rate;
   if (in_rate == out_rate) return std::vector<float>(samples, samples + count);
   SwrContext* raw = nullptr;
   AVChannelLayout mono = AV_CHANNEL_LAYOUT_MONO;  // FFmpeg 5.1 takes non-const layouts
@@ -85,6 +102,17 @@ std::vector<float> Resample(const std::string& context, const float* samples, st
                                    AV_SAMPLE_FMT_FLT, in_rate, 0, nullptr),
                context, "setting up the resampler");
   libav::SwrPtr swr(raw);
+  if (options.resampler == Resampler::kSoxr) {
+    libav::Check(av_opt_set(swr.get(), "resampler", "soxr", 0), context,
+                 "choosing the soxr resampler (libswresample built without libsoxr?)");
+    libav::Check(av_opt_set_double(swr.get(), "cutoff", options.soxr_cutoff, 0), context,
+                 "setting the resampler's cutoff");
+    libav::Check(av_opt_set_double(swr.get(), "precision", options.soxr_precision, 0), context,
+                 "setting the resampler's precision");
+  } else {
+    libav::Check(av_opt_set_int(swr.get(), "filter_size", options.swr_filter_size, 0), context,
+                 "setting the resampler's filter size");
+  }
   libav::Check(swr_init(swr.get()), context, "opening the resampler");
   const int capacity = libav::Check(swr_get_out_samples(swr.get(), static_cast<int>(count)),
                                     context, "sizing the resampler's output") +
@@ -95,15 +123,22 @@ std::vector<float> Resample(const std::string& context, const float* samples, st
   int produced =
       libav::Check(swr_convert(swr.get(), out_planes, capacity, in_planes, static_cast<int>(count)),
                    context, "resampling");
-  out_planes[0] = reinterpret_cast<std::uint8_t*>(out.data() + produced);
-  produced += libav::Check(swr_convert(swr.get(), out_planes, capacity - produced, nullptr, 0),
-                           context, "flushing the resampler");
+  // Flushed until empty: soxr holds back more of its (longer) filter than one call returns.
+  for (;;) {
+    if (out.size() - static_cast<std::size_t>(produced) < 4096) out.resize(out.size() + 4096);
+    out_planes[0] = reinterpret_cast<std::uint8_t*>(out.data() + produced);
+    const int flushed = libav::Check(
+        swr_convert(swr.get(), out_planes, static_cast<int>(out.size()) - produced, nullptr, 0),
+        context, "flushing the resampler");
+    if (flushed == 0) break;
+    produced += flushed;
+  }
   out.resize(static_cast<std::size_t>(produced));
   return out;
 }
 
 // The audio as it is to be encoded: resampled, shifted by start_s and padded to the video.
-std::vector<float> PrepareAudio(const std::string& context, const EncodedVideo& video,
+std::vector<float> PrepareAudio(const std::string& context, const TrackTiming& video,
                                 const AudioInput& audio, const AudioOptions& options) {
   if (audio.sample_rate <= 0) {
     throw core::InputError(context + ": audio sample_rate: expected a positive rate, got " +
@@ -126,7 +161,7 @@ std::vector<float> PrepareAudio(const std::string& context, const EncodedVideo& 
   }
   const int rate = options.sample_rate;
   std::vector<float> resampled =
-      Resample(context, audio.samples, audio.count, audio.sample_rate, rate);
+      Resample(context, audio.samples, audio.count, audio.sample_rate, options);
   // start_s > 0: leading silence; start_s < 0: the leading samples are dropped.
   const long long shift = std::llround(audio.start_s * rate);
   std::vector<float> shifted;
@@ -136,9 +171,9 @@ std::vector<float> PrepareAudio(const std::string& context, const EncodedVideo& 
   } else if (static_cast<std::size_t>(-shift) < resampled.size()) {
     shifted.assign(resampled.begin() + static_cast<std::ptrdiff_t>(-shift), resampled.end());
   }
-  const Rational fps = video.fps();
+  const Rational fps = video.fps;
   const std::int64_t video_samples =
-      av_rescale(video.frame_count(), static_cast<std::int64_t>(rate) * fps.den, fps.num);
+      av_rescale(video.frames, static_cast<std::int64_t>(rate) * fps.den, fps.num);
   const std::int64_t frame_samples =
       av_rescale(1, static_cast<std::int64_t>(rate) * fps.den, fps.num);
   if (static_cast<std::int64_t>(shifted.size()) > video_samples + frame_samples) {
@@ -149,7 +184,7 @@ std::vector<float> PrepareAudio(const std::string& context, const EncodedVideo& 
                            " s: render more frames or shorten the audio");
   }
   std::int64_t target = video_samples;
-  if (video.container() == Container::kMp4) {
+  if (video.container == Container::kMp4) {
     // The AAC decoder outputs whole 1024-sample frames and MP4 players do not trim the last one.
     constexpr std::int64_t kAacFrame = 1024;
     target =
@@ -188,6 +223,7 @@ EncodedAudio EncodeAudio(const std::string& context, Container container,
   c->bit_rate = mp4 ? options.aac_bitrate : options.opus_bitrate;
   c->time_base = AVRational{1, options.sample_rate};
   c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER | AV_CODEC_FLAG_BITEXACT;
+  if (mp4) libav::SetOption(c, "aac_coder", options.aac_coder);
   libav::Check(avcodec_open2(c, encoder, nullptr), encoder_context, "opening");
 
   libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "an audio frame"));
@@ -223,6 +259,64 @@ EncodedAudio EncodeAudio(const std::string& context, Container container,
   return out;
 }
 
+// Decodes the packets of EncodeAudio as a player decodes the file's track: every sample placed
+// by its frame's timestamp (1/rate), the samples before time 0 (the priming, whether the decoder
+// or this loop drops them) left out.
+std::vector<float> DecodeAudioPackets(const std::string& context, const EncodedAudio& encoded) {
+  const AVCodecContext& encoder = *encoded.codec;
+  const AVCodec* decoder = avcodec_find_decoder(encoder.codec_id);
+  if (decoder == nullptr) {
+    throw core::Error(std::string("the FFmpeg libraries have no ") +
+                      avcodec_get_name(encoder.codec_id) + " decoder");
+  }
+  const std::string decoder_context = context + ": audio decoder " + decoder->name;
+  libav::ParametersPtr parameters(avcodec_parameters_alloc());
+  if (!parameters) throw core::Error("cannot allocate codec parameters");
+  libav::Check(avcodec_parameters_from_context(parameters.get(), &encoder), decoder_context,
+               "reading the encoder's parameters");
+  libav::CodecContextPtr codec(libav::CheckAlloc(avcodec_alloc_context3(decoder), "a decoder"));
+  libav::Check(avcodec_parameters_to_context(codec.get(), parameters.get()), decoder_context,
+               "setting the parameters");
+  codec->thread_count = 1;
+  codec->pkt_timebase = encoder.time_base;  // 1 / sample rate: pts in samples
+  libav::Check(avcodec_open2(codec.get(), decoder, nullptr), decoder_context, "opening");
+
+  std::vector<float> out;
+  libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "an audio frame"));
+  const auto receive = [&] {
+    for (;;) {
+      const int ret = avcodec_receive_frame(codec.get(), frame.get());
+      if (ret == AVERROR(EAGAIN) || ret == AVERROR_EOF) return;
+      libav::Check(ret, decoder_context, "decoding");
+      const auto format = static_cast<AVSampleFormat>(frame->format);
+      if (frame->ch_layout.nb_channels != 1 ||
+          (format != AV_SAMPLE_FMT_FLT && format != AV_SAMPLE_FMT_FLTP)) {
+        throw core::Error(decoder_context + ": expected mono float frames");
+      }
+      if (frame->pts == AV_NOPTS_VALUE) throw core::Error(decoder_context + ": a frame has no pts");
+      const auto* samples = reinterpret_cast<const float*>(frame->data[0]);
+      for (int i = 0; i < frame->nb_samples; ++i) {
+        const std::int64_t t = frame->pts + i;
+        if (t < 0) continue;
+        if (t != static_cast<std::int64_t>(out.size())) {
+          throw core::Error(decoder_context + ": decoded sample " + std::to_string(t) +
+                            " does not follow sample " + std::to_string(out.size()) + " - 1");
+        }
+        out.push_back(samples[i]);
+      }
+      av_frame_unref(frame.get());
+    }
+  };
+  for (const libav::PacketPtr& packet : encoded.packets) {
+    libav::Check(avcodec_send_packet(codec.get(), packet.get()), decoder_context,
+                 "sending a packet");
+    receive();
+  }
+  libav::Check(avcodec_send_packet(codec.get(), nullptr), decoder_context, "flushing");
+  receive();
+  return out;
+}
+
 }  // namespace
 
 void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioInput* audio,
@@ -236,7 +330,8 @@ void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioI
   EncodedAudio encoded_audio;
   if (audio != nullptr) {
     encoded_audio =
-        EncodeAudio(context, container, PrepareAudio(context, video, *audio, options), options);
+        EncodeAudio(context, container,
+                    PrepareAudio(context, TrackTiming::Of(video), *audio, options), options);
   }
 
   fs::path temporary_path = path;
@@ -335,6 +430,19 @@ void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioI
   libav::Check(avio_closep(&muxer->pb), context, "closing the file");
   muxer.reset();
   temporary.MoveTo(path);
+}
+
+std::vector<float> DeliveredAudio(const TrackTiming& timing, const AudioInput& audio,
+                                  const AudioOptions& options) {
+  const std::string context = "the audio track to deliver";
+  options.Check(timing.container);
+  if (timing.frames <= 0 || timing.fps.num <= 0 || timing.fps.den <= 0) {
+    throw core::InputError(context + ": expected a video of at least one frame at a positive rate");
+  }
+  libav::QuietLogs();
+  const EncodedAudio encoded = EncodeAudio(context, timing.container,
+                                           PrepareAudio(context, timing, audio, options), options);
+  return DecodeAudioPackets(context, encoded);
 }
 
 }  // namespace plavis::stimuli

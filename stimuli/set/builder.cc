@@ -16,7 +16,9 @@
 #include "core/error.h"
 #include "core/json.h"
 #include "core/progress.h"
+#include "core/text.h"
 #include "stimuli/audio/activity.h"
+#include "stimuli/audio/delivered_snr.h"
 #include "stimuli/audio/mix.h"
 #include "stimuli/audio/noise.h"
 #include "stimuli/av/decode_back.h"
@@ -119,7 +121,28 @@ struct AudioVariant {
                                  ///< to the video token's (landmark alignment + asynchrony)
   std::string wav;
   double ramp_s = 0;  ///< the fade actually applied
+  /// By container name: mix.speech_part sent through the file's audio path (DeliveredAudio),
+  /// the reference of the delivered SNR; only when the files are checked.
+  std::map<std::string, Audio> delivered_speech;
 };
+
+/// A mix's clean speech (speech_part) through each container's audio path, as WriteStimulus
+/// would put it under a video of `frames` at `fps` (every condition's video of a token lasts
+/// that long): the reference that the delivered SNR subtracts from the decoded file.
+std::map<std::string, Audio> DeliveredSpeech(const Mix& mix,
+                                             const std::vector<std::string>& containers, double fps,
+                                             int frames) {
+  const AudioInput clean{mix.speech_part.samples.data(), mix.speech_part.samples.size(),
+                         mix.speech_part.sample_rate, 0.0};
+  const AudioOptions options;
+  std::map<std::string, Audio> out;
+  for (const auto& k : containers) {
+    const TrackTiming timing{ToContainer(k), Rational{static_cast<int>(std::lround(fps)), 1},
+                             frames};
+    out[k] = Audio{options.sample_rate, DeliveredAudio(timing, clean, options)};
+  }
+  return out;
+}
 
 std::string AudioKey(const PlannedStimulus& s) {
   // The id without its condition prefix.
@@ -434,6 +457,11 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
                           std::to_string(video_tl.samples));
       v.wav = "audio/" + v.key + ".wav";
       WriteWav(root / v.wav, v.mix.mixture);
+      if (options.check) {
+        const auto c0 = Clock::now();
+        v.delivered_speech = DeliveredSpeech(v.mix, design.containers, fps, video_tl.frames);
+        check_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - c0).count();
+      }
       ++done;
     });
     progress.Finish();
@@ -447,6 +475,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     const AudioVariant* variant;
     bool decode_video;  ///< the first file of its video stream: decoded; the others demuxed
     DecodeReport check;
+    DeliveredSnr delivered;  ///< from the decoded audio, when checked
     std::string sha256;
   };
   std::vector<FileRow> rows;
@@ -463,6 +492,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
                       &variants[variant_of_key.at(AudioKey(s))],
                       first,
                       {},
+                      {},
                       {}});
     }
   {
@@ -477,7 +507,16 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
       WriteStimulus(root / r.file, find_video(r.plan->condition, r.plan->video_token, r.container),
                     &input, AudioOptions{});
       const auto m1 = Clock::now();
-      if (options.check) r.check = DecodeBack(root / r.file, &input, false, r.decode_video);
+      if (options.check) {
+        DecodeOptions decode;
+        decode.decode_video = r.decode_video;
+        decode.keep_audio = true;
+        r.check = DecodeBack(root / r.file, &input, decode);
+        const Audio decoded{r.check.audio_sample_rate, std::move(r.check.audio)};
+        r.check.audio = {};
+        r.delivered = MeasureDeliveredSnr(r.variant->mix, decoded,
+                                          r.variant->delivered_speech.at(r.container));
+      }
       r.sha256 = Sha256Hex(root / r.file);
       const auto m2 = Clock::now();
       mux_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(m1 - m0).count();
@@ -536,7 +575,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
         const std::string file = "crossfade-natural-" + plf_name + "." + k;
         AudioInput input{clean.samples.data(), clean.samples.size(), clean.sample_rate, 0.0};
         WriteStimulus(root / file, encoder.Finish(), &input, AudioOptions{});
-        ++summary.files;
+        ++summary.crossfade_files;
         crossfade[k] = {{"file", file},
                         {"token", design.crossfade_token},
                         {"from", "natural"},
@@ -561,11 +600,17 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   Json files = Json::array();
   std::string tsv;  // the same columns as the JSON, header from the first row
 
+  std::string worst_delivered;  // the file of max_delivered_snr_error_db
   for (const auto& r : rows) {
     const PlannedStimulus& s = *r.plan;
     const Mix& mix = r.variant->mix;
     const double err = std::abs(mix.achieved_snr_db - s.snr_db);
     summary.max_snr_error_db = std::max(summary.max_snr_error_db, err);
+    const double delivered_err = std::abs(r.delivered.snr_db - s.snr_db);
+    if (options.check && delivered_err >= summary.max_delivered_snr_error_db) {
+      summary.max_delivered_snr_error_db = delivered_err;
+      worst_delivered = r.file;
+    }
     Json j;
     j["file"] = r.file;
     j["id"] = s.id;
@@ -580,6 +625,11 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     j["snr_db"] = s.snr_db;
     j["achieved_snr_db"] = mix.achieved_snr_db;
     j["quantised_snr_db"] = mix.quantised_snr_db;
+    j["delivered_snr_db"] = options.check ? Json(r.delivered.snr_db) : Json(nullptr);
+    j["delivered_speech_change_db"] =
+        options.check ? Json(r.delivered.speech_change_db) : Json(nullptr);
+    j["delivered_noise_change_db"] =
+        options.check ? Json(r.delivered.noise_change_db) : Json(nullptr);
     j["speech_gain"] = mix.speech_gain;
     j["noise_gain"] = mix.noise_gain;
     j["peak_dbfs"] = mix.peak_dbfs;
@@ -636,7 +686,7 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
     }
     tsv += line + "\n";
   }
-  summary.files += static_cast<int>(rows.size());
+  summary.files = static_cast<int>(rows.size());
   summary.wav_files = static_cast<int>(variants.size());
   Json manifest;
   manifest["format"] = "plavis-stimulus-set/1";
@@ -648,6 +698,8 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   manifest["preview"] = preview;
   manifest["checks"] = {
       {"max_snr_error_db", summary.max_snr_error_db},
+      {"max_delivered_snr_error_db",
+       options.check ? Json(summary.max_delivered_snr_error_db) : Json(nullptr)},
       {"max_av_offset_error_ms",
        options.check ? Json(summary.max_av_offset_error_ms) : Json(nullptr)},
       {"max_duration_mismatch_frames",
@@ -658,6 +710,11 @@ SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& 
   if (summary.max_snr_error_db > 0.05)
     throw core::Error("achieved SNR differs from the target by " +
                       std::to_string(summary.max_snr_error_db) + " dB (> 0.05 dB)");
+  if (options.check && summary.max_delivered_snr_error_db > kMaxDeliveredSnrErrorDb)
+    throw core::Error(worst_delivered +
+                      ": the SNR of the decoded audio differs from the target by " +
+                      std::to_string(summary.max_delivered_snr_error_db) + " dB (> " +
+                      core::FormatNumber(kMaxDeliveredSnrErrorDb) + " dB)");
   if (options.check && summary.max_av_offset_error_ms > 2.0)
     throw core::Error("a file's measured A/V offset is " +
                       std::to_string(summary.max_av_offset_error_ms) + " ms (> 2 ms)");

@@ -50,18 +50,27 @@ struct SetBuildOptions {
   bool check = true;   ///< decode every file back (A/V offset, durations) for the manifest
 };
 
+/// The build fails when the SNR of a file's decoded audio (manifest `delivered_snr_db`) is
+/// further than this from its target.
+inline constexpr double kMaxDeliveredSnrErrorDb = 0.1;
+
 struct SetBuildSummary {
-  int files = 0;  ///< A/V files written (MP4/WebM), cross-fade included
+  int files = 0;            ///< A/V files of the manifest (MP4/WebM): its rows
+  int crossfade_files = 0;  ///< the cross-fade's A/V files (one per container), not in the rows
   int wav_files = 0;
   int videos_encoded = 0;  ///< distinct videos rendered and encoded
   double seconds = 0;
+  /// Thread time. mux and check: the manifest's files (check: decode-back, delivered SNR, hash,
+  /// and the clean speech's delivery path, once per audio variant and container).
   double render_seconds = 0, encode_seconds = 0, mux_seconds = 0, check_seconds = 0;
   int frames_rendered = 0;
   /// Per style (natural, plf): frames rendered and the time spent rendering them (all threads).
   int natural_frames = 0, plf_frames = 0;
   double natural_seconds = 0, plf_seconds = 0;
-  int encoded_frames = 0;             ///< frames through the video encoders (every container)
-  double max_snr_error_db = 0;        ///< |achieved − target| over every file
+  int encoded_frames = 0;       ///< frames through the video encoders (every container)
+  double max_snr_error_db = 0;  ///< |achieved − target| over every file (the WAV's mixture)
+  /// |delivered − target| over every checked file (the decoded MP4/WebM audio).
+  double max_delivered_snr_error_db = 0;
   double max_av_offset_error_ms = 0;  ///< |measured − intended| over every checked file
   double max_duration_mismatch_frames = 0;
 };

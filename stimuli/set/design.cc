@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "core/random.h"
+#include "core/text.h"
 
 namespace plavis::stimuli {
 namespace {
@@ -367,6 +369,27 @@ Json ExperimentTwoDesign() {
   return j;
 }
 
+namespace {
+
+// Two stimuli with the same id would write the same file (and share one audio variant).
+void RefuseDuplicateIds(const std::vector<PlannedStimulus>& plan) {
+  std::map<std::string, const PlannedStimulus*> seen;
+  for (const auto& s : plan) {
+    const auto [it, inserted] = seen.emplace(s.id, &s);
+    if (inserted) continue;
+    const PlannedStimulus& other = *it->second;
+    throw core::InputError(
+        "design: two stimuli get the same file name '" + s.id + "' (SNR " +
+        core::FormatNumber(other.snr_db) + " and " + core::FormatNumber(s.snr_db) +
+        " dB, asynchrony " + core::FormatNumber(other.asynchrony_ms) + " and " +
+        core::FormatNumber(s.asynchrony_ms) +
+        " ms): names keep SNRs to 0.1 dB and asynchronies to 1 ms, so use values that differ "
+        "there");
+  }
+}
+
+}  // namespace
+
 std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
   std::vector<PlannedStimulus> out;
   for (const auto& c : d.conditions) {
@@ -413,6 +436,7 @@ std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
       }
     }
   }
+  RefuseDuplicateIds(out);
   return out;
 }
 

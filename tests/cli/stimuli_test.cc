@@ -95,6 +95,108 @@ std::vector<double> ReadPcm16(const fs::path& file, int* rate) {
   return out;
 }
 
+/// Writes mono 32-bit float samples as a WAV file (header by hand: format 3, IEEE float).
+void WriteFloatWav(const fs::path& file, const std::vector<double>& samples, int rate) {
+  std::string bytes = "RIFF....WAVEfmt ";
+  const auto put32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+  const auto put16 = [&](std::uint16_t v) { bytes.append(reinterpret_cast<const char*>(&v), 2); };
+  put32(16);
+  put16(3);  // IEEE float
+  put16(1);
+  put32(static_cast<std::uint32_t>(rate));
+  put32(static_cast<std::uint32_t>(rate) * 4);
+  put16(4);
+  put16(32);
+  bytes += "data";
+  put32(static_cast<std::uint32_t>(samples.size() * 4));
+  for (double x : samples) {
+    const float f = static_cast<float>(x);
+    bytes.append(reinterpret_cast<const char*>(&f), 4);
+  }
+  const std::uint32_t riff = static_cast<std::uint32_t>(bytes.size() - 8);
+  std::memcpy(bytes.data() + 4, &riff, 4);
+  std::ofstream(file, std::ios::binary) << bytes;
+}
+
+/// A file's audio decoded by ffmpeg to mono float at 48 kHz.
+std::vector<double> Decode48k(const fs::path& file) {
+  const std::string raw =
+      Shell("ffmpeg -v error -i '" + file.string() + "' -map 0:a:0 -f f32le -ac 1 -ar 48000 -");
+  std::vector<double> out(raw.size() / 4);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    float f;
+    std::memcpy(&f, raw.data() + 4 * i, 4);
+    out[i] = f;
+  }
+  return out;
+}
+
+double MeanSquare(const std::vector<double>& x, std::size_t begin, std::size_t end) {
+  double sum = 0;
+  for (std::size_t i = begin; i < end; ++i) sum += x[i] * x[i];
+  return sum / double(end - begin);
+}
+
+struct FfmpegSnr {
+  double snr_db = 0, speech_change_db = 0, noise_change_db = 0;
+  int lag = 0;  ///< samples at 48 kHz between the decoded stimulus and the decoded clean speech
+};
+
+/// The SNR a listener gets from the set's file `f` (a congruent stimulus, not McGurk), measured
+/// with the ffmpeg command-line tool and this test's own arithmetic: the clean speech c =
+/// speech_gain × `speech` (the take's 22 050 Hz speech) from the lead-in is taken out of the
+/// set's WAV, which leaves the noise as written (wav − c); c is sent through the delivery path
+/// by ffmpeg (soxr to 48 kHz with the cutoff and precision of AudioOptions' defaults, then the
+/// container's encoder with its settings); the stimulus and c's file are decoded by ffmpeg and
+/// aligned (the lag of the largest correlation within ±1 ms); delivered noise = decoded
+/// stimulus − decoded c. SNR = the label + the change of the speech's power − the change of the
+/// noise's power, both over the whole timeline.
+FfmpegSnr MeasureWithFfmpeg(const fs::path& set, const json& f, const std::vector<double>& speech,
+                            const fs::path& work) {
+  int rate = 0;
+  const std::vector<double> wav = ReadPcm16(set / f["wav"].get<std::string>(), &rate);
+  EXPECT_EQ(rate, 22050);
+  const double gain = f["speech_gain"];
+  const auto lead = static_cast<std::size_t>(std::lround(f["lead_in_s"].get<double>() * rate));
+  std::vector<double> clean(wav.size(), 0.0), noise(wav.size());
+  for (std::size_t i = 0; i < speech.size() && lead + i < wav.size(); ++i)
+    clean[lead + i] = gain * speech[i];
+  for (std::size_t i = 0; i < wav.size(); ++i) noise[i] = wav[i] - clean[i];
+  const bool mp4 = f["container"] == "mp4";
+  const fs::path clean_wav = work / "clean.wav", clean_file = work / (mp4 ? "c.mp4" : "c.webm");
+  WriteFloatWav(clean_wav, clean, rate);
+  Shell("ffmpeg -v error -y -i '" + clean_wav.string() +
+        "' -af aresample=48000:resampler=soxr:cutoff=0.995:precision=20 " +
+        (mp4 ? "-c:a aac -aac_coder fast -b:a 256k '" : "-c:a libopus -b:a 96k '") +
+        clean_file.string() + "'");
+  const std::vector<double> m = Decode48k(set / f["file"].get<std::string>());
+  const std::vector<double> c = Decode48k(clean_file);
+  const std::size_t n = static_cast<std::size_t>(std::lround(wav.size() * 48000.0 / rate));
+  EXPECT_GE(m.size(), n);
+  EXPECT_GE(c.size(), n);
+  if (m.size() < n || c.size() < n) return {};
+  FfmpegSnr r;
+  double best = -1e300;
+  for (int lag = -48; lag <= 48; ++lag) {
+    double sum = 0;
+    for (std::size_t i = 48; i + 48 < n; ++i) sum += m[i + lag] * c[i];
+    if (sum > best) {
+      best = sum;
+      r.lag = lag;
+    }
+  }
+  std::vector<double> delivered_noise(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const long long j = static_cast<long long>(i) + r.lag;
+    delivered_noise[i] = (j >= 0 && j < static_cast<long long>(m.size()) ? m[j] : 0.0) - c[i];
+  }
+  r.speech_change_db = 10 * std::log10(MeanSquare(c, 0, n) / MeanSquare(clean, 0, clean.size()));
+  r.noise_change_db =
+      10 * std::log10(MeanSquare(delivered_noise, 0, n) / MeanSquare(noise, 0, noise.size()));
+  r.snr_db = f["snr_db"].get<double>() + r.speech_change_db - r.noise_change_db;
+  return r;
+}
+
 class QuickSet : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -184,11 +286,58 @@ TEST_F(QuickSet, SnrAndSyncAreExact) {
     const double target = f["snr_db"];
     EXPECT_NEAR(f["achieved_snr_db"].get<double>(), target, 0.05) << f["file"];
     EXPECT_NEAR(f["quantised_snr_db"].get<double>(), target, 0.05) << f["file"];
+    // What a participant hears: the decoded MP4's audio (the build's own measurement).
+    EXPECT_NEAR(f["delivered_snr_db"].get<double>(), target, 0.1) << f["file"];
     EXPECT_LE(std::abs(f["measured_av_offset_ms"].get<double>()), 2.0) << f["file"];
     EXPECT_LE(std::abs(f["video_duration_s"].get<double>() - f["audio_duration_s"].get<double>()),
               1.0 / 50)
         << f["file"];
   }
+}
+
+TEST_F(QuickSet, DeliveredSnrMeasuredWithFfmpegIsTheTarget) {
+  // Three MP4s of [aba] (the same audio variant per SNR in every condition, decoded from each
+  // file), measured without plavis's decoder or arithmetic: within 0.1 dB of the label, and
+  // within 0.005 dB of the manifest's delivered_snr_db (measured: 1e-4 dB; the two differ by
+  // the clean path (ffmpeg's aresample filter and its own AAC encoder run) and by the speech's
+  // power, taken over the whole timeline here and over the labelled phones in the build).
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  testing::TempDir work;
+  const auto take = testing::RunPlavis("speaker record aba --no-video --quiet --out '" +
+                                       (work / "take").string() + "'");
+  ASSERT_EQ(take.exit_code, 0) << take.err;
+  int rate = 0;
+  const std::vector<double> speech = ReadPcm16(work / "take" / "speech.wav", &rate);
+  ASSERT_EQ(rate, 22050);
+  const json manifest = Manifest();
+  int checked = 0;
+  for (const auto& f : manifest["files"]) {
+    const std::string file = f["file"];
+    if (file != "nil/nil_aba_snr-06.mp4" && file != "natural/natural_aba_snr+06.mp4" &&
+        file != "plf/plf_aba_snr-06.mp4")
+      continue;
+    const FfmpegSnr r = MeasureWithFfmpeg(Set(), f, speech, work.path());
+    EXPECT_EQ(r.lag, 0) << file;
+    EXPECT_NEAR(r.snr_db, f["snr_db"].get<double>(), 0.1) << file;
+    EXPECT_NEAR(r.snr_db, f["delivered_snr_db"].get<double>(), 0.005) << file;
+    EXPECT_NEAR(r.noise_change_db, f["delivered_noise_change_db"].get<double>(), 0.005) << file;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);
+}
+
+TEST_F(QuickSet, FileCountAgreesWithTheManifest) {
+  // The summary line counts the rows of manifest.tsv, the cross-fade apart (it printed 559
+  // A/V files for the 558 rows of experiment I: the cross-fade was counted in).
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  std::ifstream in(Set() / "manifest.tsv");
+  int rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) rows += !line.empty();
+  EXPECT_EQ(rows, 18);
+  EXPECT_NE(result_->err.find(": " + std::to_string(rows) +
+                              " A/V files (the rows of manifest.tsv) + 1 cross-fade and 6 WAV"),
+            std::string::npos)
+      << result_->err;
 }
 
 TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
@@ -327,6 +476,21 @@ TEST(StimuliBuild, AsynchronySweepAndWebm) {
   }
   ASSERT_EQ(shift.size(), 2u);
   EXPECT_NEAR(shift[170] - shift[0], 3749.0 / 22050 * 1000, 1e-9);
+  // The Opus track delivers the SNR too: the build's measurement of each file, and ffmpeg's of
+  // the congruent one.
+  for (const auto& f : m["files"])
+    EXPECT_NEAR(f["delivered_snr_db"].get<double>(), 0.0, 0.1) << f["file"];
+  const auto take = testing::RunPlavis("speaker record aba --no-video --quiet --out '" +
+                                       (dir / "take").string() + "'");
+  ASSERT_EQ(take.exit_code, 0) << take.err;
+  int rate = 0;
+  const std::vector<double> speech = ReadPcm16(dir / "take" / "speech.wav", &rate);
+  const json& aba = m["files"][0];
+  ASSERT_EQ(aba["file"], "nil/nil_aba_snr+00.webm");
+  const FfmpegSnr by_ffmpeg = MeasureWithFfmpeg(dir / "set", aba, speech, dir.path());
+  EXPECT_EQ(by_ffmpeg.lag, 0);
+  EXPECT_NEAR(by_ffmpeg.snr_db, 0.0, 0.1);
+  EXPECT_NEAR(by_ffmpeg.snr_db, aba["delivered_snr_db"].get<double>(), 0.005);
 }
 
 TEST(StimuliBuild, PointLightConditionFromTrajectoryFiles) {

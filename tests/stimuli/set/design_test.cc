@@ -74,6 +74,44 @@ TEST(Design, AsynchronySweep) {
   EXPECT_EQ(late, 3 * 2);
 }
 
+TEST(Design, FileNamesFollowTheDocumentedTags) {
+  // docs/STIMULI.md "File names": signed SNR tags (%+03d, one decimal when not whole), the
+  // asynchrony tag only in a sweep (%+04.0f).
+  core::Json j = {{"vowels", {"a"}},
+                  {"consonants", {"b"}},
+                  {"snr_db", {-6, 0, 2.5}},
+                  {"conditions", {"nil"}},
+                  {"mcgurk_asynchrony_ms", {-30, 170}}};
+  std::set<std::string> ids;
+  for (const auto& s : PlanStimuli(ParseDesign(j, "d", kKnown))) ids.insert(s.id);
+  const std::set<std::string> expected = {"nil_aba_snr-06",
+                                          "nil_aba_snr+00",
+                                          "nil_aba_snr+2.5",
+                                          "nil_mcgurk-Aaba-Vaga_async-030_snr-06",
+                                          "nil_mcgurk-Aaba-Vaga_async-030_snr+00",
+                                          "nil_mcgurk-Aaba-Vaga_async-030_snr+2.5",
+                                          "nil_mcgurk-Aaba-Vaga_async+170_snr-06",
+                                          "nil_mcgurk-Aaba-Vaga_async+170_snr+00",
+                                          "nil_mcgurk-Aaba-Vaga_async+170_snr+2.5"};
+  EXPECT_EQ(ids, expected);
+}
+
+TEST(Design, ValuesWithTheSameFileNameAreRefused) {
+  // 2.46 and 2.5 dB both print as "+2.5": one file, one noise for two stimuli.
+  core::Json j = {{"snr_db", {2.46, 2.5}}};
+  try {
+    PlanStimuli(ParseDesign(j, "d", kKnown));
+    ADD_FAILURE() << "two SNRs with the same tag were accepted";
+  } catch (const core::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("same file name 'nil_aba_snr+2.5'"), std::string::npos) << what;
+    EXPECT_NE(what.find("SNR 2.46 and 2.5 dB"), std::string::npos) << what;
+  }
+  // 12.2 and 12.4 ms both print as "+012".
+  j = {{"mcgurk_asynchrony_ms", {12.2, 12.4}}};
+  EXPECT_THROW(PlanStimuli(ParseDesign(j, "d", kKnown)), core::InputError);
+}
+
 TEST(Design, ExperimentTwo) {
   const StimulusDesign d = ParseDesign(ExperimentTwoDesign(), "exp2", kKnown);
   EXPECT_EQ(PlanStimuli(d).size(), 30u * 3u);  // no McGurk, SNR {-24, -18, 0}
