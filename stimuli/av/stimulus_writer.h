@@ -35,7 +35,7 @@ enum class Resampler {
 /// Audio encoder settings.
 struct AudioOptions {
   /// bit/s, MP4 (FFmpeg's native AAC-LC encoder). At 128 kbit/s its quantisation takes
-  /// 0.14-0.2 dB off the power of white noise; at 256 kbit/s with the "fast" coder, 0.01-0.03 dB
+  /// 0.07-0.2 dB off the power of white noise; at 256 kbit/s with the "fast" coder, 0.01-0.03 dB
   /// (docs/STIMULI-AV.md, measured).
   int aac_bitrate = 256000;
   /// The AAC encoder's quantisation search (its option `aac_coder`): "fast" (a constant
