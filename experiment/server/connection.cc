@@ -1,6 +1,7 @@
 #include "experiment/server/connection.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netdb.h>
 #include <poll.h>
 #include <sys/epoll.h>
@@ -435,6 +436,90 @@ void BoundedHttpServer::Serve(std::shared_ptr<Connection> c) {
   }
   // Drained only after a refused body: a slow client cut at its deadline is closed at once.
   c->stream.Close(state.close);
+}
+
+namespace {
+
+/// One connection's input in memory and what the server writes back: the stream under
+/// BoundedHttpServer::ServeBytes, with the socket stream's byte budget per request.
+class MemoryStream : public httplib::Stream {
+ public:
+  MemoryStream(std::string_view in, std::size_t max_request_bytes)
+      : in_(in), max_request_bytes_(max_request_bytes) {}
+
+  void BeginRequest() { consumed_ = 0; }
+  bool Readable() const { return off_ < in_.size(); }
+  bool failed() const { return failed_; }
+  std::string& output() { return out_; }
+
+  bool is_readable() const override { return Readable(); }
+  bool is_writable() const override { return true; }
+  ssize_t read(char* ptr, std::size_t size) override {
+    if (consumed_ >= max_request_bytes_) {  // over the request's budget
+      failed_ = true;
+      return -1;
+    }
+    const std::size_t n = std::min({size, in_.size() - off_, max_request_bytes_ - consumed_});
+    std::memcpy(ptr, in_.data() + off_, n);
+    off_ += n;
+    consumed_ += n;
+    return static_cast<ssize_t>(n);
+  }
+  ssize_t write(const char* ptr, std::size_t size) override {
+    out_.append(ptr, size);
+    return static_cast<ssize_t>(size);
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = "127.0.0.1";
+    port = 0;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = "127.0.0.1";
+    port = 0;
+  }
+  socket_t socket() const override { return INVALID_SOCKET; }
+
+ private:
+  std::string_view in_;
+  std::size_t off_ = 0;
+  std::size_t max_request_bytes_;
+  std::size_t consumed_ = 0;
+  bool failed_ = false;
+  std::string out_;
+};
+
+}  // namespace
+
+std::string BoundedHttpServer::ServeBytes(std::string_view bytes) {
+  // httplib writes a content provider's body (the stimuli) only while its server "is not
+  // shutting down", which it tells by a listening socket: a server that does not listen gets
+  // a placeholder descriptor for the time of the call.
+  int placeholder = -1;
+  if (svr_sock_ == INVALID_SOCKET) {
+    placeholder = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+    svr_sock_ = placeholder;
+  }
+  struct Restore {
+    BoundedHttpServer* self;
+    int fd;
+    ~Restore() {
+      if (fd < 0) return;
+      self->svr_sock_ = INVALID_SOCKET;
+      ::close(fd);
+    }
+  } restore{this, placeholder};
+  MemoryStream stream(bytes, limits_.max_request_bytes);
+  ConnectionState state;
+  ScopedConnection scoped(&state);
+  // As Serve does for a socket, without the deadlines (the bytes are all there).
+  for (std::size_t remaining = static_cast<std::size_t>(keep_alive_max_count_);
+       remaining > 0 && stream.Readable(); --remaining) {
+    stream.BeginRequest();
+    bool connection_closed = false;
+    const bool ok = process_request(stream, remaining == 1, connection_closed, nullptr);
+    if (!ok || connection_closed || state.close || stream.failed()) break;
+  }
+  return std::move(stream.output());
 }
 
 void CloseConnectionAfterResponse(const httplib::Request& req) {

@@ -32,6 +32,8 @@
 #include <chrono>
 #include <cstddef>
 #include <memory>
+#include <string>
+#include <string_view>
 
 namespace plavis::experiment {
 
@@ -60,6 +62,14 @@ class BoundedHttpServer : public httplib::Server {
 
   /// Connections parked now (idle, holding no worker): for tests and the load benchmark.
   std::size_t idle_connections() const;
+
+  /// Serves `bytes` as the whole input of one connection (requests one after another, as a
+  /// keep-alive client pipelines them), with the same request handling, byte budget and
+  /// closing rules as a socket's, but without one, and returns every byte the server wrote.
+  /// Stops at the end of the bytes, a request that cannot be read, or a response that closes
+  /// the connection. For the fuzz harness of the server (tests/fuzz) and tests, on a server
+  /// that is not listening.
+  std::string ServeBytes(std::string_view bytes);
 
  private:
   class Scheduler;

@@ -889,4 +889,8 @@ void ExperimentServer::Run() { http_->listen_after_bind(); }
 
 void ExperimentServer::Stop() { http_->stop(); }
 
+std::string ExperimentServer::ServeBytes(std::string_view bytes) {
+  return static_cast<BoundedHttpServer&>(*http_).ServeBytes(bytes);
+}
+
 }  // namespace plavis::experiment

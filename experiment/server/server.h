@@ -102,6 +102,10 @@ class ExperimentServer {
   void Run();
   void Stop();
 
+  /// Serves `bytes` as one connection's input without a socket (BoundedHttpServer::ServeBytes)
+  /// and returns the server's answer bytes: the fuzz harness of the request handling.
+  std::string ServeBytes(std::string_view bytes);
+
   const std::string& admin_token() const { return admin_token_; }
   /// The open-file limit as the constructor found and raised it (RLIMIT_NOFILE, soft).
   long open_file_limit_before() const { return open_files_before_; }

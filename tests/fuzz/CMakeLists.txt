@@ -12,7 +12,8 @@ set(PLAVIS_FUZZ_HARNESSES
   "textgrid=plavis::corpora_labels"
   "trajectory=plavis::tracker_model"
   "design_json=plavis::experiment_design"
-  "manifest=plavis::experiment_design")
+  "manifest=plavis::experiment_design"
+  "server_request=plavis::experiment_server")
 set(PLAVIS_FUZZ_TARGETS "")
 foreach(pair ${PLAVIS_FUZZ_HARNESSES})
   string(REPLACE "=" ";" pair "${pair}")

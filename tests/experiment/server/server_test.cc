@@ -1061,6 +1061,31 @@ TEST(ExperimentServerKeepAlive, TheOpenFileLimitIsRaisedToItsHardLimit) {
   EXPECT_EQ(run.server().max_idle_connections(), static_cast<std::size_t>(hard - 2 * 8 - 64));
 }
 
+// ServeBytes is the server's request handling without a socket (the fuzz harness's way in):
+// two pipelined requests get their two answers, in order, and a body over the limit its 413,
+// which closes the connection (the third request is not read).
+TEST(ExperimentServer, ServesOneConnectionsBytesWithoutASocket) {
+  TempDir dir;
+  WriteExperiment(dir.path());
+  ExperimentServer server(dir.path(), ServerOptions{});
+  const std::string big(17 * 1024, 'x');
+  const std::string out = server.ServeBytes(
+      "GET /api/design HTTP/1.1\r\nHost: x\r\n\r\n"
+      "GET /stimuli/nil/nil_aba.mp4 HTTP/1.1\r\nHost: x\r\nRange: bytes=2-5\r\n\r\n"
+      "POST /api/participants HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+      "Content-Length: " + std::to_string(big.size()) + "\r\n\r\n" + big +
+      "GET /api/design HTTP/1.1\r\nHost: x\r\n\r\n");
+  ASSERT_EQ(out.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << out.substr(0, 200);
+  EXPECT_NE(out.find("\"responses\""), std::string::npos);
+  // FakeBytes: byte k is 'A' + k mod 26, so bytes 2-5 are "CDEF".
+  const std::size_t partial = out.find("HTTP/1.1 206 Partial Content\r\n");
+  ASSERT_NE(partial, std::string::npos);
+  EXPECT_NE(out.find("\r\n\r\nCDEF", partial), std::string::npos) << out.substr(partial, 400);
+  const std::size_t too_large = out.find("HTTP/1.1 413 ", partial);
+  ASSERT_NE(too_large, std::string::npos);
+  EXPECT_EQ(out.find("HTTP/1.1 ", too_large + 1), std::string::npos) << "read past the 413";
+}
+
 TEST(ExperimentServer, TokensAre128RandomBits) {
   const std::string a = RandomToken(), b = RandomToken();
   EXPECT_EQ(a.size(), 32u);

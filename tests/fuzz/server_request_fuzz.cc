@@ -1,0 +1,62 @@
+// Fuzz harness: the experiment server's request handling — method, path, headers, body, every
+// route — without a socket (ExperimentServer::ServeBytes: the bytes are one connection's input,
+// pipelined requests allowed). The experiment is a small one made once per process in the
+// harness's scratch folder (on /dev/shm, so that the store's fsyncs are cheap): two sessions,
+// three stimuli each. A hostile request is the client's fault: whatever the bytes, no answer
+// may be a 500, and the output must begin with an HTTP/1.1 status line.
+#include <string>
+
+#include "core/json.h"
+#include "experiment/design/design.h"
+#include "experiment/server/server.h"
+#include "tests/fuzz/fuzz_input.h"
+
+namespace {
+
+using plavis::core::Json;
+
+void WriteExperiment(const std::filesystem::path& dir) {
+  const std::filesystem::path set = dir / "stimuli";
+  Json files = Json::array();
+  for (const char* cond : {"nil", "natural"}) {
+    std::filesystem::create_directories(set / cond);
+    for (const char* c : {"b", "d", "g"}) {
+      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
+      std::ofstream(set / file) << std::string(300, c[0]);
+      files.push_back({{"file", file}, {"id", std::string(cond) + "_a" + c + "a"},
+                       {"condition", cond}, {"container", "mp4"}, {"vowel", "a"},
+                       {"audio_consonant", c}, {"video_consonant", c}, {"snr_db", 0}});
+    }
+  }
+  std::ofstream(set / "manifest.json") << Json{{"files", files}}.dump();
+  std::ofstream(set / "crossfade.mp4") << std::string(100, 'x');
+  Json d = plavis::experiment::ExperimentOneJson();
+  d["sessions"] = Json::array(
+      {{{"name", "nil"}, {"condition", "nil"}, {"practice", 1}},
+       {{"name", "natural"}, {"condition", "natural"}, {"pre_video", "crossfade.mp4"}}});
+  d["break_every"] = 2;
+  std::ofstream(dir / "experiment.json") << d.dump(2);
+}
+
+plavis::experiment::ExperimentServer& Server() {
+  static plavis::experiment::ExperimentServer* server = [] {
+    const std::filesystem::path dir = plavis::fuzz::ScratchDir() / "experiment";
+    std::filesystem::create_directories(dir);
+    WriteExperiment(dir);
+    plavis::experiment::ServerOptions options;
+    options.threads = 1;
+    return new plavis::experiment::ExperimentServer(dir, options);
+  }();
+  return *server;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string out = Server().ServeBytes(plavis::fuzz::AsText(data, size));
+  // Every answer starts with a status line; none is a 500 Internal Server Error (501 is the
+  // answer to a method or a transfer coding the server does not implement).
+  if (!out.empty() && out.rfind("HTTP/1.1 ", 0) != 0) __builtin_trap();
+  if (out.find("HTTP/1.1 500 ") != std::string::npos) __builtin_trap();
+  return 0;
+}
