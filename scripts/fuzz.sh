@@ -6,6 +6,9 @@
 # sanitizer report, a leak, a timeout (10 s per input) or an out-of-memory (2 GB) leaves its
 # input in BUILD/artifacts/ and makes the script exit 1: add it to the harness's corpus (the
 # test suite replays every file there) once the bug is fixed.
+# PLAVIS_FUZZ_SUMMARY names another summary file (to run two sets of harnesses at once).
+# PLAVIS_FUZZ_RUNS=N stops each harness after N executions if that comes first (the figures of
+# docs/BENCHMARKS.md: at least 10^6 executions per harness).
 # Usage: scripts/fuzz.sh BUILD_DIR [SECONDS] [HARNESS...]
 set -euo pipefail
 build_dir="${1:?usage: scripts/fuzz.sh BUILD_DIR [SECONDS] [HARNESS...]}"
@@ -18,7 +21,7 @@ if [[ ${#harnesses[@]} -eq 0 ]]; then
   for dir in "$root"/tests/fuzz/corpus/*/; do harnesses+=("$(basename "$dir")"); done
 fi
 mkdir -p "$build_dir/artifacts"
-summary="$build_dir/fuzz-summary.tsv"
+summary="${PLAVIS_FUZZ_SUMMARY:-$build_dir/fuzz-summary.tsv}"
 printf 'harness\tseconds\texecutions\texec_per_s\tcorpus_added\tresult\n' >"$summary.tmp"
 failed=0
 for name in "${harnesses[@]}"; do
@@ -30,7 +33,9 @@ for name in "${harnesses[@]}"; do
   echo "== fuzz_$name for $seconds s" >&2
   before=$(find "$work" -type f | wc -l)
   rc=0
-  ASAN_OPTIONS="detect_leaks=1" "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  runs=()
+  [[ -n "${PLAVIS_FUZZ_RUNS:-}" ]] && runs=(-runs="$PLAVIS_FUZZ_RUNS")
+  ASAN_OPTIONS="detect_leaks=1" "$exe" -max_total_time="$seconds" "${runs[@]}" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$name-" \
     "$work" "$root/tests/fuzz/corpus/$name" >"$log" 2>&1 || rc=$?
   after=$(find "$work" -type f | wc -l)
