@@ -2,9 +2,13 @@
 // route — without a socket (ExperimentServer::ServeBytes: the bytes are one connection's input,
 // pipelined requests allowed). The experiment is a small one made once per process in the
 // harness's scratch folder (on /dev/shm, so that the store's fsyncs are cheap): two sessions,
-// three stimuli each. A hostile request is the client's fault: whatever the bytes, no answer
-// may be a 500, and the output must begin with an HTTP/1.1 status line.
+// three stimuli each. A hostile request is the client's fault: whatever the bytes, the output
+// must be a sequence of whole HTTP/1.1 answers, and none may be a 500.
+#include <strings.h>
+
+#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "core/json.h"
 #include "experiment/design/design.h"
@@ -50,13 +54,34 @@ plavis::experiment::ExperimentServer& Server() {
   return *server;
 }
 
+/// The status codes of the responses in `out`, read one after another by their
+/// Content-Length (every answer of this server has one); -1 when `out` is not such a sequence.
+std::vector<int> StatusCodes(const std::string& out) {
+  std::vector<int> codes;
+  std::size_t at = 0;
+  while (at < out.size()) {
+    if (out.compare(at, 9, "HTTP/1.1 ") != 0 || at + 12 > out.size()) return {-1};
+    codes.push_back(std::atoi(out.substr(at + 9, 3).c_str()));
+    const std::size_t head_end = out.find("\r\n\r\n", at);
+    if (head_end == std::string::npos) return {-1};
+    std::size_t length = 0;
+    for (std::size_t line = out.find("\r\n", at) + 2; line < head_end;
+         line = out.find("\r\n", line) + 2) {
+      if (strncasecmp(out.c_str() + line, "Content-Length:", 15) == 0)
+        length = std::strtoull(out.c_str() + line + 15, nullptr, 10);
+    }
+    at = head_end + 4 + length;
+  }
+  return codes;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string out = Server().ServeBytes(plavis::fuzz::AsText(data, size));
-  // Every answer starts with a status line; none is a 500 Internal Server Error (501 is the
-  // answer to a method or a transfer coding the server does not implement).
-  if (!out.empty() && out.rfind("HTTP/1.1 ", 0) != 0) __builtin_trap();
-  if (out.find("HTTP/1.1 500 ") != std::string::npos) __builtin_trap();
+  // The output is a sequence of whole HTTP/1.1 answers, none a 500 Internal Server Error (501
+  // is the answer to a method or a transfer coding the server does not implement).
+  for (const int code : StatusCodes(out))
+    if (code < 100 || code == 500) __builtin_trap();
   return 0;
 }
