@@ -30,8 +30,10 @@ const kScreenshot =
 const kChromium = process.env.PLAVIS_CHROMIUM || '/usr/bin/chromium';
 const kThinkMs = 300;    // the test waits this long after the buttons are enabled
 // rt_ms against the test's own clock of the same answer (kRtProbe): both are performance.now()
-// differences in the page, taken a few instructions apart, whatever the machine's load.
-const kRtProbeToleranceMs = 5;
+// differences in the page. The probe sees the answering event just before the page does, and
+// the enabling only once the page's enabling task has ended (it also lays the trial out, about
+// 10 ms on a loaded machine), so rt_ms is the probe's time plus at most that.
+const kRtProbeLagMs = 60;
 const kTrialTimeoutMs = 15000;
 const kStallMs = 2300;  // a simulated stall, longer than the page's 2 s report threshold
 
@@ -455,7 +457,7 @@ async function main() {
       const waited = kThinkMs + (want.extraMs || 0);
       assert.ok(rt >= waited, `${key}: rt_ms ${rt}, waited ${waited}`);
       assert.ok(key in probes, `${key}: the probe saw no answer`);
-      assert.ok(Math.abs(rt - probes[key]) <= kRtProbeToleranceMs,
+      assert.ok(rt >= probes[key] - 1 && rt <= probes[key] + kRtProbeLagMs,
                 `${key}: rt_ms ${rt}, the probe's ${probes[key].toFixed(1)} ms`);
       // From the first frame: the whole stimulus (0.5 s, buttons enabled at its end) + rt_ms.
       const playback = rtFirst - rt - (want.stallMs || 0);

@@ -55,7 +55,8 @@ plavis::experiment::ExperimentServer& Server() {
 }
 
 /// The status codes of the responses in `out`, read one after another by their
-/// Content-Length (every answer of this server has one); -1 when `out` is not such a sequence.
+/// Content-Length (every answer of this server has one; an answer to HEAD has no body); -1
+/// when `out` is not such a sequence.
 std::vector<int> StatusCodes(const std::string& out) {
   std::vector<int> codes;
   std::size_t at = 0;
@@ -70,7 +71,18 @@ std::vector<int> StatusCodes(const std::string& out) {
       if (strncasecmp(out.c_str() + line, "Content-Length:", 15) == 0)
         length = std::strtoull(out.c_str() + line + 15, nullptr, 10);
     }
-    at = head_end + 4 + length;
+    // The next answer follows the body, or the head alone (the answer to a HEAD request has
+    // the Content-Length of the GET's body but no body).
+    const auto starts_answer = [&](std::size_t k) {
+      return k == out.size() || (k < out.size() && out.compare(k, 9, "HTTP/1.1 ") == 0);
+    };
+    if (starts_answer(head_end + 4 + length)) {
+      at = head_end + 4 + length;
+    } else if (starts_answer(head_end + 4)) {
+      at = head_end + 4;
+    } else {
+      return {-1};
+    }
   }
   return codes;
 }
