@@ -8,6 +8,7 @@
 #include <numeric>
 #include <string_view>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/line_reader.h"
@@ -141,13 +142,19 @@ class CodeIndex {
   int shift_ = 64;
 };
 
-/// Trials seen per participant-session: one bit per trial number, plus the line where each
-/// was first seen is recomputed only when a duplicate is found (a second, rare pass).
+/// Trials seen per participant-session: one bit per trial number below kBitTrials, a hash set
+/// for the larger ones (a trial number of 10^15 once asked for a bitset of petabytes: found by
+/// tests/fuzz/log_summary), so that a session's bits take at most kBitTrials / 8 bytes. The
+/// line where each was first seen is recomputed only when a duplicate is found (a second, rare
+/// pass).
 class TrialSet {
  public:
+  static constexpr std::int64_t kBitTrials = std::int64_t{1} << 16;
+
   /// Returns false if (participant, session, trial) was already seen.
   bool Insert(std::uint32_t participant, std::uint32_t session, std::int64_t trial) {
     const std::uint64_t key = (static_cast<std::uint64_t>(participant) << 32) | session;
+    if (trial >= kBitTrials) return large_[key].insert(trial).second;
     if (current_ == nullptr || key != current_key_) {
       current_ = &bits_[key];
       current_key_ = key;
@@ -159,10 +166,15 @@ class TrialSet {
     (*current_)[word] |= mask;
     return true;
   }
-  std::size_t sessions() const { return bits_.size(); }
+  std::size_t sessions() const {
+    std::size_t n = bits_.size();
+    for (const auto& [key, trials] : large_) n += bits_.count(key) ? 0 : 1;
+    return n;
+  }
 
  private:
   std::unordered_map<std::uint64_t, std::vector<std::uint64_t>> bits_;
+  std::unordered_map<std::uint64_t, std::unordered_set<std::int64_t>> large_;
   std::vector<std::uint64_t>* current_ = nullptr;
   std::uint64_t current_key_ = 0;
 };

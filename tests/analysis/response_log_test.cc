@@ -16,7 +16,7 @@ const char* kHeader =
     "participant\tsession\tblock\ttrial\tcondition\tstimulus\tvowel\taudio_consonant\t"
     "video_consonant\tsnr_db\tresponse\tcorrect\trt_ms\tpractice\tpresented_at\tanswered_at\n";
 
-std::string Row(const std::string& p, int session, int trial, const std::string& condition,
+std::string Row(const std::string& p, int session, long long trial, const std::string& condition,
                 const std::string& audio, const std::string& video, const std::string& snr,
                 const std::string& response, int practice = 0, const std::string& rt = "800") {
   return p + "\t" + std::to_string(session) + "\t1\t" + std::to_string(trial) + "\t" + condition +
@@ -107,6 +107,24 @@ TEST(ResponseLog, ReadsCsvWithQuotes) {
   EXPECT_EQ(cube.trials.names(), (std::vector<std::string>{"P, one"}));
   const auto groups = GroupMatrices(cube, {"condition"});
   EXPECT_EQ(groups[0].matrix.counts(0, groups[0].matrix.ResponseIndex("m")), 1);
+}
+
+// Found by tests/fuzz/log_summary: a trial number of 10^15 asked the duplicate check for a
+// bitset of petabytes. Large trial numbers are kept apart (a hash set per session): read, and
+// their duplicates still found with the line of the first.
+TEST(ResponseLog, HugeTrialNumbersReadAndTheirDuplicatesAreFound) {
+  testing::TempDir dir;
+  const LogCube cube = Read(dir, std::string(kHeader) + Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
+                                     Row("P1", 1, 65536, "nil", "b", "", "-6", "d") +
+                                     Row("P1", 1, 3, "nil", "b", "", "-6", "b"));
+  EXPECT_EQ(cube.stats.trials, 3);
+  EXPECT_EQ(cube.stats.participant_sessions, 1);
+  const std::string log = (dir / "log.tsv").string();
+  EXPECT_EQ(ErrorOf(dir, std::string(kHeader) + Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
+                             Row("P1", 1, 2, "nil", "b", "", "-6", "b") +
+                             Row("P1", 1, 1000000000000000LL, "nil", "d", "", "-6", "d")),
+            log + ":4: duplicate trial: participant 'P1', session '1', trial 1000000000000000 "
+                  "already appears on line 2");
 }
 
 TEST(ResponseLog, ErrorsNameFileLineAndColumn) {
