@@ -79,8 +79,9 @@ int main(int argc, char** argv) {
   plavis::cli::AddExperimentCommands(app);
   plavis::cli::AddSimulateCommand(app);
 #elif defined(PLAVIS_CLI_ANALYSIS_ONLY)
-  app.footer("This is the analysis-only build of plavis (cmake -DPLAVIS_ANALYSIS_ONLY=ON): "
-             "only the analyze commands. The whole suite is built by bash run.sh build.");
+  app.footer(
+      "This is the analysis-only build of plavis (cmake -DPLAVIS_ANALYSIS_ONLY=ON): "
+      "only the analyze commands. The whole suite is built by bash run.sh build.");
 #endif
 
   // An unknown first word gets a message that lists the commands (CLI11 would only say that a

@@ -74,7 +74,9 @@ std::string_view Trim(std::string_view text) {
 
 bool IsValidUtf8(std::string_view text) {
   const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
-  const auto continuation = [&](std::size_t i) { return i < text.size() && (byte(i) & 0xC0) == 0x80; };
+  const auto continuation = [&](std::size_t i) {
+    return i < text.size() && (byte(i) & 0xC0) == 0x80;
+  };
   for (std::size_t i = 0; i < text.size();) {
     const unsigned char c = byte(i);
     if (c < 0x80) {

@@ -206,8 +206,8 @@ class Parser {
     // (and would not fit the integer it is read into: found by tests/fuzz/textgrid).
     if (token.kind != TokenKind::kNumber || token.number < 0 ||
         token.number != std::floor(token.number) || token.number > 2147483647.0) {
-      Fail(token, "expected a count, a whole number from 0 to 2147483647 (" + std::string(what) +
-                      ")");
+      Fail(token,
+           "expected a count, a whole number from 0 to 2147483647 (" + std::string(what) + ")");
     }
     return static_cast<long long>(token.number);
   }

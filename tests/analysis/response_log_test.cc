@@ -114,17 +114,20 @@ TEST(ResponseLog, ReadsCsvWithQuotes) {
 // their duplicates still found with the line of the first.
 TEST(ResponseLog, HugeTrialNumbersReadAndTheirDuplicatesAreFound) {
   testing::TempDir dir;
-  const LogCube cube = Read(dir, std::string(kHeader) + Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
-                                     Row("P1", 1, 65536, "nil", "b", "", "-6", "d") +
-                                     Row("P1", 1, 3, "nil", "b", "", "-6", "b"));
+  const LogCube cube =
+      Read(dir, std::string(kHeader) + Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
+                    Row("P1", 1, 65536, "nil", "b", "", "-6", "d") +
+                    Row("P1", 1, 3, "nil", "b", "", "-6", "b"));
   EXPECT_EQ(cube.stats.trials, 3);
   EXPECT_EQ(cube.stats.participant_sessions, 1);
   const std::string log = (dir / "log.tsv").string();
-  EXPECT_EQ(ErrorOf(dir, std::string(kHeader) + Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
+  EXPECT_EQ(ErrorOf(dir, std::string(kHeader) +
+                             Row("P1", 1, 1000000000000000LL, "nil", "b", "", "-6", "b") +
                              Row("P1", 1, 2, "nil", "b", "", "-6", "b") +
                              Row("P1", 1, 1000000000000000LL, "nil", "d", "", "-6", "d")),
-            log + ":4: duplicate trial: participant 'P1', session '1', trial 1000000000000000 "
-                  "already appears on line 2");
+            log +
+                ":4: duplicate trial: participant 'P1', session '1', trial 1000000000000000 "
+                "already appears on line 2");
 }
 
 TEST(ResponseLog, ErrorsNameFileLineAndColumn) {

@@ -121,20 +121,20 @@ TEST(LineReader, LinesAcrossBufferRefills) {
 TEST(IsValidUtf8, AcceptsWellFormedSequencesAndRefusesTheOthers) {
   EXPECT_TRUE(IsValidUtf8(""));
   EXPECT_TRUE(IsValidUtf8("sim-P01 nil"));
-  EXPECT_TRUE(IsValidUtf8("\xC3\xA9t\xC3\xA9"));        // "été", U+00E9 twice
-  EXPECT_TRUE(IsValidUtf8("\xE2\x82\xAC"));              // U+20AC, three bytes
-  EXPECT_TRUE(IsValidUtf8("\xF0\x9F\x98\x80"));          // U+1F600, four bytes
-  EXPECT_TRUE(IsValidUtf8("\xF4\x8F\xBF\xBF"));          // U+10FFFF, the last code point
-  EXPECT_FALSE(IsValidUtf8("\xE9t\xE9"));                 // Latin-1 "été"
-  EXPECT_FALSE(IsValidUtf8("\x80"));                       // a continuation byte first
-  EXPECT_FALSE(IsValidUtf8("\xC3"));                       // cut after the lead byte
-  EXPECT_FALSE(IsValidUtf8("\xE2\x82"));                  // cut inside three bytes
-  EXPECT_FALSE(IsValidUtf8("\xC0\xAF"));                  // overlong '/'
-  EXPECT_FALSE(IsValidUtf8("\xE0\x80\xAF"));              // overlong '/', three bytes
-  EXPECT_FALSE(IsValidUtf8("\xED\xA0\x80"));              // U+D800, a surrogate
-  EXPECT_FALSE(IsValidUtf8("\xF4\x90\x80\x80"));          // U+110000, past the last
-  EXPECT_FALSE(IsValidUtf8("\xF5\x80\x80\x80"));          // F5 never starts a sequence
-  EXPECT_FALSE(IsValidUtf8("\xC3\x28"));                  // a lead byte, then ASCII
+  EXPECT_TRUE(IsValidUtf8("\xC3\xA9t\xC3\xA9"));  // "été", U+00E9 twice
+  EXPECT_TRUE(IsValidUtf8("\xE2\x82\xAC"));       // U+20AC, three bytes
+  EXPECT_TRUE(IsValidUtf8("\xF0\x9F\x98\x80"));   // U+1F600, four bytes
+  EXPECT_TRUE(IsValidUtf8("\xF4\x8F\xBF\xBF"));   // U+10FFFF, the last code point
+  EXPECT_FALSE(IsValidUtf8("\xE9t\xE9"));         // Latin-1 "été"
+  EXPECT_FALSE(IsValidUtf8("\x80"));              // a continuation byte first
+  EXPECT_FALSE(IsValidUtf8("\xC3"));              // cut after the lead byte
+  EXPECT_FALSE(IsValidUtf8("\xE2\x82"));          // cut inside three bytes
+  EXPECT_FALSE(IsValidUtf8("\xC0\xAF"));          // overlong '/'
+  EXPECT_FALSE(IsValidUtf8("\xE0\x80\xAF"));      // overlong '/', three bytes
+  EXPECT_FALSE(IsValidUtf8("\xED\xA0\x80"));      // U+D800, a surrogate
+  EXPECT_FALSE(IsValidUtf8("\xF4\x90\x80\x80"));  // U+110000, past the last
+  EXPECT_FALSE(IsValidUtf8("\xF5\x80\x80\x80"));  // F5 never starts a sequence
+  EXPECT_FALSE(IsValidUtf8("\xC3\x28"));          // a lead byte, then ASCII
 }
 
 TEST(ParseJson, NamesTheSourceAndTheLineOfEveryFailure) {

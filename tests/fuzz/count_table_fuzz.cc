@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::ExpectParsedOrRefused([&] {
     const analysis::ConfusionMatrix m =
         analysis::ParseCountTable(text, "fuzz.tsv", analysis::Orientation::kStimuliAsRows);
-    const std::string json = analysis::JsonText(analysis::MeasuresToJson(analysis::ComputeMeasures(m)));
+    const std::string json =
+        analysis::JsonText(analysis::MeasuresToJson(analysis::ComputeMeasures(m)));
     if (json.empty()) __builtin_trap();
   });
   fuzz::ExpectParsedOrRefused([&] {

@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         experiment::ParseExperimentDesign(json, "design.json");
     // Written back with every default filled in, and read again: the same design.
     const core::Json again = experiment::ExperimentDesignToJson(design);
-    if (experiment::ExperimentDesignToJson(experiment::ParseExperimentDesign(again, "again")) != again)
+    if (experiment::ExperimentDesignToJson(experiment::ParseExperimentDesign(again, "again")) !=
+        again)
       __builtin_trap();
   });
   fuzz::ExpectParsedOrRefused([&] {

@@ -6,13 +6,13 @@
 // Readers that take a path get the input through a file of their own in /dev/shm (or
 // $TMPDIR), made once per process and rewritten for every input.
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 
 #include "core/error.h"
 

@@ -27,9 +27,14 @@ void WriteExperiment(const std::filesystem::path& dir) {
     for (const char* c : {"b", "d", "g"}) {
       const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
       std::ofstream(set / file) << std::string(300, c[0]);
-      files.push_back({{"file", file}, {"id", std::string(cond) + "_a" + c + "a"},
-                       {"condition", cond}, {"container", "mp4"}, {"vowel", "a"},
-                       {"audio_consonant", c}, {"video_consonant", c}, {"snr_db", 0}});
+      files.push_back({{"file", file},
+                       {"id", std::string(cond) + "_a" + c + "a"},
+                       {"condition", cond},
+                       {"container", "mp4"},
+                       {"vowel", "a"},
+                       {"audio_consonant", c},
+                       {"video_consonant", c},
+                       {"snr_db", 0}});
     }
   }
   std::ofstream(set / "manifest.json") << Json{{"files", files}}.dump();

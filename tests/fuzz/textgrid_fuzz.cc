@@ -8,7 +8,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace plavis;
   fuzz::ExpectParsedOrRefused([&] {
-    const corpora::TextGrid grid = corpora::ParseTextGrid(fuzz::AsText(data, size), "fuzz.TextGrid");
+    const corpora::TextGrid grid =
+        corpora::ParseTextGrid(fuzz::AsText(data, size), "fuzz.TextGrid");
     core::Json tiers = core::Json::array();
     for (const corpora::Tier& tier : grid.tiers) {
       core::Json labels = core::Json::array();

@@ -1073,7 +1073,8 @@ TEST(ExperimentServer, ServesOneConnectionsBytesWithoutASocket) {
       "GET /api/design HTTP/1.1\r\nHost: x\r\n\r\n"
       "GET /stimuli/nil/nil_aba.mp4 HTTP/1.1\r\nHost: x\r\nRange: bytes=2-5\r\n\r\n"
       "POST /api/participants HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-      "Content-Length: " + std::to_string(big.size()) + "\r\n\r\n" + big +
+      "Content-Length: " +
+      std::to_string(big.size()) + "\r\n\r\n" + big +
       "GET /api/design HTTP/1.1\r\nHost: x\r\n\r\n");
   ASSERT_EQ(out.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << out.substr(0, 200);
   EXPECT_NE(out.find("\"responses\""), std::string::npos);
