@@ -39,4 +39,9 @@ inline const analysis::FeatureTable& Inventory() {
   return inventory;
 }
 
+/// The decoded log read as `plavis analyze log` reads it (throws InputError for a bad log).
+inline analysis::LogCube ReadLog(const LogInput& input) {
+  return analysis::ReadResponseLog(input.path.string(), Inventory(), input.options);
+}
+
 }  // namespace plavis::fuzz

@@ -9,8 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const fuzz::LogInput input = fuzz::DecodeLogInput(data, size);
   fuzz::ExpectParsedOrRefused([&] {
-    const analysis::LogCube cube =
-        analysis::ReadResponseLog(input.path.string(), fuzz::Inventory(), input.options);
+    const analysis::LogCube cube = fuzz::ReadLog(input);
     if (cube.stats.trials > cube.stats.rows) __builtin_trap();
   });
   return 0;
