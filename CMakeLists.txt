@@ -45,41 +45,19 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(PlavisHelpers)
 include(GNUInstallDirs)
 
-find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math and Boost.Random
-find_package(PNG REQUIRED)
+include(PlavisDependencies)
 if(PLAVIS_ANALYSIS_ONLY)
+  plavis_find_dependencies(ANALYSIS)
   set(PLAVIS_BUILD_TESTS OFF)
   add_subdirectory(core)
   add_subdirectory(analysis)
   add_subdirectory(cli)
+  include(PlavisPackage)
   return()
 endif()
-# Image processing of the tracker (issue 10): Debian's OpenCV 4.6, only the modules used. The
-# module packages (libopencv-{core,imgproc,imgcodecs,videoio}-dev) ship no CMake or pkg-config
-# file (those come with the libopencv-dev metapackage, which pulls all of OpenCV): without
-# one, the headers and the four libraries are found directly, as the same imported targets.
-find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs videoio)
-if(NOT OpenCV_FOUND)
-  find_path(PLAVIS_OPENCV_INCLUDE opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  foreach(module core imgproc imgcodecs videoio)
-    find_library(PLAVIS_OPENCV_${module} opencv_${module} REQUIRED)
-    add_library(opencv_${module} SHARED IMPORTED)
-    set_target_properties(opencv_${module} PROPERTIES IMPORTED_LOCATION ${PLAVIS_OPENCV_${module}}
-      INTERFACE_INCLUDE_DIRECTORIES ${PLAVIS_OPENCV_INCLUDE})
-  endforeach()
-endif()
-# The stimuli module and the speaker's speech (issue 4): found with pkg-config, each as an
-# imported target PkgConfig::<NAME>.
-find_package(PkgConfig REQUIRED)
-find_package(Threads REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
-pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
-pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale libswresample)
-pkg_check_modules(ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
+# The tracker's image processing, the stimuli module, the server's HTTP and SQLite,
+# the speaker's speech: cmake/PlavisDependencies.cmake.
+plavis_find_dependencies(SUITE)
 
 if(PLAVIS_BUILD_TESTS)
   enable_testing()
@@ -102,8 +80,8 @@ endif()
 if(PLAVIS_BUILD_TESTS OR PLAVIS_FUZZ)
   add_subdirectory(tests/fuzz)  # the harnesses, or (in the test suite) their corpora replayed
 endif()
-if(PLAVIS_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(PLAVIS_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-install(EXPORT plavisTargets NAMESPACE plavis:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plavis)
+include(PlavisPackage)

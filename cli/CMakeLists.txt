@@ -32,7 +32,7 @@ else()
   add_dependencies(plavis plavis_suite)  # building plavis builds the whole command set
   set(PLAVIS_EXECUTABLES plavis plavis_suite)
 endif()
-install(TARGETS plavis RUNTIME DESTINATION bin)
+install(TARGETS plavis RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(executable ${PLAVIS_EXECUTABLES})
   target_include_directories(${executable} PRIVATE ${PROJECT_SOURCE_DIR}
     ${PROJECT_BINARY_DIR}/generated)

@@ -12,10 +12,29 @@ function(plavis_add_library)
   add_library(plavis::${ARG_NAME} ALIAS plavis_${ARG_NAME})
   target_include_directories(plavis_${ARG_NAME} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
-    $<INSTALL_INTERFACE:include>)
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/plavis>)
   target_link_libraries(plavis_${ARG_NAME} PUBLIC ${ARG_DEPS})
   target_compile_options(plavis_${ARG_NAME} PRIVATE ${PLAVIS_WARNINGS})
-  install(TARGETS plavis_${ARG_NAME} EXPORT plavisTargets ARCHIVE DESTINATION lib)
+  # Installed as plavis::<module> (cmake/PlavisPackage.cmake), with the headers of its source
+  # folders under include/plavis/<folder>/, so that the same #include "analysis/measures.h"
+  # works in the build tree and for a project that uses the installed package.
+  set_target_properties(plavis_${ARG_NAME} PROPERTIES EXPORT_NAME ${ARG_NAME})
+  install(TARGETS plavis_${ARG_NAME} EXPORT plavisTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set(folders "")
+  foreach(source ${ARG_SOURCES})
+    get_filename_component(source "${source}" ABSOLUTE)
+    get_filename_component(folder "${source}" DIRECTORY)
+    file(RELATIVE_PATH folder "${PROJECT_SOURCE_DIR}" "${folder}")
+    if(NOT folder MATCHES "^\\.\\.")
+      list(APPEND folders "${folder}")
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES folders)
+  foreach(folder ${folders})
+    file(GLOB headers "${PROJECT_SOURCE_DIR}/${folder}/*.h")
+    install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/plavis/${folder})
+  endforeach()
 endfunction()
 
 # plavis_add_test(NAME <name> SOURCES ... DEPS ...)

@@ -1,7 +1,5 @@
 # stimuli (layer 5): one target per subfolder, each declared by the subfolder's own
 # CMakeLists.txt (gl < render; audio; av; set on top of them).
 foreach(sub gl render audio av set)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
+  add_subdirectory(${sub})
 endforeach()

@@ -15,36 +15,22 @@ plavis_add_test(NAME analysis_tests SOURCES ${PLAVIS_ANALYSIS_TESTS} DEPS plavis
 file(GLOB PLAVIS_TRACKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/*_test.cc)
 # tracker/appearance's tests (tests/tracker/appearance_*_test.cc) have their own binary below.
 list(FILTER PLAVIS_TRACKER_TESTS EXCLUDE REGEX "/appearance_[^/]*_test\\.cc$")
-set(PLAVIS_TRACKER_TEST_DEPS plavis::tracker_model)
-if(TARGET plavis_tracker_build)
-  list(APPEND PLAVIS_TRACKER_TEST_DEPS plavis::tracker_build)
-endif()
-foreach(module tracker_track tracker_eval)
-  if(TARGET plavis_${module})
-    list(APPEND PLAVIS_TRACKER_TEST_DEPS plavis::${module})
-  endif()
-endforeach()
-plavis_add_test(NAME tracker_tests SOURCES ${PLAVIS_TRACKER_TESTS} DEPS ${PLAVIS_TRACKER_TEST_DEPS})
+plavis_add_test(NAME tracker_tests SOURCES ${PLAVIS_TRACKER_TESTS}
+  DEPS plavis::tracker_model plavis::tracker_build plavis::tracker_track plavis::tracker_eval)
 # The evaluation's command-line test runs `plavis evaluate`.
-if(TARGET tracker_tests AND TARGET plavis_tracker_eval)
-  add_dependencies(tracker_tests plavis)
-endif()
+add_dependencies(tracker_tests plavis)
 
 file(GLOB PLAVIS_SPEAKER_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/speaker/*_test.cc)
-if(TARGET plavis_corpora_speaker)
-  plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS}
-    DEPS plavis::corpora_speaker plavis::tracker_build plavis::tracker_fit nlohmann_json::nlohmann_json)
-  add_dependencies(speaker_tests plavis)
-endif()
+plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS}
+  DEPS plavis::corpora_speaker plavis::tracker_build plavis::tracker_fit nlohmann_json::nlohmann_json)
+add_dependencies(speaker_tests plavis)
 
 # The appearance models (issue 10); its CLI test runs `plavis appearance build` on a session
 # filmed by the virtual studio, so it may use the speaker module too.
 file(GLOB PLAVIS_APPEARANCE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/appearance_*_test.cc)
-if(TARGET plavis_tracker_appearance AND PLAVIS_APPEARANCE_TESTS)
-  plavis_add_test(NAME tracker_appearance_tests SOURCES ${PLAVIS_APPEARANCE_TESTS}
-    DEPS plavis::tracker_appearance plavis::corpora_speaker nlohmann_json::nlohmann_json)
-  add_dependencies(tracker_appearance_tests plavis)
-endif()
+plavis_add_test(NAME tracker_appearance_tests SOURCES ${PLAVIS_APPEARANCE_TESTS}
+  DEPS plavis::tracker_appearance plavis::corpora_speaker nlohmann_json::nlohmann_json)
+add_dependencies(tracker_appearance_tests plavis)
 
 # One test binary per module subfolder added with the stimuli issue: tests/<folder>/*_test.cc
 # for the target plavis_<name>.
@@ -57,21 +43,15 @@ foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/
   list(GET pair 0 folder)
   list(GET pair 1 name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
-  if(TARGET plavis_${name} AND sources)
-    plavis_add_test(NAME ${name}_tests SOURCES ${sources}
-      DEPS plavis::${name} nlohmann_json::nlohmann_json)
-  endif()
+  plavis_add_test(NAME ${name}_tests SOURCES ${sources}
+    DEPS plavis::${name} nlohmann_json::nlohmann_json)
 endforeach()
 
 # The experiment server's tests also run `plavis serve` as a child process (fault test).
-if(TARGET experiment_server_tests)
-  add_dependencies(experiment_server_tests plavis)
-endif()
+add_dependencies(experiment_server_tests plavis)
 # The virtual participants are tested against an in-process server, and `plavis analyze log`.
-if(TARGET experiment_simulate_tests)
-  target_link_libraries(experiment_simulate_tests PRIVATE plavis::experiment_server)
-  add_dependencies(experiment_simulate_tests plavis)
-endif()
+target_link_libraries(experiment_simulate_tests PRIVATE plavis::experiment_server)
+add_dependencies(experiment_simulate_tests plavis)
 
 # End-to-end tests of the plavis executable (its outputs, exit codes and messages).
 file(GLOB PLAVIS_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*_test.cc)
@@ -97,8 +77,19 @@ set_tests_properties(browser_session PROPERTIES TIMEOUT 600)
 # their end-to-end tests run `plavis tracking study --quick` (about 2 minutes on 2 loaded cores)
 # and `plavis tracking robustness --quick` (about 1.5 minutes with its material).
 file(GLOB PLAVIS_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
-if(TARGET plavis_corpora_study AND PLAVIS_STUDY_TESTS)
-  plavis_add_test(NAME study_tests SOURCES ${PLAVIS_STUDY_TESTS}
-    DEPS plavis::corpora_study nlohmann_json::nlohmann_json)
-  add_dependencies(study_tests plavis)
+plavis_add_test(NAME study_tests SOURCES ${PLAVIS_STUDY_TESTS}
+  DEPS plavis::corpora_study nlohmann_json::nlohmann_json)
+add_dependencies(study_tests plavis)
+
+# The installed package (cmake/PlavisPackage.cmake): `cmake --install` into a fresh prefix, then
+# a project outside the tree finds it with find_package(plavis) and links plavis::analysis.
+set(PLAVIS_CONSUMER_LINK_FLAGS "")
+if(PLAVIS_SANITIZE)
+  set(PLAVIS_CONSUMER_LINK_FLAGS "-fsanitize=${PLAVIS_SANITIZE}")
 endif()
+add_test(NAME package_consumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+    -DCXX=${CMAKE_CXX_COMPILER} -DLINK_FLAGS=${PLAVIS_CONSUMER_LINK_FLAGS}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
+set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)

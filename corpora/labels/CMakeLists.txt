@@ -1,6 +1,4 @@
 # corpora/labels (layer 3): phoneme labels (Praat TextGrid) and the corpus lists.
 file(GLOB PLAVIS_CORPORA_LABELS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(PLAVIS_CORPORA_LABELS_SOURCES)
-  plavis_add_library(NAME corpora_labels SOURCES ${PLAVIS_CORPORA_LABELS_SOURCES}
-    DEPS plavis::core)
-endif()
+plavis_add_library(NAME corpora_labels SOURCES ${PLAVIS_CORPORA_LABELS_SOURCES}
+  DEPS plavis::core)

@@ -1,6 +1,5 @@
 # experiment/server: the HTTP API, the page and the stimuli (cpp-httplib, Debian's compiled
 # library: its pkg-config file carries the feature macros the library was built with).
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 file(GLOB PLAVIS_EXPERIMENT_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 plavis_add_library(NAME experiment_server SOURCES ${PLAVIS_EXPERIMENT_SERVER_SOURCES}
   DEPS plavis::experiment_store PkgConfig::HTTPLIB Threads::Threads)
@@ -13,8 +12,6 @@ foreach(f ${PLAVIS_WEB_FILES})
   file(RELATIVE_PATH key ${PLAVIS_WEB_DIR} ${f})
   list(APPEND PLAVIS_WEB_ENTRIES "${key}=${f}")
 endforeach()
-if(EXISTS ${PLAVIS_WEB_DIR})
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PLAVIS_WEB_DIR})
-endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PLAVIS_WEB_DIR})
 plavis_embed_files(TARGET plavis_experiment_server FUNCTION plavis::experiment::WebFile
   FILES ${PLAVIS_WEB_ENTRIES})
