@@ -26,7 +26,7 @@ BootstrapUnit ParseBootstrapUnit(const std::string& name, const std::string& opt
 struct BootstrapOptions {
   int replicates = 2000;          ///< number of resampled matrices
   double level = 0.95;            ///< two-sided coverage of the percentile interval
-  std::uint64_t seed = 20050704;  ///< same seed → same interval
+  std::uint64_t seed = core::kDefaultSeed;  ///< same seed → same interval
   /// Checks the options; returns false with a message naming the bad field.
   bool Check(std::string* error) const;
 };

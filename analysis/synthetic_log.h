@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "analysis/confusion.h"
+#include "core/random.h"
 
 namespace plavis::analysis {
 
@@ -24,7 +25,7 @@ struct SyntheticLogOptions {
   /// One session mixing every condition (experiment II, thesis 5.5.1) instead of one session
   /// per condition in order (experiment I).
   bool mixed_session = false;
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
   bool Check(std::string* error) const;
 };
 

@@ -40,4 +40,9 @@ void AddExperimentCommands(CLI::App& app);
 /// `plavis simulate`: virtual participants through a running `plavis serve`.
 void AddSimulateCommand(CLI::App& app);
 
+/// The environment variables that choose how the suite runs, read once here and passed to the
+/// libraries: PLAVIS_GL ("osmesa" or "egl": the offscreen OpenGL of every renderer). Throws
+/// InputError naming a variable whose value is not one of its choices.
+void ApplyEnvironment();
+
 }  // namespace plavis::cli

@@ -102,6 +102,9 @@ int main(int argc, char** argv) {
   }
 
   try {
+#if !defined(PLAVIS_CLI_ANALYSIS_ONLY) && !defined(PLAVIS_CLI_FRONT)
+    plavis::cli::ApplyEnvironment();
+#endif
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version exit 0; every usage error exits 2, like an input error.

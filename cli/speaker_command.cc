@@ -5,6 +5,7 @@
 #include "cli/command.h"
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/random.h"
 #include "corpora/speaker/recording_session.h"
 
 namespace plavis::cli {
@@ -13,7 +14,7 @@ namespace {
 struct SynthArgs {
   std::string out;
   speaker::StudioOptions studio;
-  std::uint64_t speaker_seed = 20050704;
+  std::uint64_t speaker_seed = core::kDefaultSeed;
   bool quiet = false;
 };
 

@@ -44,14 +44,28 @@ inline double Gaussian(Rng& rng) {
   return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
 }
 
+/// 2^64 / φ, odd: SplitMix64's increment (Steele, Lea and Flood 2014, "Fast splittable
+/// pseudorandom number generators").
+inline constexpr std::uint64_t kGoldenGamma = 0x9e3779b97f4a7c15ULL;
+
+/// SplitMix64's finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mix, to derive
+/// unrelated seeds from neighbouring ones (a participant's index, a frame's).
+inline constexpr std::uint64_t SplitMix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 /// FNV-1a offset basis (the usual start of Fnv1a).
 inline constexpr std::uint64_t kFnv1aBasis = 1469598103934665603ULL;
+/// The 64-bit FNV prime, 2^40 + 2^8 + 0xb3.
+inline constexpr std::uint64_t kFnv1aPrime = 1099511628211ULL;
 /// 64-bit FNV-1a of `text` from `basis`: derives reproducible seeds from names (a token, an
 /// SNR) and a design seed, the same on every platform.
 inline std::uint64_t Fnv1a(std::string_view text, std::uint64_t basis = kFnv1aBasis) {
   for (unsigned char c : text) {
     basis ^= c;
-    basis *= 1099511628211ULL;
+    basis *= kFnv1aPrime;
   }
   return basis;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Small text utilities: number parsing with clear errors, formatting, splitting.
 
+#include <chrono>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -10,6 +11,10 @@ namespace plavis::core {
 
 /// printf-style formatting into a std::string (g++ 12 has no std::format).
 std::string Format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/// ISO 8601 in UTC with milliseconds, "2026-12-22T03:41:07.123Z": the time stamps of the
+/// experiment store and of the simulated participants' answers.
+std::string Iso8601Utc(std::chrono::system_clock::time_point t);
 
 /// Parses a whole field as a double (decimal point '.', optional sign, exponent; "inf"/"nan"
 /// refused). Returns nullopt when the field is not entirely a finite number.

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/random.h"
 #include "tracker/model/camera.h"
 
 namespace plavis::speaker {
@@ -30,7 +31,7 @@ struct HeadMotionOptions {
   /// The pivot of the rotations (mm, skull frame): 80 mm behind and 10 mm above the upper
   /// incisors, about where the skull rests on the atlas.
   Eigen::Vector3d pivot{0, 10, -80};
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
   bool Active() const { return translation_mm > 0 || rotation_deg > 0; }
   void Check() const;  ///< throws InputError naming the option (--head-motion-mm, ...)
 };

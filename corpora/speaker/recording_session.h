@@ -17,7 +17,7 @@
 namespace plavis::speaker {
 
 struct StudioOptions {
-  std::uint64_t seed = 20050704;  ///< labelling noise, head motion, token variability
+  std::uint64_t seed = core::kDefaultSeed;  ///< labelling noise, head motion, token variability
   double label_noise_px = 0.25;   ///< σ of the labelling noise, per image coordinate
   double head_motion_mm = 2.0;    ///< σ of the head's translation per viseme
   double head_motion_deg = 1.0;   ///< σ of the head's rotation per viseme, per axis

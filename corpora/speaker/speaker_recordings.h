@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/random.h"
 #include "corpora/speaker/head_motion.h"
 #include "corpora/speaker/speaker_video.h"
 #include "corpora/speaker/speech_audio.h"
@@ -40,7 +41,7 @@ struct RecordingOptions {
   HeadMotionOptions head_motion;
   /// Token-to-token variability of the world (the same utterance is never articulated twice
   /// alike); each token draws its own from (seed, token).
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
 };
 
 /// One take of an utterance on a timeline: frame k at speech time t0 + k / fps.

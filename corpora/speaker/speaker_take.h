@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/random.h"
 #include "corpora/speaker/speaker_recordings.h"
 
 namespace plavis::speaker {
@@ -24,7 +25,7 @@ struct TakeOptions {
   /// The calibration: the session's object (MakeCalibrationObject with these), labelled with
   /// this noise (σ per image coordinate, px) from the take's own seed.
   int calibration_beads = 40;
-  std::uint64_t calibration_seed = 20050704;
+  std::uint64_t calibration_seed = core::kDefaultSeed;
   double label_noise_px = 0.25;
   bool video = true;   ///< write natural.mp4 (false: everything else only)
   void Check() const;  ///< throws InputError naming the option (--fps, --lead, ...)

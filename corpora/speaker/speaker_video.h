@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/random.h"
 #include "corpora/speaker/virtual_speaker.h"
 #include "stimuli/render/renderer.h"
 
@@ -27,7 +28,7 @@ struct NaturalOptions {
   /// σ of the Gaussian camera noise added to each 8-bit channel (0 = none).
   double camera_noise = 2.0;
   /// Seeds the skin texture and, with the frame index, the camera noise.
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
   /// Rendered at this multiple of the view's size and box-filtered down (anti-aliasing of the
   /// lip, eye and bead borders). 1 … 4.
   int supersample = 2;

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/random.h"
 #include "tracker/model/shape_model.h"
 
 namespace plavis::speaker {
@@ -65,7 +66,7 @@ class VirtualSpeaker {
  public:
   /// Builds the anatomy (deterministic for a given seed: the slight asymmetry and the bead
   /// placement jitter come from it).
-  explicit VirtualSpeaker(std::uint64_t seed = 20050704);
+  explicit VirtualSpeaker(std::uint64_t seed = core::kDefaultSeed);
 
   /// Every point the lab labels: beads (≥ 240, groups "bead" + region), the 30 lip points
   /// ("lips" + "upper_lip"/"lower_lip"), LT, the upper-incisor point, rigid points ("rigid").

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/random.h"
 #include "tracker/appearance/appearance_model.h"
 
 namespace plavis::study {
@@ -37,7 +38,7 @@ struct RobustnessOptions {
   /// each rotation angle is head_motion_deg_per_mm times it.
   std::vector<double> head_motion_mm = {0, 1, 2, 4};
   double head_motion_deg_per_mm = 0.5;
-  std::uint64_t seed = 20050704;  ///< of the camera noise (FramePerturbation::seed)
+  std::uint64_t seed = core::kDefaultSeed;  ///< of the camera noise (FramePerturbation::seed)
   int threads = 2;
   /// Tests: 1 sentence, the first look, each ladder reduced to its reference and its level
   /// farthest from it.

@@ -6,6 +6,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/random.h"
 #include "core/text.h"
 
@@ -13,58 +14,6 @@ namespace plavis::experiment {
 namespace {
 
 using core::Json;
-
-[[noreturn]] void Fail(std::string_view source, const std::string& key, const std::string& what) {
-  throw core::InputError(std::string(source) + ": '" + key + "': " + what);
-}
-
-std::string TypeName(const Json& j) { return j.type_name(); }
-
-std::string StringValue(const Json& v, const std::string& path, std::string_view source,
-                        bool allow_empty = false) {
-  if (!v.is_string()) Fail(source, path, "expected a string, got " + TypeName(v));
-  std::string s = v.get<std::string>();
-  if (s.empty() && !allow_empty) Fail(source, path, "expected a non-empty string");
-  return s;
-}
-
-std::string GetString(const Json& obj, const std::string& key, const std::string& path,
-                      std::string_view source, bool allow_empty = false) {
-  return StringValue(obj.at(key), path, source, allow_empty);
-}
-
-long long GetInt(const Json& obj, const std::string& key, const std::string& path,
-                 std::string_view source, long long lo, long long hi) {
-  const Json& v = obj.at(key);
-  if (!v.is_number_integer() && !v.is_number_unsigned())
-    Fail(source, path, "expected an integer, got " + (v.is_number() ? v.dump() : TypeName(v)));
-  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-    Fail(source, path, "expected an integer in " + std::to_string(lo) + " … " + std::to_string(hi));
-  const long long x = v.get<long long>();
-  if (x < lo || x > hi)
-    Fail(source, path,
-         "expected an integer in " + std::to_string(lo) + " … " + std::to_string(hi) + ", got " +
-             std::to_string(x));
-  return x;
-}
-
-void CheckKeys(const Json& obj, const std::set<std::string>& known, const std::string& path,
-               std::string_view source) {
-  for (const auto& [k, v] : obj.items()) {
-    if (!known.count(k)) {
-      std::string list;
-      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
-      Fail(source, path.empty() ? k : path + "." + k, "unknown key (known: " + list + ")");
-    }
-  }
-}
-
-/// SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mix.
-std::uint64_t Mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 /// Draws `count` stimuli from `pool` (indices into set.stimuli): without replacement, the pool
 /// refilled when exhausted; with `no_repeat`, never the same file as the previous one (`prev`,
@@ -103,25 +52,27 @@ std::optional<int> ExperimentDesign::SessionOf(std::string_view session) const {
 }
 
 ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source) {
-  if (!json.is_object()) Fail(source, "(top level)", "expected a JSON object");
-  CheckKeys(json,
-            {"name", "stimulus_set", "container", "language", "seed", "order",
-             "no_repeat_consecutive", "break_every", "responses", "sessions", "strings"},
-            "", source);
+  if (!json.is_object()) core::FieldError(source, "(top level)", "expected a JSON object");
+  core::CheckKnownKeys(json,
+                       {"name", "stimulus_set", "container", "language", "seed", "order",
+                        "no_repeat_consecutive", "break_every", "responses", "sessions", "strings"},
+                       source, "");
   ExperimentDesign d;
-  if (json.contains("name")) d.name = GetString(json, "name", "name", source);
+  if (json.contains("name")) d.name = core::StringField(json.at("name"), source, "name");
   if (json.contains("stimulus_set"))
-    d.stimulus_set = GetString(json, "stimulus_set", "stimulus_set", source);
-  if (json.contains("container")) d.container = GetString(json, "container", "container", source);
-  if (json.contains("language")) d.language = GetString(json, "language", "language", source);
+    d.stimulus_set = core::StringField(json.at("stimulus_set"), source, "stimulus_set");
+  if (json.contains("container"))
+    d.container = core::StringField(json.at("container"), source, "container");
+  if (json.contains("language"))
+    d.language = core::StringField(json.at("language"), source, "language");
   if (json.contains("seed")) {
     const Json& v = json.at("seed");
     if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0))
-      Fail(source, "seed", "expected a non-negative integer, got " + v.dump());
+      core::FieldError(source, "seed", "expected a non-negative integer, got " + v.dump());
     d.seed = v.get<std::uint64_t>();
   }
   if (json.contains("order")) {
-    const std::string o = GetString(json, "order", "order", source);
+    const std::string o = core::StringField(json.at("order"), source, "order");
     bool known = false;
     for (const SessionOrder candidate : {SessionOrder::kFixed, SessionOrder::kLatinSquare,
                                          SessionOrder::kWilliams, SessionOrder::kAllPermutations}) {
@@ -131,100 +82,112 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
       }
     }
     if (!known) {
-      Fail(source, "order",
-           "expected \"fixed\", \"latin_square\", \"williams\" or \"permutations\", got \"" + o +
-               "\"");
+      core::FieldError(
+          source, "order",
+          "expected \"fixed\", \"latin_square\", \"williams\" or \"permutations\", got \"" + o +
+              "\"");
     }
   }
   if (json.contains("no_repeat_consecutive")) {
     const Json& v = json.at("no_repeat_consecutive");
-    if (!v.is_boolean()) Fail(source, "no_repeat_consecutive", "expected true or false");
+    if (!v.is_boolean())
+      core::FieldError(source, "no_repeat_consecutive", "expected true or false");
     d.no_repeat_consecutive = v.get<bool>();
   }
   if (json.contains("break_every"))
-    d.break_every = static_cast<int>(GetInt(json, "break_every", "break_every", source, 0, 100000));
+    d.break_every = static_cast<int>(
+        core::IntegerField(json.at("break_every"), source, "break_every", 0, 100000));
 
-  if (!json.contains("responses")) Fail(source, "responses", "missing (the response buttons)");
+  if (!json.contains("responses"))
+    core::FieldError(source, "responses", "missing (the response buttons)");
   const Json& responses = json.at("responses");
   if (!responses.is_array() || responses.size() < 2)
-    Fail(source, "responses", "expected an array of at least 2 buttons");
+    core::FieldError(source, "responses", "expected an array of at least 2 buttons");
   std::set<std::string> labels, keys, texts;
   for (std::size_t i = 0; i < responses.size(); ++i) {
     const std::string path = "responses[" + std::to_string(i) + "]";
     const Json& r = responses[i];
-    if (!r.is_object()) Fail(source, path, "expected an object {\"label\", \"key\", \"text\"}");
-    CheckKeys(r, {"label", "key", "text"}, path, source);
-    if (!r.contains("label")) Fail(source, path + ".label", "missing");
-    if (!r.contains("key")) Fail(source, path + ".key", "missing");
-    ResponseButton b{GetString(r, "label", path + ".label", source),
-                     GetString(r, "key", path + ".key", source), ""};
-    b.text = r.contains("text") ? GetString(r, "text", path + ".text", source) : b.label;
+    if (!r.is_object())
+      core::FieldError(source, path, "expected an object {\"label\", \"key\", \"text\"}");
+    core::CheckKnownKeys(r, {"label", "key", "text"}, source, path);
+    if (!r.contains("label")) core::FieldError(source, path + ".label", "missing");
+    if (!r.contains("key")) core::FieldError(source, path + ".key", "missing");
+    ResponseButton b{core::StringField(r.at("label"), source, path + ".label"),
+                     core::StringField(r.at("key"), source, path + ".key"), ""};
+    b.text = r.contains("text") ? core::StringField(r.at("text"), source, path + ".text") : b.label;
     if (!labels.insert(b.label).second)
-      Fail(source, path + ".label", "duplicate label \"" + b.label + "\"");
-    if (!keys.insert(b.key).second) Fail(source, path + ".key", "duplicate key \"" + b.key + "\"");
+      core::FieldError(source, path + ".label", "duplicate label \"" + b.label + "\"");
+    if (!keys.insert(b.key).second)
+      core::FieldError(source, path + ".key", "duplicate key \"" + b.key + "\"");
     // Two buttons that read alike could not be told apart by the participant.
     if (!texts.insert(b.text).second)
-      Fail(source, path + (r.contains("text") ? ".text" : ".label"),
-           "two buttons would show \"" + b.text + "\"");
+      core::FieldError(source, path + (r.contains("text") ? ".text" : ".label"),
+                       "two buttons would show \"" + b.text + "\"");
     d.responses.push_back(b);
   }
 
-  if (!json.contains("sessions")) Fail(source, "sessions", "missing");
+  if (!json.contains("sessions")) core::FieldError(source, "sessions", "missing");
   const Json& sessions = json.at("sessions");
   if (!sessions.is_array() || sessions.empty())
-    Fail(source, "sessions", "expected a non-empty array of sessions");
+    core::FieldError(source, "sessions", "expected a non-empty array of sessions");
   if (d.order == SessionOrder::kAllPermutations && sessions.size() > kMaxPermutedSessions) {
-    Fail(source, "order",
-         core::Format("\"permutations\" of %zu sessions: at most %d (%d! orders)", sessions.size(),
-                      kMaxPermutedSessions, kMaxPermutedSessions));
+    core::FieldError(source, "order",
+                     core::Format("\"permutations\" of %zu sessions: at most %d (%d! orders)",
+                                  sessions.size(), kMaxPermutedSessions, kMaxPermutedSessions));
   }
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     const std::string path = "sessions[" + std::to_string(i) + "]";
     const Json& s = sessions[i];
-    if (!s.is_object()) Fail(source, path, "expected an object");
-    CheckKeys(s,
-              {"name", "condition", "conditions", "practice", "blocks", "instructions", "pre_video",
-               "warning"},
-              path, source);
+    if (!s.is_object()) core::FieldError(source, path, "expected an object");
+    core::CheckKnownKeys(s,
+                         {"name", "condition", "conditions", "practice", "blocks", "instructions",
+                          "pre_video", "warning"},
+                         source, path);
     SessionSpec spec;
-    if (!s.contains("name")) Fail(source, path + ".name", "missing");
-    spec.name = GetString(s, "name", path + ".name", source);
+    if (!s.contains("name")) core::FieldError(source, path + ".name", "missing");
+    spec.name = core::StringField(s.at("name"), source, path + ".name");
     if (s.contains("condition") && s.contains("conditions"))
-      Fail(source, path, "give \"condition\" or \"conditions\", not both");
+      core::FieldError(source, path, "give \"condition\" or \"conditions\", not both");
     if (s.contains("conditions")) {
       const Json& list = s.at("conditions");
       if (!list.is_array() || list.empty())
-        Fail(source, path + ".conditions", "expected a non-empty array of condition names");
+        core::FieldError(source, path + ".conditions",
+                         "expected a non-empty array of condition names");
       for (std::size_t k = 0; k < list.size(); ++k)
         spec.conditions.push_back(
-            StringValue(list[k], path + ".conditions[" + std::to_string(k) + "]", source));
+            core::StringField(list[k], source, path + ".conditions[" + std::to_string(k) + "]"));
     } else {
       spec.conditions = {s.contains("condition")
-                             ? GetString(s, "condition", path + ".condition", source)
+                             ? core::StringField(s.at("condition"), source, path + ".condition")
                              : spec.name};
     }
     if (s.contains("practice"))
-      spec.practice = static_cast<int>(GetInt(s, "practice", path + ".practice", source, 0, 1000));
+      spec.practice = static_cast<int>(
+          core::IntegerField(s.at("practice"), source, path + ".practice", 0, 1000));
     if (s.contains("blocks"))
-      spec.blocks = static_cast<int>(GetInt(s, "blocks", path + ".blocks", source, 1, 100));
+      spec.blocks =
+          static_cast<int>(core::IntegerField(s.at("blocks"), source, path + ".blocks", 1, 100));
     if (s.contains("instructions"))
-      spec.instructions = GetString(s, "instructions", path + ".instructions", source);
+      spec.instructions = core::StringField(s.at("instructions"), source, path + ".instructions");
     if (s.contains("pre_video"))
-      spec.pre_video = GetString(s, "pre_video", path + ".pre_video", source);
-    if (s.contains("warning")) spec.warning = GetString(s, "warning", path + ".warning", source);
+      spec.pre_video = core::StringField(s.at("pre_video"), source, path + ".pre_video");
+    if (s.contains("warning"))
+      spec.warning = core::StringField(s.at("warning"), source, path + ".warning");
     if (d.SessionOf(spec.name))
-      Fail(source, path + ".name", "duplicate session \"" + spec.name + "\"");
+      core::FieldError(source, path + ".name", "duplicate session \"" + spec.name + "\"");
     d.sessions.push_back(spec);
   }
 
   if (json.contains("strings")) {
     const Json& st = json.at("strings");
     if (!st.is_object())
-      Fail(source, "strings", "expected {\"<language>\": {\"<key>\": \"text\"}}");
+      core::FieldError(source, "strings", "expected {\"<language>\": {\"<key>\": \"text\"}}");
     for (const auto& [lang, table] : st.items()) {
-      if (!table.is_object()) Fail(source, "strings." + lang, "expected an object of strings");
+      if (!table.is_object())
+        core::FieldError(source, "strings." + lang, "expected an object of strings");
       for (const auto& [k, v] : table.items())
-        if (!v.is_string()) Fail(source, "strings." + lang + "." + k, "expected a string");
+        if (!v.is_string())
+          core::FieldError(source, "strings." + lang + "." + k, "expected a string");
     }
     d.strings = st;
   }
@@ -320,18 +283,18 @@ StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view 
   const std::string source = path.string();
   const Json json = core::ParseJson(core::ReadFile(path), source);
   if (!json.is_object() || !json.contains("files") || !json["files"].is_array())
-    Fail(source, "files",
-         "expected the array of the set's files (a manifest of plavis stimuli build)");
+    core::FieldError(source, "files",
+                     "expected the array of the set's files (a manifest of plavis stimuli build)");
   StimulusSet set;
   set.root = root;
   const Json& files = json["files"];
   for (std::size_t i = 0; i < files.size(); ++i) {
     const Json& f = files[i];
     const std::string path_i = "files[" + std::to_string(i) + "]";
-    if (!f.is_object()) Fail(source, path_i, "expected an object");
+    if (!f.is_object()) core::FieldError(source, path_i, "expected an object");
     auto str = [&](const char* key) {
-      if (!f.contains(key)) Fail(source, path_i + "." + key, "missing");
-      return GetString(f, key, path_i + "." + key, source, /*allow_empty=*/true);
+      if (!f.contains(key)) core::FieldError(source, path_i + "." + key, "missing");
+      return core::StringField(f.at(key), source, path_i + "." + key, /*allow_empty=*/true);
     };
     if (str("container") != container) continue;
     Stimulus s;
@@ -342,11 +305,11 @@ StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view 
     s.audio_consonant = str("audio_consonant");
     s.video_consonant = str("video_consonant");
     if (!f.contains("snr_db") || !f["snr_db"].is_number())
-      Fail(source, path_i + ".snr_db", "expected a number of dB");
+      core::FieldError(source, path_i + ".snr_db", "expected a number of dB");
     s.snr_db = f["snr_db"].get<double>();
     if (s.file.empty() || s.file.find("..") != std::string::npos || s.file.front() == '/')
-      Fail(source, path_i + ".file",
-           "expected a relative path inside the set, got \"" + s.file + "\"");
+      core::FieldError(source, path_i + ".file",
+                       "expected a relative path inside the set, got \"" + s.file + "\"");
     set.stimuli.push_back(std::move(s));
   }
   if (json.contains("crossfade") && json["crossfade"].is_object() &&
@@ -356,7 +319,7 @@ StimulusSet ReadStimulusSet(const std::filesystem::path& root, std::string_view 
       set.crossfade = c["file"].get<std::string>();
   }
   if (set.stimuli.empty())
-    Fail(source, "files", "no file with container \"" + std::string(container) + "\"");
+    core::FieldError(source, "files", "no file with container \"" + std::string(container) + "\"");
   return set;
 }
 
@@ -374,24 +337,26 @@ void CheckDesignAgainstSet(const ExperimentDesign& design, const StimulusSet& se
         for (const auto& x : set.stimuli) conditions.insert(x.condition);
         std::string list;
         for (const auto& c : conditions) list += (list.empty() ? "" : ", ") + c;
-        Fail(source,
-             path + (s.conditions.size() == 1 ? ".condition"
-                                              : ".conditions[" + std::to_string(k) + "]"),
-             "no stimulus of condition \"" + condition + "\" in " + set.root.string() +
-                 " (conditions: " + list + ")");
+        core::FieldError(
+            source,
+            path + (s.conditions.size() == 1 ? ".condition"
+                                             : ".conditions[" + std::to_string(k) + "]"),
+            "no stimulus of condition \"" + condition + "\" in " + set.root.string() +
+                " (conditions: " + list + ")");
       }
     }
     if (!s.pre_video.empty() &&
         (s.pre_video.find("..") != std::string::npos || s.pre_video.front() == '/' ||
          !std::filesystem::is_regular_file(set.root / s.pre_video)))
-      Fail(source, path + ".pre_video",
-           "expected a file of the stimulus set, \"" + (set.root / s.pre_video).string() +
-               "\" does not exist");
+      core::FieldError(source, path + ".pre_video",
+                       "expected a file of the stimulus set, \"" +
+                           (set.root / s.pre_video).string() + "\" does not exist");
   }
 }
 
 std::uint64_t ParticipantSeed(std::uint64_t design_seed, int index) {
-  return Mix64(design_seed ^ Mix64(static_cast<std::uint64_t>(index) + 0x9e3779b97f4a7c15ULL));
+  return core::SplitMix64(design_seed ^
+                          core::SplitMix64(static_cast<std::uint64_t>(index) + core::kGoldenGamma));
 }
 
 const char* SessionOrderName(SessionOrder order) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/json.h"
+#include "core/random.h"
 
 namespace plavis::experiment {
 
@@ -68,7 +69,7 @@ struct ExperimentDesign {
   std::string stimulus_set = "stimuli";  ///< folder relative to the experiment folder
   std::string container = "mp4";         ///< which files of the manifest to serve
   std::string language = "fr";           ///< default language of the participant texts
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
   SessionOrder order = SessionOrder::kFixed;
   bool no_repeat_consecutive = true;
   int break_every = 0;  ///< a break screen every N answered trials; 0 = none

@@ -1,7 +1,5 @@
 #include "experiment/simulate/simulate.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -18,6 +16,7 @@
 
 #include "core/error.h"
 #include "core/json.h"
+#include "core/random.h"
 #include "core/text.h"
 // clang-format off
 #include <httplib.h>  // after the project's headers (Eigen-free here; <resolv.h> defines _res)
@@ -29,35 +28,21 @@ namespace {
 using core::Json;
 using Clock = std::chrono::steady_clock;
 
-/// SplitMix64's finaliser (Steele et al. 2014) folded over the words: the seeds of the
+/// SplitMix64's finaliser (core::SplitMix64) folded over the words: the seeds of the
 /// participants' and trials' generators.
 std::uint64_t Mix(std::initializer_list<std::uint64_t> words) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  std::uint64_t h = core::kGoldenGamma;
   for (std::uint64_t w : words) {
-    h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
-    h += 0x9e3779b97f4a7c15ULL;
-    h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-    h ^= h >> 31;
+    h ^= w + core::kGoldenGamma + (h << 6) + (h >> 2);
+    h = core::SplitMix64(h + core::kGoldenGamma);
   }
   return h;
 }
 
 std::uint64_t HashText(const std::string& s) {  // FNV-1a, 64 bits
   std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
+  for (unsigned char c : s) h = (h ^ c) * core::kFnv1aPrime;
   return h;
-}
-
-/// ISO 8601 UTC with milliseconds of a point on the system clock.
-std::string Iso8601(std::chrono::system_clock::time_point t) {
-  const auto ms =
-      std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count();
-  const time_t secs = static_cast<time_t>(ms / 1000);
-  struct tm tm {};
-  gmtime_r(&secs, &tm);
-  return core::Format("%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                      tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms % 1000));
 }
 
 /// What the simulation needs of a manifest row.
@@ -263,8 +248,8 @@ std::string RunParticipant(const SimulationOptions& options,
                          {"response", labels[response]},
                          {"rt_ms", std::round(rt_ms * 10) / 10},
                          {"rt_first_frame_ms", std::round(first_frame_ms * 10) / 10},
-                         {"presented_at", Iso8601(presented)},
-                         {"answered_at", Iso8601(clock)}};
+                         {"presented_at", core::Iso8601Utc(presented)},
+                         {"answered_at", core::Iso8601Utc(clock)}};
     clock += std::chrono::microseconds(static_cast<std::int64_t>(options.inter_trial_ms * 1000));
     if (options.pace > 0)
       std::this_thread::sleep_for(

@@ -152,19 +152,7 @@ std::string OptionalNumber(const SqliteStmt& s, int column) {
 
 }  // namespace
 
-std::string NowIso8601() {
-  const auto now = std::chrono::system_clock::now();
-  const auto ms =
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
-  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", utc.tm_year + 1900,
-                utc.tm_mon + 1, utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec,
-                static_cast<int>(ms % 1000));
-  return buffer;
-}
+std::string NowIso8601() { return core::Iso8601Utc(std::chrono::system_clock::now()); }
 
 const std::vector<std::string>& ResponseLogColumns() {
   static const std::vector<std::string> columns = {

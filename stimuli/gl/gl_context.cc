@@ -6,6 +6,7 @@
 #include <EGL/eglext.h>
 #include <dlfcn.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -57,6 +58,8 @@ Fn Symbol(void* library, const char* name, std::string* missing) {
 // The process-wide current context of each thread, so that MakeCurrent is free when nothing
 // changed and releases the other context (possibly of the other backend) when it did.
 thread_local const GlContext* g_current = nullptr;
+/// What kAuto means in this process (SetPreferredGlBackend).
+std::atomic<GlBackend> g_preferred{GlBackend::kAuto};
 
 }  // namespace
 
@@ -266,28 +269,25 @@ void CheckGl(const GlFunctions& gl, std::string_view what, const char* file, int
   }
 }
 
+GlBackend ParseGlBackend(std::string_view choice, std::string_view what) {
+  if (choice == "osmesa") return GlBackend::kOsMesa;
+  if (choice == "egl") return GlBackend::kEgl;
+  if (choice.empty()) return GlBackend::kAuto;
+  throw core::InputError(std::string(what) + "='" + std::string(choice) +
+                         "': expected 'osmesa' or 'egl' (or unset: EGL, then OSMesa)");
+}
+
+void SetPreferredGlBackend(GlBackend backend) { g_preferred.store(backend); }
+
 std::unique_ptr<GlContext> GlContext::Create(int width, int height, GlBackend backend) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384) {
     throw core::InputError("GL context size " + std::to_string(width) + "x" +
                            std::to_string(height) + ": expected 1 to 16384 pixels per side");
   }
-  std::vector<GlBackend> order;
-  if (backend == GlBackend::kAuto) {
-    const char* env = std::getenv("PLAVIS_GL");
-    const std::string choice = env ? env : "";
-    if (choice == "osmesa") {
-      order = {GlBackend::kOsMesa};
-    } else if (choice == "egl") {
-      order = {GlBackend::kEgl};
-    } else if (choice.empty()) {
-      order = {GlBackend::kEgl, GlBackend::kOsMesa};
-    } else {
-      throw core::InputError("environment variable PLAVIS_GL='" + choice +
-                             "': expected 'osmesa' or 'egl' (or unset: EGL, then OSMesa)");
-    }
-  } else {
-    order = {backend};
-  }
+  if (backend == GlBackend::kAuto) backend = g_preferred.load();
+  const std::vector<GlBackend> order = backend == GlBackend::kAuto
+                                           ? std::vector<GlBackend>{GlBackend::kEgl, GlBackend::kOsMesa}
+                                           : std::vector<GlBackend>{backend};
   std::string failures;
   for (GlBackend b : order) {
     if (g_current != nullptr) {

@@ -17,9 +17,17 @@
 
 namespace plavis::stimuli {
 
-/// Which implementation creates the context. kAuto reads the environment variable PLAVIS_GL
-/// ("osmesa" or "egl"); without it, it tries EGL surfaceless first, then OSMesa.
+/// Which implementation creates the context. kAuto means the process's preferred backend
+/// (SetPreferredGlBackend; the plavis command sets it from the environment variable PLAVIS_GL),
+/// and without one EGL surfaceless first, then OSMesa.
 enum class GlBackend { kAuto, kOsMesa, kEgl };
+
+/// "osmesa" → kOsMesa, "egl" → kEgl, "" → kAuto; anything else is an InputError that names
+/// `what` (e.g. "environment variable PLAVIS_GL") and the choices.
+GlBackend ParseGlBackend(std::string_view choice, std::string_view what);
+
+/// The backend that kAuto means in this process from now on (kAuto again: EGL, then OSMesa).
+void SetPreferredGlBackend(GlBackend backend);
 
 /// The GL functions the renderers use (GL 3.3 core), fetched from the backend's
 /// GetProcAddress. The X-macro lists them once (name, PFN type suffix).

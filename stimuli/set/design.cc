@@ -8,17 +8,15 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "core/random.h"
 #include "core/text.h"
+#include "corpora/labels/sampa.h"
 
 namespace plavis::stimuli {
 namespace {
 
 using Json = core::Json;
-
-[[noreturn]] void Bad(std::string_view source, std::string_view key, const std::string& what) {
-  throw core::InputError(std::string(source) + ": '" + std::string(key) + "': " + what);
-}
 
 std::string SnrTag(double snr) {
   char buf[32];
@@ -28,36 +26,6 @@ std::string SnrTag(double snr) {
     std::snprintf(buf, sizeof buf, "%+.1f", snr);
   }
   return buf;
-}
-
-std::vector<std::string> StringList(const Json& j, std::string_view source, std::string_view key) {
-  if (!j.is_array()) Bad(source, key, "expected an array of strings");
-  std::vector<std::string> out;
-  for (const auto& e : j) {
-    if (!e.is_string()) Bad(source, key, "expected an array of strings, got " + e.dump());
-    out.push_back(e.get<std::string>());
-  }
-  return out;
-}
-
-std::vector<double> NumberList(const Json& j, std::string_view source, std::string_view key) {
-  if (!j.is_array()) Bad(source, key, "expected an array of numbers");
-  std::vector<double> out;
-  for (const auto& e : j) {
-    if (!e.is_number()) Bad(source, key, "expected an array of numbers, got " + e.dump());
-    out.push_back(e.get<double>());
-  }
-  return out;
-}
-
-double Number(const Json& j, std::string_view source, std::string_view key) {
-  if (!j.is_number()) Bad(source, key, "expected a number, got " + j.dump());
-  return j.get<double>();
-}
-
-std::string String(const Json& j, std::string_view source, std::string_view key) {
-  if (!j.is_string()) Bad(source, key, "expected a string, got " + j.dump());
-  return j.get<std::string>();
 }
 
 bool Known(const std::vector<std::string>& known, std::string_view p) {
@@ -78,19 +46,22 @@ ConditionSpec ParseCondition(const Json& j, std::string_view source) {
   } else if (j.is_object()) {
     for (const auto& [k, v] : j.items()) {
       if (k == "name") {
-        c.name = String(v, source, "conditions.name");
+        c.name = core::StringField(v, source, "conditions.name", /*allow_empty=*/true);
       } else if (k == "kind") {
-        kind = String(v, source, "conditions.kind");
+        kind = core::StringField(v, source, "conditions.kind", /*allow_empty=*/true);
       } else if (k == "trajectories") {
-        c.trajectories = String(v, source, "conditions.trajectories");
+        c.trajectories =
+            core::StringField(v, source, "conditions.trajectories", /*allow_empty=*/true);
       } else {
-        Bad(source, "conditions." + k, "unknown key (expected name, kind, trajectories)");
+        core::FieldError(source, "conditions." + k,
+                         "unknown key (expected name, kind, trajectories)");
       }
     }
   } else {
-    Bad(source, "conditions", "expected a condition name or an object, got " + j.dump());
+    core::FieldError(source, "conditions",
+                     "expected a condition name or an object, got " + j.dump());
   }
-  if (c.name.empty()) Bad(source, "conditions", "a condition needs a name");
+  if (c.name.empty()) core::FieldError(source, "conditions", "a condition needs a name");
   if (kind.empty()) {
     kind = c.name == "nil" ? "nil" : c.name == "natural" ? "natural" : "plf";
   }
@@ -101,36 +72,33 @@ ConditionSpec ParseCondition(const Json& j, std::string_view source) {
   } else if (kind == "plf") {
     c.kind = ConditionSpec::Kind::kPointLight;
   } else {
-    Bad(source, "conditions.kind", "expected nil, natural or plf, got '" + kind + "'");
+    core::FieldError(source, "conditions.kind", "expected nil, natural or plf, got '" + kind + "'");
   }
   if (c.kind != ConditionSpec::Kind::kPointLight && !c.trajectories.empty())
-    Bad(source, "conditions." + c.name, "trajectories are only for point-light conditions");
+    core::FieldError(source, "conditions." + c.name,
+                     "trajectories are only for point-light conditions");
   if (c.kind == ConditionSpec::Kind::kPointLight && c.trajectories.empty() && c.name != "plf" &&
       c.name != "ground_truth")
-    Bad(source, "conditions." + c.name,
+    core::FieldError(
+        source, "conditions." + c.name,
         "a point-light condition other than plf/ground_truth needs 'trajectories' (a path "
         "pattern with {token})");
   if (!c.trajectories.empty() && c.trajectories.find("{token}") == std::string::npos)
-    Bad(source, "conditions." + c.name + ".trajectories", "expected a pattern containing {token}");
+    core::FieldError(source, "conditions." + c.name + ".trajectories",
+                     "expected a pattern containing {token}");
   return c;
 }
 
 }  // namespace
 
 VcvParts SplitVcv(std::string_view token, const std::vector<std::string>& known) {
-  // Greedy longest match over the known SAMPA symbols ("a~" before "a").
-  std::vector<std::string> phones;
-  std::size_t i = 0;
-  while (i < token.size()) {
-    std::size_t best = 0;
-    for (const auto& p : known) {
-      if (p.size() > best && token.substr(i, p.size()) == p) best = p.size();
-    }
-    if (best == 0)
-      throw core::InputError("token '" + std::string(token) + "': unknown phoneme at '" +
-                             std::string(token.substr(i)) + "' (SAMPA, SPEC.md 6)");
-    phones.emplace_back(token.substr(i, best));
-    i += best;
+  // corpora::SplitSampa: longest symbol first ("a~" before "a"); then each must be one of the
+  // design's phonemes.
+  const std::vector<std::string> phones = corpora::SplitSampa(token);
+  for (const std::string& p : phones) {
+    if (!Known(known, p))
+      throw core::InputError("token '" + std::string(token) + "': the phoneme '" + p +
+                             "' is not one of the known phonemes (French SAMPA)");
   }
   if (phones.size() != 3 || phones[0] != phones[2])
     throw core::InputError("token '" + std::string(token) +
@@ -166,35 +134,37 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
   d.conditions = DefaultConditions();
   for (const auto& [key, v] : json.items()) {
     if (key == "name") {
-      d.name = String(v, source, key);
+      d.name = core::StringField(v, source, key, /*allow_empty=*/true);
     } else if (key == "description" || key == "comment") {
       // free text
     } else if (key == "seed") {
-      if (!v.is_number_unsigned()) Bad(source, key, "expected a non-negative integer");
+      if (!v.is_number_unsigned()) core::FieldError(source, key, "expected a non-negative integer");
       d.seed = v.get<std::uint64_t>();
     } else if (key == "vowels") {
-      d.vowels = StringList(v, source, key);
+      d.vowels = core::StringListField(v, source, key);
     } else if (key == "consonants") {
-      d.consonants = StringList(v, source, key);
+      d.consonants = core::StringListField(v, source, key);
     } else if (key == "snr_db") {
-      d.snr_db = NumberList(v, source, key);
+      d.snr_db = core::NumberListField(v, source, key);
     } else if (key == "conditions") {
-      if (!v.is_array()) Bad(source, key, "expected an array");
+      if (!v.is_array()) core::FieldError(source, key, "expected an array");
       d.conditions.clear();
       for (const auto& c : v) d.conditions.push_back(ParseCondition(c, source));
     } else if (key == "mcgurk") {
-      if (!v.is_array()) Bad(source, key, "expected an array of {audio, video}");
+      if (!v.is_array()) core::FieldError(source, key, "expected an array of {audio, video}");
       d.mcgurk.clear();
       for (const auto& m : v) {
         if (!m.is_object() || !m.contains("audio") || !m.contains("video") || m.size() != 2)
-          Bad(source, key, "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
-        d.mcgurk.push_back({String(m["audio"], source, "mcgurk.audio"),
-                            String(m["video"], source, "mcgurk.video"),
-                            {},
-                            {}});
+          core::FieldError(source, key,
+                           "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
+        d.mcgurk.push_back(
+            {core::StringField(m["audio"], source, "mcgurk.audio", /*allow_empty=*/true),
+             core::StringField(m["video"], source, "mcgurk.video", /*allow_empty=*/true),
+             {},
+             {}});
       }
     } else if (key == "mcgurk_alignment") {
-      const std::string a = String(v, source, key);
+      const std::string a = core::StringField(v, source, key, /*allow_empty=*/true);
       if (a == "release") {
         d.mcgurk_alignment = McGurkAlignment::kRelease;
       } else if (a == "vowel_onset") {
@@ -202,85 +172,96 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
       } else if (a == "envelope") {
         d.mcgurk_alignment = McGurkAlignment::kEnvelope;
       } else {
-        Bad(source, key, "expected release, vowel_onset or envelope, got '" + a + "'");
+        core::FieldError(source, key, "expected release, vowel_onset or envelope, got '" + a + "'");
       }
     } else if (key == "mcgurk_asynchrony_ms") {
-      d.mcgurk_asynchrony_ms = NumberList(v, source, key);
+      d.mcgurk_asynchrony_ms = core::NumberListField(v, source, key);
     } else if (key == "noise") {
-      if (!v.is_object()) Bad(source, key, "expected an object");
+      if (!v.is_object()) core::FieldError(source, key, "expected an object");
       for (const auto& [k, x] : v.items()) {
         const std::string name = "noise." + k;
         if (k == "kind") {
-          d.noise.kind = String(x, source, name);
+          d.noise.kind = core::StringField(x, source, name, /*allow_empty=*/true);
           if (d.noise.kind != "white" && d.noise.kind != "speech-shaped")
-            Bad(source, name, "expected white or speech-shaped");
+            core::FieldError(source, name, "expected white or speech-shaped");
         } else if (k == "level_policy") {
-          d.noise.level_policy = String(x, source, name);
+          d.noise.level_policy = core::StringField(x, source, name, /*allow_empty=*/true);
           if (d.noise.level_policy != "speech" && d.noise.level_policy != "noise" &&
               d.noise.level_policy != "mixture")
-            Bad(source, name, "expected speech, noise or mixture (the level held constant)");
+            core::FieldError(source, name,
+                             "expected speech, noise or mixture (the level held constant)");
         } else if (k == "level_dbfs") {
-          d.noise.level_dbfs = Number(x, source, name);
-          if (!(d.noise.level_dbfs < 0)) Bad(source, name, "expected a level below 0 dBFS");
+          d.noise.level_dbfs = core::NumberField(x, source, name);
+          if (!(d.noise.level_dbfs < 0))
+            core::FieldError(source, name, "expected a level below 0 dBFS");
         } else if (k == "lead_in_s") {
-          d.noise.lead_in_s = Number(x, source, name);
+          d.noise.lead_in_s = core::NumberField(x, source, name);
         } else if (k == "lead_out_s") {
-          d.noise.lead_out_s = Number(x, source, name);
+          d.noise.lead_out_s = core::NumberField(x, source, name);
         } else if (k == "ramp_s") {
-          d.noise.ramp_s = Number(x, source, name);
+          d.noise.ramp_s = core::NumberField(x, source, name);
         } else {
-          Bad(source, name,
-              "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
-              "lead_out_s, ramp_s)");
+          core::FieldError(source, name,
+                           "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
+                           "lead_out_s, ramp_s)");
         }
       }
       for (double s : {d.noise.lead_in_s, d.noise.lead_out_s, d.noise.ramp_s})
-        if (!(s >= 0 && s <= 5)) Bad(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
+        if (!(s >= 0 && s <= 5))
+          core::FieldError(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
     } else if (key == "containers") {
-      d.containers = StringList(v, source, key);
+      d.containers = core::StringListField(v, source, key);
     } else if (key == "fps") {
-      d.fps = Number(v, source, key);
+      d.fps = core::NumberField(v, source, key);
       if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
-        Bad(source, key, "expected an integer frame rate in [1, 120]");
+        core::FieldError(source, key, "expected an integer frame rate in [1, 120]");
     } else if (key == "natural_fps") {
-      d.natural_fps = Number(v, source, key);
+      d.natural_fps = core::NumberField(v, source, key);
       if (!(d.natural_fps >= 1 && d.natural_fps == std::floor(d.natural_fps)))
-        Bad(source, key, "expected a whole number of frames per second");
+        core::FieldError(source, key, "expected a whole number of frames per second");
     } else if (key == "crossfade") {
-      if (!v.is_boolean()) Bad(source, key, "expected true or false");
+      if (!v.is_boolean()) core::FieldError(source, key, "expected true or false");
       d.crossfade = v.get<bool>();
     } else if (key == "crossfade_token") {
-      d.crossfade_token = String(v, source, key);
+      d.crossfade_token = core::StringField(v, source, key, /*allow_empty=*/true);
     } else {
-      Bad(source, key,
+      core::FieldError(
+          source, key,
           "unknown key (expected name, seed, vowels, consonants, snr_db, conditions, mcgurk, "
           "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, natural_fps, crossfade, "
           "crossfade_token)");
     }
   }
   for (const auto& p : d.vowels)
-    if (!Known(known, p)) Bad(source, "vowels", "unknown vowel '" + p + "' (SAMPA)");
+    if (!Known(known, p)) core::FieldError(source, "vowels", "unknown vowel '" + p + "' (SAMPA)");
   for (const auto& p : d.consonants)
-    if (!Known(known, p)) Bad(source, "consonants", "unknown consonant '" + p + "' (SAMPA)");
+    if (!Known(known, p))
+      core::FieldError(source, "consonants", "unknown consonant '" + p + "' (SAMPA)");
   if (std::fmod(d.fps, d.natural_fps) != 0)
-    Bad(source, "natural_fps", "expected a divisor of fps (" + std::to_string(d.fps) + ")");
-  if (d.snr_db.empty()) Bad(source, "snr_db", "expected at least one SNR");
+    core::FieldError(source, "natural_fps",
+                     "expected a divisor of fps (" + std::to_string(d.fps) + ")");
+  if (d.snr_db.empty()) core::FieldError(source, "snr_db", "expected at least one SNR");
   for (double s : d.snr_db)
     if (!(s >= -60 && s <= 60))
-      Bad(source, "snr_db", "SNR " + std::to_string(s) + " dB is outside [-60, +60] dB");
+      core::FieldError(source, "snr_db",
+                       "SNR " + std::to_string(s) + " dB is outside [-60, +60] dB");
   std::set<std::string> names;
   for (const auto& c : d.conditions)
-    if (!names.insert(c.name).second) Bad(source, "conditions", "duplicate '" + c.name + "'");
-  if (d.conditions.empty()) Bad(source, "conditions", "expected at least one condition");
+    if (!names.insert(c.name).second)
+      core::FieldError(source, "conditions", "duplicate '" + c.name + "'");
+  if (d.conditions.empty())
+    core::FieldError(source, "conditions", "expected at least one condition");
   for (const auto& c : d.containers)
-    if (c != "mp4" && c != "webm") Bad(source, "containers", "expected mp4 or webm, got " + c);
-  if (d.containers.empty()) Bad(source, "containers", "expected mp4 and/or webm");
+    if (c != "mp4" && c != "webm")
+      core::FieldError(source, "containers", "expected mp4 or webm, got " + c);
+  if (d.containers.empty()) core::FieldError(source, "containers", "expected mp4 and/or webm");
   for (auto& m : d.mcgurk) {
     m.audio = SplitVcv(m.audio_token, known);
     m.video = SplitVcv(m.video_token, known);
   }
   for (double a : d.mcgurk_asynchrony_ms)
-    if (!(std::abs(a) <= 500)) Bad(source, "mcgurk_asynchrony_ms", "expected values in ±500 ms");
+    if (!(std::abs(a) <= 500))
+      core::FieldError(source, "mcgurk_asynchrony_ms", "expected values in ±500 ms");
   if (d.crossfade) SplitVcv(d.crossfade_token, known);
   return d;
 }

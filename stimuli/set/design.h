@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/json.h"
+#include "core/random.h"
 
 namespace plavis::stimuli {
 
@@ -59,7 +60,7 @@ struct NoiseSpec {
 
 struct StimulusDesign {
   std::string name = "experiment-I";
-  std::uint64_t seed = 20050704;
+  std::uint64_t seed = core::kDefaultSeed;
   std::vector<std::string> vowels = {"a", "i", "u"};
   std::vector<std::string> consonants = {"b", "d", "g", "v", "z", "Z", "R", "l", "m", "n"};
   std::vector<double> snr_db = {-24, -18, -12, -6, 0, 6};

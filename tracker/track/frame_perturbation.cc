@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/random.h"
 #include "core/text.h"
 
 namespace plavis::tracker {
@@ -25,10 +26,8 @@ namespace {
 /// A 64-bit state for cv::RNG from the seed and the frame (splitmix64 of both): neighbouring
 /// frames and seeds give unrelated noise.
 std::uint64_t FrameState(std::uint64_t seed, int index) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<std::uint64_t>(index) + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
+  const std::uint64_t z =
+      core::SplitMix64(seed + core::kGoldenGamma * (static_cast<std::uint64_t>(index) + 1));
   return z != 0 ? z : 1;
 }
 

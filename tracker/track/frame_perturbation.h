@@ -15,13 +15,15 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/random.h"
+
 namespace plavis::tracker {
 
 struct FramePerturbation {
   double noise_sigma = 0;         ///< σ of the additive Gaussian noise, grey levels (0 … 128)
   double gain = 1;                ///< multiplies every channel value (0 < gain ≤ 10)
   double offset = 0;              ///< added to every channel value, grey levels (−255 … 255)
-  std::uint64_t seed = 20050704;  ///< of the noise (with the frame index)
+  std::uint64_t seed = core::kDefaultSeed;  ///< of the noise (with the frame index)
   /// Whether frames are changed at all (σ > 0, gain ≠ 1 or offset ≠ 0).
   bool Active() const;
   /// Empty when valid; else the option at fault (--noise-sigma, --gain, --offset) and what is

@@ -130,39 +130,25 @@ TEST(GlContext, TwoBackendsCoexistAndKeepTheirOwnPixels) {
   EXPECT_EQ(b->ReadPixels().at(2, 2).b, 255);
 }
 
-// Sets an environment variable for the scope of a test and restores it.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (old_) {
-      setenv(name_, old_->c_str(), 1);
-    } else {
-      unsetenv(name_);
-    }
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
-
-TEST(GlContext, EnvironmentChoosesTheBackendOfAuto) {
+TEST(GlContext, ThePreferredBackendIsWhatAutoMeans) {
   std::string why;
   if (!ContextOrSkip(GlBackend::kOsMesa, 2, 2, &why)) GTEST_SKIP() << why;
-  {
-    ScopedEnv env("PLAVIS_GL", "osmesa");
-    EXPECT_EQ(GlContext::Create(2, 2)->backend(), "osmesa");
-  }
-  ScopedEnv env("PLAVIS_GL", "vulkan");
+  SetPreferredGlBackend(GlBackend::kOsMesa);
+  EXPECT_EQ(GlContext::Create(2, 2)->backend(), "osmesa");
+  SetPreferredGlBackend(GlBackend::kAuto);
+}
+
+TEST(GlContext, ParsesTheBackendChoiceNamingWhereItCameFrom) {
+  EXPECT_EQ(ParseGlBackend("osmesa", "x"), GlBackend::kOsMesa);
+  EXPECT_EQ(ParseGlBackend("egl", "x"), GlBackend::kEgl);
+  EXPECT_EQ(ParseGlBackend("", "x"), GlBackend::kAuto);
   try {
-    GlContext::Create(2, 2);
-    ADD_FAILURE() << "PLAVIS_GL=vulkan accepted";
+    ParseGlBackend("vulkan", "environment variable PLAVIS_GL");
+    ADD_FAILURE() << "vulkan accepted";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("PLAVIS_GL='vulkan'"), std::string::npos) << e.what();
+    EXPECT_STREQ(e.what(),
+                 "environment variable PLAVIS_GL='vulkan': expected 'osmesa' or 'egl' (or unset: "
+                 "EGL, then OSMesa)");
   }
 }
 
