@@ -17,10 +17,12 @@
 #include <cstdint>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -37,9 +39,12 @@ using Clock = std::chrono::steady_clock;
 /// the job of httplib's accept loop).
 thread_local std::optional<Clock::time_point> t_accepted_at;
 
-/// What handlers tell the connection loop on this thread.
+/// What handlers tell the connection loop on this thread, and the request being handled.
 struct ConnectionState {
   bool close = false;
+  /// The request of process_request, as its setup hook receives it (non-const), until the
+  /// next request of the connection replaces it.
+  httplib::Request* request = nullptr;
 };
 thread_local ConnectionState* t_connection = nullptr;
 
@@ -181,6 +186,12 @@ class ScopedConnection {
   ScopedConnection(const ScopedConnection&) = delete;
   ScopedConnection& operator=(const ScopedConnection&) = delete;
 };
+
+/// process_request's setup hook, which httplib calls with its own (non-const) Request once the
+/// request line and headers are read: records it for HandledRequest.
+std::function<void(httplib::Request&)> RecordRequest(ConnectionState& state) {
+  return [&state](httplib::Request& req) { state.request = &req; };
+}
 
 /// A file descriptor closed on destruction (RAII for epoll_create1 and eventfd).
 class OwnedFd {
@@ -429,7 +440,9 @@ void BoundedHttpServer::Serve(std::shared_ptr<Connection> c) {
                                     : Clock::now() + limits_.request_timeout);
     c->first = false;
     bool connection_closed = false;
-    const bool ok = process_request(c->stream, c->remaining == 1, connection_closed, nullptr);
+    const bool ok =
+        process_request(c->stream, c->remaining == 1, connection_closed, RecordRequest(state));
+    state.request = nullptr;
     --c->remaining;
     if (!ok || connection_closed || state.close || c->stream.failed()) break;
     c->idle_deadline = Clock::now() + limits_.keep_alive;
@@ -516,15 +529,23 @@ std::string BoundedHttpServer::ServeBytes(std::string_view bytes) {
        remaining > 0 && stream.Readable(); --remaining) {
     stream.BeginRequest();
     bool connection_closed = false;
-    const bool ok = process_request(stream, remaining == 1, connection_closed, nullptr);
+    const bool ok =
+        process_request(stream, remaining == 1, connection_closed, RecordRequest(state));
+    state.request = nullptr;
     if (!ok || connection_closed || state.close || stream.failed()) break;
   }
   return std::move(stream.output());
 }
 
+httplib::Request& HandledRequest(const httplib::Request& req) {
+  if (t_connection == nullptr || t_connection->request != &req)
+    throw std::logic_error("HandledRequest: not the request being handled on this thread");
+  return *t_connection->request;
+}
+
 void CloseConnectionAfterResponse(const httplib::Request& req) {
-  if (t_connection != nullptr) t_connection->close = true;
-  auto& headers = const_cast<httplib::Headers&>(req.headers);
+  httplib::Headers& headers = HandledRequest(req).headers;
+  t_connection->close = true;
   headers.erase("Connection");
   headers.emplace("Connection", "close");
 }

@@ -82,9 +82,16 @@ class BoundedHttpServer : public httplib::Server {
   std::atomic<std::size_t> idle_count_{0};
 };
 
+/// The request being handled on this thread, as httplib holds it: not const. httplib passes its
+/// handlers a const Request, but what it does after a handler returns depends on the request
+/// (the ranges it cuts the answer into, whether the connection stays open), and it has no other
+/// way to change that. BoundedHttpServer records the request where httplib hands it over
+/// mutable (process_request's setup hook) and gives it back here. Throws std::logic_error when
+/// `req` is not that request (a handler of another server, or a copy).
+httplib::Request& HandledRequest(const httplib::Request& req);
+
 /// Asks that the connection of the request being handled on this thread be closed after the
-/// response (its body was not read, or not whole): the response says "Connection: close". The
-/// Request is httplib's own non-const object, passed to handlers as const.
+/// response (its body was not read, or not whole): the response says "Connection: close".
 void CloseConnectionAfterResponse(const httplib::Request& req);
 
 /// The process's open-file limit (RLIMIT_NOFILE) before and after RaiseOpenFileLimit.

@@ -1,16 +1,16 @@
 #pragma once
-// The experiment's HTTP server (issue 5, docs/EXPERIMENT.md "HTTP API"): the participant page,
-// the stimuli (MIME types, Range requests) and the JSON API of the contract, on cpp-httplib,
-// over the durable store. Every handler answers JSON errors {"error": "..."} and never lets an
-// exception escape: bad input is a 4xx, a full or failing disk a 503 (nothing stored), a bug a
-// 500, and the server goes on. Every request is bounded before it is read (connection.h,
-// CheckFraming in server.cc): 16 KiB bodies however framed, a deadline per request.
+// The experiment's HTTP server (docs/EXPERIMENT.md "HTTP API"): the participant page, the
+// stimuli (MIME types, Range requests) and the JSON API of the contract, on cpp-httplib, over
+// the durable store. The routes themselves are ExperimentApi's methods (api.h, no HTTP in
+// them); this is the adapter that reads requests into them and writes their answers. Every
+// handler answers JSON errors {"error": "..."} and never lets an exception escape: bad input is
+// a 4xx, a full or failing disk a 503 (nothing stored), a bug a 500, and the server goes on.
+// Every request is bounded before it is read (connection.h, CheckFraming in server.cc): 16 KiB
+// bodies however framed, a deadline per request.
 
 #include <cstddef>
 #include <filesystem>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,6 +18,7 @@
 
 #include "core/json.h"
 #include "experiment/design/design.h"
+#include "experiment/server/api.h"
 #include "experiment/store/store.h"
 
 namespace httplib {
@@ -25,10 +26,6 @@ class Server;
 }
 
 namespace plavis::experiment {
-
-/// The page's files compiled into the executable (experiment/web, by plavis_embed_files): the
-/// bytes of `key` (a path under experiment/web, "index.html", "strings/fr.json"), or nullopt.
-std::optional<std::string_view> WebFile(std::string_view key);
 
 struct ServerOptions {
   std::string host = "127.0.0.1";  ///< loopback unless told otherwise (issue 5)
@@ -62,26 +59,6 @@ struct ServerOptions {
   void Check() const;
 };
 
-/// 128 random bits from /dev/urandom as 32 lowercase hex digits. Throws core::Error when
-/// /dev/urandom cannot be read.
-std::string RandomToken();
-
-/// True for an ISO 8601 UTC time as the contract writes it, "2026-12-13T16:40:00.123Z" (0 to 9
-/// fractional digits), that exists: month 01-12, day within its month (29 February in
-/// Gregorian leap years only), hour < 24, minute < 60, second < 60 (no leap second: the page's
-/// Date.toISOString never writes one).
-bool IsIsoTime(const std::string& s);
-
-/// The Content-Type of a file by its extension (video/mp4, video/webm, audio/wav, text/html, ...;
-/// application/octet-stream otherwise).
-std::string MimeTypeOf(const std::filesystem::path& path);
-
-/// The file `relative` (as in a URL path, already percent-decoded) under `root`, or nullopt when
-/// it is not a regular file inside `root`: ".." and "." segments, empty segments, absolute
-/// paths, backslashes, NUL and symbolic links that lead outside are all refused.
-std::optional<std::filesystem::path> ResolveInside(const std::filesystem::path& root,
-                                                   std::string_view relative);
-
 /// An experiment folder served over HTTP (the contract's experiment folder: experiment.json, the
 /// stimulus set it names, store.sqlite created next to them).
 class ExperimentServer {
@@ -112,38 +89,24 @@ class ExperimentServer {
   long open_file_limit() const { return open_files_; }
   /// The idle keep-alive connections kept at most (max_idle_connections, or derived).
   std::size_t max_idle_connections() const { return max_idle_; }
-  const ExperimentDesign& design() const { return design_; }
+  const ExperimentDesign& design() const { return api_->design(); }
   Store& store() { return *store_; }
-  /// The languages a participant may choose: the shipped string files, the design's overrides
-  /// and the design's default language.
-  const std::vector<std::string>& languages() const { return languages_; }
-  /// The participant texts of `language`: the shipped strings/<language>.json, overridden key
-  /// by key by the design's "strings". Throws InputError for an unknown language.
-  core::Json Strings(const std::string& language) const;
+  /// The routes the server answers (api.h).
+  ExperimentApi& api() { return *api_; }
 
  private:
   void WidenListenBacklog(int port);
-  void Routes();
-  std::optional<Participant> Authenticate(const std::string& authorization);
-  const std::vector<StoredTrial>& PlanOf(const std::string& participant);
-  core::Json NextJson(const Participant& p);
-  core::Json ParticipantJson(const Participant& p, bool with_progress);
 
   struct FolderLock;
   std::filesystem::path dir_;
   ServerOptions options_;
   std::unique_ptr<FolderLock> lock_;  // before store_: released after it is closed
-  ExperimentDesign design_;
-  StimulusSet set_;
   std::unique_ptr<Store> store_;
   std::string admin_token_;
-  std::vector<std::string> languages_;
+  std::unique_ptr<ExperimentApi> api_;  // after store_: closed before it
   long open_files_before_ = 0, open_files_ = 0;
   std::size_t max_idle_ = 0;
   std::unique_ptr<httplib::Server> http_;
-  std::mutex cache_mutex_;
-  std::map<std::string, Participant> by_token_;
-  std::map<std::string, std::vector<StoredTrial>> plans_;
 };
 
 }  // namespace plavis::experiment

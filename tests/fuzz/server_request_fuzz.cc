@@ -1,57 +1,27 @@
 // Fuzz harness: the experiment server's request handling — method, path, headers, body, every
 // route — without a socket (ExperimentServer::ServeBytes: the bytes are one connection's input,
-// pipelined requests allowed). The experiment is a small one made once per process in the
-// harness's scratch folder (on /dev/shm, so that the store's fsyncs are cheap): two sessions,
-// three stimuli each. A hostile request is the client's fault: whatever the bytes, the output
-// must be a sequence of whole HTTP/1.1 answers, and none may be a 500.
+// pipelined requests allowed). The experiment is the server tests' small one
+// (tests/experiment/small_experiment.h: two sessions, three stimuli each), made once per process
+// in the harness's scratch folder (on /dev/shm, so that the store's fsyncs are cheap). A hostile
+// request is the client's fault: whatever the bytes, the output must be a sequence of whole
+// HTTP/1.1 answers, and none may be a 500.
 #include <strings.h>
 
 #include <cstdlib>
 #include <string>
 #include <vector>
 
-#include "core/json.h"
-#include "experiment/design/design.h"
 #include "experiment/server/server.h"
+#include "tests/experiment/small_experiment.h"
 #include "tests/fuzz/fuzz_input.h"
 
 namespace {
-
-using plavis::core::Json;
-
-void WriteExperiment(const std::filesystem::path& dir) {
-  const std::filesystem::path set = dir / "stimuli";
-  Json files = Json::array();
-  for (const char* cond : {"nil", "natural"}) {
-    std::filesystem::create_directories(set / cond);
-    for (const char* c : {"b", "d", "g"}) {
-      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
-      std::ofstream(set / file) << std::string(300, c[0]);
-      files.push_back({{"file", file},
-                       {"id", std::string(cond) + "_a" + c + "a"},
-                       {"condition", cond},
-                       {"container", "mp4"},
-                       {"vowel", "a"},
-                       {"audio_consonant", c},
-                       {"video_consonant", c},
-                       {"snr_db", 0}});
-    }
-  }
-  std::ofstream(set / "manifest.json") << Json{{"files", files}}.dump();
-  std::ofstream(set / "crossfade.mp4") << std::string(100, 'x');
-  Json d = plavis::experiment::ExperimentOneJson();
-  d["sessions"] = Json::array(
-      {{{"name", "nil"}, {"condition", "nil"}, {"practice", 1}},
-       {{"name", "natural"}, {"condition", "natural"}, {"pre_video", "crossfade.mp4"}}});
-  d["break_every"] = 2;
-  std::ofstream(dir / "experiment.json") << d.dump(2);
-}
 
 plavis::experiment::ExperimentServer& Server() {
   static plavis::experiment::ExperimentServer* server = [] {
     const std::filesystem::path dir = plavis::fuzz::ScratchDir() / "experiment";
     std::filesystem::create_directories(dir);
-    WriteExperiment(dir);
+    plavis::testing::WriteSmallExperiment(dir);
     plavis::experiment::ServerOptions options;
     options.threads = 1;
     return new plavis::experiment::ExperimentServer(dir, options);

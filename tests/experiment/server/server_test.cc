@@ -19,6 +19,7 @@
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "tests/experiment/running_server.h"
+#include "tests/experiment/small_experiment.h"
 #include "tests/test_util.h"
 // clang-format off
 #include <httplib.h>
@@ -31,56 +32,24 @@ using core::Json;
 using testing::TempDir;
 using testing::WriteText;
 
-/// The bytes of a fake stimulus: byte k = 'A' + k mod 26, so any range is known by hand.
-std::string FakeBytes(int n) {
-  std::string s(n, ' ');
-  for (int k = 0; k < n; ++k) s[k] = static_cast<char>('A' + k % 26);
-  return s;
-}
-
-/// An experiment folder: 3 nil and 3 natural stimuli ([aba], [ada], [aga] at 0 dB), sessions
-/// nil (2 practice) and natural, fixed order, French overrides of two strings.
-void WriteExperiment(const std::filesystem::path& dir) {
-  const std::filesystem::path set = dir / "stimuli";
-  Json files = Json::array();
-  for (const char* cond : {"nil", "natural"}) {
-    std::filesystem::create_directories(set / cond);
-    for (const char* c : {"b", "d", "g"}) {
-      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
-      WriteText(set / file, FakeBytes(1000));
-      files.push_back({{"file", file},
-                       {"id", std::string(cond) + "_a" + c + "a"},
-                       {"condition", cond},
-                       {"container", "mp4"},
-                       {"vowel", "a"},
-                       {"audio_consonant", c},
-                       {"video_consonant", c},
-                       {"snr_db", 0}});
-    }
-  }
-  WriteText(set / "manifest.json", Json{{"files", files}}.dump());
-  WriteText(set / "crossfade.mp4", FakeBytes(100));
-  WriteText(dir / "secret.txt", "outside the set");
-  std::filesystem::create_symlink(dir / "secret.txt", set / "nil" / "link.mp4");
-  Json d = ExperimentOneJson();
-  d["sessions"] = Json::array({{{"name", "nil"},
-                                {"condition", "nil"},
-                                {"practice", 2},
-                                {"instructions", "instructions_nil"}},
-                               {{"name", "natural"},
-                                {"condition", "natural"},
-                                {"pre_video", "crossfade.mp4"},
-                                {"warning", "warning_plf"}}});
-  d["break_every"] = 4;
-  d["strings"] = {{"fr", {{"instructions_nil", "Écoutez"}, {"warning_plf", "Attention"}}}};
-  WriteText(dir / "experiment.json", d.dump(2));
-}
+using testing::FakeStimulusBytes;
+using testing::WriteSmallExperiment;
 
 /// The shared fixture, with the httplib client these tests use.
 class Running : public testing::RunningServer {
  public:
   using RunningServer::RunningServer;
+  /// The small experiment (WriteSmallExperiment) written into `dir` and served with `options`
+  /// (by default with 4 workers): the set-up of most tests here.
+  explicit Running(const TempDir& dir, ServerOptions options = {.threads = 4})
+      : RunningServer(Written(dir), std::move(options)) {}
   httplib::Client Client() const { return httplib::Client("127.0.0.1", port()); }
+
+ private:
+  static std::filesystem::path Written(const TempDir& dir) {
+    WriteSmallExperiment(dir.path());
+    return dir.path();
+  }
 };
 
 httplib::Headers Bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
@@ -103,8 +72,7 @@ httplib::Result Submit(httplib::Client& c, const std::string& token, const Json&
 
 TEST(ExperimentServer, ParticipantRunsThroughTheApi) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
 
   auto created = c.Post("/api/participants", R"({"language": "fr"})", "application/json");
@@ -182,8 +150,7 @@ TEST(ExperimentServer, ParticipantRunsThroughTheApi) {
 
 TEST(ExperimentServer, BreakEveryNTrials) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   for (int t = 0; t < 4; ++t) {
@@ -200,7 +167,7 @@ TEST(ExperimentServer, BreakBetweenBlocks) {
   // (scored trial u of 3 in block ⌊3u / 3⌋): breaks before trials 3 and 4 only; the next
   // session starts with its own screen.
   TempDir dir;
-  WriteExperiment(dir.path());
+  WriteSmallExperiment(dir.path());
   Json d = Json::parse(core::ReadFile(dir / "experiment.json"));
   d["break_every"] = 0;
   d["sessions"][0]["blocks"] = 3;
@@ -221,8 +188,7 @@ TEST(ExperimentServer, BreakBetweenBlocks) {
 
 TEST(ExperimentServer, BadRequestsAre4xxAndStoreNothing) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   auto status = [&](const std::string& body) {
@@ -258,8 +224,7 @@ TEST(ExperimentServer, BadRequestsAre4xxAndStoreNothing) {
 
 TEST(ExperimentServer, TokensAreChecked) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string a = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   const std::string b = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
@@ -299,8 +264,7 @@ TEST(ExperimentServer, TokensAreChecked) {
 
 TEST(ExperimentServer, BodiesOver16KiBGet413) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   Json big = Answer("nil", 0, "b");
@@ -318,20 +282,19 @@ TEST(ExperimentServer, BodiesOver16KiBGet413) {
 
 TEST(ExperimentServer, StimuliWithMimeAndRange) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   auto whole = c.Get("/stimuli/nil/nil_aba.mp4");
   ASSERT_EQ(whole->status, 200);
   EXPECT_EQ(whole->get_header_value("Content-Type"), "video/mp4");
-  EXPECT_EQ(whole->body, FakeBytes(1000));
+  EXPECT_EQ(whole->body, FakeStimulusBytes(1000));
   auto part = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=26-35"}});
   ASSERT_EQ(part->status, 206);
   EXPECT_EQ(part->body, "ABCDEFGHIJ");  // bytes 26 … 35: 'A' + (26 … 35) mod 26
   EXPECT_EQ(part->get_header_value("Content-Range"), "bytes 26-35/1000");
   auto tail = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=990-"}});
   ASSERT_EQ(tail->status, 206);
-  EXPECT_EQ(tail->body, FakeBytes(1000).substr(990));
+  EXPECT_EQ(tail->body, FakeStimulusBytes(1000).substr(990));
   auto overlong = c.Get("/stimuli/nil/nil_aba.mp4", {{"Range", "bytes=995-2000"}});
   ASSERT_TRUE(overlong);
   ASSERT_EQ(overlong->status, 206);    // RFC 7233 2.1: the end is clamped to the last byte
@@ -347,8 +310,7 @@ TEST(ExperimentServer, StimuliWithMimeAndRange) {
 
 TEST(ExperimentServer, PathsLeavingTheSetAre404) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   for (const std::string path :
        {"/stimuli/../experiment.json", "/stimuli/nil/../../secret.txt",
@@ -367,12 +329,11 @@ TEST(ExperimentServer, PathsLeavingTheSetAre404) {
 
 TEST(ExperimentServer, PortInUseIsAnInputError) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   const int port = run.port();
   // Another experiment folder (the same one is refused earlier, for its lock).
   TempDir other;
-  WriteExperiment(other.path());
+  WriteSmallExperiment(other.path());
   const auto r =
       testing::RunPlavis("serve '" + other.path().string() + "' --port " + std::to_string(port));
   EXPECT_EQ(r.exit_code, 2);
@@ -383,8 +344,7 @@ TEST(ExperimentServer, PortInUseIsAnInputError) {
 
 TEST(ExperimentServer, SimultaneousDoubleSubmitsAreStoredOnce) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   std::atomic<int> fresh = 0, duplicates = 0, others = 0;
@@ -408,8 +368,7 @@ TEST(ExperimentServer, SimultaneousDoubleSubmitsAreStoredOnce) {
 
 TEST(ExperimentServer, GarbageOnTheSocketDoesNotStopTheServer) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   const std::vector<std::string> garbage = {
       "\x00\x01\x02\xff\r\n\r\n",
       "GET\r\n\r\n",
@@ -568,8 +527,7 @@ std::string ChunkedPost(const std::string& path, const std::string& token,
 
 TEST(ExperimentServerHardening, ChunkedBodiesAreLimitedTo16KiB) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
 
@@ -621,8 +579,7 @@ TEST(ExperimentServerHardening, ChunkedBodiesAreLimitedTo16KiB) {
 
 TEST(ExperimentServerHardening, AnnouncedLengthOverTheLimitIs413AtOnce) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   // The issue's probe: "Content-Length: 100000000" and a short body held a worker for the whole
   // read timeout (5 s) before the 413. It is refused on the headers, and the connection closed.
   RawConnection lying(run.port());
@@ -678,11 +635,7 @@ TEST(ExperimentServerHardening, AnnouncedLengthOverTheLimitIs413AtOnce) {
 
 TEST(ExperimentServerHardening, SlowClientsDoNotDelayOthersBeyondTheRequestTimeout) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 2;
-  options.request_timeout_ms = 1000;
-  Running run(dir.path(), options);
+  Running run(dir, {.request_timeout_ms = 1000, .threads = 2});
   // Four slowloris clients (twice the workers) start a request and send one header byte
   // every 100 ms for 8 s: with httplib's per-read timeout (5 s) they would hold both workers
   // for as long as they go on.
@@ -730,8 +683,7 @@ TEST(ExperimentServerHardening, SlowClientsDoNotDelayOthersBeyondTheRequestTimeo
 
 TEST(ExperimentServerHardening, PipelinedRequestsOnOneConnectionAreAllAnswered) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   RawConnection k(run.port());
   k.Send(
       "GET /api/config HTTP/1.1\r\nHost: x\r\n\r\nPOST /api/participants HTTP/1.1\r\n"
@@ -747,8 +699,7 @@ TEST(ExperimentServerHardening, PipelinedRequestsOnOneConnectionAreAllAnswered) 
 
 TEST(ExperimentServerHardening, JsonErrorsOfAnyKindAre400) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   const std::string answer = Answer("nil", 0, "b").dump();
@@ -800,8 +751,7 @@ TEST(ExperimentServerHardening, TimesMustExist) {
     EXPECT_FALSE(IsIsoTime(bad)) << bad;
 
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   for (const char* field : {"presented_at", "answered_at"}) {
@@ -822,8 +772,7 @@ TEST(ExperimentServerHardening, TimesMustExist) {
 
 TEST(ExperimentServerHardening, RetriedCreationWithTheSameKeyIsTheSameParticipant) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   httplib::Client c = run.Client();
   const std::string key = "0123456789abcdef0123456789abcdef";
   const std::string body = Json{{"language", "fr"}, {"idempotency_key", key}}.dump();
@@ -867,8 +816,7 @@ TEST(ExperimentServerHardening, RetriedCreationWithTheSameKeyIsTheSameParticipan
 
 TEST(ExperimentServerHardening, SecondServerOnTheSameFolderIsRefused) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  Running run(dir.path());
+  Running run(dir);
   try {
     ExperimentServer second(dir.path(), ServerOptions{});
     ADD_FAILURE() << "a second server opened the same store";
@@ -887,7 +835,7 @@ TEST(ExperimentServerHardening, SecondServerOnTheSameFolderIsRefused) {
 
 TEST(ExperimentServerHardening, DamagedStoreAtStartUpIsAnErrorAndLeftAsItIs) {
   TempDir dir;
-  WriteExperiment(dir.path());
+  WriteSmallExperiment(dir.path());
   {
     Running run(dir.path());
     httplib::Client c = run.Client();
@@ -930,11 +878,7 @@ std::vector<std::unique_ptr<RawConnection>> IdleConnections(int port, int n) {
 
 TEST(ExperimentServerKeepAlive, IdleConnectionsFarBeyondTheWorkersLetANewClientThrough) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 2;
-  options.keep_alive_s = 30;
-  Running run(dir.path(), options);
+  Running run(dir, {.threads = 2, .keep_alive_s = 30});
   // 300 browsers that loaded the page and keep their connection open, 150 times the workers:
   // with a worker per connection they would hold both for their whole keep-alive (30 s).
   auto idle = IdleConnections(run.port(), 300);
@@ -970,11 +914,7 @@ TEST(ExperimentServerKeepAlive, IdleConnectionsFarBeyondTheWorkersLetANewClientT
 
 TEST(ExperimentServerKeepAlive, AConnectionIdleWithinTheKeepAliveIsServedAndPastItClosed) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 1;
-  options.keep_alive_s = 2;
-  Running run(dir.path(), options);
+  Running run(dir, {.threads = 1, .keep_alive_s = 2});
   auto idle = IdleConnections(run.port(), 3);
   // 1.2 s of silence (under the 2 s keep-alive), then the next request on the same connection.
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
@@ -994,11 +934,7 @@ TEST(ExperimentServerKeepAlive, AConnectionIdleWithinTheKeepAliveIsServedAndPast
 
 TEST(ExperimentServerKeepAlive, SilentNewConnectionsAreClosedAtTheRequestTimeout) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 2;
-  options.request_timeout_ms = 500;
-  Running run(dir.path(), options);
+  Running run(dir, {.request_timeout_ms = 500, .threads = 2});
   // 50 connections that never send a byte: parked from their acceptance, closed when their
   // first request's time (500 ms from the acceptance) is up, without holding the workers.
   std::vector<std::unique_ptr<RawConnection>> silent;
@@ -1018,11 +954,7 @@ TEST(ExperimentServerKeepAlive, SilentNewConnectionsAreClosedAtTheRequestTimeout
 
 TEST(ExperimentServerKeepAlive, PastTheIdleCapTheConnectionsNearestTheirDeadlineAreClosed) {
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 2;
-  options.max_idle_connections = 4;
-  Running run(dir.path(), options);
+  Running run(dir, {.threads = 2, .max_idle_connections = 4});
   EXPECT_EQ(run.server().max_idle_connections(), 4u);
   // Ten connections parked one after the other: each new one past the fourth closes the one
   // parked first (the nearest its keep-alive deadline), so 0-5 are closed and 6-9 kept.
@@ -1048,10 +980,7 @@ TEST(ExperimentServerKeepAlive, TheOpenFileLimitIsRaisedToItsHardLimit) {
   rlimit limit{};
   ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &limit), 0);
   TempDir dir;
-  WriteExperiment(dir.path());
-  ServerOptions options;
-  options.threads = 8;
-  Running run(dir.path(), options);
+  Running run(dir, {.threads = 8});
   ASSERT_EQ(run.Client().Get("/api/config")->status, 200);  // serving (a Stop() before is lost)
   const long hard = limit.rlim_max == RLIM_INFINITY ? 1L << 20 : static_cast<long>(limit.rlim_max);
   EXPECT_EQ(run.server().open_file_limit(), hard);
@@ -1066,7 +995,7 @@ TEST(ExperimentServerKeepAlive, TheOpenFileLimitIsRaisedToItsHardLimit) {
 // which closes the connection (the third request is not read).
 TEST(ExperimentServer, ServesOneConnectionsBytesWithoutASocket) {
   TempDir dir;
-  WriteExperiment(dir.path());
+  WriteSmallExperiment(dir.path());
   ExperimentServer server(dir.path(), ServerOptions{});
   const std::string big(17 * 1024, 'x');
   const std::string out = server.ServeBytes(
@@ -1096,7 +1025,7 @@ TEST(ExperimentServer, TokensAre128RandomBits) {
 
 TEST(ExperimentServer, BadExperimentFolderIsAnInputError) {
   TempDir dir;
-  WriteExperiment(dir.path());
+  WriteSmallExperiment(dir.path());
   Json d = Json::parse(core::ReadFile(dir / "experiment.json"));
   d["sessions"][1]["condition"] = "plf";
   WriteText(dir / "experiment.json", d.dump());
