@@ -2,7 +2,6 @@
 // (docs/EXPERIMENT.md). Each command parses its options and calls the experiment library.
 #include <pthread.h>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -11,12 +10,12 @@
 #include <memory>
 #include <string>
 #include <thread>
-#include <vector>
 
 #include "cli/command.h"
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "experiment/design/design.h"
+#include "experiment/design/experiment_init.h"
 #include "experiment/server/server.h"
 #include "experiment/store/store.h"
 
@@ -24,7 +23,6 @@ namespace plavis::cli {
 namespace {
 
 namespace fs = std::filesystem;
-using core::Json;
 
 // ---- serve ----------------------------------------------------------------------------------
 
@@ -110,59 +108,10 @@ void RunExport(const ExportArgs& args) {
 
 // ---- experiment init ------------------------------------------------------------------------
 
-struct InitArgs {
-  std::string dir;
-  std::string stimuli;
-  int experiment = 1;
-  std::vector<std::string> conditions;
-  std::string order = "fixed";
-  int break_every = 0;
-  bool force = false;
-};
-
-void RunInit(const InitArgs& args) {
-  const fs::path dir = args.dir;
-  const fs::path design_path = dir / "experiment.json";
-  if (fs::exists(design_path) && !args.force)
-    throw core::InputError(design_path.string() + ": exists already (--force replaces it)");
-  if (!fs::is_regular_file(fs::path(args.stimuli) / "manifest.json"))
-    throw core::InputError("--stimuli: " + args.stimuli +
-                           " is not a stimulus set (no manifest.json; build one with plavis "
-                           "stimuli build)");
-  if (args.experiment != 1 && args.experiment != 2)
-    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
-  std::vector<std::string> conditions = args.conditions;
-  if (args.experiment == 2 && conditions.empty()) {
-    // Every condition of the set, in the manifest's order.
-    for (const auto& s : experiment::ReadStimulusSet(args.stimuli, "mp4").stimuli)
-      if (std::find(conditions.begin(), conditions.end(), s.condition) == conditions.end())
-        conditions.push_back(s.condition);
-  }
-  Json design = args.experiment == 1 ? experiment::ExperimentOneJson()
-                                     : experiment::ExperimentTwoJson(conditions);
-  // The set's path relative to the experiment folder, as the contract stores it.
-  design["stimulus_set"] =
-      fs::relative(fs::absolute(args.stimuli), fs::absolute(dir)).lexically_normal().string();
-  design["order"] = args.order;
-  design["break_every"] = args.break_every;
-  const experiment::ExperimentDesign parsed =
-      experiment::ParseExperimentDesign(design, design_path.string());
-  // Read where it was given (DIR may not exist yet: it is made only once the design is valid).
-  const experiment::StimulusSet set = experiment::ReadStimulusSet(args.stimuli, parsed.container);
-  // The plf session's pre-video is the set's cross-fade, whatever its name.
-  for (auto& s : design["sessions"])
-    if (s.contains("pre_video")) {
-      if (set.crossfade.empty())
-        s.erase("pre_video");
-      else
-        s["pre_video"] = set.crossfade;
-    }
-  experiment::CheckDesignAgainstSet(experiment::ParseExperimentDesign(design, design_path.string()),
-                                    set, design_path.string());
-  fs::create_directories(dir);
-  core::WriteFileAtomically(design_path, design.dump(2) + "\n");
-  std::fprintf(stderr, "wrote %s: %s, %zu stimuli of %s\n", design_path.c_str(),
-               parsed.name.c_str(), set.stimuli.size(), set.root.c_str());
+void RunInit(const experiment::ExperimentInitOptions& options) {
+  const experiment::ExperimentInit init = experiment::InitExperiment(options);
+  std::fprintf(stderr, "wrote %s: %s, %zu stimuli of %s\n", init.design_path.c_str(),
+               init.design.name.c_str(), init.set.stimuli.size(), init.set.root.c_str());
 }
 
 }  // namespace
@@ -196,7 +145,7 @@ void AddExperimentCommands(CLI::App& app) {
 
   auto* experiment = app.add_subcommand("experiment", "Experiment folders");
   experiment->require_subcommand(1);
-  auto init = std::make_shared<InitArgs>();
+  auto init = std::make_shared<experiment::ExperimentInitOptions>();
   auto* i = experiment->add_subcommand(
       "init", "Write DIR/experiment.json: the thesis's experiment I or II over a stimulus set");
   i->add_option("DIR", init->dir, "Experiment folder to create or complete")->required();
