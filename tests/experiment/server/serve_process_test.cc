@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <fstream>
@@ -202,15 +203,64 @@ TEST_F(ServeProcessTest, InitWritesExperimentOneOverTheSet) {
   EXPECT_NE(r.err.find("no store"), std::string::npos) << r.err;
 }
 
+/// The first mp4 stimulus of each condition of the set `from` (nil, natural, plf) and its
+/// cross-fade, copied into `root` with a manifest of their own; `file_of` gets each condition's
+/// file.
+fs::path OneStimulusPerCondition(const fs::path& from, const fs::path& root,
+                                 std::map<std::string, std::string>* file_of) {
+  const Json manifest = Json::parse(core::ReadFile(from / "manifest.json"));
+  Json files = Json::array();
+  auto copy = [&](const std::string& file) {
+    fs::create_directories((root / file).parent_path());
+    fs::copy_file(from / file, root / file);
+  };
+  for (const Json& f : manifest["files"]) {
+    const std::string condition = f["condition"];
+    if (f["container"] != "mp4" || file_of->count(condition)) continue;
+    (*file_of)[condition] = f["file"];
+    copy(f["file"]);
+    files.push_back(f);
+  }
+  copy(manifest["crossfade"]["mp4"]["file"]);
+  core::WriteFileAtomically(
+      root / "manifest.json",
+      Json{{"files", files}, {"crossfade", {{"mp4", manifest["crossfade"]["mp4"]}}}}.dump());
+  return root;
+}
+
+/// A trial of the plan written out by hand for the design of the test below: sessions nil,
+/// natural, plf in a Latin square (participant k starts with session (k − 1) mod 3 and goes
+/// round), each of 9 practice trials and 1 scored one, all showing the session's one stimulus.
+struct HandTrial {
+  std::string session;
+  int trial;
+  bool practice;
+  std::string stimulus;
+};
+HandTrial HandPlan(int participant, int position,
+                   const std::map<std::string, std::string>& file_of) {
+  const char* sessions[] = {"nil", "natural", "plf"};
+  const std::string session = sessions[(participant - 1 + position / 10) % 3];
+  return {session, position % 10, position % 10 < 9, file_of.at(session)};
+}
+
 TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
   TempDir dir;
   const fs::path exp = dir / "exp";
-  ASSERT_EQ(RunPlavis("experiment init '" + exp.string() + "' --stimuli '" + Set().string() + "'")
+  // A design whose plans are known without drawing them: one stimulus per condition, so that
+  // the shuffles have one order, and no rule against repeating it.
+  std::map<std::string, std::string> file_of;  // condition → its stimulus
+  const fs::path set = OneStimulusPerCondition(Set(), dir / "one-each", &file_of);
+  ASSERT_EQ(file_of.size(), 3u);
+  ASSERT_EQ(RunPlavis("experiment init '" + exp.string() + "' --stimuli '" + set.string() +
+                      "' --order latin_square")
                 .exit_code,
             0);
-  const ExperimentDesign design = ReadExperimentDesign(exp / "experiment.json");
-  const StimulusSet set = ReadStimulusSet(exp / design.stimulus_set, design.container);
-  const int total = 3 * (4 + 6);  // 3 sessions × (4 practice + 6 stimuli)
+  Json design = Json::parse(core::ReadFile(exp / "experiment.json"));
+  design["no_repeat_consecutive"] = false;
+  for (Json& session : design["sessions"]) session["practice"] = 9;
+  core::WriteFileAtomically(exp / "experiment.json", design.dump(2));
+  const int total = 3 * (9 + 1);  // 3 sessions × (9 practice + 1 stimulus)
 
   std::map<std::string, std::string> tokens;  // participant → token
   std::map<std::string, std::vector<Answer>> acked;
@@ -256,17 +306,25 @@ TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
     const std::size_t stored = logged.at(participant).size();
     EXPECT_GE(stored, answers.size());
     EXPECT_LE(stored, answers.size() + 1);
-    // The resume point is the plan's next trial (the plan drawn by the design library).
+    // The first server asked for the hand-written plan's trials in order, and the restarted
+    // one resumes at the plan's trial after the stored answers.
+    const int index = std::stoi(participant.substr(1));
+    for (std::size_t k = 0; k < answers.size(); ++k) {
+      const HandTrial planned = HandPlan(index, static_cast<int>(k), file_of);
+      EXPECT_EQ(answers[k].session + "/" + std::to_string(answers[k].trial),
+                planned.session + "/" + std::to_string(planned.trial))
+          << participant << " answer " << k;
+    }
     auto resumed =
         c.Post("/api/resume", Json{{"token", tokens[participant]}}.dump(), "application/json");
     ASSERT_EQ(resumed->status, 200);
     EXPECT_EQ(Json::parse(resumed->body)["progress"]["done"], stored);
     const Json next = Json::parse(c.Get("/api/next", Bearer(tokens[participant]))->body);
-    const int index = std::stoi(participant.substr(1));
-    const PlannedTrial expected = PlanParticipant(design, set, index).at(stored);
-    EXPECT_EQ(next["session"], design.sessions[expected.session_index].name) << participant;
+    const HandTrial expected = HandPlan(index, static_cast<int>(stored), file_of);
+    EXPECT_EQ(next["session"], expected.session) << participant;
     EXPECT_EQ(next["trial"], expected.trial) << participant;
-    EXPECT_EQ(next["stimulus"], expected.stimulus.file) << participant;
+    EXPECT_EQ(next["practice"], expected.practice) << participant;
+    EXPECT_EQ(next["stimulus"], expected.stimulus) << participant;
   }
   EXPECT_EQ(logged.at("p0001").size(), 12u);
   EXPECT_EQ(logged.at("p0002").size(), 5u);
@@ -283,14 +341,19 @@ TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string tsv = core::ReadFile(dir / "log.tsv");
   EXPECT_EQ(tsv, c.Get("/api/admin/export", Bearer(second.admin()))->body);
-  LogAnswers(tsv, &rows, &practice_rows);
+  // The analysis counts the participants with a scored answer: trial 9 of a session here.
+  int scored = 0;
+  for (const auto& [participant, answers] : LogAnswers(tsv, &rows, &practice_rows))
+    scored +=
+        std::any_of(answers.begin(), answers.end(), [](const Answer& a) { return a.trial == 9; });
+  EXPECT_GE(scored, 1);  // p0001, who answered everything
   r = RunPlavis("analyze log '" + (dir / "log.tsv").string() + "' --out '" +
                 (dir / "analysis").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Json summary = Json::parse(core::ReadFile(dir / "analysis" / "summary.json"));
   EXPECT_EQ(summary["input"]["rows"], rows);
   EXPECT_EQ(summary["input"]["practice_excluded"], practice_rows);
-  EXPECT_EQ(summary["input"]["participants"], 3);
+  EXPECT_EQ(summary["input"]["participants"], scored);
   EXPECT_EQ(second.Signal(SIGTERM), 0);  // a clean stop
 }
 
