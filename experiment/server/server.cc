@@ -40,6 +40,13 @@ void Send(httplib::Response& res, const ApiAnswer& answer) {
   SendJson(res, answer.status, answer.json);
 }
 
+/// Writes a non-JSON answer, its body moved rather than copied (httplib 0.11's set_content takes
+/// a const reference only): what set_content does to a response without a Content-Type yet.
+void SendContent(httplib::Response& res, ContentAnswer answer) {
+  res.body = std::move(answer.body);
+  res.set_header("Content-Type", answer.content_type);
+}
+
 /// Runs `answer` (which fills `res`), turning every failure into a JSON error: ApiError with
 /// its status and headers, InputError 400, anything else 500 (logged on stderr). The server
 /// never dies of a request.
@@ -271,8 +278,7 @@ void AddApiRoutes(httplib::Server& s, ExperimentApi& api, std::size_t max_body) 
   s.Get("/api/admin/status", JsonGet([&api](Request r) { return api.AdminStatus(r); }));
   s.Get("/api/admin/export", [&api](const httplib::Request& req, httplib::Response& res) {
     Guarded(req, res, [&] {
-      const ContentAnswer log = api.AdminExport(RequestOf(req));
-      res.set_content(log.body, log.content_type);
+      SendContent(res, api.AdminExport(RequestOf(req)));
     });
   });
   // Any other POST: a JSON 404, its body unread.
@@ -322,8 +328,7 @@ void SendStimulus(const ExperimentApi& api, const httplib::Request& req, httplib
 /// The page and its assets (compiled in), and the stimulus set's files.
 void AddFileRoutes(httplib::Server& s, const ExperimentApi& api) {
   auto page = [](const std::string& key, httplib::Response& res) {
-    const ContentAnswer file = ExperimentApi::PageFile(key);
-    res.set_content(file.body, file.content_type);
+    SendContent(res, ExperimentApi::PageFile(key));
     res.set_header("Cache-Control", "no-cache");
   };
   s.Get("/", [page](const httplib::Request& req, httplib::Response& res) {
