@@ -59,7 +59,7 @@ else
 fi
 
 # The full report (--out: summary.json, report.html, figures/, confusion/) with default options
-# at 10^6 rows, where fixed costs count (issue 11): log (c), an online study of 1,792
+# at 10^6 rows, where fixed costs count: log (c), an online study of 1,792
 # participants (570 rows each), and (b'); the same run as R's on (c). In --quick mode, (c) has
 # the size of (a) and R is not run again.
 echo "== plavis analyze log --out (the full report, default options), 10^6 rows, one core"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The browser tests of the participant page against the real server (issue 5): Debian's
+# The browser tests of the participant page against the real server (docs/EXPERIMENT-PAGE.md,
+# "Tests"): Debian's
 # chromium, headless, driven by playwright-core, and axe-core for the accessibility audit (both
 # installed here from npm into tests/browser/node_modules on first use). Checks the mock
 # server's session orders, then for each of tests/browser/api.test.js, session.test.js and

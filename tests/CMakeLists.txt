@@ -25,14 +25,14 @@ plavis_add_test(NAME speaker_tests SOURCES ${PLAVIS_SPEAKER_TESTS}
   DEPS plavis::corpora_speaker plavis::tracker_build plavis::tracker_fit nlohmann_json::nlohmann_json)
 add_dependencies(speaker_tests plavis)
 
-# The appearance models (issue 10); its CLI test runs `plavis appearance build` on a session
-# filmed by the virtual studio, so it may use the speaker module too.
+# The appearance models (docs/APPEARANCE.md); its CLI test runs `plavis appearance build` on a
+# session filmed by the virtual studio, so it may use the speaker module too.
 file(GLOB PLAVIS_APPEARANCE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tracker/appearance_*_test.cc)
 plavis_add_test(NAME tracker_appearance_tests SOURCES ${PLAVIS_APPEARANCE_TESTS}
   DEPS plavis::tracker_appearance plavis::corpora_speaker nlohmann_json::nlohmann_json)
 add_dependencies(tracker_appearance_tests plavis)
 
-# One test binary per module subfolder added with the stimuli issue: tests/<folder>/*_test.cc
+# One test binary per module subfolder of the stimuli and the experiment: tests/<folder>/*_test.cc
 # for the target plavis_<name>.
 foreach(pair "corpora/labels:corpora_labels" "tracker/fit:tracker_fit" "stimuli/gl:stimuli_gl"
              "stimuli/render:stimuli_render" "stimuli/audio:stimuli_audio" "stimuli/av:stimuli_av"
@@ -73,9 +73,9 @@ add_test(NAME browser_session
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(browser_session PROPERTIES TIMEOUT 600)
 
-# corpora/study (issue 10): the tracking study of thesis chapter 4 and the robustness curves;
-# their end-to-end tests run `plavis tracking study --quick` (about 2 minutes on 2 loaded cores)
-# and `plavis tracking robustness --quick` (about 1.5 minutes with its material).
+# corpora/study (docs/TRACKING-STUDY.md): the tracking study of thesis chapter 4 and the robustness
+# curves; their end-to-end tests run `plavis tracking study --quick` (about 2 minutes on 2 loaded
+# cores) and `plavis tracking robustness --quick` (about 1.5 minutes with its material).
 file(GLOB PLAVIS_STUDY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
 plavis_add_test(NAME study_tests SOURCES ${PLAVIS_STUDY_TESTS}
   DEPS plavis::corpora_study nlohmann_json::nlohmann_json)

@@ -7,8 +7,8 @@
 namespace plavis::corpora {
 namespace {
 
-// SPEC §6 and corpora/data/consonants-fr.tsv. Two-character symbols are listed first so that
-// the longest match wins in SplitSampa.
+// docs/STIMULI-AUDIO.md ("SAMPA") and corpora/data/consonants-fr.tsv. Two-character symbols are
+// listed first so that the longest match wins in SplitSampa.
 constexpr std::array<std::string_view, 4> kNasalVowels = {"a~", "e~", "o~", "9~"};
 constexpr std::array<std::string_view, 12> kOralVowels = {"a", "e", "E", "i", "o", "O",
                                                           "u", "y", "2", "9", "@", "A"};

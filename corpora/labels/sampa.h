@@ -1,6 +1,7 @@
 #pragma once
-// French SAMPA phoneme labels (SPEC §6): `Z` = ʒ, `S` = ʃ, `R` = ʁ, `2` = ø, `9` = œ, `E` = ɛ,
-// `O` = ɔ, and the nasal vowels `a~ e~ o~ 9~`.
+// French SAMPA phoneme labels, the project's (docs/STIMULI-AUDIO.md, "SAMPA"; the thesis writes
+// IPA): `Z` = ʒ, `S` = ʃ, `R` = ʁ, `2` = ø, `9` = œ, `E` = ɛ, `O` = ɔ, and the nasal vowels
+// `a~ e~ o~ 9~`.
 
 #include <string>
 #include <string_view>

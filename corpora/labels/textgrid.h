@@ -1,6 +1,6 @@
 #pragma once
-// Praat TextGrid files: the phoneme segmentations of the corpora (SPEC §6, "Praat TextGrid for
-// phoneme segmentations"). Reads the long ("ooTextFile" full) and the short text formats, in
+// Praat TextGrid files: the phoneme segmentations of the corpora (docs/STIMULI-AUDIO.md,
+// "TextGrids"). Reads the long ("ooTextFile" full) and the short text formats, in
 // UTF-8 (with or without BOM) or UTF-16 with a BOM; writes the long format in UTF-8.
 
 #include <filesystem>

@@ -1,9 +1,9 @@
 #pragma once
-// A small head motion during an utterance, as a speaker without a head rest has (issue 10):
-// smooth, seeded, about the head's rest pose, so that the tracker's rigid pose has something to
-// estimate. Each of the 6 pose coordinates (3 translations, 3 Euler angles) is an independent
-// stationary band-limited process: a sum of K cosines of random frequency (uniform in
-// [min_hz, max_hz]) and random phase,
+// A small head motion during an utterance, as a speaker without a head rest has (docs/SPEAKER.md,
+// "Head motion during utterances"): smooth, seeded, about the head's rest pose, so that the
+// tracker's rigid pose has something to estimate. Each of the 6 pose coordinates (3 translations, 3
+// Euler angles) is an independent stationary band-limited process: a sum of K cosines of random
+// frequency (uniform in [min_hz, max_hz]) and random phase,
 //
 //   x(t) = σ √(2 / K) Σ_k cos(2π f_k t + φ_k),
 //

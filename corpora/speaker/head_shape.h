@@ -1,10 +1,10 @@
 #pragma once
 // The virtual speaker's rest skin surface (internal to corpora/speaker): a head and neck built as
 // a generalised cylinder around a vertical axis, with superelliptic cross-sections whose sizes
-// follow adult anthropometric profiles (SPEC.md 7), plus sculpted features (nose, eye sockets
-// and lids, brows, cheekbones, nasolabial folds, philtrum, chin, jaw line, larynx, ears).
-// Millimetres, skull frame (origin at the lower junction of the upper incisors, x to the
-// speaker's left, y up, z out of the face).
+// follow adult anthropometric profiles (docs/SPEAKER.md, "The speaker's targets"), plus sculpted
+// features (nose, eye sockets and lids, brows, cheekbones, nasolabial folds, philtrum, chin, jaw
+// line, larynx, ears). Millimetres, skull frame (origin at the lower junction of the upper
+// incisors, x to the speaker's left, y up, z out of the face).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -1,7 +1,8 @@
 // Articulatory targets of the French visemes (SAMPA) and their coarticulation in symmetric VCV
-// context (SPEC.md 1 and 7, thesis section 1.2). The values are the virtual speaker's own
-// habits: jaw heights by vowel height, lip spreading/rounding by vowel, and consonant gestures
-// superposed on the vowel's posture with the degree of coarticulation of each place.
+// context (thesis section 1.2; docs/SPEAKER.md, "The speaker's targets"). The values are the
+// virtual speaker's own habits: jaw heights by vowel height, lip spreading/rounding by vowel, and
+// consonant gestures superposed on the vowel's posture with the degree of coarticulation of each
+// place.
 
 #include <algorithm>
 #include <map>
@@ -37,8 +38,9 @@ const std::map<std::string, Controls, std::less<>>& VowelTable() {
       {"e~", {8.5, -0.6, -0.3, 0, -0.8, 1.2, 0.1, 0.0}},
       {"o~", {6.5, -0.4, 0.85, 0.5, 0, -0.4, 0.2, -3.2}},
       {"9~", {8.0, -0.8, 0.5, 0, -0.5, 0.4, 0.0, -0.8}},
-      // Added for running speech (SPEC.md 7). The schwa [@] of French is a front rounded mid
-      // vowel, between [2] and [9] (Fougeron & Smith 1993): their mean, a little less rounded.
+      // Added for running speech (docs/SPEAKER.md, "Running speech"). The schwa [@] of French is a
+      // front rounded mid vowel, between [2] and [9] (Fougeron & Smith 1993): their mean, a little
+      // less rounded.
       {"@", {6.5, 0.2, 0.6, 0, 0.0, 0.5, 0.1, -0.4}},
       // The semi-vowels [j w H] are the vowels [i u y] made closer: the jaw higher (2 ° less,
       // at least 1 °), the spreading or rounding a little stronger, the lips more protruded
@@ -135,8 +137,8 @@ Controls Consonant(const Controls& v, char c) {
       k.lip_rounding = 0.9 * v.lip_rounding;
       k.jaw_protrusion_mm = 0.3 + 0.5 * v.jaw_protrusion_mm;
       break;
-    case 'J':  // palatal nasal: like [n] (SPEC.md 7), the tongue body up: jaw a little higher,
-               // lips a little spread (an [i]-like release)
+    case 'J':  // palatal nasal: like [n] (docs/SPEAKER.md, "Running speech"), the tongue body
+               // up: jaw a little higher, lips a little spread (an [i]-like release)
       k.jaw_open_deg = 2.4 + 0.25 * v.jaw_open_deg;
       k.lip_rounding = 0.8 * v.lip_rounding - 0.1;
       k.jaw_protrusion_mm = 0.3 + 0.5 * v.jaw_protrusion_mm;

@@ -1,9 +1,9 @@
 #pragma once
 // One take of the virtual speaker as a lab would hand it to the tracker (`plavis speaker
-// record`, issue 10): the speech and its labels, the natural video filmed by the take's
-// tracking camera at the take's frame rate, that camera's calibration images (the calibration
-// object filmed by it, with the object's known bead positions), and the ground truth (the
-// learned model inverted on the world's 3D points, in the world frame). The folder is
+// record`, docs/SPEAKER.md "A take"): the speech and its labels, the natural video filmed by the
+// take's tracking camera at the take's frame rate, that camera's calibration images (the
+// calibration object filmed by it, with the object's known bead positions), and the ground truth
+// (the learned model inverted on the world's 3D points, in the world frame). The folder is
 // documented in docs/FORMATS.md ("An utterance").
 
 #include <cstdint>

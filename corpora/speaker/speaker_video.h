@@ -1,7 +1,7 @@
 #pragma once
-// The virtual speaker's "natural" video (thesis chapter 5, the `natural` condition of
-// SPEC.md 5): the world's own posture (not a learned model) rendered with a seeded procedural
-// skin texture, coloured lips, teeth, mouth interior, eyes, brows and hair (the mesh's
+// The virtual speaker's "natural" video (the `natural` condition of thesis section 5.4.1.1,
+// the original video): the world's own posture (not a learned model) rendered with a seeded
+// procedural skin texture, coloured lips, teeth, mouth interior, eyes, brows and hair (the mesh's
 // per-triangle Material), studio lighting and seeded camera noise, in the thesis's two looks:
 // blue beads glued on the face, or bead-free with a closer, teleconference-like framing.
 
@@ -41,7 +41,7 @@ struct NaturalOptions {
   void Check() const;
 };
 
-/// The presentation view of the thesis (SPEC.md 5: 384 × 576 px, face turned −10°).
+/// The presentation view of the thesis (section 5.4.1.2: 384 × 576 px, face turned −10°).
 stimuli::View PresentationView();
 /// The closer teleconference framing: 3 px/mm, the face from the brows to the chin.
 stimuli::View TeleconferenceView();
@@ -95,7 +95,7 @@ class NaturalFilm {
 /// The mesh of a posture as a RenderMesh (positions only: normals computed by the renderer).
 stimuli::RenderMesh PostureRenderMesh(const Posture& posture);
 
-/// The point-light face of a world posture (SPEC.md 5.2.3): its mesh as the depth mesh, its
+/// The point-light face of a world posture (thesis section 5.2.3): its mesh as the depth mesh, its
 /// points split by SelectPointLightPoints (with the posture's normals).
 core::Image WorldPointLight(stimuli::Renderer& renderer, const VirtualSpeaker& speaker,
                             const Posture& posture, const stimuli::PointLightOptions& options = {});

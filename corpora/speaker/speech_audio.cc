@@ -20,8 +20,8 @@
 namespace plavis::speaker {
 namespace {
 
-// SAMPA (SPEC §6) → espeak-ng's French phoneme mnemonics, found by experiment: the phoneme
-// events of "[[...]]" input give back the IPA of the second column for the mnemonic of the
+// SAMPA (docs/STIMULI-AUDIO.md) → espeak-ng's French phoneme mnemonics, found by experiment: the
+// phoneme events of "[[...]]" input give back the IPA of the second column for the mnemonic of the
 // first ("Y" → ø, "W~" → œ̃, "r" → ʁ, "n^" → ɲ). A and H are absent: espeak-ng's French has
 // no /ɑ/ and no /ɥ/ ("[[a'Ha]]" is silent, "huit" is read [yit]).
 struct PhonemeName {

@@ -1,6 +1,7 @@
 #pragma once
 // The virtual speaker's voice: French logatomes and sentences synthesised by libespeak-ng
-// (SPEC §8), with their phoneme segmentation as a Praat TextGrid in French SAMPA (SPEC §6).
+// (docs/STIMULI-AUDIO.md, "The virtual speaker's voice"), with their phoneme segmentation as
+// a Praat TextGrid in French SAMPA.
 
 #include <optional>
 #include <string>

@@ -1,13 +1,13 @@
 #pragma once
-// The tracking camera of the virtual studio (issue 10, thesis section 2.2.1): ONE camera fixed
-// in the world frame (the calibration object's frame, that of the session's four views) that
-// films the speaker as a lab's video camera would, in the thesis's two looks: the beads look
-// of the recordings (384 × 576 px, PresentationView) and the bead-free, closer teleconference
-// look (TeleconferenceView). The speaker's geometry lives in the skull frame; a head pose
-// (t, r) maps it into the world, X_world = R(r) X_skull + t (eq. 1.2), and the camera films the
-// world. It also films the calibration object, whose beads a "lab" labels in its image, so that
-// the camera can be calibrated by DLT like the studio's. The folder formats are in
-// docs/FORMATS.md ("SESSION/tracking/<look>/", "An utterance").
+// The tracking camera of the virtual studio (thesis section 2.2.1; docs/SPEAKER.md): ONE camera
+// fixed in the world frame (the calibration object's frame, that of the session's four views) that
+// films the speaker as a lab's video camera would, in the thesis's two looks: the beads look of the
+// recordings (384 × 576 px, PresentationView) and the bead-free, closer teleconference look
+// (TeleconferenceView). The speaker's geometry lives in the skull frame; a head pose (t, r) maps it
+// into the world, X_world = R(r) X_skull + t (eq. 1.2), and the camera films the world. It also
+// films the calibration object, whose beads a "lab" labels in its image, so that the camera can be
+// calibrated by DLT like the studio's. The folder formats are in docs/FORMATS.md
+// ("SESSION/tracking/<look>/", "An utterance").
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -84,7 +84,8 @@ class VirtualSpeaker {
 };
 
 /// The articulatory target of a viseme: a vowel ("a", "e~"), a VCV ("ibi", "ufu"), "rest" or
-/// "preph" (SAMPA labels, SPEC.md 1 and 7). Throws InputError for an unknown phoneme.
+/// "preph" (SAMPA labels; thesis section 1.2, docs/SPEAKER.md). Throws InputError for an unknown
+/// phoneme.
 Controls TargetOf(std::string_view viseme);
 
 /// The 68 visemes of the model build (14 vowels and 54 VCV consonants, mostly in the contexts

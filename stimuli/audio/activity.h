@@ -1,6 +1,6 @@
 #pragma once
-// The active part of a speech signal, over which its power is measured for the SNR (SPEC §6:
-// "from phoneme labels, or an energy-based detector when there are none").
+// The active part of a speech signal, over which its power is measured for the SNR: from
+// phoneme labels, or an energy-based detector when there are none (docs/STIMULI-AUDIO.md).
 
 #include <cstdint>
 #include <string_view>

@@ -10,9 +10,9 @@
 namespace plavis::stimuli {
 
 /// What MeasureDeliveredSnr found. Power changes are 10 log10(delivered / in the mixture) of
-/// the same stretch of time, so that the SNR's definition (SPEC §6: P_speech over the active
-/// samples, P_noise over the whole noise before the fade) is kept: the fade and the noise's own
-/// sampling fluctuations cancel in the ratio.
+/// the same stretch of time, so that the SNR's definition (docs/STIMULI-AUDIO.md: P_speech over the
+/// active samples, P_noise over the whole noise before the fade) is kept: the fade and the noise's
+/// own sampling fluctuations cancel in the ratio.
 struct DeliveredSnr {
   /// Mix::achieved_snr_db + speech_change_db − noise_change_db.
   double snr_db = 0;

@@ -95,7 +95,7 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
   }
   if (active.empty()) throw core::InputError("mix: no active speech segment");
 
-  // P_speech over the active samples (SPEC §6).
+  // P_speech over the active samples (docs/STIMULI-AUDIO.md, "Mixing at an exact SNR").
   double speech_energy = 0;
   std::int64_t active_n = 0;
   for (const Segment& segment : active) {

@@ -1,6 +1,7 @@
 #pragma once
-// Speech in noise at an exact signal-to-noise ratio (SPEC §5, experiment I: white noise at
-// SNR in {-24, -18, -12, -6, 0, +6} dB; SPEC §6 for the definition of the SNR).
+// Speech in noise at an exact signal-to-noise ratio (thesis section 5.4.1.1, experiment I: white
+// noise at SNR in {-24, -18, -12, -6, 0, +6} dB; docs/STIMULI-AUDIO.md for the definition of the
+// SNR).
 
 #include <cstdint>
 #include <vector>
@@ -68,10 +69,10 @@ struct Mix {
   std::vector<Segment> active;
 };
 
-/// Mixes `speech` with `noise` at exactly `options.snr_db` (SPEC §6): SNR = 10 log10(P_speech
-/// / P_noise), P_speech the mean power of the speech over the `active` segments (samples of
-/// `speech`, ActiveFromLabels or DetectActive), P_noise the mean power of the noise over the
-/// whole segment used: noise[0, lead_in + speech + lead_out). The speech starts after the
+/// Mixes `speech` with `noise` at exactly `options.snr_db` (docs/STIMULI-AUDIO.md): SNR = 10
+/// log10(P_speech / P_noise), P_speech the mean power of the speech over the `active` segments
+/// (samples of `speech`, ActiveFromLabels or DetectActive), P_noise the mean power of the noise
+/// over the whole segment used: noise[0, lead_in + speech + lead_out). The speech starts after the
 /// lead-in. Gains from the policy; then the fade, then quantisation.
 /// Throws core::InputError: bad options; the noise shorter than needed (naming both
 /// lengths); empty or out-of-range active segments, silent active speech or silent noise; a

@@ -1,5 +1,6 @@
 #pragma once
-// Seeded masking noise (SPEC §6: "Noise is seeded (reproducible)").
+// Seeded masking noise: the same seed gives the same samples, so that stimulus sets are
+// reproducible (docs/STIMULI-AUDIO.md, "Noise").
 
 #include <cstdint>
 #include <vector>

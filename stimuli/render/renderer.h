@@ -1,8 +1,8 @@
 #pragma once
-// The face renderers of the stimuli (thesis chapter 5, SPEC.md 5): the point-light face of
-// section 5.2.3, a Gouraud-shaded grey surface (the look of the nomograms, fig. 1.8) and a
-// textured, studio-lit surface with optional glued beads (the "natural" video). All render
-// offscreen through stimuli/gl, deterministically (same input → same pixels, on either backend).
+// The face renderers of the stimuli (thesis chapter 5): the point-light face of section 5.2.3, a
+// Gouraud-shaded grey surface (the look of the nomograms, fig. 1.8) and a textured, studio-lit
+// surface with optional glued beads (the "natural" video). All render offscreen through stimuli/gl,
+// deterministically (same input → same pixels, on either backend).
 //
 // Frames: the skull frame of the thesis (mm, origin at the upper incisors, x to the speaker's
 // left, y up, z out of the face). The camera looks at the face from +z; the image is as seen by
@@ -41,7 +41,7 @@ struct RenderMesh {
   bool closed = false;
 };
 
-/// The presentation camera (SPEC.md 5: window 384 × 576 px, face turned −10° about y).
+/// The presentation camera (thesis 5.4.1.2: window 384 × 576 px, face turned −10° about y).
 struct View {
   int width = 384, height = 576;
   /// The head's rotation about the vertical axis through `centre` (degrees). Negative turns the
@@ -51,7 +51,7 @@ struct View {
   /// right-handed: + brings the forehead towards the camera (a nod down).
   double pitch_deg = 0;
   /// Scale at the depth of `centre`: 2 px/mm makes a 2 × 2 px point about 1 mm on the face
-  /// (SPEC.md 5.2.3).
+  /// (thesis 5.2.3).
   double px_per_mm = 2.0;
   /// The skull-frame point at the image centre (mm): below the nose tip and behind it, so that
   /// the image holds the face from the hairline to the chin and the top of the neck (fig. 5.2).
@@ -73,7 +73,7 @@ Eigen::Vector3d ViewCameraPosition(const View& view);
 Eigen::Matrix3Xf VertexNormals(const Eigen::Matrix3Xf& vertices,
                                const std::vector<std::array<int, 3>>& triangles);
 
-/// The points of a point-light frame (SPEC.md 5.2.3).
+/// The points of a point-light frame (thesis 5.2.3).
 struct PointLightPoints {
   /// Flesh points (mm, skull frame), drawn when they face the camera and are not hidden.
   Eigen::Matrix3Xd flesh;
@@ -85,7 +85,7 @@ struct PointLightPoints {
   Eigen::Matrix3Xd incisors;
 };
 
-/// Point-light options (SPEC.md 5.2.3, fig. 5.1).
+/// Point-light options (thesis 5.2.3, fig. 5.1).
 struct PointLightOptions {
   /// kPixel: every flesh point as a small square (the thesis's default); kClassic: about 30
   /// larger round dots on the lip contour, jaw line, chin and cheeks (fig. 5.1).
@@ -157,7 +157,7 @@ class Renderer {
   const View& view() const { return view_; }
   std::string_view backend() const;
 
-  /// The point-light face, exactly SPEC.md 5.2.3: pass 1 writes `depth_mesh` to the depth
+  /// The point-light face, exactly as thesis 5.2.3: pass 1 writes `depth_mesh` to the depth
   /// buffer only (colour writes off); pass 2 draws each flesh point facing the camera
   /// (normal · (camera − point) > 0) as a dot, depth-tested against pass 1, and the incisors
   /// (depth test only).

@@ -1,7 +1,7 @@
-// Contract checks of the HTTP API without a browser (experiment contract, issue 5 "Bad input and
-// security"): run against the mock by default, so that the mock the page is developed on keeps
-// to the contract, and against `plavis serve` with PLAVIS_SERVER_URL / PLAVIS_ADMIN_TOKEN (on a
-// fresh folder made by make-experiment.js), so that the server answers what the page expects.
+// Contract checks of the HTTP API without a browser (docs/EXPERIMENT.md, "HTTP API"): run against
+// the mock by default, so that the mock the page is developed on keeps to the contract, and against
+// `plavis serve` with PLAVIS_SERVER_URL / PLAVIS_ADMIN_TOKEN (on a fresh folder made by
+// make-experiment.js), so that the server answers what the page expects.
 //
 //   node tests/browser/api.test.js
 'use strict';

@@ -11,8 +11,9 @@ const path = require('path');
 const kDurationS = 0.5;
 const kSize = '384x576';
 
-// The 10 voiced consonants of experiment I (SPEC.md 5): the SAMPA code the log keeps, the key
-// (contract) and the French letter the button shows (thesis 5.3: « j » for /Z/, « r » for /R/).
+// The 10 voiced consonants of experiment I (thesis 5.4.1.1): the SAMPA code the log keeps, the
+// key (contract) and the French letter the button shows (docs/EXPERIMENT.md, "experiment.json":
+// « j » for /Z/, « r » for /R/).
 const kResponses = [
   ['b', 'b', 'b'],
   ['d', 'd', 'd'],

@@ -1,5 +1,5 @@
-// An in-memory mock of `plavis serve` (the HTTP API of the experiment contract, issue 5), for
-// developing the participant page and for its browser test. Node's http module only.
+// An in-memory mock of `plavis serve` (the HTTP API of docs/EXPERIMENT.md), for developing the
+// participant page and for its browser test. Node's http module only.
 //
 //   node tests/browser/mock-server.js EXPERIMENT_DIR [--port 8080] [--host 127.0.0.1]
 //
@@ -207,7 +207,7 @@ function startMockServer(options) {
       design.responses.map((r) => ({label: r.label, key: r.key, text: r.text || r.label}));
   const adminToken = options.adminToken || crypto.randomBytes(16).toString('hex');
   const participants = new Map();  // token → participant
-  const byKey = new Map();  // idempotency_key → participant (as plavis serve: issue 12)
+  const byKey = new Map();  // idempotency_key → participant (as plavis serve, EXPERIMENT-PAGE.md)
   const byId = new Map();
   const events = [];
   const failures = [];  // [{method, path, status, remaining}]

@@ -1,8 +1,9 @@
-// The participant page for real participants (issue 12): at the commonest laptop windows and on
-// a phone held both ways, with touch, every trial fits the window without scrolling; the
-// buttons show the design's texts (« j », « r ») while the log keeps the codes (Z, R); the
-// whole session can be done with the keyboard alone; and an axe-core audit of every screen
-// (WCAG 2.0 and 2.1, levels A and AA) finds no violation. Writes one screenshot per window.
+// The participant page for real participants (docs/EXPERIMENT-PAGE.md, "What fits where"): at the
+// commonest laptop windows and on a phone held both ways, with touch, every trial fits the window
+// without scrolling; the buttons show the design's texts (« j », « r ») while the log keeps the
+// codes (Z, R); the whole session can be done with the keyboard alone; and an axe-core audit of
+// every screen (WCAG 2.0 and 2.1, levels A and AA) finds no violation. Writes one screenshot per
+// window.
 //
 //   cd tests/browser && npm install && node page.test.js       (against the mock server)
 //   PLAVIS_SERVER_URL=... PLAVIS_ADMIN_TOKEN=... node page.test.js   (against plavis serve, on a
@@ -27,7 +28,7 @@ const kShotDir = process.env.PLAVIS_SCREENSHOT_DIR || path.join(kRoot, 'docs', '
 const kTimeoutMs = 15000;
 const kAxeTags = ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa'];
 
-// The natural size of the stimuli (SPEC.md 5: the thesis's 384 x 576 window).
+// The natural size of the stimuli (thesis 5.4.1.2: a window of 384 x 576 pixels).
 const kNatural = {
   width: 384,
   height: 576

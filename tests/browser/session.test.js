@@ -1,4 +1,4 @@
-// Browser test of the participant page (issue 5, "Tests that a person's use would run"): Debian's
+// Browser test of the participant page (docs/EXPERIMENT-PAGE.md, "Tests"): Debian's
 // chromium, headless, driven by playwright-core, clicks a 2-session design through end to end.
 //
 //   cd tests/browser && npm install && node session.test.js
@@ -211,9 +211,9 @@ async function main() {
         if (created) token = created;
       }
     });
-    // The creation's answer is lost once (issue 12): the server creates the participant, the
-    // page sees a 503 and retries with the same idempotency key, and gets that participant
-    // back instead of creating a second one.
+    // The creation's answer is lost once (docs/EXPERIMENT-PAGE.md, "Network failures and
+    // idempotence"): the server creates the participant, the page sees a 503 and retries with the
+    // same idempotency key, and gets that participant back instead of creating a second one.
     const creations = [];
     await page.route('**/api/participants', async (route) => {
       creations.push(JSON.parse(route.request().postData()));

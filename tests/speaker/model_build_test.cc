@@ -1,6 +1,7 @@
 // End to end: the virtual studio films the virtual speaker, and the shape model is built from
-// the labels alone, as the thesis does (chapter 1). The thresholds are the (and the
-// thesis's, table 1.1 and fig. 1.6) — independent of the code under test.
+// the labels alone, as the thesis does (chapter 1). The thresholds are those of docs/SPEAKER.md
+// ("The model": the thesis's table 1.1 and fig. 1.6, and the project's targets) — independent of
+// the code under test.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -78,9 +79,9 @@ TEST_F(ModelBuild, SevenParametersModelTheSpeakerAsWellAsARealOne) {
 }
 
 TEST_F(ModelBuild, ParametersMeanWhatTheirNamesSay) {
-  // The target: |r| ≥ 0.9 with the world's control of the same name, over the visemes
-  // of the default session (other studio seeds give 0.82-0.96 for lips1, lips2 and lips4: see
-  // docs/SPEAKER.md).
+  // The target of docs/SPEAKER.md ("The model"): |r| ≥ 0.9 with the world's control of the same
+  // name, over the visemes of the default session (other studio seeds give 0.82-0.96 for lips1,
+  // lips2 and lips4: see docs/SPEAKER.md).
   const auto& c = result_->report["parameter_control_correlation"];
   for (const char* p : {"jaw1", "lips1", "lips2", "lips3", "lips4", "jaw2", "lar1"}) {
     ASSERT_TRUE(c.contains(p)) << p;

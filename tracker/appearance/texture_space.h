@@ -7,7 +7,7 @@
 // combination of that triangle's vertices.
 //
 // Warping an image into texture space for a posture, a head pose and a camera (what the
-// tracker does for every evaluation of its cost, SPEC.md §3) is done in C++ by
+// tracker does for every evaluation of its cost, thesis section 3.2.1) is done in C++ by
 // TextureSampler::SampleTexture: per texel, its 3D point is projected and the image sampled
 // there (nearest pixel as the thesis's OpenGL, or bilinear). Texels of triangles facing away
 // from the camera, behind it, or projected outside the image are masked: the support S(p).

@@ -154,7 +154,7 @@ void WriteModelFolder(const BuildResult& result, const SessionData& session, con
   core::AtomicDirectory out(dir);
   const fs::path& stage = out.staging();
   SaveShapeModel(result.pca.model, stage);
-  // The face surface of the point-light renderer (SPEC.md 5.2.3), built once on X0.
+  // The face surface of the point-light renderer (thesis 5.2.3), built once on X0.
   SaveFaceMesh(BuildFaceMesh(result.pca.model), result.pca.model, stage / "mesh.tsv");
   fs::create_directories(stage / "nomograms");
   PreviewOptions fit;

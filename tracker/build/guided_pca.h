@@ -23,7 +23,7 @@ struct GuidedStep {
   std::string sign_axis;
 };
 
-/// The seven steps of SPEC.md 1 / thesis 1.5 (jaw1 … lar1) with the project's sign conventions:
+/// The seven steps of thesis section 1.5 (jaw1 … lar1) with the project's sign conventions:
 /// jaw1 + = jaw lowered (LT down), lips1 + = lips rounded and protruded (lip z forward),
 /// lips2 + = lower lip up, lips3 + = upper lip up, lips4 + = lip corners up (smile),
 /// jaw2 + = jaw forward (LT z forward), lar1 + = larynx up (throat y up).

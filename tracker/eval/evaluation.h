@@ -1,10 +1,10 @@
 #pragma once
-// The objective evaluation of tracks against a ground truth (thesis chapter 4, SPEC §4): per
-// frame and per track, the 3D RMS error over all model points in the skull frame, the lip
-// descriptors A', B', Pi, Ps and their errors, the neutral-posture baseline and the modelling
-// error as references, sampling at the acoustic centres of the phonemes and the geometric
-// confusion trees when labels are given. The result is one JSON document (evaluation.json,
-// docs/FORMATS.md); the report (evaluation_report.h) is drawn from it.
+// The objective evaluation of tracks against a ground truth (thesis chapter 4;
+// docs/TRACKING-EVAL.md): per frame and per track, the 3D RMS error over all model points in the
+// skull frame, the lip descriptors A', B', Pi, Ps and their errors, the neutral-posture baseline
+// and the modelling error as references, sampling at the acoustic centres of the phonemes and the
+// geometric confusion trees when labels are given. The result is one JSON document
+// (evaluation.json, docs/FORMATS.md); the report (evaluation_report.h) is drawn from it.
 
 #include <filesystem>
 #include <optional>

@@ -8,8 +8,8 @@
 //   A'  = ‖corner_left − corner_right‖₂: the distance between the two lip corners (the
 //         commissures, group `lip_corners`);
 //   B'  = y(upper inner midpoint) − y(lower inner midpoint): the vertical opening between the
-//         inner lip contours on the midline (0 for a bilabial closure, SPEC §7, fig. 4.3 and
-//         4.10 where [p b m] close the lips);
+//         inner lip contours on the midline (0 for a bilabial closure: thesis fig. 4.3 and
+//         4.10, where [p b m] close the lips; docs/SPEAKER.md for its range);
 //   Ps  = z of the upper lip's most anterior point, Pi = z of the lower lip's: their
 //         protrusion in front of the upper incisors (a profile-view measure; the reference is
 //         skull-fixed, so errors do not depend on it).

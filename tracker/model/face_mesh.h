@@ -1,5 +1,5 @@
 #pragma once
-// The model's face surface for the point-light renderer's depth pass (SPEC.md 5.2.3): a
+// The model's face surface for the point-light renderer's depth pass (thesis 5.2.3): a
 // triangle mesh whose vertices are the shape model's points (all but LT and the upper-incisor
 // point, which are inside the mouth), so that it deforms with α exactly as the points do.
 //
