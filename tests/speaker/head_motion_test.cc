@@ -23,6 +23,10 @@ namespace plavis::speaker {
 namespace {
 
 constexpr double kDegree = M_PI / 180;
+// Time averages over 2000 s are within a few per cent of the process's: 10 % of σ = 2 mm.
+constexpr double kRmsTolerance_mm = 0.2;
+// R c + t = c exactly in real numbers: what is left is double rounding of mm-sized values.
+constexpr double kDoubleRounding_mm = 1e-9;
 
 std::vector<double> Times(double fps, int n, double t0 = 0) {
   std::vector<double> t(n);
@@ -65,7 +69,7 @@ TEST(HeadMotion, SigmaAndBandOfEachCoordinate) {
       if (k >= 2)
         ddx.push_back((poses[k].t(c) - 2 * poses[k - 1].t(c) + poses[k - 2].t(c)) * fps * fps);
     }
-    EXPECT_NEAR(Rms(x), 2.0, 0.2) << c;
+    EXPECT_NEAR(Rms(x), 2.0, kRmsTolerance_mm) << c;
     EXPECT_GT(Rms(dx), 0.9 * 2 * M_PI * 0.1 * 2);
     EXPECT_LT(Rms(dx), 1.1 * 2 * M_PI * 1.0 * 2);
     EXPECT_GT(Rms(ddx), 0.9 * std::pow(2 * M_PI * 0.1, 2) * 2);
@@ -80,7 +84,7 @@ TEST(HeadMotion, RotationsTurnAboutThePivotAndTimeNotFrameRateDecides) {
   const auto poses = HeadMotion(options, Times(50, 200));
   double largest = 0;
   for (const auto& p : poses) {
-    EXPECT_NEAR((p.Apply(options.pivot) - options.pivot).norm(), 0, 1e-9);
+    EXPECT_NEAR((p.Apply(options.pivot) - options.pivot).norm(), 0, kDoubleRounding_mm);
     largest = std::max(largest, p.r.cwiseAbs().maxCoeff());
   }
   EXPECT_GT(largest, 0.3 * kDegree);  // it does move (σ = 1°)

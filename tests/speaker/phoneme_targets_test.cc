@@ -1,5 +1,5 @@
 // Tests of the articulatory targets of the French visemes (corpora/speaker/phoneme_targets.cc)
-// against SPEC.md 1 and 7 and thesis section 1.2.
+// against thesis section 1.2 and the speaker's targets of docs/SPEAKER.md.
 
 #include <gtest/gtest.h>
 
@@ -17,6 +17,17 @@
 
 namespace plavis::speaker {
 namespace {
+
+// "As" or "like" another phoneme (docs/SPEAKER.md, "The speaker's targets"): within less than
+// half the 2.5° step between two vowel heights (3, 5.5, 8 and 11.5° for [i e E a]), and for [a~]
+// within half the 3.5° step from open-mid to open; lip rounding (−1 spread … +1 rounded) within
+// 0.1; the [i]-like release of [J] spreads its lips by up to 0.35.
+constexpr double kAlikeJaw_deg = 1.0;
+constexpr double kOpenNasalJaw_deg = 1.5;
+constexpr double kAlikeRounding = 0.1;
+constexpr double kJRoundingTolerance = 0.35;
+// [N] takes [g]'s jaw by construction: double rounding only.
+constexpr double kDoubleRounding_deg = 1e-12;
 
 Eigen::VectorXd AsVector(const Controls& c) {
   Eigen::VectorXd v(8);
@@ -52,10 +63,10 @@ TEST(PhonemeTargets, ThesisVisemesAreTheFourteenVowelsAndFiftyFourConsonants) {
 }
 
 TEST(PhonemeTargets, RunningSpeechPhonemesFollowTheirPhonetics) {
-  // SPEC.md 7 and the brief: the semi-vowels [j w H] as their vowels [i u y] but closer (a
-  // higher jaw) with the same lip shape (spread / rounded, at least as much); the schwa like
-  // [2] and [9]: rounded, its jaw between theirs; [J] like [n] (a small jaw opening, the lips
-  // from the vowel), [N] like [g] (following the vowel's jaw).
+  // docs/SPEAKER.md ("The speaker's targets", "Running speech"): the semi-vowels [j w H] as their
+  // vowels [i u y] but closer (a higher jaw) with the same lip shape (spread / rounded, at least as
+  // much); the schwa like [2] and [9]: rounded, its jaw between theirs; [J] like [n] (a small jaw
+  // opening, the lips from the vowel), [N] like [g] (following the vowel's jaw).
   const std::pair<const char*, const char*> glides[] = {{"j", "i"}, {"w", "u"}, {"H", "y"}};
   for (const auto& [glide, vowel] : glides) {
     EXPECT_LT(TargetOf(glide).jaw_open_deg, TargetOf(vowel).jaw_open_deg) << glide;
@@ -74,10 +85,15 @@ TEST(PhonemeTargets, RunningSpeechPhonemesFollowTheirPhonetics) {
   for (const char* v : {"i", "a", "u", "@"}) {
     const std::string V(v);
     // [J]: the jaw within 1° of [n]'s in the same context, lips close to the vowel's.
-    EXPECT_NEAR(TargetOf(V + "J" + V).jaw_open_deg, TargetOf(V + "n" + V).jaw_open_deg, 1.0) << v;
-    EXPECT_NEAR(TargetOf(V + "J" + V).lip_rounding, TargetOf(V).lip_rounding, 0.35) << v;
+    EXPECT_NEAR(TargetOf(V + "J" + V).jaw_open_deg, TargetOf(V + "n" + V).jaw_open_deg,
+                kAlikeJaw_deg)
+        << v;
+    EXPECT_NEAR(TargetOf(V + "J" + V).lip_rounding, TargetOf(V).lip_rounding, kJRoundingTolerance)
+        << v;
     // [N]: the jaw of [g].
-    EXPECT_NEAR(TargetOf(V + "N" + V).jaw_open_deg, TargetOf(V + "g" + V).jaw_open_deg, 1e-12) << v;
+    EXPECT_NEAR(TargetOf(V + "N" + V).jaw_open_deg, TargetOf(V + "g" + V).jaw_open_deg,
+                kDoubleRounding_deg)
+        << v;
   }
   EXPECT_EQ(ClassOf("J"), PhonemeClass::kConsonant);
   EXPECT_EQ(ClassOf("N"), PhonemeClass::kConsonant);
@@ -115,10 +131,10 @@ TEST(PhonemeTargets, JawHeightFollowsVowelHeight) {
     }
   }
   // Nasal vowels as their oral counterparts.
-  EXPECT_NEAR(jaw("a~"), jaw("a"), 1.5);
-  EXPECT_NEAR(jaw("e~"), jaw("E"), 1.0);
-  EXPECT_NEAR(jaw("9~"), jaw("9"), 1.0);
-  EXPECT_NEAR(TargetOf("o~").lip_rounding, TargetOf("o").lip_rounding, 0.1);
+  EXPECT_NEAR(jaw("a~"), jaw("a"), kOpenNasalJaw_deg);
+  EXPECT_NEAR(jaw("e~"), jaw("E"), kAlikeJaw_deg);
+  EXPECT_NEAR(jaw("9~"), jaw("9"), kAlikeJaw_deg);
+  EXPECT_NEAR(TargetOf("o~").lip_rounding, TargetOf("o").lip_rounding, kAlikeRounding);
   // Rounded vs spread.
   EXPECT_GT(TargetOf("u").lip_rounding, 0.9);
   EXPECT_GT(TargetOf("y").lip_rounding, 0.9);
@@ -133,7 +149,7 @@ TEST(PhonemeTargets, ConsonantsCoarticulateWithTheVowel) {
   EXPECT_LT(TargetOf("ala").jaw_open_deg, TargetOf("a").jaw_open_deg);
   // [k g R] follow the vowel most.
   EXPECT_GT(TargetOf("aka").jaw_open_deg, 0.75 * TargetOf("a").jaw_open_deg);
-  EXPECT_NEAR(TargetOf("uRu").lip_rounding, TargetOf("u").lip_rounding, 0.1);
+  EXPECT_NEAR(TargetOf("uRu").lip_rounding, TargetOf("u").lip_rounding, kAlikeRounding);
   // [S Z] round and protrude whatever the vowel.
   for (const char* v : {"iSi", "aZa", "uSu"}) {
     EXPECT_GE(TargetOf(v).lip_rounding, 0.55) << v;

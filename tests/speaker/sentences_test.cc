@@ -31,6 +31,15 @@
 namespace plavis::speaker {
 namespace {
 
+// Times in double: a start at 0 or −lead up to double rounding; the last phone's end against the
+// duration (samples / rate) up to the rounding of that conversion.
+constexpr double kDoubleRounding_s = 1e-12;
+constexpr double kSampleRounding_s = 1e-9;
+// The 1 kHz track's sample nearest a phone's centre is up to 0.5 ms away from it: the motion of
+// the jaw and the lips over that half millisecond.
+constexpr double kCentreJawTolerance_deg = 0.05;
+constexpr double kCentreRoundingTolerance = 0.01;
+
 TEST(Sentences, TheThesisAppendixInOrder) {
   const auto& all = ThesisSentences();
   ASSERT_EQ(all.size(), 77u);  // 68 + the first 9 of the 10 phonetically balanced sentences
@@ -109,7 +118,7 @@ TEST_F(SentenceTakes, EverySentenceIsSpokenLabelledArticulatedAndInverted) {
   if (all) {
     for (int i = 1; i <= 77; ++i) ids.push_back(i);
   } else {
-    // 10 spread over both sets, with the four failures (1, 2, 5, 72: schwa, [j]).
+    // 10 spread over both sets, with the four that once failed (1, 2, 5, 72: schwa, [j]).
     ids = {1, 2, 5, 13, 27, 40, 52, 66, 72, 77};
   }
   // The model's modelling error on its own training visemes (per-viseme RMS of the residual):
@@ -135,8 +144,8 @@ TEST_F(SentenceTakes, EverySentenceIsSpokenLabelledArticulatedAndInverted) {
     // Phones: contiguous, positive, covering [0, duration], every label a known phoneme.
     const corpora::Tier* phones = speech.labels.Find("phones");
     ASSERT_NE(phones, nullptr);
-    EXPECT_NEAR(phones->intervals.front().xmin, 0, 1e-12);
-    EXPECT_NEAR(phones->intervals.back().xmax, duration, 1e-9);
+    EXPECT_NEAR(phones->intervals.front().xmin, 0, kDoubleRounding_s);
+    EXPECT_NEAR(phones->intervals.back().xmax, duration, kSampleRounding_s);
     for (std::size_t i = 0; i < phones->intervals.size(); ++i) {
       const auto& iv = phones->intervals[i];
       EXPECT_GT(iv.xmax, iv.xmin) << i;
@@ -166,8 +175,10 @@ TEST_F(SentenceTakes, EverySentenceIsSpokenLabelledArticulatedAndInverted) {
       const auto cls = ClassOf(p.sampa);
       if (cls == PhonemeClass::kVowel || cls == PhonemeClass::kSemivowel) {
         // Within the motion over half a millisecond of the centre.
-        EXPECT_NEAR(fine[k].jaw_open_deg, TargetOf(p.sampa).jaw_open_deg, 0.05) << p.sampa;
-        EXPECT_NEAR(fine[k].lip_rounding, TargetOf(p.sampa).lip_rounding, 0.01) << p.sampa;
+        EXPECT_NEAR(fine[k].jaw_open_deg, TargetOf(p.sampa).jaw_open_deg, kCentreJawTolerance_deg)
+            << p.sampa;
+        EXPECT_NEAR(fine[k].lip_rounding, TargetOf(p.sampa).lip_rounding, kCentreRoundingTolerance)
+            << p.sampa;
         ++phones_checked;
       } else if (p.sampa == "p" || p.sampa == "b" || p.sampa == "m") {
         const Posture posture = speaker_->Articulate(fine[k]);
@@ -183,7 +194,7 @@ TEST_F(SentenceTakes, EverySentenceIsSpokenLabelledArticulatedAndInverted) {
     const int frames = static_cast<int>(std::ceil((duration + 2 * lead) * fps - 1e-9));
     const Take take = source.Record(s.text, -lead, frames, fps);
     ASSERT_EQ(take.ground_truth.frames.size(), static_cast<std::size_t>(frames));
-    EXPECT_NEAR(take.ground_truth.frames.front().time_s, -lead, 1e-12);
+    EXPECT_NEAR(take.ground_truth.frames.front().time_s, -lead, kDoubleRounding_s);
     for (const auto& f : take.ground_truth.frames) {
       worst_cost = std::max(worst_cost, f.cost);
       EXPECT_LT(f.cost, 1.5 * training_worst) << f.frame;

@@ -22,6 +22,10 @@
 namespace plavis::speaker {
 namespace {
 
+// Times are k / fps in double, written in shortest round-trip form: two of them differ by
+// 1 / fps up to double rounding (about 1e-17 s), far inside this bound.
+constexpr double kDoubleRounding_s = 1e-9;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -69,7 +73,7 @@ TEST(SpeakerRecord, TheTakeIsFilmedByTheLooksTrackingCameraAtTheTakesRate) {
   ASSERT_GT(gt.size(), 10u);
   const int rows = static_cast<int>(gt.size()) - 1;
   EXPECT_DOUBLE_EQ(Number(gt[1][0]), -0.25);
-  EXPECT_NEAR(Number(gt[2][0]) - Number(gt[1][0]), 1.0 / 25, 1e-9);
+  EXPECT_NEAR(Number(gt[2][0]) - Number(gt[1][0]), 1.0 / 25, kDoubleRounding_s);
 
   // take.json agrees.
   std::ifstream j(take / "take.json");

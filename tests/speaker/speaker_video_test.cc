@@ -25,6 +25,17 @@
 namespace plavis::speaker {
 namespace {
 
+// Camera noise: the mean and sd of the frame's hundreds of thousands of channel differences have
+// standard errors of about 0.003; these bounds are several times that.
+constexpr double kNoiseMeanTolerance = 0.02;
+constexpr double kNoiseSdTolerance = 0.03;
+// 3 px/mm against 2 px/mm at the depth where the scale is set; the landmarks lie at other depths,
+// so perspective moves the ratio a little.
+constexpr double kScaleRatioTolerance = 0.01;
+// The texture's mean green level (8-bit): its random blotches, mottling and grain average out over
+// 128 × 128 texels to about 1 %.
+constexpr double kTextureMeanTolerance = 3;
+
 const VirtualSpeaker& Speaker() {
   static const VirtualSpeaker speaker;
   return speaker;
@@ -102,8 +113,8 @@ TEST(NaturalFilm, CameraNoiseHasTheRequestedSigma) {
   // Rounding 2Z to integers adds 1/12 to the variance: σ = sqrt(4 + 1/12) ≈ 2.02 (no pixel of
   // the frame is within 8 of 0 or 255, so clamping is negligible).
   const double mean = sum / count, sd = std::sqrt(sum2 / count - mean * mean);
-  EXPECT_NEAR(mean, 0, 0.02);
-  EXPECT_NEAR(sd, std::sqrt(4 + 1.0 / 12), 0.03);
+  EXPECT_NEAR(mean, 0, kNoiseMeanTolerance);
+  EXPECT_NEAR(sd, std::sqrt(4 + 1.0 / 12), kNoiseSdTolerance);
   std::cout << "noise mean " << mean << ", sd " << sd << "\n";
 }
 
@@ -178,7 +189,7 @@ TEST(NaturalFilm, PresentationViewFramesTheWholeFace) {
   }
   const double presentation_height = Pixel(view, "menton").y() - Pixel(view, "nasion").y();
   const double tele_height = Pixel(tele, "menton").y() - Pixel(tele, "nasion").y();
-  EXPECT_NEAR(tele_height / presentation_height, 1.5, 0.01);
+  EXPECT_NEAR(tele_height / presentation_height, 1.5, kScaleRatioTolerance);
 }
 
 TEST(NaturalFilm, SkinTextureIsSeededAndSubtle) {
@@ -201,7 +212,7 @@ TEST(NaturalFilm, SkinTextureIsSeededAndSubtle) {
   EXPECT_EQ(same_ab, 128 * 128);
   EXPECT_LT(same_ac, 128 * 128 / 2);
   // A multiplier near 0.93 (237/255): blotches, mottling and grain within ±7 %, pores −8 %.
-  EXPECT_NEAR(sum_g / (128 * 128), 0.93 * 255, 3);
+  EXPECT_NEAR(sum_g / (128 * 128), 0.93 * 255, kTextureMeanTolerance);
   EXPECT_GE(min_g, static_cast<int>(0.75 * 255));
   EXPECT_LE(max_g, 255);
   EXPECT_GT(max_g - min_g, 15);  // not flat

@@ -16,6 +16,9 @@
 namespace plavis::speaker {
 namespace {
 
+// The stimulus build's bound on the achieved SNR of a file (docs/STIMULI.md, "Audio in noise").
+constexpr double kSnrToleranceDb = 0.05;
+
 using Phones = std::vector<std::string>;
 
 // The non-silent labels of the phones tier, in order.
@@ -199,7 +202,7 @@ TEST(SpeechAudio, DefaultLevelHeadroomInWhiteNoise) {
         const stimuli::Mix mix = stimuli::MixAtSnr(
             aba.audio, active, stimuli::WhiteNoise(aba.audio.samples.size(), seed), options);
         EXPECT_LT(mix.peak_dbfs, 0.0);
-        EXPECT_NEAR(mix.quantised_snr_db, snr, 0.05);
+        EXPECT_NEAR(mix.quantised_snr_db, snr, kSnrToleranceDb);
       } catch (const core::InputError&) {
         ++clipped;
       }

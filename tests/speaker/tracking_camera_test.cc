@@ -29,6 +29,10 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kDegree = M_PI / 180;
+// Exact in real numbers: the frame's centre projected through the true P (values of a few
+// hundred px), and a rotation by 90° (cos 90° is 6e-17 in double): double rounding only.
+constexpr double kProjectionRounding_px = 1e-9;
+constexpr double kRotationRounding_mm = 1e-12;
 
 const VirtualSpeaker& Speaker() {
   static const VirtualSpeaker speaker;
@@ -103,8 +107,8 @@ TEST(TrackingCamera, TheViewCentreProjectsOnTheImageCentre) {
                                        ? Eigen::Vector3d(0, 20, 10)
                                        : Eigen::Vector3d(0, 22, 10);
     const Eigen::Vector2d uv = tracker::Project(camera.P, centre).value();
-    EXPECT_NEAR(uv.x(), 191.5, 1e-9);
-    EXPECT_NEAR(uv.y(), 287.5, 1e-9);
+    EXPECT_NEAR(uv.x(), 191.5, kProjectionRounding_px);
+    EXPECT_NEAR(uv.y(), 287.5, kProjectionRounding_px);
   }
   EXPECT_EQ(ParseLook("teleconference", "--look"), NaturalOptions::Look::kTeleconference);
   EXPECT_THROW(ParseLook("studio", "--look"), core::InputError);
@@ -122,9 +126,9 @@ TEST(TrackingCamera, InWorldAppliesTheHeadPose) {
   pose.t = Eigen::Vector3d(1, 2, 3);
   pose.r = Eigen::Vector3d(0, 0, 90 * kDegree);
   const Posture w = InWorld(p, pose);
-  EXPECT_NEAR((w.points.col(0) - Eigen::Vector3d(1, 3, 3)).norm(), 0, 1e-12);
-  EXPECT_NEAR((w.mesh.vertices.col(0) - Eigen::Vector3d(1, 3, 3)).norm(), 0, 1e-12);
-  EXPECT_NEAR((w.normals.col(0) - Eigen::Vector3d(0, 1, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((w.points.col(0) - Eigen::Vector3d(1, 3, 3)).norm(), 0, kRotationRounding_mm);
+  EXPECT_NEAR((w.mesh.vertices.col(0) - Eigen::Vector3d(1, 3, 3)).norm(), 0, kRotationRounding_mm);
+  EXPECT_NEAR((w.normals.col(0) - Eigen::Vector3d(0, 1, 0)).norm(), 0, kRotationRounding_mm);
 }
 
 TEST(TrackingCamera, BeadsAreDrawnWhereTheirWorldPositionsProject) {

@@ -27,6 +27,9 @@ namespace plavis::speaker {
 namespace {
 
 constexpr double kFps = 50;
+// Values that are exact in real numbers (a control copied from its target, a frame rate from
+// times k / fps): double rounding only.
+constexpr double kDoubleRounding = 1e-9;
 
 /// [aba] framed by silences, with the phone centres on frames: a at 0.28 s (frame 14), b at
 /// 0.40 s (frame 20), a at 0.52 s (frame 26); 0.9 s, 45 frames.
@@ -79,8 +82,8 @@ TEST(ControlTrack, ClosedLipsAtTheCentreOfBAndOpenJawOnA) {
   const auto track = ControlTrack(Vcv("a", "b", "a"), 0.9);
   const double gap_b = InnerLipGap(speaker, speaker.Articulate(track[20]));
   const double gap_a = InnerLipGap(speaker, speaker.Articulate(track[14]));
-  EXPECT_LE(gap_b, 0.5);  // the bar for a closure
-  EXPECT_GT(gap_a, 8.0);  // SPEC 7: lip opening about 20 mm on [a]; at least well open
+  EXPECT_LE(gap_b, 0.5);  // a closure (docs/TRAJECTORIES.md: lips closed, ≤ 0.5 mm, at [b])
+  EXPECT_GT(gap_a, 8.0);  // docs/SPEAKER.md: lip opening about 20 mm on [a]; at least well open
   std::cout << core::Format("inner lip gap: [b] %.3f mm, [a] %.3f mm\n", gap_b, gap_a);
 }
 
@@ -97,8 +100,8 @@ TEST(ControlTrack, RoundingKeptThroughConsonantsAndAnticipated) {
   // [ibu]: the consonant is already rounded for the [u] (rounding of [ubu], 0.9) after the
   // spread [i] (−1).
   const auto track = ControlTrack(Vcv("i", "b", "u"), 0.9);
-  EXPECT_NEAR(track[20].lip_rounding, TargetOf("ubu").lip_rounding, 1e-9);
-  EXPECT_NEAR(track[14].lip_rounding, -1.0, 1e-9);
+  EXPECT_NEAR(track[20].lip_rounding, TargetOf("ubu").lip_rounding, kDoubleRounding);
+  EXPECT_NEAR(track[14].lip_rounding, -1.0, kDoubleRounding);
 }
 
 TEST(ControlTrack, ContinuousAndWithinRanges) {
@@ -310,7 +313,7 @@ TEST_F(UtteranceInversion, WorldAbaIsInvertedWithinTheModellingError) {
   tracker::WriteTrajectory(t, *dir_ / "aba.tsv");
   const tracker::Trajectory back =
       tracker::ReadTrajectory(*dir_ / "aba.tsv", model_->parameter_names());
-  EXPECT_NEAR(back.FrameRate(), kFps, 1e-9);
+  EXPECT_NEAR(back.FrameRate(), kFps, kDoubleRounding);
   EXPECT_EQ(back.frames[20].alpha, t.frames[20].alpha);
   for (int k = 0; k < 45; k += 4) {
     std::cout << core::Format("  frame %d: jaw_open %.2f deg, jaw1 %.3f, RMS %.3f mm\n", k, jaw[k],

@@ -1,8 +1,8 @@
 // Tests of the virtual speaker (corpora/speaker): its anatomy against the anthropometric norms
-// of SPEC.md 7, its labelled points (groups of tracker/model/point_groups.h), its articulation
-// (jaw, lips, contact, smile, larynx, token variability) and the linear-model check of the 68
-// thesis visemes (thesis section 1.6.1). Expected values come from SPEC.md and the brief, not
-// from the code.
+// of docs/SPEAKER.md ("The speaker's targets"), its labelled points (groups of
+// tracker/model/point_groups.h), its articulation (jaw, lips, contact, smile, larynx, token
+// variability) and the linear-model check of the 68 thesis visemes (thesis section 1.6.1). Expected
+// values come from the thesis and the targets of docs/SPEAKER.md, not from the code.
 
 #include <gtest/gtest.h>
 
@@ -21,6 +21,31 @@
 
 namespace plavis::speaker {
 namespace {
+
+// The adult norms of docs/SPEAKER.md ("The speaker's targets") are approximate ("about"): each
+// measure may differ from its norm by about the spread of adults around it, a few mm.
+constexpr double kMouthWidthTolerance_mm = 5;
+constexpr double kFaceHeightTolerance_mm = 8;
+constexpr double kNoseHeightTolerance_mm = 5;
+constexpr double kNoseWidthTolerance_mm = 4;
+constexpr double kInnerCanthiTolerance_mm = 3;
+constexpr double kOuterCanthiTolerance_mm = 5;
+constexpr double kBizygomaticTolerance_mm = 8;
+constexpr double kUpperLipTolerance_mm = 3;
+constexpr double kLowerFaceTolerance_mm = 4;
+constexpr double kRedLipTolerance_mm = 1.5;
+// Unit normals computed in double: rounding only.
+constexpr double kDoubleRounding = 1e-9;
+// LT turns with the jaw about the condyle; the condylar glide moves the pivot by a few mm.
+constexpr double kCondylarGlide_mm = 3.5;
+// A gesture's share of a control (97 % of a protrusion at LT, 85 % and 70 % of a lip raise at
+// the vermilion borders, 100 % and 40 % of a lower-lip raise with the lips apart or in contact)
+// holds up to what the soft tissue's falloff and the lips' contact add: 0.05 to 0.15 mm.
+constexpr double kProtrusionShareTolerance_mm = 0.05;
+constexpr double kLipRaiseShareTolerance_mm = 0.1;
+constexpr double kContactTolerance_mm = 0.15;
+// The narrowing by rounding follows W = 50 − 13ρ − 7ρ² mm up to the same effects.
+constexpr double kRoundingRatioTolerance = 0.05;
 
 namespace grp = tracker::groups;
 using Eigen::Vector3d;
@@ -209,24 +234,27 @@ TEST(VirtualSpeaker, UpperIncisorsAtTheOriginAndRigid) {
 }
 
 TEST(VirtualSpeaker, AnthropometryAtRestMatchesAdultNorms) {
-  // SPEC.md 7 (Farkas-type norms).
+  // docs/SPEAKER.md, "The speaker's targets" (Farkas-type norms).
   const Posture p = Pose("rest");
-  EXPECT_NEAR(MouthWidth(p), 50, 5);
-  EXPECT_NEAR(At(p, "nasion").y() - At(p, "menton").y(), 115, 8);    // face height
-  EXPECT_NEAR(At(p, "nasion").y() - At(p, "subnasale").y(), 50, 5);  // nose height
-  EXPECT_NEAR((At(p, "alare_l") - At(p, "alare_r")).norm(), 32, 4);  // nose width
-  EXPECT_NEAR((At(p, "endocanthion_l") - At(p, "endocanthion_r")).norm(), 32, 3);
-  EXPECT_NEAR((At(p, "exocanthion_l") - At(p, "exocanthion_r")).norm(), 88, 5);
-  EXPECT_NEAR((At(p, "zygion_l") - At(p, "zygion_r")).norm(), 130, 8);  // bizygomatic
+  EXPECT_NEAR(MouthWidth(p), 50, kMouthWidthTolerance_mm);
+  EXPECT_NEAR(At(p, "nasion").y() - At(p, "menton").y(), 115, kFaceHeightTolerance_mm);
+  EXPECT_NEAR(At(p, "nasion").y() - At(p, "subnasale").y(), 50, kNoseHeightTolerance_mm);
+  EXPECT_NEAR((At(p, "alare_l") - At(p, "alare_r")).norm(), 32, kNoseWidthTolerance_mm);
+  EXPECT_NEAR((At(p, "endocanthion_l") - At(p, "endocanthion_r")).norm(), 32,
+              kInnerCanthiTolerance_mm);
+  EXPECT_NEAR((At(p, "exocanthion_l") - At(p, "exocanthion_r")).norm(), 88,
+              kOuterCanthiTolerance_mm);
+  EXPECT_NEAR((At(p, "zygion_l") - At(p, "zygion_r")).norm(), 130, kBizygomaticTolerance_mm);
   const double stomion = 0.5 * (At(p, "lip_inner_03").y() + At(p, "lip_inner_09").y());
-  EXPECT_NEAR(At(p, "subnasale").y() - stomion, 20, 3);                        // upper lip
-  EXPECT_NEAR(stomion - At(p, "menton").y(), 44, 4);                           // lower lip and chin
-  EXPECT_NEAR(At(p, "lip_outer_04").y() - At(p, "lip_inner_03").y(), 8, 1.5);  // red heights
-  EXPECT_NEAR(At(p, "lip_inner_09").y() - At(p, "lip_outer_12").y(), 9, 1.5);
+  EXPECT_NEAR(At(p, "subnasale").y() - stomion, 20, kUpperLipTolerance_mm);
+  EXPECT_NEAR(stomion - At(p, "menton").y(), 44, kLowerFaceTolerance_mm);  // lower lip and chin
+  // The red lip heights, upper and lower.
+  EXPECT_NEAR(At(p, "lip_outer_04").y() - At(p, "lip_inner_03").y(), 8, kRedLipTolerance_mm);
+  EXPECT_NEAR(At(p, "lip_inner_09").y() - At(p, "lip_outer_12").y(), 9, kRedLipTolerance_mm);
   // Profile: the nose tip well in front of the lips, the lips in front of the chin.
   EXPECT_GT(At(p, "pronasale").z() - At(p, "lip_mid_00").z(), 12);
   EXPECT_GT(At(p, "lip_mid_01").z(), At(p, "pogonion").z());
-  // The rest posture is closed (SPEC.md 1: rest = mouth closed).
+  // The rest posture is closed (thesis 1.2: rest = mouth closed).
   EXPECT_LE(Opening(p), 0.5);
 }
 
@@ -342,7 +370,7 @@ TEST(VirtualSpeaker, MeshLipsFollowTheLipPoints) {
 TEST(VirtualSpeaker, NormalsAreUnitAndOutward) {
   const Posture p = Pose("rest");
   for (Eigen::Index i = 0; i < p.normals.cols(); ++i) {
-    EXPECT_NEAR(p.normals.col(i).norm(), 1.0, 1e-9);
+    EXPECT_NEAR(p.normals.col(i).norm(), 1.0, kDoubleRounding);
   }
   EXPECT_GT(At(p, "pronasale").z(), 0);
   const auto n = [&](std::string_view name) { return Vector3d(p.normals.col(Index(name))); };
@@ -360,7 +388,7 @@ TEST(VirtualSpeaker, NormalsAreUnitAndOutward) {
 TEST(VirtualSpeaker, JawOpeningLowersTheLowerIncisors) {
   const double rest = At(Pose("rest"), "LT").y();
   const auto drop = [&](const char* v) { return rest - At(Pose(v), "LT").y(); };
-  EXPECT_GE(drop("a"), 12);  // SPEC.md 7: LT lowering up to 15 mm for [a]
+  EXPECT_GE(drop("a"), 12);  // docs/SPEAKER.md: LT lowering up to 15 mm for [a]
   EXPECT_LE(drop("a"), 16);
   for (const char* v : {"i", "u", "y"}) EXPECT_LE(drop(v), 4) << v;
   // Vowel heights: close < close-mid < open-mid < open.
@@ -375,11 +403,11 @@ TEST(VirtualSpeaker, JawOpeningLowersTheLowerIncisors) {
     const Vector3d q = At(Pose(v), "LT");
     return std::hypot(q.y() - pivot.y(), q.z() - pivot.z());
   };
-  EXPECT_NEAR(radius("a"), radius("rest"), 3.5);  // the condylar glide adds a few mm
+  EXPECT_NEAR(radius("a"), radius("rest"), kCondylarGlide_mm);  // the condylar glide adds a few mm
 }
 
 TEST(VirtualSpeaker, SpreadingAndRoundingSetTheLipWidth) {
-  EXPECT_GT(MouthWidth(Pose("i")), 50);  // SPEC.md 7: 55 spread, 30 rounded
+  EXPECT_GT(MouthWidth(Pose("i")), 50);  // docs/SPEAKER.md: 55 spread, 30 rounded
   EXPECT_LT(MouthWidth(Pose("u")), 35);
   EXPECT_LT(MouthWidth(Pose("y")), 35);
   // Rounding protrudes the lips by up to about 8 mm.
@@ -422,7 +450,7 @@ TEST(VirtualSpeaker, LabiodentalsTuckTheLowerLipUnderTheUpperIncisors) {
     EXPECT_GT(q.y(), -1.5) << v;
   }
   EXPECT_GT(At(Pose("a"), "lip_inner_09").norm(), 12);
-  // With the jaw slightly retracted (SPEC.md 7).
+  // With the jaw slightly retracted (docs/SPEAKER.md, "The speaker's targets").
   EXPECT_LT(TargetOf("afa").jaw_protrusion_mm, 0);
 }
 
@@ -466,7 +494,7 @@ TEST(VirtualSpeaker, EachControlMovesItsRegion) {
   // Jaw protrusion: LT and the chin forward.
   Controls prot;
   prot.jaw_protrusion_mm = 2;
-  EXPECT_NEAR(moved(prot, "LT").z(), 2 * 0.97, 0.05);
+  EXPECT_NEAR(moved(prot, "LT").z(), 2 * 0.97, kProtrusionShareTolerance_mm);
   EXPECT_GT(moved(prot, "pogonion").z(), 1.7);
   EXPECT_LT(moved(prot, "nasion").norm(), 1e-12);
   // Upper and lower lip raising.
@@ -475,10 +503,10 @@ TEST(VirtualSpeaker, EachControlMovesItsRegion) {
   // shows at the border) once they part.
   Controls up;
   up.upper_lip_raise_mm = 2;
-  EXPECT_NEAR(moved(up, "lip_outer_04").y(), 2 * 0.85 - 0.2 * 0.8, 0.1);
+  EXPECT_NEAR(moved(up, "lip_outer_04").y(), 2 * 0.85 - 0.2 * 0.8, kLipRaiseShareTolerance_mm);
   Controls down;
   down.lower_lip_raise_mm = -3;
-  EXPECT_NEAR(moved(down, "lip_outer_12").y(), -3 * 0.7 + 0.2 * 1.2, 0.1);
+  EXPECT_NEAR(moved(down, "lip_outer_12").y(), -3 * 0.7 + 0.2 * 1.2, kLipRaiseShareTolerance_mm);
 }
 
 TEST(VirtualSpeaker, ArticulationIsNonlinear) {
@@ -490,13 +518,13 @@ TEST(VirtualSpeaker, ArticulationIsNonlinear) {
     c.lower_lip_raise_mm = raise;
     return At(Speaker().Articulate(c), "lip_inner_09").y();
   };
-  EXPECT_NEAR(inner_lower(2) - inner_lower(0), 2.0, 0.15);   // open: free
-  EXPECT_NEAR(inner_lower(10) - inner_lower(8), 0.8, 0.15);  // closed: compressed
+  EXPECT_NEAR(inner_lower(2) - inner_lower(0), 2.0, kContactTolerance_mm);   // open: free
+  EXPECT_NEAR(inner_lower(10) - inner_lower(8), 0.8, kContactTolerance_mm);  // closed: compressed
   // Rounding narrows the mouth faster and faster (W = 50 − 13ρ − 7ρ² mm).
   const double w0 = MouthWidth(Speaker().Articulate(Vary(2, 0)));
   const double half = w0 - MouthWidth(Speaker().Articulate(Vary(2, 0.5)));
   const double full = w0 - MouthWidth(Speaker().Articulate(Vary(2, 1)));
-  EXPECT_NEAR(half / full, (6.5 + 1.75) / 20, 0.05);
+  EXPECT_NEAR(half / full, (6.5 + 1.75) / 20, kRoundingRatioTolerance);
   // Superposition fails. From an open jaw (8°, lips apart), closing the jaw to 2° raises the
   // lower lip's free edge by about 1.6 mm/° × 6° ≈ 9.6 mm and a 10 mm lower-lip raise by
   // 10 mm, neither closing the lips; together they would overlap by about 9 mm, so the lips

@@ -25,6 +25,8 @@
 namespace plavis::tracker {
 namespace {
 namespace fs = std::filesystem;
+// The same product computed twice in double: only rounding (about 1e-15 px) differs.
+constexpr double kDoubleRounding_px = 1e-9;
 
 /// A TSV file as rows of named fields.
 std::vector<std::map<std::string, std::string>> ReadTsv(const fs::path& path) {
@@ -186,7 +188,7 @@ TEST(AppearanceCli, BuildsTheFourKindsOfALook) {
   const LocalAppearanceModel la_cst = LoadLocalAppearanceModel(look / "la_cst", shape);
   EXPECT_EQ(lin.points, la_cst.points);
   EXPECT_EQ(lin.la0.size(), 8 * static_cast<Eigen::Index>(lin.points.size()));
-  EXPECT_NEAR(lin.filter.sigma_px, 5.4174 * lin.px_per_mm / 3, 1e-9);
+  EXPECT_NEAR(lin.filter.sigma_px, 5.4174 * lin.px_per_mm / 3, kDoubleRounding_px);
 }
 
 TEST(AppearanceCli, RebuildingOneKindKeepsTheOthers) {

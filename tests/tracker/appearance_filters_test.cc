@@ -17,6 +17,23 @@
 namespace plavis::tracker {
 namespace {
 
+// The taps as computed by hand, to 12 decimals.
+constexpr double kHandTapsRounding = 1e-12;
+// Separable convolutions in double on exact polynomials, rounding growing with the values:
+// responses of order 1 (and x up to about 40), 2x and y, and xy up to about 1000.
+constexpr double kUnitRounding = 1e-9;
+constexpr double kLinearRounding = 1e-8;
+constexpr double kProductRounding = 1e-7;
+// Sums of a few taps, and σ scaled by 2/3 of 3 px/mm's value: double rounding.
+constexpr double kDoubleRounding = 1e-12;
+// Eq. 2.7 prints the matrix of eq. 2.6 rounded to 4 decimals: half a unit of the last.
+constexpr double kPrintedMatrixRounding = 5e-5;
+// The descriptors are floats (relative precision 6e-8): values up to 128 within 1e-3, slopes of
+// order 1 within 1e-4; the hand value of Cb*Gy, −0.1195219, is written to seven decimals.
+constexpr double kFloatValueTolerance = 1e-3;
+constexpr double kFloatSlopeTolerance = 1e-4;
+constexpr double kHandSlopeRounding = 1e-5;
+
 // 1 − sqrt(1 − 1e-5) = 5.0000125e-6.
 TEST(GaussianFilters, HalfSizeFollowsTheThesisRule) {
   // σ = 3 (fig. 2.9): erfc(9/3) = 2.209e-5 > 5.0e-6, erfc(10/3) = 2.428e-6 ≤ 5.0e-6 → m − 1 = 10,
@@ -48,10 +65,10 @@ TEST(GaussianFilters, TapsOfSigmaOneByHand) {
                        0.398943469356};
   const double k1[] = {-0.000535361045, -0.013296542213, -0.107990030142, -0.241988868897, 0};
   for (int i = 0; i < 5; ++i) {
-    EXPECT_NEAR(t.k0[i], k0[i], 1e-12) << i;
-    EXPECT_NEAR(t.k0[8 - i], k0[i], 1e-12) << i;
-    EXPECT_NEAR(t.k1[i], k1[i], 1e-12) << i;
-    EXPECT_NEAR(t.k1[8 - i], -k1[i], 1e-12) << i;
+    EXPECT_NEAR(t.k0[i], k0[i], kHandTapsRounding) << i;
+    EXPECT_NEAR(t.k0[8 - i], k0[i], kHandTapsRounding) << i;
+    EXPECT_NEAR(t.k1[i], k1[i], kHandTapsRounding) << i;
+    EXPECT_NEAR(t.k1[8 - i], -k1[i], kHandTapsRounding) << i;
   }
 }
 
@@ -89,20 +106,20 @@ TEST(GaussianFilters, RespondCorrectlyToPolynomials) {
   const cv::Mat g0_xy = Apply(xy, t.k0, t.k0);
   for (int r = m; r < size - m; r += 7) {
     for (int c = m; c < size - m; c += 5) {
-      EXPECT_NEAR(gx_x.at<double>(r, c), 1, 1e-9);
-      EXPECT_NEAR(gy_x.at<double>(r, c), 0, 1e-9);
-      EXPECT_NEAR(gx_y.at<double>(r, c), 0, 1e-9);
-      EXPECT_NEAR(gy_y.at<double>(r, c), 1, 1e-9);
-      EXPECT_NEAR(g0_x.at<double>(r, c), c, 1e-9);
-      EXPECT_NEAR(gx_x2.at<double>(r, c), 2.0 * c, 1e-8);
-      EXPECT_NEAR(gx_xy.at<double>(r, c), r, 1e-8);
-      EXPECT_NEAR(gy_xy.at<double>(r, c), c, 1e-8);
-      EXPECT_NEAR(g0_xy.at<double>(r, c), double(r) * c, 1e-7);
+      EXPECT_NEAR(gx_x.at<double>(r, c), 1, kUnitRounding);
+      EXPECT_NEAR(gy_x.at<double>(r, c), 0, kUnitRounding);
+      EXPECT_NEAR(gx_y.at<double>(r, c), 0, kUnitRounding);
+      EXPECT_NEAR(gy_y.at<double>(r, c), 1, kUnitRounding);
+      EXPECT_NEAR(g0_x.at<double>(r, c), c, kUnitRounding);
+      EXPECT_NEAR(gx_x2.at<double>(r, c), 2.0 * c, kLinearRounding);
+      EXPECT_NEAR(gx_xy.at<double>(r, c), r, kLinearRounding);
+      EXPECT_NEAR(gy_xy.at<double>(r, c), c, kLinearRounding);
+      EXPECT_NEAR(g0_xy.at<double>(r, c), double(r) * c, kProductRounding);
     }
   }
   double k2_on_x2 = 0;  // (k2 ⋆ x²)(0) = Σ i² k2(i)
   for (int j = 0; j < t.size(); ++j) k2_on_x2 += std::pow(j - (m - 1), 2) * t.k2[j];
-  EXPECT_NEAR(k2_on_x2, 2, 1e-12);
+  EXPECT_NEAR(k2_on_x2, 2, kDoubleRounding);
 }
 
 TEST(ColourWeights, MatrixIsEquation27) {
@@ -111,7 +128,8 @@ TEST(ColourWeights, MatrixIsEquation27) {
   const double printed[3][3] = {
       {0.2220, 0.7067, 0.0713}, {-0.1195, -0.3805, 0.5000}, {0.5000, -0.4542, -0.0458}};
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[r][c], printed[r][c], 5e-5) << r << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(m[r][c], printed[r][c], kPrintedMatrixRounding) << r << c;
   }
   EXPECT_EQ(ColourWeights{}.Check(), "");
   EXPECT_NE((ColourWeights{0.3, 0.3, 0.3}).Check(), "");
@@ -142,9 +160,9 @@ TEST(LocalFilter, PureColoursGiveTheirYCbCr) {
     const float uv[] = {12.f, 14.f};
     float d[8];
     EXPECT_EQ(SampleDescriptors(planes, uv, 1, d), 0);
-    EXPECT_NEAR(d[2], c.cb, 1e-3);  // Cb*G0
-    EXPECT_NEAR(d[5], c.cr, 1e-3);  // Cr*G0
-    for (const int k : {0, 1, 3, 4, 6, 7}) EXPECT_NEAR(d[k], 0, 1e-3) << k;
+    EXPECT_NEAR(d[2], c.cb, kFloatValueTolerance);  // Cb*G0
+    EXPECT_NEAR(d[5], c.cr, kFloatValueTolerance);  // Cr*G0
+    for (const int k : {0, 1, 3, 4, 6, 7}) EXPECT_NEAR(d[k], 0, kFloatValueTolerance) << k;
   }
 }
 
@@ -171,20 +189,20 @@ TEST(LocalFilter, RampsGiveTheirSlopes) {
   float d[16];
   SampleDescriptors(planes, uv, 2, d);
   for (int p = 0; p < 2; ++p) {
-    EXPECT_NEAR(d[8 * p + 0], 2, 1e-4);
-    EXPECT_NEAR(d[8 * p + 1], 0, 1e-4);
+    EXPECT_NEAR(d[8 * p + 0], 2, kFloatSlopeTolerance);
+    EXPECT_NEAR(d[8 * p + 1], 0, kFloatSlopeTolerance);
   }
   filter.FilterFrame(blue, cv::Rect(30, 30, 40, 40), &planes);
   SampleDescriptors(planes, uv, 2, d);
-  EXPECT_NEAR(d[3], 0.5, 1e-4);
-  EXPECT_NEAR(d[2], 20, 1e-3);         // Cb*G0 at u = 40
-  EXPECT_NEAR(d[8 + 2], 27.75, 1e-3);  // bilinear at u = 55.5
+  EXPECT_NEAR(d[3], 0.5, kFloatSlopeTolerance);
+  EXPECT_NEAR(d[2], 20, kFloatValueTolerance);         // Cb*G0 at u = 40
+  EXPECT_NEAR(d[8 + 2], 27.75, kFloatValueTolerance);  // bilinear at u = 55.5
   filter.FilterFrame(red, cv::Rect(30, 30, 40, 40), &planes);
   SampleDescriptors(planes, uv, 2, d);
-  EXPECT_NEAR(d[7], 0.5, 1e-4);
-  EXPECT_NEAR(d[5], 25, 1e-3);          // Cr*G0 at v = 50
-  EXPECT_NEAR(d[8 + 5], 20.625, 1e-3);  // v = 41.25
-  EXPECT_NEAR(d[4], -0.1195219, 1e-5);  // Cb*Gy
+  EXPECT_NEAR(d[7], 0.5, kFloatSlopeTolerance);
+  EXPECT_NEAR(d[5], 25, kFloatValueTolerance);          // Cr*G0 at v = 50
+  EXPECT_NEAR(d[8 + 5], 20.625, kFloatValueTolerance);  // v = 41.25
+  EXPECT_NEAR(d[4], -0.1195219, kHandSlopeRounding);    // Cb*Gy
 }
 
 TEST(LocalFilter, PointsOutsideTheRoiAreClampedAndCounted) {
@@ -194,7 +212,7 @@ TEST(LocalFilter, PointsOutsideTheRoiAreClampedAndCounted) {
   const float uv[] = {5.f, 5.f, 25.f, 3.f, NAN, 2.f};
   float d[24];
   EXPECT_EQ(SampleDescriptors(planes, uv, 3, d), 2);
-  EXPECT_NEAR(d[8 + 2], d[2], 1e-4);  // the same constant colour
+  EXPECT_NEAR(d[8 + 2], d[2], kFloatSlopeTolerance);  // the same constant colour
   EXPECT_THROW(filter.FilterFrame(Constant(1, 2, 3), cv::Rect(100, 100, 5, 5), &planes),
                core::InputError);
 }
@@ -202,7 +220,7 @@ TEST(LocalFilter, PointsOutsideTheRoiAreClampedAndCounted) {
 TEST(LocalFilter, SigmaScalesWithTheResolution) {
   // 5.4174 px at 3 px/mm (the teleconference framing); the beads view's 2 px/mm: 3.6116 px.
   EXPECT_DOUBLE_EQ(LocalAppearanceSigma(3.0), 5.4174);
-  EXPECT_NEAR(LocalAppearanceSigma(2.0), 3.6116, 1e-12);
+  EXPECT_NEAR(LocalAppearanceSigma(2.0), 3.6116, kDoubleRounding);
   EXPECT_THROW(LocalAppearanceSigma(0), core::InputError);
 }
 

@@ -12,6 +12,10 @@
 namespace plavis::tracker {
 namespace {
 
+// The responses are floats (relative precision 6e-8, values of order 10): the exact law is
+// itself known to about 1e-6 only; 1e-4 leaves room for the conditioning of the fit.
+constexpr double kFloatDataTolerance = 1e-4;
+
 /// n samples of 3 parameters (a fixed pseudo-random design) with an intercept column.
 Eigen::MatrixXd DesignOf(int n, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -31,7 +35,7 @@ TEST(RobustRegression, RecoversALinearLawDespiteOutliers) {
   for (int i = 0; i < 10; ++i) y(3 + 5 * i, 0) += 40.f + 5.f * i;
   RobustRegressionOptions o;
   const RobustRegressionResult fit = FitRobustRegression(x, y, {}, o);
-  for (int k = 0; k < 4; ++k) EXPECT_NEAR(fit.beta(k, 0), law(k), 1e-4) << k;
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(fit.beta(k, 0), law(k), kFloatDataTolerance) << k;
   o.max_iterations = 0;  // the OLS start
   const RobustRegressionResult ols = FitRobustRegression(x, y, {}, o);
   EXPECT_GT(std::abs(ols.beta(0, 0) - 3), 5.0);  // the outliers' mean shift: 10 × 62.5 / 60
@@ -75,7 +79,7 @@ TEST(RobustRegression, MissingSamplesAreLeftOut) {
     if (i % 4 == 1) y(i, 0) = 1e6f, present(i, 0) = 0;
   }
   const RobustRegressionResult fit = FitRobustRegression(x, y, present);
-  for (int k = 0; k < 4; ++k) EXPECT_NEAR(fit.beta(k, 0), law(k), 1e-4);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(fit.beta(k, 0), law(k), kFloatDataTolerance);
   EXPECT_EQ(fit.samples(0), 22);
   EXPECT_DOUBLE_EQ(fit.beta(0, 1), 1.0);  // median of 0, 1, 2
   EXPECT_DOUBLE_EQ(fit.beta(1, 1), 0.0);

@@ -11,6 +11,16 @@
 namespace plavis::tracker {
 namespace {
 
+// The data are small integers, exact in float, and the statistics are computed in double.
+// Variances and scores up to about 4e4 from a regression or an eigen-decomposition: 1e-6 is far
+// above their rounding; percentages, and a parameter's share that is exactly 0: 1e-9; a constant
+// point's variance and the RMS of a few exact squares: 1e-12. The principal directions are
+// floats: unit norm to float precision.
+constexpr double kSolverTolerance = 1e-6;
+constexpr double kPercentRounding = 1e-9;
+constexpr double kExactRounding = 1e-12;
+constexpr double kFloatNormTolerance = 1e-5;
+
 /// α (8 samples × 7): columns 1..7 of the Hadamard matrix H(i, j) = (−1)^popcount(i & j): each
 /// ±1 with mean 0 and variance 1, mutually orthogonal.
 Eigen::MatrixXd Hadamard() {
@@ -39,10 +49,10 @@ TEST(AppearanceStatistics, ExplainedVarianceByEachParameter) {
   // Point 4k + r, component c: var = ((k + 1) amp_r (c + 1))², all of it explained by α_k.
   const Eigen::MatrixXd a = Hadamard();
   const ExplainedVariance e = ExplainedByEachParameter(a, Data(a), {});
-  EXPECT_NEAR(e.total(8 * 5 + 2), std::pow(2 * 3 * 3, 2), 1e-6);  // k = 1, r = 1, c = 2
-  EXPECT_NEAR(e.per_parameter(1, 8 * 5 + 2), 324, 1e-6);
-  EXPECT_NEAR(e.per_parameter(0, 8 * 5 + 2), 0, 1e-9);
-  EXPECT_NEAR(e.total(8 * 29), 0, 1e-12);
+  EXPECT_NEAR(e.total(8 * 5 + 2), std::pow(2 * 3 * 3, 2), kSolverTolerance);  // k = 1, r = 1, c = 2
+  EXPECT_NEAR(e.per_parameter(1, 8 * 5 + 2), 324, kSolverTolerance);
+  EXPECT_NEAR(e.per_parameter(0, 8 * 5 + 2), 0, kPercentRounding);
+  EXPECT_NEAR(e.total(8 * 29), 0, kExactRounding);
 }
 
 TEST(AppearanceStatistics, TableTwoTwoShares) {
@@ -62,8 +72,8 @@ TEST(AppearanceStatistics, TableTwoTwoShares) {
   half.block(0, 8 * 28, 1, 16).setConstant(5);
   const VarianceTable t = VarianceExplained(a, y, {}, half);
   for (int k = 0; k < 7; ++k)
-    EXPECT_NEAR(t.per_parameter_percent[k], 100.0 * (k + 1) * (k + 1) / 140, 1e-9);
-  EXPECT_NEAR(t.cumulative_percent, 75, 1e-9);
+    EXPECT_NEAR(t.per_parameter_percent[k], 100.0 * (k + 1) * (k + 1) / 140, kPercentRounding);
+  EXPECT_NEAR(t.cumulative_percent, 75, kPercentRounding);
 }
 
 TEST(AppearanceStatistics, EigenVisemesOfOrthogonalModes) {
@@ -74,13 +84,13 @@ TEST(AppearanceStatistics, EigenVisemesOfOrthogonalModes) {
   const double expected[] = {49, 36, 25, 16, 9, 4, 1, 0};
   double cumulative = 0;
   for (int k = 0; k < 8; ++k) {
-    EXPECT_NEAR(e.percent[k], 100 * expected[k] / 140, 1e-6) << k;
+    EXPECT_NEAR(e.percent[k], 100 * expected[k] / 140, kSolverTolerance) << k;
     cumulative += 100 * expected[k] / 140;
-    EXPECT_NEAR(e.cumulative_percent[k], cumulative, 1e-6);
+    EXPECT_NEAR(e.cumulative_percent[k], cumulative, kSolverTolerance);
   }
   // The first direction is parameter 7's group, unit norm.
-  EXPECT_NEAR(e.directions.col(0).norm(), 1, 1e-5);
-  EXPECT_NEAR(e.directions.col(0).segment(8 * 24, 32).norm(), 1, 1e-5);
+  EXPECT_NEAR(e.directions.col(0).norm(), 1, kFloatNormTolerance);
+  EXPECT_NEAR(e.directions.col(0).segment(8 * 24, 32).norm(), 1, kFloatNormTolerance);
   EXPECT_EQ(e.responses, 240);
 }
 
@@ -94,7 +104,7 @@ TEST(AppearanceStatistics, PointSelectionKeepsTheBestOfEachParameter) {
   EXPECT_EQ(s.points, expected);
   for (int k = 0; k < 7; ++k) EXPECT_EQ(s.per_parameter[k], (std::vector<int>{4 * k, 4 * k + 1}));
   // Score = Σ_c ((k + 1) amp (c + 1))² = (k + 1)² amp² · 204.
-  EXPECT_NEAR(s.scores(2, 8), 9 * 16 * 204, 1e-6);
+  EXPECT_NEAR(s.scores(2, 8), 9 * 16 * 204, kSolverTolerance);
   // Point 4 not a candidate: parameter 1 takes 5 and 6 instead.
   std::vector<std::uint8_t> candidate(30, 1);
   candidate[4] = 0;
@@ -110,8 +120,8 @@ TEST(AppearanceStatistics, RmsPerSampleOverPresentValues) {
   Eigen::RowVectorXf reference(3);
   reference << 0, 0, 0;
   const std::vector<double> rms = RmsPerSample(y, present, reference);
-  EXPECT_NEAR(rms[0], std::sqrt((1 + 4) / 2.0), 1e-12);
-  EXPECT_NEAR(rms[1], std::sqrt((16 + 64) / 2.0), 1e-12);
+  EXPECT_NEAR(rms[0], std::sqrt((1 + 4) / 2.0), kExactRounding);
+  EXPECT_NEAR(rms[1], std::sqrt((16 + 64) / 2.0), kExactRounding);
 }
 
 }  // namespace

@@ -14,6 +14,17 @@
 namespace plavis::tracker {
 namespace {
 
+// The texture space and the sampler work in float (relative precision 6e-8): barycentric weights
+// sum to 1 within 1e-6, and place a texel on a 10 mm square within 1e-5 mm. The test image's
+// value is its pixel coordinate (up to 120): a nearest read gives an integer back (1e-4), a
+// bilinear read the coordinate within 1e-3 (2e-3 through a turned, perspective pose), far above
+// float's 8e-6 there and far below the 0.25 px steps these tests tell apart.
+constexpr double kFloatWeightTolerance = 1e-6;
+constexpr double kFloatPositionTolerance_mm = 1e-5;
+constexpr double kNearestTolerance = 1e-4;
+constexpr double kSampledTolerance = 1e-3;
+constexpr double kPerspectiveTolerance = 2e-3;
+
 /// A 10 × 10 mm square in the plane z = 0 (corners 0..3), facing +z, in two triangles; with
 /// `front`, a 2 × 2 mm square at z = 5 over x, y ∈ [2, 4] (points 4..7).
 struct Plane {
@@ -70,13 +81,13 @@ TEST(TextureSpace, GridOfThePlane) {
   ASSERT_EQ(s.texel_count(), 121);
   for (int t = 0; t < s.texel_count(); ++t) {
     const float* w = &s.weights[3 * t];
-    EXPECT_NEAR(w[0] + w[1] + w[2], 1, 1e-6);
+    EXPECT_NEAR(w[0] + w[1] + w[2], 1, kFloatWeightTolerance);
     // The texel's point on the reference shape is its grid centre.
     const auto& tri = s.triangles[s.triangle[t]];
     Eigen::Vector3d x = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) x += w[k] * plane.model.mean().segment<3>(3 * tri[k]);
-    EXPECT_NEAR(x.x(), s.col[t], 1e-5);
-    EXPECT_NEAR(x.y(), 10 - s.row[t], 1e-5);
+    EXPECT_NEAR(x.x(), s.col[t], kFloatPositionTolerance_mm);
+    EXPECT_NEAR(x.y(), 10 - s.row[t], kFloatPositionTolerance_mm);
   }
   TextureSpaceOptions half;
   half.texel_mm = 0.5;  // 21 × 21
@@ -127,11 +138,11 @@ TEST(TextureSampler, EachTexelReadsItsPixel) {
     const Sampled b = Sample(plane, s, mode, Camera(50, 60), moved);
     for (int t = 0; t < s.texel_count(); ++t) {
       ASSERT_EQ(a.mask[t], 1);
-      EXPECT_NEAR(a.rgb[3 * t], 50 + s.col[t], 1e-3);
-      EXPECT_NEAR(a.rgb[3 * t + 1], 50 + s.row[t], 1e-3);
-      EXPECT_NEAR(a.rgb[3 * t + 2], 7, 1e-3);
-      EXPECT_NEAR(b.rgb[3 * t], 52 + s.col[t], 1e-3);
-      EXPECT_NEAR(b.rgb[3 * t + 1], 53 + s.row[t], 1e-3);
+      EXPECT_NEAR(a.rgb[3 * t], 50 + s.col[t], kSampledTolerance);
+      EXPECT_NEAR(a.rgb[3 * t + 1], 50 + s.row[t], kSampledTolerance);
+      EXPECT_NEAR(a.rgb[3 * t + 2], 7, kSampledTolerance);
+      EXPECT_NEAR(b.rgb[3 * t], 52 + s.col[t], kSampledTolerance);
+      EXPECT_NEAR(b.rgb[3 * t + 1], 53 + s.row[t], kSampledTolerance);
     }
   }
 }
@@ -144,13 +155,14 @@ TEST(TextureSampler, NearestRoundsBilinearInterpolates) {
   const Sampled nearest = Sample(plane, s, TextureSampling::kNearest, Camera(50.25, 60), {});
   const Sampled bilinear = Sample(plane, s, TextureSampling::kBilinear, Camera(50.25, 60), {});
   for (int t = 0; t < s.texel_count(); ++t) {
-    EXPECT_NEAR(nearest.rgb[3 * t], 50 + s.col[t], 1e-4);
-    EXPECT_NEAR(bilinear.rgb[3 * t], 50.25 + s.col[t], 1e-3);
-    EXPECT_NEAR(bilinear.rgb[3 * t + 1], 50 + s.row[t], 1e-3);
+    EXPECT_NEAR(nearest.rgb[3 * t], 50 + s.col[t], kNearestTolerance);
+    EXPECT_NEAR(bilinear.rgb[3 * t], 50.25 + s.col[t], kSampledTolerance);
+    EXPECT_NEAR(bilinear.rgb[3 * t + 1], 50 + s.row[t], kSampledTolerance);
   }
   // u0 = 50.75: nearest now reads 51 + col.
   const Sampled later = Sample(plane, s, TextureSampling::kNearest, Camera(50.75, 60), {});
-  for (int t = 0; t < s.texel_count(); ++t) EXPECT_NEAR(later.rgb[3 * t], 51 + s.col[t], 1e-4);
+  for (int t = 0; t < s.texel_count(); ++t)
+    EXPECT_NEAR(later.rgb[3 * t], 51 + s.col[t], kNearestTolerance);
 }
 
 TEST(TextureSampler, SupportExcludesBackFacesAndOutsideTheImage) {
@@ -189,8 +201,8 @@ TEST(TextureSampler, PerspectiveIsExact) {
     const Eigen::Vector3d x(s.col[t], 10 - s.row[t], 0);
     const auto uv = Project(p, pose.Apply(x));
     ASSERT_TRUE(uv);
-    EXPECT_NEAR(got.rgb[3 * t], uv->x(), 2e-3);
-    EXPECT_NEAR(got.rgb[3 * t + 1], uv->y(), 2e-3);
+    EXPECT_NEAR(got.rgb[3 * t], uv->x(), kPerspectiveTolerance);
+    EXPECT_NEAR(got.rgb[3 * t + 1], uv->y(), kPerspectiveTolerance);
   }
 }
 

@@ -16,6 +16,13 @@
 namespace plavis::tracker {
 namespace {
 
+// The lab's cameras computed in double (mm and px values up to about 1000): double rounding.
+constexpr double kDoubleRounding = 1e-9;
+// 0.32835 px, the theory's RMS written by hand to five decimals.
+constexpr double kHandValueRounding = 5e-5;
+// The mean of rms² over 200 calibrations has a relative sd of √(2/69)/√200 = 1.2 %: about three.
+constexpr double kRms2RatioTolerance = 0.04;
+
 using lab::kDistance;
 using lab::kFocal;
 using lab::LabCamera;
@@ -86,10 +93,10 @@ CalibrationOptions Options(DltMethod method, bool refine) {
 TEST(LabCamera, GeometryByHand) {
   for (const View& v : kViews) {
     const Matrix34 p = LabCamera(v.degrees);
-    EXPECT_NEAR(p(2, 3), kDistance, 1e-9) << v.name;
+    EXPECT_NEAR(p(2, 3), kDistance, kDoubleRounding) << v.name;
     const Eigen::Vector2d centre = Projected(p, Eigen::Vector3d::Zero());
-    EXPECT_NEAR(centre.x(), 360, 1e-9);
-    EXPECT_NEAR(centre.y(), 288, 1e-9);
+    EXPECT_NEAR(centre.x(), 360, kDoubleRounding);
+    EXPECT_NEAR(centre.y(), 288, kDoubleRounding);
     for (const Eigen::Vector3d& x : Ellipsoid(40)) {
       const Eigen::Vector2d u = Projected(p, x);
       EXPECT_TRUE(u.x() > 0 && u.x() < 720 && u.y() > 0 && u.y() < 576) << v.name;
@@ -98,8 +105,8 @@ TEST(LabCamera, GeometryByHand) {
   // The left profile (camera on +x) sees the face's front (+z) on the image's left... and a
   // point 100 mm up projects 100 · 1400 / 1000 = 140 px above the principal point.
   const Eigen::Vector2d up = Projected(LabCamera(90), Eigen::Vector3d(0, 100, 0));
-  EXPECT_NEAR(up.x(), 360, 1e-9);
-  EXPECT_NEAR(up.y(), 288 - 140, 1e-9);
+  EXPECT_NEAR(up.x(), 360, kDoubleRounding);
+  EXPECT_NEAR(up.y(), 288 - 140, kDoubleRounding);
   EXPECT_LT(Projected(LabCamera(90), Eigen::Vector3d(0, 0, 50)).x(), 360);
 }
 
@@ -135,7 +142,7 @@ TEST(Calibrate, NoisyLabelsRmsMatchesTheory) {
   const double sigma = 0.25;
   const int n = 40;
   const double expected_rms2 = sigma * sigma * (2.0 * n - 11) / n;
-  EXPECT_NEAR(std::sqrt(expected_rms2), 0.32835, 5e-5);
+  EXPECT_NEAR(std::sqrt(expected_rms2), 0.32835, kHandValueRounding);
   const std::vector<Eigen::Vector3d> object = Ellipsoid(n);
   core::Rng rng(core::kDefaultSeed);
   double sum_rms2 = 0;
@@ -157,7 +164,7 @@ TEST(Calibrate, NoisyLabelsRmsMatchesTheory) {
   const double ratio = sum_rms2 / count / expected_rms2;
   RecordProperty("mean_rms2_over_theory", std::to_string(ratio));
   RecordProperty("rms_px", std::to_string(std::sqrt(sum_rms2 / count)));
-  EXPECT_NEAR(ratio, 1, 0.04);
+  EXPECT_NEAR(ratio, 1, kRms2RatioTolerance);
 }
 
 // (b) Held-out points (25 points on the ellipsoid shrunk to 0.7, inside the calibration

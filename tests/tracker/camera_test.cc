@@ -7,6 +7,11 @@
 namespace plavis::tracker {
 namespace {
 
+// Angles of order 0.1 rad back from a rotation matrix, and projections of a few hundred px through
+// an exact P: double rounding only.
+constexpr double kAngleRounding_rad = 1e-14;
+constexpr double kProjectionRounding_px = 1e-12;
+
 // eq. 1.2 by hand: a rotation of 90° about z maps x to y; Rz Ry Rx order: rotating by rx
 // first, then ry, then rz.
 TEST(EulerRotation, AxesByHand) {
@@ -18,9 +23,9 @@ TEST(EulerRotation, AxesByHand) {
   const Eigen::Matrix3d both = EulerRotation(M_PI / 2, 0, M_PI / 2);
   EXPECT_TRUE((both * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d::UnitZ(), 1e-15));
   const Eigen::Vector3d angles = EulerAngles(EulerRotation(0.1, -0.2, 0.3));
-  EXPECT_NEAR(angles.x(), 0.1, 1e-14);
-  EXPECT_NEAR(angles.y(), -0.2, 1e-14);
-  EXPECT_NEAR(angles.z(), 0.3, 1e-14);
+  EXPECT_NEAR(angles.x(), 0.1, kAngleRounding_rad);
+  EXPECT_NEAR(angles.y(), -0.2, kAngleRounding_rad);
+  EXPECT_NEAR(angles.z(), 0.3, kAngleRounding_rad);
 }
 
 // A camera at (0, 0, 1000) looking down −z (R = diag(1, −1, −1) keeps x, flips y and z so
@@ -35,11 +40,11 @@ TEST(Project, PinholeByHand) {
   const Matrix34 p = ProjectionMatrix(c, r, Eigen::Vector3d(0, 0, 1000));
   const auto centre = Project(p, Eigen::Vector3d::Zero());
   ASSERT_TRUE(centre.has_value());
-  EXPECT_NEAR(centre->x(), 360, 1e-12);
-  EXPECT_NEAR(centre->y(), 288, 1e-12);
+  EXPECT_NEAR(centre->x(), 360, kProjectionRounding_px);
+  EXPECT_NEAR(centre->y(), 288, kProjectionRounding_px);
   const auto right = Project(p, Eigen::Vector3d(10, 5, 0));
-  EXPECT_NEAR(right->x(), 370, 1e-12);
-  EXPECT_NEAR(right->y(), 283, 1e-12);  // y up in the world → v smaller
+  EXPECT_NEAR(right->x(), 370, kProjectionRounding_px);
+  EXPECT_NEAR(right->y(), 283, kProjectionRounding_px);  // y up in the world → v smaller
   // Behind the camera: no projection, whatever the sign of P.
   EXPECT_FALSE(Project(p, Eigen::Vector3d(0, 0, 2000)).has_value());
   EXPECT_FALSE(Project(-p, Eigen::Vector3d(0, 0, 2000)).has_value());

@@ -14,6 +14,11 @@
 namespace plavis::tracker {
 namespace {
 
+// Distances of order 20 in double: the dissimilarities up to double rounding; the Ward heights
+// also go through squares and a square root (Lance-Williams).
+constexpr double kDistanceRounding = 1e-14;
+constexpr double kHeightRounding = 1e-12;
+
 /// A short-format TextGrid with one tier of the given intervals (xmin xmax "text").
 std::string ShortTextGrid(const std::string& tier, double xmax, const std::string& intervals,
                           int count) {
@@ -115,14 +120,15 @@ TEST(GeometricTrees, UseTheModifiedHausdorffDistanceAndWard) {
   const double d_bc = (std::sqrt(401.0) + std::sqrt(362.0)) / 2;
   EXPECT_EQ(tree->tree.labels, (std::vector<std::string>{"a", "b", "c"}));
   EXPECT_EQ(tree->sample_counts, (std::vector<int>{3, 2, 1}));
-  EXPECT_NEAR(tree->dissimilarity(0, 1), 1, 1e-14);
-  EXPECT_NEAR(tree->dissimilarity(0, 2), 19, 1e-14);
-  EXPECT_NEAR(tree->dissimilarity(1, 2), d_bc, 1e-14);
+  EXPECT_NEAR(tree->dissimilarity(0, 1), 1, kDistanceRounding);
+  EXPECT_NEAR(tree->dissimilarity(0, 2), 19, kDistanceRounding);
+  EXPECT_NEAR(tree->dissimilarity(1, 2), d_bc, kDistanceRounding);
   // Ward (ward.D2): a and b merge at 1; then, by Lance-Williams on squared distances with
   // singletons, d²({a,b}, c) = (2 · 19² + 2 · d_bc² − 1²) / 3.
   ASSERT_EQ(tree->tree.height.size(), 2u);
-  EXPECT_NEAR(tree->tree.height[0], 1, 1e-12);
-  EXPECT_NEAR(tree->tree.height[1], std::sqrt((2 * 361 + 2 * d_bc * d_bc - 1) / 3), 1e-12);
+  EXPECT_NEAR(tree->tree.height[0], 1, kHeightRounding);
+  EXPECT_NEAR(tree->tree.height[1], std::sqrt((2 * 361 + 2 * d_bc * d_bc - 1) / 3),
+              kHeightRounding);
   EXPECT_EQ(tree->classes, (std::vector<int>{1, 1, 2}));
   // One phoneme: no tree.
   EXPECT_FALSE(BuildGeometricTree({"a", "a"}, {postures[0], postures[2]}, 2));

@@ -15,6 +15,12 @@
 namespace plavis::tracker {
 namespace {
 
+// Values derived in closed form from the hand model, computed in double and printed in shortest
+// round-trip JSON: double rounding only.
+constexpr double kDoubleRounding_mm = 1e-12;
+// The speaker's target mouth width at rest is "about 50 mm" (docs/SPEAKER.md): 10 %.
+constexpr double kMouthWidthTolerance_mm = 5;
+
 using eval_testing::HandModel;
 
 Trajectory Frames(int n, double jaw_offset) {
@@ -51,11 +57,12 @@ TEST_F(EvaluateCommand, WritesTheFolderAndPrintsTheJson) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const core::Json j = core::Json::parse(r.out);
   // Δα = (0.5, 0) on every frame: √(25/32) mm (eval_hand_model.h).
-  EXPECT_NEAR(j["tracks"]["jaw"]["rms_mm"]["median"].get<double>(), std::sqrt(25.0 / 32), 1e-12);
-  EXPECT_NEAR(j["tracks"]["jaw"]["lip_mm"]["B"].get<double>(), 1, 1e-12);
+  EXPECT_NEAR(j["tracks"]["jaw"]["rms_mm"]["median"].get<double>(), std::sqrt(25.0 / 32),
+              kDoubleRounding_mm);
+  EXPECT_NEAR(j["tracks"]["jaw"]["lip_mm"]["B"].get<double>(), 1, kDoubleRounding_mm);
   EXPECT_DOUBLE_EQ(j["tracks"]["jaw"]["evals_per_frame"]["mean"].get<double>(), 109.5);
   // The modelling error comes from the truth's cost column (0.4 on every frame).
-  EXPECT_NEAR(j["modelling"]["rms_mm"]["median"].get<double>(), 0.4, 1e-12);
+  EXPECT_NEAR(j["modelling"]["rms_mm"]["median"].get<double>(), 0.4, kDoubleRounding_mm);
   EXPECT_NE(r.err.find("jaw: 20 frames, 3D RMS median 0.884 mm"), std::string::npos) << r.err;
   const std::string html = [&] {
     std::ifstream in(dir_ / "out" / "evaluation.html");
@@ -126,10 +133,11 @@ TEST(EvaluateCommandOnATake, AcceptsTheTakesLabelsAndMeasuresTheWorldsLips) {
   const core::Json& phones = e["labels"]["phones"];
   ASSERT_EQ(phones.size(), 3u);  // a b a
   const core::Json& lips = e["truth"]["per_frame"];
-  // SPEC §7: mouth width about 50 mm at rest (the take starts at rest), opening about 20 mm
-  // on [a] (the world: 18.2 mm, TRAJECTORIES.md) and 0 for [b] (the world's lips touch; the
-  // model's worst viseme error is 0.81 mm RMS and B′ is the difference of two points).
-  EXPECT_NEAR(lips["A"][0].get<double>(), 50, 5);
+  // docs/SPEAKER.md ("The speaker's targets"): mouth width about 50 mm at rest (the take starts at
+  // rest), opening about 20 mm on [a] (the world: 18.2 mm, TRAJECTORIES.md) and 0 for [b] (the
+  // world's lips touch; the model's worst viseme error is 0.81 mm RMS and B′ is the difference of
+  // two points).
+  EXPECT_NEAR(lips["A"][0].get<double>(), 50, kMouthWidthTolerance_mm);
   EXPECT_GT(lips["B"][phones[0]["frame"].get<int>()].get<double>(), 12);
   EXPECT_LT(lips["B"][phones[1]["frame"].get<int>()].get<double>(), 2);
   EXPECT_GT(e["neutral"]["rms_mm"]["median"].get<double>(), 1);

@@ -16,6 +16,10 @@
 namespace plavis::tracker {
 namespace {
 
+// Errors in closed form on the hand-made model (values of order 1 to 10 mm or σ) against the
+// evaluation computed in double: double rounding only.
+constexpr double kDoubleRounding = 1e-12;
+
 using eval_testing::HandModel;
 using eval_testing::HandRms;
 
@@ -54,43 +58,44 @@ TEST(Evaluation, ErrorsOfConstantOffsetsHaveTheirClosedForms) {
   EXPECT_EQ(jaw["frames"], 10);
   // Δα = (0.5, 0) on every frame: RMS = √(25/32); B' error 2 · 0.5 = 1, Pi 0.5, A' and Ps 0.
   for (const char* k : {"median", "p90", "max"}) {
-    EXPECT_NEAR(jaw["rms_mm"][k].get<double>(), std::sqrt(25.0 / 32), 1e-12) << k;
+    EXPECT_NEAR(jaw["rms_mm"][k].get<double>(), std::sqrt(25.0 / 32), kDoubleRounding) << k;
   }
-  EXPECT_NEAR(jaw["lip_mm"]["A"].get<double>(), 0, 1e-12);
-  EXPECT_NEAR(jaw["lip_mm"]["B"].get<double>(), 1, 1e-12);
-  EXPECT_NEAR(jaw["lip_mm"]["Pi"].get<double>(), 0.5, 1e-12);
-  EXPECT_NEAR(jaw["lip_mm"]["Ps"].get<double>(), 0, 1e-12);
-  EXPECT_NEAR(jaw["parameter_rms_sigma"]["jaw1"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(jaw["lip_mm"]["A"].get<double>(), 0, kDoubleRounding);
+  EXPECT_NEAR(jaw["lip_mm"]["B"].get<double>(), 1, kDoubleRounding);
+  EXPECT_NEAR(jaw["lip_mm"]["Pi"].get<double>(), 0.5, kDoubleRounding);
+  EXPECT_NEAR(jaw["lip_mm"]["Ps"].get<double>(), 0, kDoubleRounding);
+  EXPECT_NEAR(jaw["parameter_rms_sigma"]["jaw1"].get<double>(), 0.5, kDoubleRounding);
   // evals 10 … 19: mean = median = 14.5.
   EXPECT_DOUBLE_EQ(jaw["evals_per_frame"]["mean"].get<double>(), 14.5);
   EXPECT_DOUBLE_EQ(jaw["evals_per_frame"]["median"].get<double>(), 14.5);
   // Δα = (0, 1): RMS √1.25; A' 2, Pi 2, Ps 2, B' 0.
   const core::Json& lips = e["tracks"]["lips"];
-  EXPECT_NEAR(lips["rms_mm"]["median"].get<double>(), std::sqrt(1.25), 1e-12);
+  EXPECT_NEAR(lips["rms_mm"]["median"].get<double>(), std::sqrt(1.25), kDoubleRounding);
   for (const char* k : {"A", "Pi", "Ps"}) {
-    EXPECT_NEAR(lips["lip_mm"][k].get<double>(), 2, 1e-12) << k;
+    EXPECT_NEAR(lips["lip_mm"][k].get<double>(), 2, kDoubleRounding) << k;
   }
-  EXPECT_NEAR(lips["lip_mm"]["B"].get<double>(), 0, 1e-12);
+  EXPECT_NEAR(lips["lip_mm"]["B"].get<double>(), 0, kDoubleRounding);
   // Offset on the 5 even frames only: sorted errors 0 ×5, r ×5 → median (0 + r)/2 (type 7),
   // p90 at h = 8.1 → r, max r, mean r/2.
   const double r = std::sqrt(25.0 / 32);
   const core::Json& even = e["tracks"]["even"];
-  EXPECT_NEAR(even["rms_mm"]["median"].get<double>(), r / 2, 1e-12);
-  EXPECT_NEAR(even["rms_mm"]["p90"].get<double>(), r, 1e-12);
-  EXPECT_NEAR(even["rms_mm"]["mean"].get<double>(), r / 2, 1e-12);
-  EXPECT_NEAR(even["lip_mm"]["B"].get<double>(), 0.5, 1e-12);  // |errors| 0 ×5 and 1 ×5
+  EXPECT_NEAR(even["rms_mm"]["median"].get<double>(), r / 2, kDoubleRounding);
+  EXPECT_NEAR(even["rms_mm"]["p90"].get<double>(), r, kDoubleRounding);
+  EXPECT_NEAR(even["rms_mm"]["mean"].get<double>(), r / 2, kDoubleRounding);
+  EXPECT_NEAR(even["lip_mm"]["B"].get<double>(), 0.5, kDoubleRounding);  // |errors| 0 ×5 and 1 ×5
 }
 
 TEST(Evaluation, NeutralBaselineIsTheErrorOfTheAllZeroTrajectory) {
   const core::Json e = Evaluate(HandModel(), Input());
   // Truth α_k = (0.2k, −0.1k) against 0: da + 2db = 0, so RMS_k = k √((24 · 0.04 + 6 · 0.01)/8)
   // = k √0.1275; k = 0 … 9: median 4.5 √0.1275, max 9 √0.1275.
-  EXPECT_NEAR(e["neutral"]["rms_mm"]["median"].get<double>(), 4.5 * std::sqrt(0.1275), 1e-12);
-  EXPECT_NEAR(e["neutral"]["rms_mm"]["max"].get<double>(), 9 * std::sqrt(0.1275), 1e-12);
-  EXPECT_NEAR(HandRms(0.2 * 9, -0.1 * 9), 9 * std::sqrt(0.1275), 1e-12);
+  EXPECT_NEAR(e["neutral"]["rms_mm"]["median"].get<double>(), 4.5 * std::sqrt(0.1275),
+              kDoubleRounding);
+  EXPECT_NEAR(e["neutral"]["rms_mm"]["max"].get<double>(), 9 * std::sqrt(0.1275), kDoubleRounding);
+  EXPECT_NEAR(HandRms(0.2 * 9, -0.1 * 9), 9 * std::sqrt(0.1275), kDoubleRounding);
   // Truth lips at k: A' = 50 − 0.2k, B' = 7 + 0.4k against 50 and 7.
-  EXPECT_NEAR(e["neutral"]["lip_mm"]["B"].get<double>(), 0.4 * 4.5, 1e-12);
-  EXPECT_NEAR(e["truth"]["per_frame"]["B"][9].get<double>(), 7 + 3.6, 1e-12);
+  EXPECT_NEAR(e["neutral"]["lip_mm"]["B"].get<double>(), 0.4 * 4.5, kDoubleRounding);
+  EXPECT_NEAR(e["truth"]["per_frame"]["B"][9].get<double>(), 7 + 3.6, kDoubleRounding);
   EXPECT_EQ(e["format"], "plavis-evaluation-1");
   EXPECT_EQ(e["model"]["lip_landmarks"]["inner_upper"], "lip_inner_03");
   EXPECT_TRUE(e["labels"].is_null());
@@ -109,22 +114,23 @@ TEST(Evaluation, SamplesAtTheAcousticCentresAndBuildsTheTrees) {
   const double r = std::sqrt(25.0 / 32);
   const core::Json& even = e["tracks"]["even"]["acoustic_centres"];
   EXPECT_EQ(even["samples"], 4);
-  EXPECT_NEAR(even["rms_mm"]["median"].get<double>(), r, 1e-12);  // every centre is offset
+  // Every centre is offset.
+  EXPECT_NEAR(even["rms_mm"]["median"].get<double>(), r, kDoubleRounding);
   EXPECT_EQ(even["vowels"]["samples"], 2);
   EXPECT_EQ(even["consonants"]["samples"], 2);
   EXPECT_EQ(even["per_phoneme"]["b"]["samples"], 2);
-  EXPECT_NEAR(even["per_phoneme"]["i"]["rms_mm"]["max"].get<double>(), r, 1e-12);
+  EXPECT_NEAR(even["per_phoneme"]["i"]["rms_mm"]["max"].get<double>(), r, kDoubleRounding);
   // The neutral posture at [i] (frame 6): Δα = (1.2, −0.6), da + 2db = 0 → 6 √0.1275.
   EXPECT_NEAR(
       e["neutral"]["acoustic_centres"]["per_phoneme"]["i"]["rms_mm"]["median"].get<double>(),
-      6 * std::sqrt(0.1275), 1e-12);
+      6 * std::sqrt(0.1275), kDoubleRounding);
   // Vowel tree of the truth: one sample of [a] (frame 2) and one of [i] (frame 6): D = the
   // distance of the postures, Δα = (0.8, −0.4): √(24 · 0.64 + 6 · 0.16) = √16.32; ward.D2
   // merges two singletons at their distance.
   const core::Json& vowels = e["trees"]["vowels"]["truth"];
   EXPECT_EQ(vowels["labels"], (std::vector<std::string>{"a", "i"}));
-  EXPECT_NEAR(vowels["height"][0].get<double>(), std::sqrt(16.32), 1e-12);
-  EXPECT_NEAR(vowels["dissimilarity_mm"][0][1].get<double>(), std::sqrt(16.32), 1e-12);
+  EXPECT_NEAR(vowels["height"][0].get<double>(), std::sqrt(16.32), kDoubleRounding);
+  EXPECT_NEAR(vowels["dissimilarity_mm"][0][1].get<double>(), std::sqrt(16.32), kDoubleRounding);
   EXPECT_TRUE(e["trees"]["consonants"]["truth"].is_null());  // [b] alone
   EXPECT_EQ(e["labels"]["phones"].size(), 4u);
 }

@@ -13,6 +13,14 @@
 namespace plavis::tracker {
 namespace {
 
+// Closed forms of the hand model (values of order 1 mm) against the code in double: double
+// rounding; a rotation angle goes through a rotation matrix (and a rigid motion's RMS through the
+// rotation of every point), so a little more; a 1e-9 rad angle keeps its relative precision.
+constexpr double kDoubleRounding_mm = 1e-14;
+constexpr double kRotationRounding_deg = 1e-12;
+constexpr double kRotationRounding_mm = 1e-12;
+constexpr double kTinyAngleRounding_deg = 1e-15;
+
 using eval_testing::HandModel;
 using eval_testing::HandRms;
 
@@ -76,12 +84,12 @@ TEST(PostureError, RmsHasTheClosedFormOfTheHandModel) {
   const ShapeModel model = HandModel();
   // Δα = (0.5, 0): (24 · 0.25 + 0.25) / 8 = 25/32 → 0.8838834764831844 mm.
   EXPECT_NEAR(PostureRms(model, Eigen::Vector2d(1.5, -1), Eigen::Vector2d(1, -1)),
-              std::sqrt(25.0 / 32), 1e-14);
+              std::sqrt(25.0 / 32), kDoubleRounding_mm);
   // Δα = (0, 1): (6 + 4) / 8 = 1.25.
   EXPECT_NEAR(PostureRms(model, Eigen::Vector2d(0, 1), Eigen::Vector2d(0, 0)), std::sqrt(1.25),
-              1e-14);
+              kDoubleRounding_mm);
   EXPECT_NEAR(PostureRms(model, Eigen::Vector2d(0.3, -0.7), Eigen::Vector2d(-1, 0.2)),
-              HandRms(1.3, -0.9), 1e-14);
+              HandRms(1.3, -0.9), kDoubleRounding_mm);
   EXPECT_THROW(PostureRms(model, Eigen::Vector3d(0, 0, 0), Eigen::Vector2d(0, 0)),
                core::InputError);
 }
@@ -91,17 +99,17 @@ TEST(PostureError, PoseErrorsAreTheTranslationDistanceAndTheRotationAngle) {
   a.t = Eigen::Vector3d(3, 4, 0);
   a.r = Eigen::Vector3d(0, 0, 3 * M_PI / 180);
   const PoseError e = ComparePoses(a, b);
-  EXPECT_NEAR(e.translation_mm, 5, 1e-14);
-  EXPECT_NEAR(e.rotation_deg, 3, 1e-12);
+  EXPECT_NEAR(e.translation_mm, 5, kDoubleRounding_mm);
+  EXPECT_NEAR(e.rotation_deg, 3, kRotationRounding_deg);
   b.r = Eigen::Vector3d(0.2, 0, 0);
   a.r = Eigen::Vector3d(0.2, 0, 1e-9);  // a tiny angle stays accurate
-  EXPECT_NEAR(ComparePoses(a, b).rotation_deg, 1e-9 * 180 / M_PI, 1e-15);
+  EXPECT_NEAR(ComparePoses(a, b).rotation_deg, 1e-9 * 180 / M_PI, kTinyAngleRounding_deg);
   // A rigid translation of the head moves every point by it: world RMS = 5 mm.
   const ShapeModel model = HandModel();
   RigidMotion t;
   t.t = Eigen::Vector3d(0, 3, 4);
   EXPECT_NEAR(WorldRms(model, Eigen::Vector2d(0.1, 0.2), t, Eigen::Vector2d(0.1, 0.2), {}), 5,
-              1e-12);
+              kRotationRounding_mm);
 }
 
 }  // namespace

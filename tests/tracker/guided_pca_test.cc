@@ -14,6 +14,13 @@
 namespace plavis::tracker {
 namespace {
 
+// Exact data (small integers and their ratios) through PCA and regressions in double: modes,
+// factors and correlations to double rounding (1e-12), percentages of order 100 to 1e-10, and
+// those after the seven steps on 12 samples, whose rounding accumulates, to 1e-9.
+constexpr double kDoubleRounding = 1e-12;
+constexpr double kPercentRounding = 1e-10;
+constexpr double kSevenStepPercentRounding = 1e-9;
+
 using plavis::testing::MatrixNear;
 
 std::string MessageOf(const std::function<void()>& f) {
@@ -75,9 +82,9 @@ TEST(GuidedPca, TwoPointExampleByHand) {
   mean << 0, 3, 0, 2, 3, 0;
   EXPECT_TRUE(MatrixNear(r.model.mean(), mean, 1e-15));
   ASSERT_EQ(r.variance_explained_percent.size(), 2u);
-  EXPECT_NEAR(r.variance_explained_percent[0], 81.25, 1e-10);
-  EXPECT_NEAR(r.variance_explained_percent[1], 18.75, 1e-10);
-  EXPECT_NEAR(r.cumulative_percent, 100, 1e-10);
+  EXPECT_NEAR(r.variance_explained_percent[0], 81.25, kPercentRounding);
+  EXPECT_NEAR(r.variance_explained_percent[1], 18.75, kPercentRounding);
+  EXPECT_NEAR(r.cumulative_percent, 100, kPercentRounding);
   EXPECT_TRUE(MatrixNear(r.residual, Eigen::MatrixXd::Zero(3, 6), 1e-12));
   EXPECT_EQ(r.model.parameter_names(), (std::vector<std::string>{"s1", "s2"}));
   // The excluded point's mode is exactly zero, not merely small.
@@ -92,8 +99,8 @@ TEST(GuidedPca, ExcludedGroupsGetExactlyZeroModesAndKeepTheirVariance) {
   std::vector<GuidedStep> steps = {{"s1", {"a"}, "y", {"b"}, "a", "y"}};
   const GuidedPcaResult r = RunGuidedPca(TwoPointData(), TwoPoints(), steps);
   for (int c = 3; c < 6; ++c) EXPECT_EQ(r.model.modes()(c, 0), 0.0) << c;
-  EXPECT_NEAR(r.model.modes()(1, 0), 2, 1e-12);
-  EXPECT_NEAR(r.variance_explained_percent[0], 50, 1e-10);
+  EXPECT_NEAR(r.model.modes()(1, 0), 2, kDoubleRounding);
+  EXPECT_NEAR(r.variance_explained_percent[0], 50, kPercentRounding);
   Eigen::MatrixXd centred_b(3, 3);
   centred_b << -1, -1, 0, 1, -1, 0, 0, 2, 0;
   EXPECT_TRUE(MatrixNear(r.residual.rightCols(3), centred_b, 1e-12));
@@ -105,9 +112,9 @@ TEST(GuidedPca, SignConventionOrientsFactorAndMode) {
   steps[1].sign_axis = "-x";
   const GuidedPcaResult r = RunGuidedPca(TwoPointData(), TwoPoints(), steps);
   EXPECT_TRUE(MatrixNear(r.factors.col(0), Eigen::Vector3d(1, 0, -1), 1e-12));
-  EXPECT_NEAR(r.model.modes()(1, 0), -2, 1e-12);
-  EXPECT_NEAR(r.model.modes()(3, 1), -std::sqrt(0.75), 1e-12);
-  EXPECT_NEAR(r.factors(1, 1), -1 / std::sqrt(0.75), 1e-12);
+  EXPECT_NEAR(r.model.modes()(1, 0), -2, kDoubleRounding);
+  EXPECT_NEAR(r.model.modes()(3, 1), -std::sqrt(0.75), kDoubleRounding);
+  EXPECT_NEAR(r.factors(1, 1), -1 / std::sqrt(0.75), kDoubleRounding);
   // The model is the same: X0 + M α reproduces the data either way.
   const Eigen::MatrixXd model =
       (r.factors * r.model.modes().transpose()).rowwise() + r.model.mean().transpose();
@@ -206,19 +213,20 @@ TEST(GuidedPca, ThesisStepsRecoverKnownFieldsExactly) {
   EXPECT_TRUE(MatrixNear(r.model.modes(), TrueModes(), 1e-9));
   EXPECT_TRUE(MatrixNear(r.model.mean(), SomeMean(), 1e-12));
   EXPECT_LT(r.residual.cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_NEAR(r.cumulative_percent, 100, 1e-9);
+  EXPECT_NEAR(r.cumulative_percent, 100, kSevenStepPercentRounding);
   // With uncorrelated unit factors, step k removes (V − 1)‖M_k‖² of (V − 1) Σ‖M_j‖²:
   // ‖M‖² = 102.25, 64, 12, 12, 4.5, 20.25, 18 (sum 233), from the fields above.
   const double squared[7] = {102.25, 64, 12, 12, 4.5, 20.25, 18};
   ASSERT_EQ(r.variance_explained_percent.size(), 7u);
   for (int k = 0; k < 7; ++k) {
-    EXPECT_NEAR(r.variance_explained_percent[k], 100 * squared[k] / 233, 1e-9) << k;
-    EXPECT_NEAR(std::abs(Correlation(r.factors.col(k), a.col(k))), 1, 1e-12) << k;
+    EXPECT_NEAR(r.variance_explained_percent[k], 100 * squared[k] / 233, kSevenStepPercentRounding)
+        << k;
+    EXPECT_NEAR(std::abs(Correlation(r.factors.col(k), a.col(k))), 1, kDoubleRounding) << k;
   }
   // Factors: zero mean and unit sample SD.
   for (int k = 0; k < 7; ++k) {
-    EXPECT_NEAR(r.factors.col(k).mean(), 0, 1e-12);
-    EXPECT_NEAR(r.factors.col(k).squaredNorm() / 11, 1, 1e-12);
+    EXPECT_NEAR(r.factors.col(k).mean(), 0, kDoubleRounding);
+    EXPECT_NEAR(r.factors.col(k).squaredNorm() / 11, 1, kDoubleRounding);
   }
   // LT is out of the lips regressions, LT and the lips out of lar1's: exactly 0.
   for (int k : {1, 2, 3, 4, 6}) {

@@ -14,6 +14,9 @@ namespace {
 
 constexpr core::Rgb kBlack = {0, 0, 0};
 constexpr core::Rgb kWhite = {255, 255, 255};
+// The ink centroid of a dot drawn on whole pixels, centred where the hand computation says: exact
+// up to double rounding of the weighted sums.
+constexpr double kCentroidRounding_px = 1e-9;
 
 bool Same(const core::Rgb& a, const core::Rgb& b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
 
@@ -59,11 +62,11 @@ TEST(RenderPreview, APointAtTheOriginLandsAtTheCentreOfEachView) {
     for (int y : {39, 40}) EXPECT_TRUE(Same(image.at(x, y), kBlack)) << x << "," << y;
   }
   const Centroid front = InkCentroid(image, 0, 0, 99, 80);
-  EXPECT_NEAR(front.x, 50, 1e-9);
-  EXPECT_NEAR(front.y, 40, 1e-9);
+  EXPECT_NEAR(front.x, 50, kCentroidRounding_px);
+  EXPECT_NEAR(front.y, 40, kCentroidRounding_px);
   const Centroid profile = InkCentroid(image, 101, 0, 200, 80);
-  EXPECT_NEAR(profile.x, 150, 1e-9);
-  EXPECT_NEAR(profile.y, 40, 1e-9);
+  EXPECT_NEAR(profile.x, 150, kCentroidRounding_px);
+  EXPECT_NEAR(profile.y, 40, kCentroidRounding_px);
   // Everything else is white, but for the 1 px rule between the views (column 100).
   EXPECT_TRUE(Same(image.at(10, 10), kWhite));
   EXPECT_TRUE(Same(image.at(56, 40), kWhite));  // 5.5 px from the centre: beyond the 2.2 px dot
@@ -78,11 +81,11 @@ TEST(RenderPreview, FrontViewHasTheSpeakersLeftOnTheRightAndProfileLooksRight) {
   const Eigen::Matrix3Xd p = Eigen::Vector3d(4.5, -2, 3);
   const core::Image image = RenderPreview(OnePoint(), {{p, kBlack}}, "", o);
   const Centroid front = InkCentroid(image, 0, 0, 99, 80);
-  EXPECT_NEAR(front.x, 59, 1e-9);
-  EXPECT_NEAR(front.y, 44, 1e-9);
+  EXPECT_NEAR(front.x, 59, kCentroidRounding_px);
+  EXPECT_NEAR(front.y, 44, kCentroidRounding_px);
   const Centroid profile = InkCentroid(image, 101, 0, 200, 80);
-  EXPECT_NEAR(profile.x, 156, 1e-9);
-  EXPECT_NEAR(profile.y, 44, 1e-9);
+  EXPECT_NEAR(profile.x, 156, kCentroidRounding_px);
+  EXPECT_NEAR(profile.y, 44, kCentroidRounding_px);
 }
 
 TEST(RenderPreview, ATitleBandMovesTheViewsDown36Px) {
@@ -90,8 +93,8 @@ TEST(RenderPreview, ATitleBandMovesTheViewsDown36Px) {
       RenderPreview(OnePoint(), {{Eigen::Matrix3Xd::Zero(3, 1), kBlack}}, "jaw1", Small());
   ASSERT_EQ(image.height, 36 + 80);
   const Centroid front = InkCentroid(image, 0, 36, 99, 116);
-  EXPECT_NEAR(front.x, 50, 1e-9);
-  EXPECT_NEAR(front.y, 76, 1e-9);
+  EXPECT_NEAR(front.x, 50, kCentroidRounding_px);
+  EXPECT_NEAR(front.y, 76, kCentroidRounding_px);
   // The title at font scale 2 (12 px a character, 14 px cap height, 4 more for descenders):
   // "jaw1" is (4 × 6 − 1) × 2 = 46 px wide, centred at x (200 − 46) / 2 = 77, top at
   // (36 − 14) / 2 = 11; its ink stays in [77, 123) × [11, 29).

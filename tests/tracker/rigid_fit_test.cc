@@ -16,6 +16,17 @@
 namespace plavis::tracker {
 namespace {
 
+// Exact motions and a determinant, in double: rounding only.
+constexpr double kDoubleRounding = 1e-12;
+// The Cramér-Rao bound as recorded in the comment below (three significant digits), to about
+// 0.5 %: it checks that the Jacobian is the intended one.
+constexpr double kBoundRecorded_mm = 5e-4;
+constexpr double kBoundRecorded_rad = 1e-5;
+// 500 postures: the mean squared errors have a relative sd of at most √(2/500) = 6 % (about
+// three of them), the mean rms² one of √(2/30)/√500 = 1.2 % (about four).
+constexpr double kMeanSquaredErrorRatio = 0.2;
+constexpr double kRms2RatioTolerance = 0.05;
+
 using lab::kDistance;
 using lab::kFocal;
 using lab::LabCamera;
@@ -93,16 +104,16 @@ TEST(AlignPoints, HandMadeRotation) {
       20, 21, 20, 20,   //
       30, 30, 30, 31;
   const RigidMotion m = AlignPoints(from, to);
-  EXPECT_NEAR(m.r.x(), 0, 1e-12);
-  EXPECT_NEAR(m.r.y(), 0, 1e-12);
-  EXPECT_NEAR(m.r.z(), M_PI / 2, 1e-12);
+  EXPECT_NEAR(m.r.x(), 0, kDoubleRounding);
+  EXPECT_NEAR(m.r.y(), 0, kDoubleRounding);
+  EXPECT_NEAR(m.r.z(), M_PI / 2, kDoubleRounding);
   EXPECT_TRUE(m.t.isApprox(Eigen::Vector3d(10, 20, 30), 1e-12));
   // A mirror image has no proper rotation onto the original: the best one has det +1 and
   // leaves a residual, instead of the reflection diag(1, 1, −1).
   Eigen::Matrix3Xd mirrored = from;
   mirrored.row(2) *= -1;
   const Eigen::Matrix3d r = AlignPoints(from, mirrored).Rotation();
-  EXPECT_NEAR(r.determinant(), 1, 1e-12);
+  EXPECT_NEAR(r.determinant(), 1, kDoubleRounding);
   // Noisy correspondences of a general motion: recovered to the noise level.
   core::Rng rng(core::kDefaultSeed);
   Eigen::Matrix3Xd a(3, 30), b(3, 30);
@@ -180,8 +191,8 @@ TEST(FitRigidMotion, NoisyLabelsReachTheCramerRaoBound) {
   const Eigen::Matrix<double, 6, 6> covariance = sigma * sigma * (j.transpose() * j).inverse();
   const double t_bound = std::sqrt(covariance.topLeftCorner<3, 3>().trace() / 3);
   const double r_bound = std::sqrt(covariance.bottomRightCorner<3, 3>().trace() / 3);
-  EXPECT_NEAR(t_bound, 0.0997, 5e-4);
-  EXPECT_NEAR(r_bound, 1.34e-3, 1e-5);
+  EXPECT_NEAR(t_bound, 0.0997, kBoundRecorded_mm);
+  EXPECT_NEAR(r_bound, 1.34e-3, kBoundRecorded_rad);
 
   core::Rng rng(core::kDefaultSeed + 3);
   double t2 = 0, r2 = 0, rms2 = 0;
@@ -196,12 +207,12 @@ TEST(FitRigidMotion, NoisyLabelsReachTheCramerRaoBound) {
   RecordProperty("rms_t_error_mm", std::to_string(t_rms));
   RecordProperty("rms_r_error_rad", std::to_string(r_rms));
   // 500 postures: the mean squared errors have a relative sd of at most √(2/500) = 6 %.
-  EXPECT_NEAR(t2 / trials / (t_bound * t_bound), 1, 0.2);
-  EXPECT_NEAR(r2 / trials / (r_bound * r_bound), 1, 0.2);
+  EXPECT_NEAR(t2 / trials / (t_bound * t_bound), 1, kMeanSquaredErrorRatio);
+  EXPECT_NEAR(r2 / trials / (r_bound * r_bound), 1, kMeanSquaredErrorRatio);
   EXPECT_LT(t_rms, 0.12);
   EXPECT_LT(r_rms, 1.6e-3);
   // E[rms²] = σ² (36 − 6) / 18; relative sd of the mean √(2/30)/√500 = 1.2 %.
-  EXPECT_NEAR(rms2 / trials / (sigma * sigma * 30 / 18), 1, 0.05);
+  EXPECT_NEAR(rms2 / trials / (sigma * sigma * 30 / 18), 1, kRms2RatioTolerance);
 }
 
 // (e) Errors.

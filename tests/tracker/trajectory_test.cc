@@ -15,6 +15,9 @@
 namespace plavis::tracker {
 namespace {
 
+// A frame rate from times k / 50 in double: exact up to double rounding (about 1e-14 Hz).
+constexpr double kDoubleRounding_hz = 1e-9;
+
 const std::string kHeader = "time_s\tframe\tjaw1\tlips1\ttx\tty\ttz\trx\try\trz\tcost\tevals\n";
 
 std::string ReadAll(const std::filesystem::path& path) {
@@ -79,7 +82,7 @@ TEST(Trajectory, FrameRateIsExactAndChecked) {
     f.alpha = Eigen::VectorXd::Zero(1);
     t.frames.push_back(f);
   }
-  EXPECT_NEAR(t.FrameRate(), 50.0, 1e-9);
+  EXPECT_NEAR(t.FrameRate(), 50.0, kDoubleRounding_hz);
   t.frames[40].time_s += 0.001;  // 1 ms late
   try {
     t.FrameRate();

@@ -91,6 +91,9 @@ TEST(Triangulate, ExactProjections) {
 // The RMS reprojection distance: Σ r² / σ² ~ χ²(2n − 3), so E[rms²] = σ² (2n − 3) / n,
 // 0.0625 · 5 / 4 = 0.078 px² with four views.
 TEST(Triangulate, NoisyProjections) {
+  // Σ r² / σ² ~ χ²(5) per point, so the mean of rms² / (σ² 5 / 4) over n = 1000 points has a
+  // standard deviation of √(2 / 5) / √1000 = 0.020: three of them.
+  constexpr double kRms2RatioTolerance = 0.06;
   const Lab lab;
   const double sigma = 0.25;
   core::Rng rng(core::kDefaultSeed + 7);
@@ -114,7 +117,7 @@ TEST(Triangulate, NoisyProjections) {
   RecordProperty("median_error_2_front_views_mm", std::to_string(median(two)));
   EXPECT_LT(median(four), 0.2);
   EXPECT_GT(median(four), 0.15);  // the noise is there, and of the predicted size
-  EXPECT_NEAR(rms2 / n / (sigma * sigma * 5 / 4), 1, 0.06);
+  EXPECT_NEAR(rms2 / n / (sigma * sigma * 5 / 4), 1, kRms2RatioTolerance);
   // Without refinement, eq. 1.7 with P34 = 1 is close to the optimum here (depth ratios
   // near 1) but not better.
   EXPECT_LT(median(linear), 0.2);

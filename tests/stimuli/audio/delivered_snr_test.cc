@@ -13,6 +13,15 @@
 namespace plavis::stimuli {
 namespace {
 
+// The delivered components are the mix's samples scaled in double and rounded to float again:
+// their powers to about 1e-6 relative, 1e-5 dB.
+constexpr double kFloatRoundingDb = 1e-5;
+// The same against the requested SNR, with a looser bound (the mix's achieved SNR is within
+// 2e-8 dB of the request: docs/STIMULI.md, "Audio in noise").
+constexpr double kNominalSnrToleranceDb = 1e-4;
+// The same samples at twice the rate: the same powers up to the rounding of the sums.
+constexpr double kSameSamplesDb = 1e-6;
+
 // A 0.5 s sine burst in white noise at 0 dB SNR, 0.1 s of noise alone either side, 50 ms fades.
 Mix TestMix(double snr_db) {
   constexpr int kRate = 8000;
@@ -48,10 +57,10 @@ TEST(MeasureDeliveredSnr, ScaledComponentsChangeTheSnrByTheirGains) {
     // Speech −0.05 dB, noise −0.30 dB: the SNR rises by 0.25 dB.
     const Delivered d = Scaled(mix, std::pow(10.0, -0.05 / 20), std::pow(10.0, -0.30 / 20));
     const DeliveredSnr r = MeasureDeliveredSnr(mix, d.mixture, d.speech);
-    EXPECT_NEAR(r.speech_change_db, -0.05, 1e-5) << snr;
-    EXPECT_NEAR(r.noise_change_db, -0.30, 1e-5) << snr;
-    EXPECT_NEAR(r.snr_db, mix.achieved_snr_db + 0.25, 1e-5) << snr;
-    EXPECT_NEAR(r.snr_db, snr + 0.25, 1e-4) << snr;
+    EXPECT_NEAR(r.speech_change_db, -0.05, kFloatRoundingDb) << snr;
+    EXPECT_NEAR(r.noise_change_db, -0.30, kFloatRoundingDb) << snr;
+    EXPECT_NEAR(r.snr_db, mix.achieved_snr_db + 0.25, kFloatRoundingDb) << snr;
+    EXPECT_NEAR(r.snr_db, snr + 0.25, kNominalSnrToleranceDb) << snr;
   }
 }
 
@@ -70,9 +79,9 @@ TEST(MeasureDeliveredSnr, TimesAreMappedBetweenRatesAndThePaddingIsIgnored) {
   doubled.mixture.samples.resize(doubled.mixture.samples.size() + 1000, 0.9f);
   doubled.speech.samples.resize(doubled.speech.samples.size() + 1000, -0.9f);
   const DeliveredSnr r = MeasureDeliveredSnr(mix, doubled.mixture, doubled.speech);
-  EXPECT_NEAR(r.speech_change_db, 0.0, 1e-6);
-  EXPECT_NEAR(r.noise_change_db, 0.0, 1e-6);
-  EXPECT_NEAR(r.snr_db, mix.achieved_snr_db, 1e-6);
+  EXPECT_NEAR(r.speech_change_db, 0.0, kSameSamplesDb);
+  EXPECT_NEAR(r.noise_change_db, 0.0, kSameSamplesDb);
+  EXPECT_NEAR(r.snr_db, mix.achieved_snr_db, kSameSamplesDb);
 }
 
 TEST(MeasureDeliveredSnr, ShortOrMismatchedSignalsAreRefused) {

@@ -11,7 +11,25 @@
 namespace plavis::stimuli {
 namespace {
 
-constexpr double kSnrToleranceDb = 0.05;  // the brief's bound on the achieved SNR
+// The stimulus build's bound on the achieved SNR (docs/STIMULI.md, "Audio in noise").
+constexpr double kSnrToleranceDb = 0.05;
+// The signals are floats (relative precision 6e-8); what is measured back from them against the
+// closed forms in double: gains of order 0.3 and gain ratios of order 1 to 1e-6, the gain at
+// -30 dBFS (0.09) to 1e-7, the achieved SNR to 1e-5 dB, levels and SNRs measured from the
+// samples to 1e-4 dB (the precision docs/STIMULI-AUDIO.md states for the mixture-constant
+// policy), a power of order 1e-4 to 1e-9, a faded noise sample and the ramp's weights to float
+// rounding.
+constexpr double kGainTolerance = 1e-6;
+constexpr double kQuietGainTolerance = 1e-7;
+constexpr double kAchievedSnrToleranceDb = 1e-5;
+constexpr double kLevelToleranceDb = 1e-4;
+constexpr double kPowerTolerance = 1e-9;
+constexpr double kFloatSampleTolerance = 1e-9;
+constexpr double kRampWeightTolerance = 1e-7;
+// The same residual summed twice (here and in the mixer): rounding of the sums only.
+constexpr double kSameSumToleranceDb = 1e-6;
+// The peak of the same samples, equal but for the conversion to dB: a loose bound.
+constexpr double kPeakToleranceDb = 1e-3;
 
 // A sine of amplitude A over whole periods: mean power A²/2 exactly (up to float rounding).
 Audio Sine(double amplitude, int rate, int period, int periods) {
@@ -42,9 +60,10 @@ TEST(MixAtSnr, GainsInClosedFormForASineInASquareWave) {
     options.snr_db = snr;
     const Mix mix = MixAtSnr(speech, all, noise, options);
     const double level = std::pow(10.0, -38.0 / 20);
-    EXPECT_NEAR(mix.speech_gain / (level / std::sqrt(0.125)), 1.0, 1e-6) << snr;
-    EXPECT_NEAR(mix.noise_gain / (level / std::pow(10.0, snr / 20) / 0.25), 1.0, 1e-6) << snr;
-    EXPECT_NEAR(mix.achieved_snr_db, snr, 1e-5);
+    EXPECT_NEAR(mix.speech_gain / (level / std::sqrt(0.125)), 1.0, kGainTolerance) << snr;
+    EXPECT_NEAR(mix.noise_gain / (level / std::pow(10.0, snr / 20) / 0.25), 1.0, kGainTolerance)
+        << snr;
+    EXPECT_NEAR(mix.achieved_snr_db, snr, kAchievedSnrToleranceDb);
   }
 }
 
@@ -67,13 +86,13 @@ TEST(MixAtSnr, ExactSnrInWhiteNoiseCheckedBySumOfSquares) {
     EXPECT_EQ(mix.mixture.sample_rate, 22050);
     // Speech power: the sine's A²/2 times the gain², i.e. the -38 dBFS level.
     const double p_speech = Power(mix.speech_part.samples, lead_in, lead_in + n);
-    EXPECT_NEAR(10 * std::log10(p_speech), -38, 1e-4);
-    EXPECT_NEAR(p_speech, mix.speech_gain * mix.speech_gain * 0.045, 1e-9);
+    EXPECT_NEAR(10 * std::log10(p_speech), -38, kLevelToleranceDb);
+    EXPECT_NEAR(p_speech, mix.speech_gain * mix.speech_gain * 0.045, kPowerTolerance);
     // Noise power over the whole segment used, by hand from the input noise and the gain.
     const double p_noise = mix.noise_gain * mix.noise_gain * Power(noise, 0, total);
     const double snr_by_hand = 10 * std::log10(p_speech / p_noise);
     EXPECT_NEAR(snr_by_hand, snr, kSnrToleranceDb);
-    EXPECT_NEAR(mix.achieved_snr_db, snr_by_hand, 1e-4);
+    EXPECT_NEAR(mix.achieved_snr_db, snr_by_hand, kLevelToleranceDb);
     // In the 16-bit file: speech = mixture - noise over the active part.
     double residual = 0;
     for (std::int64_t i = lead_in; i < lead_in + n; ++i) {
@@ -81,7 +100,7 @@ TEST(MixAtSnr, ExactSnrInWhiteNoiseCheckedBySumOfSquares) {
       residual += d * d;
     }
     EXPECT_NEAR(10 * std::log10(residual / n / p_noise), snr, kSnrToleranceDb);
-    EXPECT_NEAR(mix.quantised_snr_db, 10 * std::log10(residual / n / p_noise), 1e-6);
+    EXPECT_NEAR(mix.quantised_snr_db, 10 * std::log10(residual / n / p_noise), kSameSumToleranceDb);
     // Every sample a multiple of 2^-15.
     for (std::int64_t i = 0; i < total; i += 997) {
       const double steps = mix.mixture.samples[i] * 32768.0;
@@ -89,13 +108,13 @@ TEST(MixAtSnr, ExactSnrInWhiteNoiseCheckedBySumOfSquares) {
     }
     // The fade: first sample of the ramp weighted by ½(1 − cos(π·½/221)), R = round(220.5).
     const double w0 = 0.5 * (1 - std::cos(M_PI * 0.5 / 221));
-    EXPECT_NEAR(mix.noise_part.samples[0], mix.noise_gain * noise[0] * w0, 1e-9);
+    EXPECT_NEAR(mix.noise_part.samples[0], mix.noise_gain * noise[0] * w0, kFloatSampleTolerance);
     EXPECT_EQ(mix.speech_part.samples[lead_in - 1], 0.0f);
     EXPECT_EQ(mix.speech_part.samples[lead_in + n], 0.0f);
     // Peak in dBFS from the samples.
     float peak = 0;
     for (float x : mix.mixture.samples) peak = std::max(peak, std::abs(x));
-    EXPECT_NEAR(mix.peak_dbfs, 20 * std::log10(peak), 1e-3);
+    EXPECT_NEAR(mix.peak_dbfs, 20 * std::log10(peak), kPeakToleranceDb);
   }
 }
 
@@ -113,8 +132,8 @@ TEST(MixAtSnr, NoisePowerOverTheWholeSegmentUsed) {
   options.level_dbfs = -20;
   options.lead_in_s = 1.0;
   const Mix mix = MixAtSnr(speech, {{0, 1000}}, noise, options);
-  EXPECT_NEAR(mix.speech_gain, 0.1 / std::sqrt(0.125), 1e-6);
-  EXPECT_NEAR(mix.noise_gain, 0.1 / std::sqrt(0.1), 1e-6);
+  EXPECT_NEAR(mix.speech_gain, 0.1 / std::sqrt(0.125), kGainTolerance);
+  EXPECT_NEAR(mix.noise_gain, 0.1 / std::sqrt(0.1), kGainTolerance);
   EXPECT_EQ(mix.mixture.samples.size(), 2000u);
 }
 
@@ -128,7 +147,7 @@ TEST(MixAtSnr, PowerOnlyOverTheActivePart) {
   options.snr_db = 0;
   options.level_dbfs = -30;
   const Mix mix = MixAtSnr(speech, {{4000, 12000}}, noise, options);
-  EXPECT_NEAR(mix.speech_gain, std::pow(10.0, -30.0 / 20) / std::sqrt(0.125), 1e-7);
+  EXPECT_NEAR(mix.speech_gain, std::pow(10.0, -30.0 / 20) / std::sqrt(0.125), kQuietGainTolerance);
 }
 
 TEST(MixAtSnr, NoiseAndMixtureConstantPolicies) {
@@ -145,12 +164,12 @@ TEST(MixAtSnr, NoiseAndMixtureConstantPolicies) {
     options.policy = LevelPolicy::kNoiseConstant;
     const Mix by_noise = MixAtSnr(speech, all, noise, options);
     const auto& nz = by_noise.noise_part.samples;
-    EXPECT_NEAR(10 * std::log10(Power(nz, 0, nz.size())), -30, 1e-4);
+    EXPECT_NEAR(10 * std::log10(Power(nz, 0, nz.size())), -30, kLevelToleranceDb);
     EXPECT_NEAR(by_noise.achieved_snr_db, snr, kSnrToleranceDb);
     options.policy = LevelPolicy::kMixtureConstant;
     const Mix by_mixture = MixAtSnr(speech, all, noise, options);
     const auto& m = by_mixture.mixture.samples;
-    EXPECT_NEAR(10 * std::log10(Power(m, 0, m.size())), -30, 1e-4);
+    EXPECT_NEAR(10 * std::log10(Power(m, 0, m.size())), -30, kLevelToleranceDb);
     EXPECT_NEAR(by_mixture.achieved_snr_db, snr, kSnrToleranceDb);
   }
 }
@@ -196,12 +215,12 @@ TEST(Ramps, RaisedCosine) {
   std::vector<float> x(6, 1.0f);
   ApplyRamps(x, 2);
   // w(0) = ½(1 − cos(π/4)), w(1) = ½(1 − cos(3π/4)).
-  EXPECT_NEAR(x[0], 0.5 * (1 - std::sqrt(0.5)), 1e-7);
-  EXPECT_NEAR(x[1], 0.5 * (1 + std::sqrt(0.5)), 1e-7);
+  EXPECT_NEAR(x[0], 0.5 * (1 - std::sqrt(0.5)), kRampWeightTolerance);
+  EXPECT_NEAR(x[1], 0.5 * (1 + std::sqrt(0.5)), kRampWeightTolerance);
   EXPECT_EQ(x[2], 1.0f);
   EXPECT_EQ(x[3], 1.0f);
-  EXPECT_NEAR(x[4], x[1], 1e-7);
-  EXPECT_NEAR(x[5], x[0], 1e-7);
+  EXPECT_NEAR(x[4], x[1], kRampWeightTolerance);
+  EXPECT_NEAR(x[5], x[0], kRampWeightTolerance);
   EXPECT_THROW(ApplyRamps(x, 4), core::InputError);
 }
 

@@ -9,6 +9,19 @@
 namespace plavis::stimuli {
 namespace {
 
+// 200 000 Gaussian samples: standard errors of the mean 1 / √n = 0.0022 and of the variance
+// √(2 / n) = 0.0032; five of them.
+constexpr double kMeanTolerance = 0.011;
+constexpr double kVarianceTolerance = 0.016;
+// Levinson-Durbin on an exact AR(1) autocorrelation: the predictor up to double rounding.
+constexpr double kDoubleRounding = 1e-12;
+// A lag-1 correlation over 100 000 samples: standard error √((1 − ρ²) / n) = 0.0014 for ρ = 0.9
+// (and as much again in the fit of the speech's ρ), 0.0032 for ρ = 0; about six of them.
+constexpr double kAr1CorrelationTolerance = 0.01;
+constexpr double kWhiteCorrelationTolerance = 0.02;
+// Scaled to unit mean power over all its samples; the sum here leaves out the first (1e-5 of it).
+constexpr double kUnitPowerTolerance = 1e-3;
+
 TEST(WhiteNoise, ReproducibleUnitVariance) {
   const std::vector<float> a = WhiteNoise(200000, 7);
   EXPECT_EQ(a, WhiteNoise(200000, 7));
@@ -20,8 +33,8 @@ TEST(WhiteNoise, ReproducibleUnitVariance) {
   }
   const double n = a.size();
   // Standard errors: mean 1/sqrt(n) = 0.0022, variance sqrt(2/n) = 0.0032; 5 of them allowed.
-  EXPECT_NEAR(sum / n, 0.0, 0.011);
-  EXPECT_NEAR(sum2 / n, 1.0, 0.016);
+  EXPECT_NEAR(sum / n, 0.0, kMeanTolerance);
+  EXPECT_NEAR(sum2 / n, 1.0, kVarianceTolerance);
   EXPECT_TRUE(WhiteNoise(0, 1).empty());
 }
 
@@ -31,8 +44,8 @@ TEST(Lpc, LevinsonDurbinOnAnAr1Autocorrelation) {
   for (int k = 0; k < 6; ++k) r[k] = std::pow(0.9, k) / 0.19;
   const std::vector<double> a = LevinsonDurbin(r);
   ASSERT_EQ(a.size(), 5u);
-  EXPECT_NEAR(a[0], -0.9, 1e-12);
-  for (int k = 1; k < 5; ++k) EXPECT_NEAR(a[k], 0.0, 1e-12);
+  EXPECT_NEAR(a[0], -0.9, kDoubleRounding);
+  for (int k = 1; k < 5; ++k) EXPECT_NEAR(a[k], 0.0, kDoubleRounding);
   EXPECT_THROW(LevinsonDurbin({0.0, 0.0}), core::InputError);
 }
 
@@ -50,8 +63,8 @@ TEST(SpeechShapedNoise, FollowsTheSpectrumOfTheSpeech) {
     r0 += double(noise[t]) * noise[t];
     r1 += double(noise[t]) * noise[t - 1];
   }
-  EXPECT_NEAR(r1 / r0, 0.9, 0.01);
-  EXPECT_NEAR(r0 / (noise.size() - 1), 1.0, 1e-3);  // scaled to unit mean power
+  EXPECT_NEAR(r1 / r0, 0.9, kAr1CorrelationTolerance);
+  EXPECT_NEAR(r0 / (noise.size() - 1), 1.0, kUnitPowerTolerance);  // scaled to unit mean power
   // White "speech" gives white noise: lag-1 correlation about 0 (standard error 0.003).
   Audio white{22050, WhiteNoise(100000, 3)};
   const std::vector<float> flat = SpeechShapedNoise(white, 100000, 5);
@@ -60,7 +73,7 @@ TEST(SpeechShapedNoise, FollowsTheSpectrumOfTheSpeech) {
     f0 += double(flat[t]) * flat[t];
     f1 += double(flat[t]) * flat[t - 1];
   }
-  EXPECT_NEAR(f1 / f0, 0.0, 0.02);
+  EXPECT_NEAR(f1 / f0, 0.0, kWhiteCorrelationTolerance);
 }
 
 TEST(SpeechShapedNoise, RefusesSilence) {

@@ -18,6 +18,10 @@
 namespace plavis::stimuli {
 namespace {
 
+// The A/V offset limit of the stimulus build's check (docs/STIMULI.md, "A/V files and their
+// check").
+constexpr double kOffsetTolerance_s = 0.002;
+
 constexpr int kWidth = 384, kHeight = 576, kFrames = 60;  // 1.2 s at 50 frames/s
 
 // A point-light-like sequence: about 400 white 2×2 dots on black on an ellipse of about
@@ -76,7 +80,8 @@ TEST(AvThroughput, DISABLED_EncodeMuxDecode) {
     std::size_t bytes = 0;
     for (const EncodedPacket& p : video->packets()) bytes += p.data.size();
 
-    // The mux is timed with the brief's 1.5 s of audio under a 1.5 s (75-frame) video.
+    // The mux is timed with 1.5 s of audio under a 1.5 s (75-frame) video, as in
+    // docs/STIMULI-AV.md ("Measured (throughput)").
     VideoEncoder longer_encoder(container, kWidth, kHeight, {50, 1});
     for (int f = 0; f < 75; ++f) longer_encoder.Add(frames[f % kFrames]);
     const EncodedVideo longer = longer_encoder.Finish();
@@ -105,7 +110,7 @@ TEST(AvThroughput, DISABLED_EncodeMuxDecode) {
               << 558 * mux_s << " + 558 decode-backs " << 558 * decode_s << " = "
               << encode_set_s + 558 * (mux_s + decode_s) << "\n";
     EXPECT_EQ(report.video_frames, 75);
-    EXPECT_NEAR(report.av_offset_s, 0.0, 0.002);
+    EXPECT_NEAR(report.av_offset_s, 0.0, kOffsetTolerance_s);
   }
 }
 

@@ -20,10 +20,13 @@ namespace {
 using testing::Encode;
 using testing::FlashFrames;
 
-constexpr double kOffsetTolerance_s = 0.002;  // the brief's ±2 ms
+constexpr double kOffsetTolerance_s = 0.002;  // docs/STIMULI.md's limit, ±2 ms
 constexpr int kFrames = 60;                   // 1.2 s at 50 frames/s
 constexpr Rational kFps{50, 1};
 constexpr int kWhiteFrame = 30;  // shown at 30 / 50 = 0.6 s
+// Start and duration are whole numbers of 1/50 s ticks converted to seconds in double: exact up
+// to double rounding.
+constexpr double kTimestampRounding_s = 1e-9;
 
 // Speech-like test signal: seeded white noise under three syllable-like envelopes, 0.9 s long,
 // so that the cross-correlation has a single sharp peak.
@@ -89,8 +92,8 @@ TEST_P(AvTiming, DecodeBackMeasuresTheIntendedOffset) {
   EXPECT_EQ(report.video_frames, kFrames);
   EXPECT_DOUBLE_EQ(report.fps, 50.0);
   EXPECT_TRUE(report.constant_frame_rate);
-  EXPECT_NEAR(report.video_start_s, 0.0, 1e-9);
-  EXPECT_NEAR(report.video_duration_s, 1.2, 1e-9);
+  EXPECT_NEAR(report.video_start_s, 0.0, kTimestampRounding_s);
+  EXPECT_NEAR(report.video_duration_s, 1.2, kTimestampRounding_s);
   EXPECT_NEAR(report.audio_duration_s, report.video_duration_s, 1.0 / 50);
   EXPECT_NEAR(report.av_offset_s, start_s(), kOffsetTolerance_s);
   // White noise correlates with itself shifted by half a sample as sinc(1/2) = 2/pi = 0.64:
@@ -179,7 +182,7 @@ TEST(DecodeBack, DemuxedVideoGivesTheSameTimingAsDecoded) {
     EXPECT_EQ(demuxed.video_frames, kFrames);
     EXPECT_EQ(demuxed.video_frames, decoded.video_frames);
     EXPECT_DOUBLE_EQ(demuxed.video_start_s, decoded.video_start_s);
-    EXPECT_NEAR(demuxed.video_duration_s, 1.2, 1e-9);
+    EXPECT_NEAR(demuxed.video_duration_s, 1.2, kTimestampRounding_s);
     EXPECT_DOUBLE_EQ(demuxed.video_duration_s, decoded.video_duration_s);
     EXPECT_TRUE(demuxed.constant_frame_rate);
     EXPECT_EQ(demuxed.pixel_format, "yuv420p");

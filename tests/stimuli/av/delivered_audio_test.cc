@@ -18,6 +18,10 @@
 namespace plavis::stimuli {
 namespace {
 
+// The noise's power change this test allows: the former defaults lost 0.28 dB, the current
+// path about 0.03 dB (docs/STIMULI.md, "Delivered SNR"); 0.05 dB tells the two apart.
+constexpr double kNoisePowerToleranceDb = 0.05;
+
 using testing::Encode;
 using testing::FlashFrames;
 
@@ -77,7 +81,7 @@ TEST_P(DeliveredAudioTest, WhiteNoiseKeepsItsPower) {
   const std::vector<float> delivered =
       DeliveredAudio(TrackTiming{GetParam(), kFps, kFrames}, audio);
   ASSERT_GE(delivered.size(), kDelivered);
-  EXPECT_NEAR(PowerDb(delivered, kDelivered), PowerDb(noise, noise.size()), 0.05);
+  EXPECT_NEAR(PowerDb(delivered, kDelivered), PowerDb(noise, noise.size()), kNoisePowerToleranceDb);
 }
 
 INSTANTIATE_TEST_SUITE_P(Containers, DeliveredAudioTest,
@@ -85,9 +89,9 @@ INSTANTIATE_TEST_SUITE_P(Containers, DeliveredAudioTest,
                          [](const auto& info) { return std::string(ContainerName(info.param)); });
 
 TEST(DeliveredAudio, TheFormerDefaultsLostNoisePower) {
-  // libswresample's own filter and AAC at 128 kbit/s (twoloop), the defaults before issue 12: the
-  // noise comes out more than 0.2 dB weaker (0.15 dB in the resampler, the rest in AAC), i.e. every
-  // MP4 was louder in SNR than its label.
+  // libswresample's own filter and AAC at 128 kbit/s (twoloop), the defaults before the build
+  // checked the delivered SNR (docs/STIMULI.md): the noise comes out more than 0.2 dB weaker (0.15
+  // dB in the resampler, the rest in AAC), i.e. every MP4 was louder in SNR than its label.
   const std::vector<float> noise = Noise();
   const AudioInput audio{noise.data(), noise.size(), 22050};
   AudioOptions former;

@@ -17,6 +17,9 @@
 namespace plavis::stimuli {
 namespace {
 
+// ffprobe prints frame times with six decimals (rounding error up to 5e-7 s).
+constexpr double kFfprobeResolution_s = 1e-6;
+
 using testing::Encode;
 using testing::FlashFrames;
 using testing::Probe;
@@ -67,7 +70,8 @@ TEST(WriteStimulus, Mp4IsH264AacWithTheMoovBoxBeforeMdat) {
   // Every frame at k / 25 s exactly.
   const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
   ASSERT_EQ(times.size(), 30u);
-  for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k / 25.0, 1e-6);
+  for (std::size_t k = 0; k < times.size(); ++k)
+    EXPECT_NEAR(times[k], k / 25.0, kFfprobeResolution_s);
 }
 
 // 30000/1001 frames/s: the track timescale is 30000 (>= 10000, so not doubled) and frame k is at
@@ -81,7 +85,8 @@ TEST(WriteStimulus, Mp4KeepsAFractionalFrameRateExact) {
   EXPECT_EQ(Probe(path, "v:0", "stream=r_frame_rate"), "30000/1001");
   const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
   ASSERT_EQ(times.size(), 12u);
-  for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k * 1001 / 30000.0, 1e-6);
+  for (std::size_t k = 0; k < times.size(); ++k)
+    EXPECT_NEAR(times[k], k * 1001 / 30000.0, kFfprobeResolution_s);
 }
 
 // VP9 yuv420p + Opus in a WebM: EBML magic 1A 45 DF A3 and the DocType element (ID 42 82,
@@ -110,7 +115,8 @@ TEST(WriteStimulus, WebmIsVp9OpusWithTheWebmDocType) {
   EXPECT_EQ(Probe(path, "a:0", "frame=pts -read_intervals %+#1"), "0");
   const std::vector<double> times = testing::ProbeFrameTimes(path, "v:0");
   ASSERT_EQ(times.size(), 50u);
-  for (std::size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], k / 50.0, 1e-6);
+  for (std::size_t k = 0; k < times.size(); ++k)
+    EXPECT_NEAR(times[k], k / 50.0, kFfprobeResolution_s);
 }
 
 TEST(WriteStimulus, VideoOnlyFileHasNoAudioStream) {

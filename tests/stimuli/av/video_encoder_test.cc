@@ -15,6 +15,10 @@
 namespace plavis::stimuli {
 namespace {
 
+// A flat colour through BT.601 limited range, 8-bit rounding and lossy coding at crf 20 (H.264)
+// or 32 (VP9): within 6 levels per channel.
+constexpr int kFlatColourTolerance = 6;
+
 using testing::Encode;
 using testing::FlashFrames;
 
@@ -137,9 +141,9 @@ TEST(VideoEncoder, FlatColoursSurviveTheRoundTrip) {
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const core::Rgb expected = frames[i].at(32, 32);
       const core::Rgb actual = report.frames[i].at(32, 32);
-      EXPECT_NEAR(actual.r, expected.r, 6) << "frame " << i;
-      EXPECT_NEAR(actual.g, expected.g, 6) << "frame " << i;
-      EXPECT_NEAR(actual.b, expected.b, 6) << "frame " << i;
+      EXPECT_NEAR(actual.r, expected.r, kFlatColourTolerance) << "frame " << i;
+      EXPECT_NEAR(actual.g, expected.g, kFlatColourTolerance) << "frame " << i;
+      EXPECT_NEAR(actual.b, expected.b, kFlatColourTolerance) << "frame " << i;
     }
   }
 }

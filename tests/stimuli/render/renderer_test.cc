@@ -16,6 +16,10 @@
 namespace plavis::stimuli {
 namespace {
 
+// Projections computed by hand and by the camera's P in double (values up to a few hundred px):
+// double rounding only.
+constexpr double kProjectionRounding_px = 1e-9;
+
 // A 64 × 48 window, no yaw, 2 px/mm at 1 m: u0 = 31.5, v0 = 23.5, focal 2000 px.
 View SmallView() {
   View v;
@@ -64,11 +68,11 @@ TEST(ViewCamera, ProjectsByTheHandComputedPinhole) {
   auto project = [&](double x, double y, double z) {
     return tracker::Project(camera.P, Eigen::Vector3d(x, y, z)).value();
   };
-  EXPECT_NEAR(project(0, 0, 0).x(), 31.5, 1e-9);
-  EXPECT_NEAR(project(0, 0, 0).y(), 23.5, 1e-9);
-  EXPECT_NEAR(project(10, 0, 0).x(), 51.5, 1e-9);
-  EXPECT_NEAR(project(0, 10, 0).y(), 3.5, 1e-9);
-  EXPECT_NEAR(project(10, 0, 100).x(), 31.5 + 20000.0 / 900, 1e-9);
+  EXPECT_NEAR(project(0, 0, 0).x(), 31.5, kProjectionRounding_px);
+  EXPECT_NEAR(project(0, 0, 0).y(), 23.5, kProjectionRounding_px);
+  EXPECT_NEAR(project(10, 0, 0).x(), 51.5, kProjectionRounding_px);
+  EXPECT_NEAR(project(0, 10, 0).y(), 3.5, kProjectionRounding_px);
+  EXPECT_NEAR(project(10, 0, 100).x(), 31.5 + 20000.0 / 900, kProjectionRounding_px);
   EXPECT_TRUE(
       testing::MatrixNear(ViewCameraPosition(SmallView()), Eigen::Vector3d(0, 0, 1000), 1e-9));
 }
@@ -80,8 +84,8 @@ TEST(ViewCamera, YawTurnsTheNoseTowardsTheImageLeft) {
   // at depth 1000 − 100 cos(10°).
   const Eigen::Vector2d uv = tracker::Project(ViewCamera(v).P, Eigen::Vector3d(0, 0, 100)).value();
   const double s = std::sin(10 * M_PI / 180), c = std::cos(10 * M_PI / 180);
-  EXPECT_NEAR(uv.x(), 31.5 - 2000 * 100 * s / (1000 - 100 * c), 1e-9);
-  EXPECT_NEAR(uv.y(), 23.5, 1e-9);
+  EXPECT_NEAR(uv.x(), 31.5 - 2000 * 100 * s / (1000 - 100 * c), kProjectionRounding_px);
+  EXPECT_NEAR(uv.y(), 23.5, kProjectionRounding_px);
   // The camera looks at the turned face from the front: it sits at 1000 (sin 10°, 0, cos 10°).
   EXPECT_TRUE(
       testing::MatrixNear(ViewCameraPosition(v), Eigen::Vector3d(1000 * s, 0, 1000 * c), 1e-9));

@@ -14,6 +14,14 @@
 namespace plavis::tracker {
 namespace {
 
+// A frame rate from times k / 50 in double: double rounding only.
+constexpr double kDoubleRounding_hz = 1e-9;
+// Levenberg-Marquardt stops when the squared cost falls by less than 1e-12 of itself
+// (tracker/build/levenberg_marquardt.h): parameters to about √1e-12 = 1e-6 (σ), an RMS residual
+// to 1e-5 mm.
+constexpr double kLmTolerance = 1e-6;
+constexpr double kLmCostTolerance_mm = 1e-5;
+
 SmoothingOptions Binomial4() {
   SmoothingOptions o;
   o.half_width = 2;
@@ -81,7 +89,7 @@ TEST(GroundTruthTrajectory, RampOfParametersComesBackExactly) {
   const Trajectory t = GroundTruthTrajectory(model, frames, 50, o);
   EXPECT_EQ(t.parameters, kParameterNames);
   ASSERT_EQ(t.frames.size(), 20u);
-  EXPECT_NEAR(t.FrameRate(), 50, 1e-9);
+  EXPECT_NEAR(t.FrameRate(), 50, kDoubleRounding_hz);
   for (int k = 0; k < 20; ++k) {
     EXPECT_EQ(t.frames[k].frame, k);
     EXPECT_DOUBLE_EQ(t.frames[k].time_s, k / 50.0);
@@ -103,11 +111,11 @@ TEST(GroundTruthTrajectory, OneFrameOffGivesTheTapsAndItsResidual) {
   o.inversion.prior = 0;
   const Trajectory t = GroundTruthTrajectory(model, frames, 50, o);
   const double taps[11] = {0, 0, 0, 1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0, 0, 0, 0};
-  for (int k = 0; k < 11; ++k) EXPECT_NEAR(t.frames[k].alpha(0), 0.5 + taps[k], 1e-6) << k;
+  for (int k = 0; k < 11; ++k) EXPECT_NEAR(t.frames[k].alpha(0), 0.5 + taps[k], kLmTolerance) << k;
   // Frame 5 is delivered 10/16 σ below what was observed: its residual is 10/16 of the bump's
   // RMS displacement over the points, ||M_jaw1|| / √N.
   const double bump_rms = model.modes().col(0).norm() / std::sqrt(80.0);
-  EXPECT_NEAR(t.frames[5].cost, 10 / 16.0 * bump_rms, 1e-5);
+  EXPECT_NEAR(t.frames[5].cost, 10 / 16.0 * bump_rms, kLmCostTolerance_mm);
 }
 
 TEST(GroundTruthTrajectory, BadFramesNameTheFrame) {
