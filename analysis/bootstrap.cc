@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "analysis/order_statistics.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "core/text.h"
@@ -90,20 +91,19 @@ bool BootstrapOptions::Check(std::string* error) const {
 
 namespace {
 
-/// The percentile of `values` at q with R's default (type 7) interpolation between the order
-/// statistics floor(h) and floor(h) + 1, h = (n - 1) q, found by selection rather than by a
-/// sort. On entry, no element of values[0, from) is above a later one (`from` is the *next of
-/// a call at a smaller q, or 0); on return, the same holds for *next = floor(h) + 1.
+/// Quantile(sorted values, q) (R's type 7, order_statistics.h) found by selection rather than
+/// by a sort: the same two order statistics, the same interpolation. On entry, no element of
+/// values[0, from) is above a later one (`from` is the *next of a call at a smaller q, or 0);
+/// on return, the same holds for *next = floor(h) + 1.
 double SelectQuantile(std::vector<double>& values, std::size_t from, double q, std::size_t* next) {
-  const double h = (values.size() - 1) * q;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const auto [lo, g] = Type7Position(values.size(), q);
   const auto at = values.begin() + static_cast<std::ptrdiff_t>(lo);
   if (lo >= from)
     std::nth_element(values.begin() + static_cast<std::ptrdiff_t>(from), at, values.end());
   const double low = *at;
   const double high = lo + 1 < values.size() ? *std::min_element(at + 1, values.end()) : low;
   *next = lo + 1;
-  return low + (h - lo) * (high - low);
+  return Type7Interpolate(low, high, g);
 }
 
 /// The percentile interval without sorting every replicate's value (a selection per bound: the

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
-#include <sstream>
 #include <utility>
 
+#include "analysis/number_text.h"
+#include "analysis/order_statistics.h"
 #include "core/error.h"
 
 namespace plavis::analysis {
@@ -29,13 +30,6 @@ constexpr std::array<LinkageInfo, 8> kLinkages = {{
 
 // R's hclust.f uses 1e300 as "no neighbour yet"; values at or above it are not handled by R.
 constexpr double kRInfinity = 1e300;
-
-std::string Num(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 // Strict upper triangle of an n×n matrix, row by row: the pair (i, j), i < j, 0-based. This is
 // also the order of R's dist vector (its lower triangle, column by column).
@@ -82,12 +76,13 @@ void CheckDissimilarity(const Eigen::MatrixXd& d, std::size_t label_count) {
       const double v = d(i, j);
       if (!std::isfinite(v)) {
         throw core::InputError("hierarchical clustering: dissimilarity (" + std::to_string(i + 1) +
-                               "," + std::to_string(j + 1) + ") must be finite, got " + Num(v));
+                               "," + std::to_string(j + 1) + ") must be finite, got " +
+                               RoundTripText(v));
       }
       if (v < 0) {
         throw core::InputError("hierarchical clustering: dissimilarity (" + std::to_string(i + 1) +
                                "," + std::to_string(j + 1) + ") must be non-negative, got " +
-                               Num(v));
+                               RoundTripText(v));
       }
       scale = std::max(scale, v);
     }
@@ -99,8 +94,9 @@ void CheckDissimilarity(const Eigen::MatrixXd& d, std::size_t label_count) {
         throw core::InputError(
             "hierarchical clustering: the dissimilarity matrix must be "
             "symmetric, but (" +
-            std::to_string(i + 1) + "," + std::to_string(j + 1) + ") = " + Num(d(i, j)) + " and (" +
-            std::to_string(j + 1) + "," + std::to_string(i + 1) + ") = " + Num(d(j, i)));
+            std::to_string(i + 1) + "," + std::to_string(j + 1) + ") = " + RoundTripText(d(i, j)) +
+            " and (" + std::to_string(j + 1) + "," + std::to_string(i + 1) +
+            ") = " + RoundTripText(d(j, i)));
       }
     }
   }
@@ -275,13 +271,6 @@ std::vector<std::vector<int>> MembersOfRows(const Dendrogram& tree) {
   return members;
 }
 
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t m = values.size();
-  if (m % 2 == 1) return values[m / 2];
-  return (values[m / 2 - 1] + values[m / 2]) / 2;
-}
-
 // h(U, V): median over the rows u of U of the distance from u to the nearest row of V.
 double DirectedHausdorff(const Eigen::MatrixXd& u, const Eigen::MatrixXd& v) {
   std::vector<double> nearest(static_cast<std::size_t>(u.rows()));
@@ -334,8 +323,8 @@ Dendrogram Cluster(const Eigen::MatrixXd& dissimilarity, std::vector<std::string
     for (int j = i + 1; j < n; ++j) {
       if (!(diss(i, j) < kRInfinity)) {
         throw core::InputError("hierarchical clustering: dissimilarity (" + std::to_string(j + 1) +
-                               "," + std::to_string(i + 1) + ") = " + Num(dissimilarity(j, i)) +
-                               " is too large" +
+                               "," + std::to_string(i + 1) +
+                               ") = " + RoundTripText(dissimilarity(j, i)) + " is too large" +
                                (linkage == Linkage::kWardD2 ? " (its square must stay below 1e300)"
                                                             : " (must be below 1e300)"));
       }
@@ -411,7 +400,7 @@ std::vector<int> CutTree(const Dendrogram& tree, double height) {
   const int n = CheckTree(tree, "cutree");
   if (!std::isfinite(height)) {
     // R's cutree(h = Inf) returns n singletons; refuse rather than copy that quirk.
-    throw core::InputError("cutree: the cut height must be finite, got " + Num(height));
+    throw core::InputError("cutree: the cut height must be finite, got " + RoundTripText(height));
   }
   for (std::size_t r = 1; r < tree.height.size(); ++r) {
     if (tree.height[r] < tree.height[r - 1]) {

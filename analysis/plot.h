@@ -1,7 +1,9 @@
 #pragma once
 // Publication-style figures as standalone inline SVG (no dependency): labelled axes with units,
 // legends, error bars, heatmaps with values, dendrograms. Every function returns one <svg>
-// element that can be embedded in HTML as it is or saved as a .svg file.
+// element that can be embedded in HTML as it is or saved as a .svg file. One file per chart
+// kind (plot_line.cc, plot_heatmap.cc, plot_dendrogram.cc, plot_dot.cc, plot_box.cc,
+// plot_scatter.cc) over the layout of the axes (plot_axes.h) and the SVG builder (plot_svg.h).
 //
 // Common conventions: white background, sans-serif text (ticks 12 px, axis titles 13 px, title
 // 14 px bold), Okabe-Ito colours paired with distinct marker shapes (circle, square, triangle,
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "analysis/hclust.h"
+#include "analysis/order_statistics.h"
 
 namespace plavis::analysis::plot {
 
@@ -100,23 +103,11 @@ struct DotPlot {
 /// each named series.
 std::string RenderDotPlot(const DotPlot& plot);
 
-/// A box's numbers: quartiles by R's quantile(type = 7) (for sorted x_0..x_{n-1}, the p-quantile
-/// is x_j + g (x_{j+1} − x_j) with h = (n − 1) p, j = ⌊h⌋, g = h − j), whiskers at the most
-/// extreme data within 1.5 IQR of the box (Tukey), points beyond them as outliers. R's
-/// boxplot() takes its hinges from fivenum() instead, which differ from type-7 quartiles for
-/// some n (n = 6: hinges x_1, x_4; type 7: x_1 + 0.25 (x_2 − x_1), x_3 + 0.75 (x_4 − x_3)).
-struct BoxStats {
-  std::size_t n = 0;
-  double q1 = 0, median = 0, q3 = 0;
-  double whisker_low = 0, whisker_high = 0;
-  std::vector<double> outliers;  ///< ascending
-};
-/// R's quantile(x, p, type = 7) of already sorted, finite values; p in [0, 1]. Throws
-/// core::InputError for no values or p outside [0, 1].
-double Quantile(const std::vector<double>& sorted, double p);
-/// Box numbers of the finite values (NaN and infinities are left out, as R's boxplot does
-/// with NA). Throws core::InputError when no finite value is left.
-BoxStats ComputeBoxStats(std::vector<double> values);
+/// The box numbers and quantiles the figures use are the analysis's own (order_statistics.h);
+/// these names keep the figures' callers (the tracker's and the study's reports) as they are.
+using analysis::BoxStats;
+using analysis::ComputeBoxStats;
+using analysis::Quantile;
 
 /// Distributions per category (e.g. RMS modelling error per viseme for the data and for the
 /// residual, thesis fig. 1.6): one box per category.

@@ -10,11 +10,11 @@
 #include <cstddef>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "analysis/number_text.h"
 #include "core/error.h"
 
 namespace plavis::analysis {
@@ -22,14 +22,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// Shortest round-trip text of a number, for error messages ("2.5", "nan", "inf").
-std::string Num(double x) {
-  std::ostringstream out;
-  out.precision(17);
-  out << x;
-  return out.str();
-}
 
 /// Upper tail of F(d1, d2) at f; f = +inf gives 0.
 double FUpperTail(double f, double d1, double d2) {
@@ -131,7 +123,7 @@ AnovaEffect TestEffect(std::string name, const Eigen::MatrixXd& y, const Eigen::
 McNemarResult McNemar(double a, double b) {
   for (const auto& [label, value] : {std::pair{"a", a}, std::pair{"b", b}}) {
     if (!std::isfinite(value) || value < 0 || value != std::floor(value)) {
-      throw core::InputError(std::string("McNemar: count ") + label + " = " + Num(value) +
+      throw core::InputError(std::string("McNemar: count ") + label + " = " + RoundTripText(value) +
                              ", expected a non-negative whole number");
     }
   }
@@ -204,7 +196,7 @@ RepeatedMeasuresAnova RmAnova(const WithinSubjectData& data) {
       if (!std::isfinite(row[c])) {
         throw core::InputError("RmAnova: subject " + std::to_string(s + 1) + ", cell " +
                                std::to_string(c + 1) + " (" + CellName(data, c) + ") is " +
-                               Num(row[c]) + ", expected a finite value");
+                               RoundTripText(row[c]) + ", expected a finite value");
       }
       y(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(c)) = row[c];
     }
@@ -246,8 +238,9 @@ PairedTResult PairedTTest(const std::vector<double>& x, const std::vector<double
   std::vector<double> d(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i])) {
-      throw core::InputError("PairedTTest: pair " + std::to_string(i + 1) + " is (" + Num(x[i]) +
-                             ", " + Num(y[i]) + "), expected finite values");
+      throw core::InputError("PairedTTest: pair " + std::to_string(i + 1) + " is (" +
+                             RoundTripText(x[i]) + ", " + RoundTripText(y[i]) +
+                             "), expected finite values");
     }
     d[i] = x[i] - y[i];
   }
@@ -260,7 +253,7 @@ PairedTResult PairedTTest(const std::vector<double>& x, const std::vector<double
   const double se = std::sqrt(ss / r.df / static_cast<double>(n));
   // Same rule as R's t.test ("data are essentially constant"), also for all-zero differences.
   if (se <= 10 * std::numeric_limits<double>::epsilon() * std::abs(mean)) {
-    throw core::InputError("PairedTTest: the differences are constant (all " + Num(mean) +
+    throw core::InputError("PairedTTest: the differences are constant (all " + RoundTripText(mean) +
                            "), t is undefined");
   }
   r.t = mean / se;
@@ -276,8 +269,8 @@ std::vector<double> HolmAdjust(const std::vector<double>& p) {
   const std::size_t m = p.size();
   for (std::size_t i = 0; i < m; ++i) {
     if (!(p[i] >= 0 && p[i] <= 1)) {
-      throw core::InputError("HolmAdjust: p-value " + std::to_string(i + 1) + " is " + Num(p[i]) +
-                             ", expected a probability in [0, 1]");
+      throw core::InputError("HolmAdjust: p-value " + std::to_string(i + 1) + " is " +
+                             RoundTripText(p[i]) + ", expected a probability in [0, 1]");
     }
   }
   std::vector<std::size_t> order(m);
@@ -296,7 +289,7 @@ std::vector<double> HolmAdjust(const std::vector<double>& p) {
 
 double ChiSquaredUpperTail(double x, double df) {
   if (!(df > 0) || !std::isfinite(df)) {
-    throw core::InputError("ChiSquaredUpperTail: df = " + Num(df) +
+    throw core::InputError("ChiSquaredUpperTail: df = " + RoundTripText(df) +
                            ", expected a positive finite number");
   }
   if (std::isnan(x)) throw core::InputError("ChiSquaredUpperTail: x is nan");

@@ -493,39 +493,6 @@ TEST(Escape, KeepsEveryFigureWellFormedWithHostileLabels) {
   EXPECT_NE(RenderDotPlot(dots).find("&lt;b&gt;&amp;&quot;x&quot;"), std::string::npos);
 }
 
-// R: quantile(c(1, 2, 3, 4, 7, 10)) gives 2.25, 3.5, 6.25 for the quartiles (type 7):
-// h = 5 p; Q1 = x[1] + 0.25 (x[2] − x[1]) = 2.25, median = x[2] + 0.5 (x[3] − x[2]) = 3.5,
-// Q3 = x[3] + 0.75 (x[4] − x[3]) = 6.25 (0-based). R's fivenum() hinges would be 2 and 7.
-TEST(Quantile, FollowsRType7ByHand) {
-  const std::vector<double> x = {1, 2, 3, 4, 7, 10};
-  EXPECT_DOUBLE_EQ(Quantile(x, 0.25), 2.25);
-  EXPECT_DOUBLE_EQ(Quantile(x, 0.5), 3.5);
-  EXPECT_DOUBLE_EQ(Quantile(x, 0.75), 6.25);
-  EXPECT_DOUBLE_EQ(Quantile(x, 0), 1);
-  EXPECT_DOUBLE_EQ(Quantile(x, 1), 10);
-  EXPECT_DOUBLE_EQ(Quantile({5}, 0.3), 5);
-  EXPECT_THROW(Quantile({}, 0.5), core::InputError);
-  EXPECT_THROW(Quantile(x, 1.5), core::InputError);
-}
-
-// c(1, 2, 3, 4, 7, 10, 30): h = 6 p, Q1 = 2.5, median 4, Q3 = 8.5 (R: quantile and
-// boxplot.stats agree); IQR 6, fences 2.5 − 9 and 8.5 + 9 = 17.5: whiskers 1 and 10, 30 is out.
-TEST(BoxStats, QuartilesWhiskersAndOutliersByHand) {
-  const BoxStats b = ComputeBoxStats({7, 1, 30, 3, 2, 10, 4, std::nan("")});
-  EXPECT_EQ(b.n, 7u);
-  EXPECT_DOUBLE_EQ(b.q1, 2.5);
-  EXPECT_DOUBLE_EQ(b.median, 4);
-  EXPECT_DOUBLE_EQ(b.q3, 8.5);
-  EXPECT_DOUBLE_EQ(b.whisker_low, 1);
-  EXPECT_DOUBLE_EQ(b.whisker_high, 10);
-  EXPECT_EQ(b.outliers, std::vector<double>{30});
-  // A value exactly on the fence (8.5 + 9 = 17.5) is inside, as in R.
-  const BoxStats fence = ComputeBoxStats({1, 2, 3, 4, 7, 10, 17.5});
-  EXPECT_TRUE(fence.outliers.empty());
-  EXPECT_DOUBLE_EQ(fence.whisker_high, 17.5);
-  EXPECT_THROW(ComputeBoxStats({std::nan("")}), core::InputError);
-}
-
 /// 560 × 320, y fixed to [0, 40] (ticks 0, 10, .., 40, 14.4 px wide: left stays 64); plot area
 /// x 64..544 (two bands of 240, centres 184 and 424), y 40..272; y padded to [−1.6, 41.6]:
 /// Y(v) = 272 − (v + 1.6) / 43.2 × 232. Boxes are min(120, 48) = 48 px wide.
