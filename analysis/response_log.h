@@ -21,6 +21,9 @@ namespace plavis::analysis {
 extern const std::vector<std::string> kLogColumns;
 /// Columns a log must have; the others are optional.
 extern const std::vector<std::string> kRequiredLogColumns;
+/// The key columns every cube keeps, those of them the log has (condition always: it is
+/// required): condition, snr_db, vowel. LogOptions::extra_keys come after them.
+extern const std::vector<std::string> kBuiltInKeyColumns;
 
 /// Which consonant is "the stimulus" of a trial (they differ only for McGurk trials).
 enum class StimulusSide { kAudio, kVideo };
@@ -35,8 +38,9 @@ struct TrialSelection {
 };
 
 struct LogOptions {
-  /// Key columns kept in the cube in addition to condition, snr_db and vowel (any column of the
-  /// log, e.g. participant, session, block). Each one multiplies the cube's size.
+  /// Key columns kept in the cube in addition to kBuiltInKeyColumns (any column of the log,
+  /// e.g. participant, session, block; the built-in ones may be listed too). Each one
+  /// multiplies the cube's size.
   std::vector<std::string> extra_keys;
   TrialSelection selection;
   bool quiet = false;  ///< no progress bar on stderr

@@ -311,8 +311,15 @@ bool ParticipantKeyNeeded(const SummaryOptions& options) {
   const bool has_participant =
       std::find(options.by.begin(), options.by.end(), "participant") != options.by.end();
   return !has_participant && std::any_of(options.by.begin(), options.by.end(), [](const auto& c) {
-    return c != "condition" && c != "snr_db" && c != "vowel";
+    return std::find(kBuiltInKeyColumns.begin(), kBuiltInKeyColumns.end(), c) ==
+           kBuiltInKeyColumns.end();
   });
+}
+
+std::vector<std::string> DefaultGrouping(const LogCube& cube) {
+  std::vector<std::string> by = {"condition"};
+  if (cube.KeyIndex("snr_db") >= 0) by.push_back("snr_db");
+  return by;
 }
 
 Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,

@@ -58,9 +58,13 @@ core::Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
                         const SummaryOptions& options);
 
 /// Whether the reader must keep `participant` as a key column for SummarizeLog: with the
-/// participant bootstrap, groups of `by` columns other than condition, snr_db and vowel are
-/// resampled from the cube's per-participant cells.
+/// participant bootstrap, groups of `by` columns other than kBuiltInKeyColumns (condition,
+/// snr_db, vowel) are resampled from the cube's per-participant cells.
 bool ParticipantKeyNeeded(const SummaryOptions& options);
+
+/// The grouping of `plavis analyze log` without --by: condition × SNR (thesis table 5.2), or
+/// condition alone for a log without an snr_db column.
+std::vector<std::string> DefaultGrouping(const LogCube& cube);
 
 /// Summary of named count tables (e.g. the thesis's nil, natural, plf): measures, features,
 /// trees, and pooled Sumby-Pollack against options.audio_only when present.

@@ -230,16 +230,6 @@ std::vector<std::string> ParseColumns(const std::string& text, const std::string
   return columns;
 }
 
-/// The columns the reader must find (it keeps condition, and snr_db and vowel when present,
-/// anyway; a grouping column the log does not have is an error naming it).
-std::vector<std::string> ExtraKeys(const std::vector<std::string>& by) {
-  std::vector<std::string> extra;
-  for (const auto& column : by) {
-    if (column != "condition") extra.push_back(column);
-  }
-  return extra;
-}
-
 // ---- analyze log ------------------------------------------------------------------------------
 
 struct LogArgs {
@@ -286,7 +276,9 @@ void RunLog(const LogArgs& args) {
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
   const bool default_by = args.by.empty();
-  options.by = ParseColumns(default_by ? "condition" : args.by, "--by");
+  // Without --by, the default grouping (condition, and snr_db when the log has it) needs no
+  // key beyond the reader's own; it is set once the log has been read.
+  options.by = default_by ? std::vector<std::string>{"condition"} : ParseColumns(args.by, "--by");
   options.bootstrap_unit = analysis::ParseBootstrapUnit(args.bootstrap_unit, "--bootstrap-unit");
   std::string error;
   if (!options.Check(&error)) throw core::InputError(error);
@@ -297,10 +289,10 @@ void RunLog(const LogArgs& args) {
   analysis::LogOptions log_options;
   log_options.selection = ToSelection(args.selection);
   log_options.quiet = args.quiet;
-  log_options.extra_keys = ExtraKeys(options.by);
+  log_options.extra_keys = options.by;
   if (analysis::ParticipantKeyNeeded(options)) log_options.extra_keys.push_back("participant");
   const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
-  if (default_by && cube.KeyIndex("snr_db") >= 0) options.by.push_back("snr_db");
+  if (default_by) options.by = analysis::DefaultGrouping(cube);
   Emit(analysis::SummarizeLog(cube, inventory, options), args.report);
 }
 

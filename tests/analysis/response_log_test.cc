@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "analysis/summary.h"
 #include "core/error.h"
 #include "tests/test_util.h"
 
@@ -168,6 +169,41 @@ TEST(ResponseLog, UnknownGroupingColumnIsAnError) {
   testing::TempDir dir;
   const LogCube cube = Read(dir, std::string(kHeader) + Row("P1", 1, 1, "nil", "b", "", "-6", "b"));
   EXPECT_THROW(GroupMatrices(cube, {"block"}), core::InputError);
+}
+
+// Key columns: condition, snr_db and vowel when the log has them, then the extra keys in the
+// order given, each once (a built-in one listed again is not repeated); an extra key the log
+// does not have is an error naming it. The default grouping follows the log's columns.
+TEST(ResponseLog, KeyColumnsAreTheBuiltInOnesThenTheExtraKeys) {
+  testing::TempDir dir;
+  const auto path = dir / "log.tsv";
+  testing::WriteText(path, std::string(kHeader) + Row("P1", 1, 1, "nil", "b", "", "-6", "b"));
+  LogOptions options;
+  options.quiet = true;
+  options.extra_keys = {"block", "condition", "vowel", "participant", "block"};
+  const LogCube cube = ReadResponseLog(path.string(), French(), options);
+  EXPECT_EQ(cube.key_columns, (std::vector<std::string>{"condition", "snr_db", "vowel", "block",
+                                                         "participant"}));
+  EXPECT_EQ(DefaultGrouping(cube), (std::vector<std::string>{"condition", "snr_db"}));
+
+  const auto bare = dir / "bare.tsv";
+  testing::WriteText(bare,
+                     "participant\tsession\ttrial\tcondition\taudio_consonant\tresponse\n"
+                     "P1\t1\t1\tnil\tb\tb\n");
+  const LogCube bare_cube = ReadResponseLog(bare.string(), French(), LogOptions{{}, {}, true});
+  EXPECT_EQ(bare_cube.key_columns, std::vector<std::string>{"condition"});
+  EXPECT_EQ(DefaultGrouping(bare_cube), std::vector<std::string>{"condition"});
+
+  options.extra_keys = {"snr_db"};
+  try {
+    ReadResponseLog(bare.string(), French(), options);
+    ADD_FAILURE() << "no error for a grouping column the log does not have";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              bare.string() +
+                  ":1: no column 'snr_db' to group by (the log's columns: participant, session, "
+                  "trial, condition, audio_consonant, response)");
+  }
 }
 
 }  // namespace
