@@ -147,8 +147,8 @@ class CellIndex {
   void AddCell(const std::vector<std::uint32_t>& key, int audio, int video, int response,
                LogCube& cube);
 
-  // Cell lookup: a 64-bit code when every key id is < 1024 and the inventory has < 63 labels
-  // (the usual case), the key's bytes as a string otherwise.
+  // Cell lookup (inline: once per row): a 64-bit code when every key id is < 1024 and the inventory
+  // has < 63 labels (the usual case), the key's bytes as a string otherwise.
   bool codable_;
   int snr_key_, vowel_key_;
   CodeIndex code_index_;
@@ -157,5 +157,34 @@ class CellIndex {
   std::unordered_map<std::string, std::uint32_t> slot_index_;
   std::vector<std::uint32_t> cell_slot_;  // per cube cell
 };
+
+inline std::uint32_t CellIndex::Find(const std::vector<std::uint32_t>& key, int audio, int video,
+                                     int response, LogCube& cube) {
+  // Packed key: the key ids then audio, video, response, as raw bytes.
+  bool small = codable_;
+  std::uint64_t code = 0;
+  for (std::size_t k = 0; small && k < key.size(); ++k) {
+    small = key[k] < 1024;
+    code = (code << 10) | key[k];
+  }
+  if (small) {
+    code = (((code << 6 | static_cast<std::uint64_t>(audio)) << 6 |
+             static_cast<std::uint64_t>(video + 1))
+            << 6) |
+           static_cast<std::uint64_t>(response);
+    bool inserted;
+    const std::uint32_t id =
+        code_index_.Find(code, static_cast<std::uint32_t>(cube.cells.size()), &inserted);
+    if (inserted) AddCell(key, audio, video, response, cube);
+    return id;
+  }
+  packed_.assign(reinterpret_cast<const char*>(key.data()), key.size() * sizeof(std::uint32_t));
+  const int tail[3] = {audio, video, response};
+  packed_.append(reinterpret_cast<const char*>(tail), sizeof(tail));
+  const auto [it, inserted] =
+      string_index_.try_emplace(packed_, static_cast<std::uint32_t>(cube.cells.size()));
+  if (inserted) AddCell(key, audio, video, response, cube);
+  return it->second;
+}
 
 }  // namespace plavis::analysis

@@ -65,65 +65,22 @@ RowParser::RowParser(const LogHeader& header, const std::vector<std::string>& ke
   }
 }
 
-bool RowParser::Parse(const std::vector<std::string_view>& fields, std::int64_t line, LogRow* row) {
-  if (header_.practice >= 0 && IsPractice(fields[header_.practice], line) && !include_practice_) {
-    return false;
-  }
-  for (std::size_t k = 0; k < key_.size(); ++k)
-    key_[k] = key_interners_[k].Intern(fields[key_fields_[k]]);
-  if (fields[header_.participant].empty()) {
-    core::ThrowInput(source_, line, "participant", "empty participant");
-  }
-  if (fields[header_.session].empty()) {
-    core::ThrowInput(source_, line, "session", "empty session");
-  }
-  if (snr_key_ >= 0) CheckSnr(fields, line);
-  const auto trial = core::ParseInt(fields[header_.trial]);
-  if (!trial || *trial < 0) {
-    core::ThrowInput(
-        source_, line, "trial",
-        "expected a non-negative integer, got '" + std::string(fields[header_.trial]) + "'");
-  }
-  const std::uint32_t session = session_interner_.Intern(fields[header_.session]);
-  row->participant = participant_interner_.Intern(fields[header_.participant]);
-  CheckNewTrial(fields, line, row->participant, session, *trial);
-
-  row->audio = LabelOf(fields[header_.audio], header_.audio, line);
-  row->video = (header_.video >= 0 && !fields[header_.video].empty())
-                   ? LabelOf(fields[header_.video], header_.video, line)
-                   : -1;
-  if (fields[header_.response].empty()) {
-    core::ThrowInput(source_, line, "response", "missing response");
-  }
-  row->response = LabelOf(fields[header_.response], header_.response, line);
-  row->has_rt = header_.rt >= 0 && !fields[header_.rt].empty() &&
-                ResponseTime(fields[header_.rt], line, &row->rt_ms);
-  if (!row->has_rt) row->rt_ms = 0;
-  return true;
-}
-
-bool RowParser::IsPractice(std::string_view p, std::int64_t line) const {
-  if (p == "0" || p == "false" || p == "FALSE" || p.empty()) return false;
-  if (p == "1" || p == "true" || p == "TRUE") return true;
+void RowParser::BadPractice(std::string_view value, std::int64_t line) const {
   core::ThrowInput(source_, line, "practice",
-                   "expected 0, 1, true or false, got '" + std::string(p) + "'");
+                   "expected 0, 1, true or false, got '" + std::string(value) + "'");
 }
 
-void RowParser::CheckSnr(const std::vector<std::string_view>& fields, std::int64_t line) {
-  const std::uint32_t id = key_[snr_key_];
-  if (id >= snr_checked_.size()) snr_checked_.resize(id + 1, false);
-  if (snr_checked_[id]) return;
-  if (!core::ParseDouble(fields[header_.snr])) {
-    core::ThrowInput(source_, line, "snr_db",
-                     "expected a number of dB, got '" + std::string(fields[header_.snr]) + "'");
-  }
-  snr_checked_[id] = true;
+void RowParser::BadSnr(std::string_view value, std::int64_t line) const {
+  core::ThrowInput(source_, line, "snr_db",
+                   "expected a number of dB, got '" + std::string(value) + "'");
 }
 
-void RowParser::CheckNewTrial(const std::vector<std::string_view>& fields, std::int64_t line,
-                              std::uint32_t participant, std::uint32_t session,
-                              std::int64_t trial) {
-  if (trials_.Insert(participant, session, trial)) return;
+void RowParser::BadTrial(std::string_view value, std::int64_t line) const {
+  core::ThrowInput(source_, line, "trial",
+                   "expected a non-negative integer, got '" + std::string(value) + "'");
+}
+
+void RowParser::Duplicate(const std::vector<std::string_view>& fields, std::int64_t line) const {
   const int p = header_.participant, s = header_.session, t = header_.trial;
   // The first occurrence is found by a second pass over the file (not for stdin).
   const std::int64_t first =
@@ -135,26 +92,15 @@ void RowParser::CheckNewTrial(const std::vector<std::string_view>& fields, std::
                        (first > 0 ? "on line " + std::to_string(first) : "earlier"));
 }
 
-int RowParser::LabelOf(std::string_view value, int column, std::int64_t line) const {
-  const int label = labels_.Find(value);
-  if (label < 0) {
-    core::ThrowInput(source_, line, header_.names[column],
-                     "unknown label '" + std::string(value) + "' (not in the inventory " +
-                         inventory_name_ + ")");
-  }
-  return label;
+void RowParser::UnknownLabel(std::string_view value, int column, std::int64_t line) const {
+  core::ThrowInput(
+      source_, line, header_.names[column],
+      "unknown label '" + std::string(value) + "' (not in the inventory " + inventory_name_ + ")");
 }
 
-bool RowParser::ResponseTime(std::string_view value, std::int64_t line, double* rt_ms) const {
-  const auto integer = core::ParseInt(value);
-  const auto parsed =
-      integer ? std::optional<double>(static_cast<double>(*integer)) : core::ParseDouble(value);
-  if (!parsed) {
-    core::ThrowInput(source_, line, "rt_ms",
-                     "expected a number of milliseconds, got '" + std::string(value) + "'");
-  }
-  *rt_ms = *parsed;
-  return true;
+void RowParser::BadResponseTime(std::string_view value, std::int64_t line) const {
+  core::ThrowInput(source_, line, "rt_ms",
+                   "expected a number of milliseconds, got '" + std::string(value) + "'");
 }
 
 }  // namespace plavis::analysis

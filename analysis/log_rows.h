@@ -4,6 +4,7 @@
 // and the duplicate-trial check.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -12,7 +13,9 @@
 
 #include "analysis/log_cells.h"
 #include "analysis/log_header.h"
+#include "core/error.h"
 #include "core/line_reader.h"
+#include "core/text.h"
 
 namespace plavis::analysis {
 
@@ -112,10 +115,15 @@ class RowParser {
  private:
   bool IsPractice(std::string_view value, std::int64_t line) const;
   void CheckSnr(const std::vector<std::string_view>& fields, std::int64_t line);
-  void CheckNewTrial(const std::vector<std::string_view>& fields, std::int64_t line,
-                     std::uint32_t participant, std::uint32_t session, std::int64_t trial);
   int LabelOf(std::string_view value, int column, std::int64_t line) const;
-  bool ResponseTime(std::string_view value, std::int64_t line, double* rt_ms) const;
+  double ResponseTime(std::string_view value, std::int64_t line) const;
+  // The error paths, out of line.
+  [[noreturn]] void BadPractice(std::string_view value, std::int64_t line) const;
+  [[noreturn]] void BadSnr(std::string_view value, std::int64_t line) const;
+  [[noreturn]] void BadTrial(std::string_view value, std::int64_t line) const;
+  [[noreturn]] void Duplicate(const std::vector<std::string_view>& fields, std::int64_t line) const;
+  [[noreturn]] void UnknownLabel(std::string_view value, int column, std::int64_t line) const;
+  [[noreturn]] void BadResponseTime(std::string_view value, std::int64_t line) const;
 
   const LogHeader& header_;
   std::vector<int> key_fields_;
@@ -130,5 +138,64 @@ class RowParser {
   std::vector<bool> snr_checked_;  // per interned snr value: numeric check done
   TrialSet trials_;
 };
+
+// The parser runs once per row: its checks are inline (in the reader's loop), their messages
+// out of line (log_rows.cc).
+
+inline bool RowParser::Parse(const std::vector<std::string_view>& fields, std::int64_t line,
+                             LogRow* row) {
+  const LogHeader& h = header_;
+  if (h.practice >= 0 && IsPractice(fields[h.practice], line) && !include_practice_) return false;
+  for (std::size_t k = 0; k < key_.size(); ++k) {
+    key_[k] = key_interners_[k].Intern(fields[key_fields_[k]]);
+  }
+  if (fields[h.participant].empty()) {
+    core::ThrowInput(source_, line, "participant", "empty participant");
+  }
+  if (fields[h.session].empty()) core::ThrowInput(source_, line, "session", "empty session");
+  if (snr_key_ >= 0) CheckSnr(fields, line);
+  const auto trial = core::ParseInt(fields[h.trial]);
+  if (!trial || *trial < 0) BadTrial(fields[h.trial], line);
+  const std::uint32_t session = session_interner_.Intern(fields[h.session]);
+  row->participant = participant_interner_.Intern(fields[h.participant]);
+  if (!trials_.Insert(row->participant, session, *trial)) Duplicate(fields, line);
+
+  row->audio = LabelOf(fields[h.audio], h.audio, line);
+  row->video =
+      (h.video >= 0 && !fields[h.video].empty()) ? LabelOf(fields[h.video], h.video, line) : -1;
+  if (fields[h.response].empty()) core::ThrowInput(source_, line, "response", "missing response");
+  row->response = LabelOf(fields[h.response], h.response, line);
+  row->has_rt = h.rt >= 0 && !fields[h.rt].empty();
+  row->rt_ms = row->has_rt ? ResponseTime(fields[h.rt], line) : 0;
+  return true;
+}
+
+inline bool RowParser::IsPractice(std::string_view p, std::int64_t line) const {
+  if (p == "0" || p == "false" || p == "FALSE" || p.empty()) return false;
+  if (p == "1" || p == "true" || p == "TRUE") return true;
+  BadPractice(p, line);
+}
+
+inline void RowParser::CheckSnr(const std::vector<std::string_view>& fields, std::int64_t line) {
+  const std::uint32_t id = key_[snr_key_];
+  if (id >= snr_checked_.size()) snr_checked_.resize(id + 1, false);
+  if (snr_checked_[id]) return;
+  if (!core::ParseDouble(fields[header_.snr])) BadSnr(fields[header_.snr], line);
+  snr_checked_[id] = true;
+}
+
+inline int RowParser::LabelOf(std::string_view value, int column, std::int64_t line) const {
+  const int label = labels_.Find(value);
+  if (label < 0) UnknownLabel(value, column, line);
+  return label;
+}
+
+inline double RowParser::ResponseTime(std::string_view value, std::int64_t line) const {
+  const auto integer = core::ParseInt(value);
+  const auto parsed =
+      integer ? std::optional<double>(static_cast<double>(*integer)) : core::ParseDouble(value);
+  if (!parsed) BadResponseTime(value, line);
+  return *parsed;
+}
 
 }  // namespace plavis::analysis
