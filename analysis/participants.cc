@@ -70,15 +70,13 @@ int GroupPosition(const std::vector<Group>& groups, std::uint64_t code) {
   return it != groups.end() && it->code == code ? static_cast<int>(it - groups.begin()) : -1;
 }
 
+/// Whether a grouping's columns are all built-in keys, which the participants' trials carry.
 bool FromSlots(const std::vector<std::string>& columns) {
   return std::all_of(columns.begin(), columns.end(), [](const std::string& c) {
-    return c == "condition" || c == "snr_db" || c == "vowel";
+    return std::find(kBuiltInKeyColumns.begin(), kBuiltInKeyColumns.end(), c) !=
+           kBuiltInKeyColumns.end();
   });
 }
-
-}  // namespace
-
-namespace {
 
 /// The key ids of a group from its code over `dims` (mixed radix, the last dimension fastest).
 std::vector<std::uint32_t> KeyOfCode(const LogCube& cube, const std::vector<int>& dims,
@@ -92,36 +90,48 @@ std::vector<std::uint32_t> KeyOfCode(const LogCube& cube, const std::vector<int>
   return key;
 }
 
-}  // namespace
+/// Where each grouping's groups start in the ClusteredCounts, and the key columns (indices
+/// into the cube's) of each grouping.
+struct GroupingLayout {
+  std::vector<std::size_t> first_group;
+  std::vector<std::vector<int>> dims;
 
-ClusteredCounts ClusteredCountsOf(const LogCube& cube, const SharedLabels& labels,
-                                  const std::vector<std::vector<std::string>>& columns,
-                                  const std::vector<const std::vector<Group>*>& groups) {
-  ClusteredCounts out;
-  out.stimuli = labels.stimuli;
-  out.responses = labels.responses;
-  const std::size_t cells = labels.stimuli.size() * labels.responses.size();
-  const std::size_t n = columns.size();
-  std::vector<std::size_t> first_group;  // per grouping, its first group in `out`
-  std::vector<std::vector<int>> dims(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    first_group.push_back(out.groups);
+  /// The code of grouping i's group holding key ids `key` (as Group::code).
+  std::uint64_t CodeOf(const LogCube& cube, std::size_t i,
+                       const std::vector<std::uint32_t>& key) const {
+    std::uint64_t code = 0;
+    for (const int k : dims[i]) code = code * cube.key_values[k].size() + key[k];
+    return code;
+  }
+};
+
+/// Lays the groupings out one after the other in `out` (setting out.groups). Throws
+/// InputError for a grouping by participant.
+GroupingLayout LayOutGroupings(const LogCube& cube,
+                               const std::vector<std::vector<std::string>>& columns,
+                               const std::vector<const std::vector<Group>*>& groups,
+                               ClusteredCounts& out) {
+  GroupingLayout layout;
+  layout.dims.resize(columns.size());
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    layout.first_group.push_back(out.groups);
     out.groups += groups[i]->size();
     for (const auto& c : columns[i]) {
       if (c == "participant") {
         throw core::InputError(
             "participant bootstrap: a grouping by participant has one participant per group");
       }
-      dims[i].push_back(cube.KeyIndex(c));
+      layout.dims[i].push_back(cube.KeyIndex(c));
     }
   }
-  const auto code_of = [&](std::size_t i, const std::vector<std::uint32_t>& key) {
-    std::uint64_t code = 0;
-    for (const int k : dims[i]) code = code * cube.key_values[k].size() + key[k];
-    return code;
-  };
-  // A grouping made of some of another slot grouping's columns is summed from it (the
-  // conditions pooled over SNRs from the condition × SNR groups) instead of being counted.
+  return layout;
+}
+
+/// For each grouping, the slot grouping it is summed from (-1: none): a grouping made of some
+/// of another slot grouping's columns (the conditions pooled over SNRs from the condition ×
+/// SNR groups) is summed from it instead of being counted.
+std::vector<int> CoarserGroupings(const std::vector<std::vector<std::string>>& columns) {
+  const std::size_t n = columns.size();
   std::vector<int> coarsens(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < n && coarsens[i] < 0; ++j) {
@@ -134,94 +144,158 @@ ClusteredCounts ClusteredCountsOf(const LogCube& cube, const SharedLabels& label
       }
     }
   }
+  return coarsens;
+}
+
+/// out.sum_of: the finer groups each summed group is the sum of.
+void AddSums(const LogCube& cube, const GroupingLayout& layout,
+             const std::vector<const std::vector<Group>*>& groups, const std::vector<int>& coarsens,
+             ClusteredCounts& out) {
   out.sum_of.resize(out.groups);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < coarsens.size(); ++i) {
     if (coarsens[i] < 0) continue;
     const std::size_t j = static_cast<std::size_t>(coarsens[i]);
     for (std::size_t g = 0; g < groups[j]->size(); ++g) {
-      const int to =
-          GroupPosition(*groups[i], code_of(i, KeyOfCode(cube, dims[j], (*groups[j])[g].code)));
-      if (to >= 0)
-        out.sum_of[first_group[i] + to].push_back(static_cast<std::uint32_t>(first_group[j] + g));
+      const std::uint64_t code =
+          layout.CodeOf(cube, i, KeyOfCode(cube, layout.dims[j], (*groups[j])[g].code));
+      const int to = GroupPosition(*groups[i], code);
+      if (to >= 0) {
+        out.sum_of[layout.first_group[i] + to].push_back(
+            static_cast<std::uint32_t>(layout.first_group[j] + g));
+      }
     }
   }
-  // Each slot's group in every slot grouping counted from entries (-1: none).
+}
+
+/// The groupings counted from the participants' trials (slot groupings not summed), with each
+/// slot's group in each of them (-1: none) and each selected slot's stimulus row (-1: not in
+/// the selection).
+struct SlotGroups {
+  std::vector<std::size_t> counted;
+  std::vector<std::vector<int>> group;  ///< [counted grouping][slot]
+  std::vector<int> row;                 ///< [slot]
+};
+
+SlotGroups GroupSlots(const LogCube& cube, const SharedLabels& labels,
+                      const std::vector<std::vector<std::string>>& columns,
+                      const std::vector<const std::vector<Group>*>& groups,
+                      const GroupingLayout& layout, const std::vector<int>& coarsens) {
   const ParticipantTrials& trials = cube.trials;
   const int snr_key = cube.KeyIndex("snr_db"), vowel_key = cube.KeyIndex("vowel");
-  std::vector<std::size_t> counted;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (coarsens[i] < 0 && FromSlots(columns[i])) counted.push_back(i);
+  SlotGroups out;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (coarsens[i] < 0 && FromSlots(columns[i])) out.counted.push_back(i);
   }
-  std::vector<std::vector<int>> slot_group(counted.size(), std::vector<int>(trials.slots(), -1));
-  std::vector<int> slot_row(trials.slots(), -1);
+  out.group.assign(out.counted.size(), std::vector<int>(trials.slots(), -1));
+  out.row.assign(trials.slots(), -1);
   std::vector<std::uint32_t> key(cube.key_columns.size(), 0);
   for (std::uint32_t s = 0; s < trials.slots(); ++s) {
     const ParticipantTrials::Slot& slot = trials.slot(s);
     if (!cube.Selected(slot.audio, slot.video)) continue;
-    slot_row[s] = labels.row_of[cube.StimulusOf(slot.audio, slot.video)];
+    out.row[s] = labels.row_of[cube.StimulusOf(slot.audio, slot.video)];
     key[0] = slot.condition;
     if (snr_key >= 0) key[snr_key] = slot.snr;
     if (vowel_key >= 0) key[vowel_key] = slot.vowel;
-    for (std::size_t c = 0; c < counted.size(); ++c) {
-      const int g = GroupPosition(*groups[counted[c]], code_of(counted[c], key));
-      if (g >= 0) slot_group[c][s] = static_cast<int>(first_group[counted[c]]) + g;
+    for (std::size_t c = 0; c < out.counted.size(); ++c) {
+      const int g =
+          GroupPosition(*groups[out.counted[c]], layout.CodeOf(cube, out.counted[c], key));
+      if (g >= 0) out.group[c][s] = static_cast<int>(layout.first_group[out.counted[c]]) + g;
     }
   }
-  // Cube cells per participant, for the groupings the slots cannot give.
-  std::vector<std::size_t> from_cells;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (coarsens[i] < 0 && !FromSlots(columns[i])) from_cells.push_back(i);
+  return out;
+}
+
+/// The groupings the slots cannot give (other columns than the built-in keys), counted from
+/// the cube's cells, and the selected cells of each participant. Throws InputError when such
+/// a grouping exists and the cube has no participant key.
+struct CellGroups {
+  std::vector<std::size_t> groupings;
+  std::vector<std::vector<std::uint32_t>> cells_of;  ///< [participant] cell ids
+};
+
+CellGroups CellsByParticipant(const LogCube& cube,
+                              const std::vector<std::vector<std::string>>& columns,
+                              const std::vector<int>& coarsens) {
+  const ParticipantTrials& trials = cube.trials;
+  CellGroups out;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (coarsens[i] < 0 && !FromSlots(columns[i])) out.groupings.push_back(i);
   }
+  if (out.groupings.empty()) return out;
   const int participant_key = cube.KeyIndex("participant");
-  if (!from_cells.empty() && participant_key < 0) {
+  if (participant_key < 0) {
     throw core::InputError(cube.source +
                            ": the participant bootstrap of groups by columns other than "
                            "condition, snr_db and vowel needs 'participant' as a key column");
   }
-  std::vector<std::vector<std::uint32_t>> cells_of(from_cells.empty() ? 0 : trials.participants());
-  if (!from_cells.empty()) {
-    std::unordered_map<std::string, std::uint32_t> index;
-    for (std::uint32_t p = 0; p < trials.participants(); ++p) index[trials.participant(p)] = p;
-    for (std::uint32_t c = 0; c < cube.cells.size(); ++c) {
-      const auto& cell = cube.cells[c];
-      if (!cube.Selected(cell.audio, cell.video)) continue;
-      cells_of[index.at(cube.key_values[participant_key][cell.key[participant_key]])].push_back(c);
-    }
+  out.cells_of.resize(trials.participants());
+  std::unordered_map<std::string, std::uint32_t> index;
+  for (std::uint32_t p = 0; p < trials.participants(); ++p) index[trials.participant(p)] = p;
+  for (std::uint32_t c = 0; c < cube.cells.size(); ++c) {
+    const auto& cell = cube.cells[c];
+    if (!cube.Selected(cell.audio, cell.video)) continue;
+    out.cells_of[index.at(cube.key_values[participant_key][cell.key[participant_key]])].push_back(
+        c);
   }
+  return out;
+}
 
-  std::vector<std::uint32_t> scratch(out.groups * cells, 0), touched;
+/// Counts every participant's groups into out.entries, one participant after the other.
+void CountParticipants(const LogCube& cube, const SharedLabels& labels,
+                       const std::vector<const std::vector<Group>*>& groups,
+                       const GroupingLayout& layout, const SlotGroups& slots,
+                       const CellGroups& cells, ClusteredCounts& out) {
+  const ParticipantTrials& trials = cube.trials;
+  const std::size_t cell_count = labels.stimuli.size() * labels.responses.size();
+  std::vector<std::uint32_t> scratch(out.groups * cell_count, 0), touched;
   const auto add = [&](std::size_t group, int row, int column, std::uint32_t count) {
-    const auto cell = static_cast<std::uint32_t>(group * cells + row * labels.responses.size() +
-                                                 static_cast<std::size_t>(column));
+    const auto cell = static_cast<std::uint32_t>(
+        group * cell_count + row * labels.responses.size() + static_cast<std::size_t>(column));
     if (scratch[cell] == 0) touched.push_back(cell);
     scratch[cell] += count;
   };
   // At most one entry per trial and counted grouping, and per cube cell and other grouping:
   // reserved at once (pages never written are never touched), so the list is never copied.
-  out.entries.reserve(static_cast<std::size_t>(cube.stats.trials) * counted.size() +
-                      cube.cells.size() * from_cells.size());
+  out.entries.reserve(static_cast<std::size_t>(cube.stats.trials) * slots.counted.size() +
+                      cube.cells.size() * cells.groupings.size());
   for (std::uint32_t p = 0; p < trials.participants(); ++p) {
     for (std::uint32_t s = 0; s < trials.SlotsOf(p); ++s) {
-      if (slot_row[s] < 0) continue;
+      if (slots.row[s] < 0) continue;
       const auto responses = trials.Of(p, s);
       for (int k = 0; k < responses.size(); ++k) {
         const int column = labels.column_of[responses[k]];
-        for (std::size_t c = 0; c < counted.size(); ++c) {
-          if (slot_group[c][s] >= 0) add(slot_group[c][s], slot_row[s], column, 1);
+        for (std::size_t c = 0; c < slots.counted.size(); ++c) {
+          if (slots.group[c][s] >= 0) add(slots.group[c][s], slots.row[s], column, 1);
         }
       }
     }
-    for (const std::size_t i : from_cells) {
-      for (const std::uint32_t c : cells_of[p]) {
+    for (const std::size_t i : cells.groupings) {
+      for (const std::uint32_t c : cells.cells_of[p]) {
         const auto& cell = cube.cells[c];
-        const int g = GroupPosition(*groups[i], code_of(i, cell.key));
+        const int g = GroupPosition(*groups[i], layout.CodeOf(cube, i, cell.key));
         if (g < 0) continue;
-        add(first_group[i] + g, labels.row_of[cube.StimulusOf(cell.audio, cell.video)],
+        add(layout.first_group[i] + g, labels.row_of[cube.StimulusOf(cell.audio, cell.video)],
             labels.column_of[cell.response], static_cast<std::uint32_t>(cell.count));
       }
     }
     out.AddParticipant(scratch, touched);
   }
+}
+
+}  // namespace
+
+ClusteredCounts ClusteredCountsOf(const LogCube& cube, const SharedLabels& labels,
+                                  const std::vector<std::vector<std::string>>& columns,
+                                  const std::vector<const std::vector<Group>*>& groups) {
+  ClusteredCounts out;
+  out.stimuli = labels.stimuli;
+  out.responses = labels.responses;
+  const GroupingLayout layout = LayOutGroupings(cube, columns, groups, out);
+  const std::vector<int> coarsens = CoarserGroupings(columns);
+  AddSums(cube, layout, groups, coarsens, out);
+  const SlotGroups slots = GroupSlots(cube, labels, columns, groups, layout, coarsens);
+  const CellGroups cells = CellsByParticipant(cube, columns, coarsens);
+  CountParticipants(cube, labels, groups, layout, slots, cells, out);
   return out;
 }
 

@@ -304,6 +304,50 @@ Json SumbyPollackJson(const LogCube& cube, const SharedLabels& labels,
   return sp;
 }
 
+/// summary.json's "options" of a log: what was asked, and the bootstrap unit used.
+Json LogOptionsJson(const FeatureTable& inventory, const SummaryOptions& options,
+                    BootstrapUnit unit) {
+  Json json = {{"by", options.by},
+               {"audio_only", options.audio_only},
+               {"tree_method", LinkageName(options.tree_linkage)},
+               {"cut_height", options.cut_height},
+               {"bootstrap_replicates", options.bootstrap.replicates},
+               {"bootstrap_seed", options.bootstrap.seed},
+               {"bootstrap_unit", BootstrapUnitName(unit)},
+               {"inventory", inventory.name()}};
+  if (unit != options.bootstrap_unit) {
+    json["bootstrap_unit_reason"] = "the log has a single participant: its trials are resampled";
+  }
+  return json;
+}
+
+/// "conditions": per condition, pooled over SNRs, its measures, confusion matrix and tree.
+Json ConditionsJson(const Grouping& by_condition, const SummaryOptions& options) {
+  Json conditions = Json::array();
+  for (std::size_t i = 0; i < by_condition.groups.size(); ++i) {
+    const Group& g = by_condition.groups[i];
+    conditions.push_back({{"condition", g.values[0]},
+                          {"measures", by_condition.measures[i]},
+                          {"confusion", ConfusionJson(g.matrix)},
+                          {"tree", TreeJson(g.matrix, options)}});
+  }
+  return conditions;
+}
+
+/// "by_condition_snr": per condition and SNR, the curves of figure 5.3 (5.7) and the trees of
+/// figure 5.5 (5.8).
+Json CurvesJson(const Grouping& by_condition_snr, const SummaryOptions& options) {
+  Json curves = Json::array();
+  for (std::size_t i = 0; i < by_condition_snr.groups.size(); ++i) {
+    const Group& g = by_condition_snr.groups[i];
+    curves.push_back({{"condition", g.values[0]},
+                      {"snr_db", ValueJson("snr_db", g.values[1])},
+                      {"measures", by_condition_snr.measures[i]},
+                      {"tree", TreeJson(g.matrix, options)}});
+  }
+  return curves;
+}
+
 }  // namespace
 
 bool ParticipantKeyNeeded(const SummaryOptions& options) {
@@ -335,18 +379,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
   out["simulated"] = IsSimulated(cube);
   out["input"] = InputJson(cube);
   out["selection"] = SelectionJson(cube);
-  out["options"] = {{"by", options.by},
-                    {"audio_only", options.audio_only},
-                    {"tree_method", LinkageName(options.tree_linkage)},
-                    {"cut_height", options.cut_height},
-                    {"bootstrap_replicates", options.bootstrap.replicates},
-                    {"bootstrap_seed", options.bootstrap.seed},
-                    {"bootstrap_unit", BootstrapUnitName(unit)},
-                    {"inventory", inventory.name()}};
-  if (unit != options.bootstrap_unit) {
-    out["options"]["bootstrap_unit_reason"] =
-        "the log has a single participant: its trials are resampled";
-  }
+  out["options"] = LogOptionsJson(inventory, options, unit);
 
   // The groupings: --by, per condition (pooled), per condition and SNR; each computed once.
   std::vector<Grouping> groupings;
@@ -375,27 +408,8 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
 
   out["labels"] = {{"stimuli", labels.stimuli}, {"responses", labels.responses}};
   out["groups"] = GroupsJson(groupings[by_index]);
-  Json conditions = Json::array();
-  for (std::size_t i = 0; i < by_condition.groups.size(); ++i) {
-    const Group& g = by_condition.groups[i];
-    conditions.push_back({{"condition", g.values[0]},
-                          {"measures", by_condition.measures[i]},
-                          {"confusion", ConfusionJson(g.matrix)},
-                          {"tree", TreeJson(g.matrix, options)}});
-  }
-  out["conditions"] = conditions;
-  // Per condition and SNR: the curves of figure 5.3 (5.7) and the trees of figure 5.5 (5.8).
-  if (by_condition_snr != nullptr) {
-    Json curves = Json::array();
-    for (std::size_t i = 0; i < by_condition_snr->groups.size(); ++i) {
-      const Group& g = by_condition_snr->groups[i];
-      curves.push_back({{"condition", g.values[0]},
-                        {"snr_db", ValueJson("snr_db", g.values[1])},
-                        {"measures", by_condition_snr->measures[i]},
-                        {"tree", TreeJson(g.matrix, options)}});
-    }
-    out["by_condition_snr"] = curves;
-  }
+  out["conditions"] = ConditionsJson(by_condition, options);
+  if (by_condition_snr != nullptr) out["by_condition_snr"] = CurvesJson(*by_condition_snr, options);
   const std::vector<ParticipantRate> rates = ParticipantRates(cube);
   out["participant_rates"] = summary_detail::ParticipantRatesJson(cube, rates);
   out["sumby_pollack"] = SumbyPollackJson(cube, labels, options, by_condition, by_condition_snr);

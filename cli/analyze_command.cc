@@ -428,13 +428,7 @@ void RunSimulate(const SimulateArgs& args) {
                args.out.c_str(), static_cast<long long>(rows));
 }
 
-}  // namespace
-
-void AddAnalyzeCommands(CLI::App& app) {
-  auto* analyze =
-      app.add_subcommand("analyze", "Statistics of confusion matrices and response logs");
-  analyze->require_subcommand(1);
-
+void AddCountsCommand(CLI::App* analyze) {
   auto counts = std::make_shared<CountsArgs>();
   auto* c = analyze->add_subcommand("counts",
                                     "Measures of one confusion matrix (eq. 5.1-5.8, 5.12-5.13)");
@@ -446,7 +440,9 @@ void AddAnalyzeCommands(CLI::App& app) {
       ->capture_default_str();
   c->add_flag("--json", counts->json, "Print one JSON object");
   c->callback([counts] { RunCounts(*counts); });
+}
 
+void AddClusterCommand(CLI::App* analyze) {
   auto cluster = std::make_shared<ClusterArgs>();
   auto* k = analyze->add_subcommand(
       "cluster", "Hierarchical clustering of a dissimilarity table, as R's hclust");
@@ -459,7 +455,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   k->add_option("--cut", cluster->cut, "Also cut the tree at this height (R's cutree h=)");
   k->add_flag("--json", cluster->json, "Print {labels, merge, height, order} as JSON");
   k->callback([cluster] { RunCluster(*cluster); });
+}
 
+void AddLogCommand(CLI::App* analyze) {
   auto log = std::make_shared<LogArgs>();
   auto* l =
       analyze->add_subcommand("log", "Full analysis of a tidy response log, with an HTML report");
@@ -476,7 +474,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   l->add_flag("--quiet", log->quiet, "No progress bar");
   AddReportOptions(l, log->report);
   l->callback([log] { RunLog(*log); });
+}
 
+void AddCompareCommand(CLI::App* analyze) {
   auto compare = std::make_shared<CompareArgs>();
   auto* m = analyze->add_subcommand(
       "compare", "McNemar's tests between two conditions on paired trials of a response log");
@@ -493,7 +493,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   m->add_flag("--json", compare->json, "Print one JSON object");
   m->add_flag("--quiet", compare->quiet, "No progress bar");
   m->callback([compare] { RunCompare(*compare); });
+}
 
+void AddTablesCommand(CLI::App* analyze) {
   auto tables = std::make_shared<TablesArgs>();
   auto* t = analyze->add_subcommand(
       "tables", "Report on named count tables (default: the thesis's table 5.3, embedded)");
@@ -502,7 +504,9 @@ void AddAnalyzeCommands(CLI::App& app) {
       ->capture_default_str();
   AddReportOptions(t, tables->report);
   t->callback([tables] { RunTables(*tables); });
+}
 
+void AddSimulateLogCommand(CLI::App* analyze) {
   auto sim = std::make_shared<SimulateArgs>();
   auto* s = analyze->add_subcommand(
       "simulate-log",
@@ -521,6 +525,20 @@ void AddAnalyzeCommands(CLI::App& app) {
                 "Sessions per condition and participant (the three sessions run this many times)")
       ->capture_default_str();
   s->callback([sim] { RunSimulate(*sim); });
+}
+
+}  // namespace
+
+void AddAnalyzeCommands(CLI::App& app) {
+  auto* analyze =
+      app.add_subcommand("analyze", "Statistics of confusion matrices and response logs");
+  analyze->require_subcommand(1);
+  AddCountsCommand(analyze);
+  AddClusterCommand(analyze);
+  AddLogCommand(analyze);
+  AddCompareCommand(analyze);
+  AddTablesCommand(analyze);
+  AddSimulateLogCommand(analyze);
 }
 
 }  // namespace plavis::cli
