@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "analysis/entropy.h"
 #include "analysis/order_statistics.h"
 #include "core/error.h"
 #include "core/random.h"
@@ -34,18 +35,6 @@ std::vector<int> CorrectColumns(const std::vector<std::string>& stimuli,
     if (it != responses.end()) columns[i] = static_cast<int>(it - responses.begin());
   }
   return columns;
-}
-
-template <typename Range>
-double Entropy(const Range& counts, double n) {
-  double h = 0;
-  for (const double c : counts) {
-    if (c > 0) {
-      const double p = c / n;
-      h -= p * std::log2(p);
-    }
-  }
-  return h;
 }
 
 /// The rate and T of a matrix, for the bootstrap (no reasons, no allocations beyond the sums).

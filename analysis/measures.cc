@@ -4,24 +4,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "analysis/entropy.h"
 #include "core/error.h"
 #include "core/text.h"
 
 namespace plavis::analysis {
 namespace {
-
-/// -Σ p log2 p over the positive entries of `counts` / n (0 log 0 = 0).
-template <typename Range>
-double Entropy(const Range& counts, double n) {
-  double h = 0;
-  for (const double c : counts) {
-    if (c > 0) {
-      const double p = c / n;
-      h -= p * std::log2(p);
-    }
-  }
-  return h;
-}
 
 template <typename Range>
 int CountPositive(const Range& counts) {
