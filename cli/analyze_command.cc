@@ -394,8 +394,7 @@ void RunTables(const TablesArgs& args) {
   Emit(summary, args.report);
 }
 
-// ---- analyze simulate-log
-// ------------------------------------------------------------------------
+// ---- analyze simulate-log -----------------------------------------------------------------
 
 struct SimulateArgs {
   std::string out;
