@@ -11,6 +11,23 @@
 
 namespace plavis::analysis {
 
+SyntheticExperiment SyntheticExperimentDesign(int experiment, const SyntheticLogOptions& options) {
+  SyntheticExperiment design;
+  design.options = options;
+  if (experiment == 1) {
+    design.conditions = {"nil", "natural", "plf"};
+    design.error_tables = design.conditions;
+  } else if (experiment == 2) {
+    design.conditions = {"ground_truth", "tex_lin", "tex_cst", "la_lin"};
+    design.error_tables.assign(design.conditions.size(), "plf");
+    design.options.snrs_db = {-24, -18, 0};
+    design.options.mixed_session = true;
+  } else {
+    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(experiment));
+  }
+  return design;
+}
+
 bool SyntheticLogOptions::Check(std::string* error) const {
   if (participants < 1) {
     if (error) *error = "participants: expected at least 1, got " + std::to_string(participants);

@@ -28,6 +28,22 @@ struct SyntheticLogOptions {
   bool Check(std::string* error) const;
 };
 
+/// The design of the synthetic log of one of the thesis's experiments: its conditions in
+/// session order, the table 5.3 condition (nil, natural or plf) whose confusions each one's
+/// errors are drawn from, and the options with the experiment's SNRs and sessions.
+struct SyntheticExperiment {
+  std::vector<std::string> conditions;
+  std::vector<std::string> error_tables;  ///< one per condition
+  SyntheticLogOptions options;
+};
+
+/// Experiment I: nil, natural and plf, each with its own errors, one session each, at the SNRs
+/// of `options`. Experiment II (thesis 5.5.1): the trackers' movements and the ground truth,
+/// all as point-light faces (ground_truth, tex_lin, tex_cst, la_lin, their errors drawn from
+/// the plf table), at -24, -18 and 0 dB in one mixed session. Throws InputError naming
+/// --experiment for any other number.
+SyntheticExperiment SyntheticExperimentDesign(int experiment, const SyntheticLogOptions& options);
+
 /// Writes a tidy log (kLogColumns) for the conditions of `condition_order` (their confusion
 /// patterns in `error_patterns`): one session per condition in that order, or one session
 /// mixing them (`mixed_session`), each shuffled and preceded by `practice_trials` practice

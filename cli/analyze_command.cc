@@ -403,25 +403,16 @@ struct SimulateArgs {
 };
 
 void RunSimulate(const SimulateArgs& args) {
-  if (args.experiment != 1 && args.experiment != 2) {
-    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
-  }
+  const analysis::SyntheticExperiment design =
+      analysis::SyntheticExperimentDesign(args.experiment, args.options);
   core::PrepareOutputParent(args.out);
   std::map<std::string, analysis::ConfusionMatrix> patterns;
-  std::vector<std::string> conditions = {"nil", "natural", "plf"};
-  analysis::SyntheticLogOptions options = args.options;
-  if (args.experiment == 2) {
-    // Thesis 5.5.1: the trackers' movements and the ground truth, all as point-light faces
-    // (their errors drawn from the plf matrix), at -24, -18 and 0 dB, in one mixed session.
-    conditions = {"ground_truth", "tex_lin", "tex_cst", "la_lin"};
-    options.snrs_db = {-24, -18, 0};
-    options.mixed_session = true;
-    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable("plf");
-  } else {
-    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable(c);
+  for (std::size_t i = 0; i < design.conditions.size(); ++i) {
+    patterns[design.conditions[i]] = EmbeddedThesisTable(design.error_tables[i]);
   }
   core::AtomicFile file(args.out);
-  const auto rows = analysis::WriteSyntheticLog(file.stream(), conditions, patterns, options);
+  const auto rows =
+      analysis::WriteSyntheticLog(file.stream(), design.conditions, patterns, design.options);
   file.Commit();
   std::fprintf(stderr, "wrote %s: %lld simulated trials (participants sim-P01...)\n",
                args.out.c_str(), static_cast<long long>(rows));
