@@ -230,16 +230,6 @@ std::vector<std::string> ParseColumns(const std::string& text, const std::string
   return columns;
 }
 
-/// The columns the reader must find (it keeps condition, and snr_db and vowel when present,
-/// anyway; a grouping column the log does not have is an error naming it).
-std::vector<std::string> ExtraKeys(const std::vector<std::string>& by) {
-  std::vector<std::string> extra;
-  for (const auto& column : by) {
-    if (column != "condition") extra.push_back(column);
-  }
-  return extra;
-}
-
 // ---- analyze log ------------------------------------------------------------------------------
 
 struct LogArgs {
@@ -286,7 +276,9 @@ void RunLog(const LogArgs& args) {
   if (!args.report.out.empty()) core::PrepareOutputParent(args.report.out);
   analysis::SummaryOptions options = ToSummaryOptions(args.report);
   const bool default_by = args.by.empty();
-  options.by = ParseColumns(default_by ? "condition" : args.by, "--by");
+  // Without --by, the default grouping (condition, and snr_db when the log has it) needs no
+  // key beyond the reader's own; it is set once the log has been read.
+  options.by = default_by ? std::vector<std::string>{"condition"} : ParseColumns(args.by, "--by");
   options.bootstrap_unit = analysis::ParseBootstrapUnit(args.bootstrap_unit, "--bootstrap-unit");
   std::string error;
   if (!options.Check(&error)) throw core::InputError(error);
@@ -297,10 +289,10 @@ void RunLog(const LogArgs& args) {
   analysis::LogOptions log_options;
   log_options.selection = ToSelection(args.selection);
   log_options.quiet = args.quiet;
-  log_options.extra_keys = ExtraKeys(options.by);
+  log_options.extra_keys = options.by;
   if (analysis::ParticipantKeyNeeded(options)) log_options.extra_keys.push_back("participant");
   const analysis::LogCube cube = analysis::ReadResponseLog(args.log, inventory, log_options);
-  if (default_by && cube.KeyIndex("snr_db") >= 0) options.by.push_back("snr_db");
+  if (default_by) options.by = analysis::DefaultGrouping(cube);
   Emit(analysis::SummarizeLog(cube, inventory, options), args.report);
 }
 
@@ -402,8 +394,7 @@ void RunTables(const TablesArgs& args) {
   Emit(summary, args.report);
 }
 
-// ---- analyze simulate-log
-// ------------------------------------------------------------------------
+// ---- analyze simulate-log -----------------------------------------------------------------
 
 struct SimulateArgs {
   std::string out;
@@ -412,37 +403,22 @@ struct SimulateArgs {
 };
 
 void RunSimulate(const SimulateArgs& args) {
-  if (args.experiment != 1 && args.experiment != 2) {
-    throw core::InputError("--experiment: expected 1 or 2, got " + std::to_string(args.experiment));
-  }
+  const analysis::SyntheticExperiment design =
+      analysis::SyntheticExperimentDesign(args.experiment, args.options);
   core::PrepareOutputParent(args.out);
   std::map<std::string, analysis::ConfusionMatrix> patterns;
-  std::vector<std::string> conditions = {"nil", "natural", "plf"};
-  analysis::SyntheticLogOptions options = args.options;
-  if (args.experiment == 2) {
-    // Thesis 5.5.1: the trackers' movements and the ground truth, all as point-light faces
-    // (their errors drawn from the plf matrix), at -24, -18 and 0 dB, in one mixed session.
-    conditions = {"ground_truth", "tex_lin", "tex_cst", "la_lin"};
-    options.snrs_db = {-24, -18, 0};
-    options.mixed_session = true;
-    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable("plf");
-  } else {
-    for (const auto& c : conditions) patterns[c] = EmbeddedThesisTable(c);
+  for (std::size_t i = 0; i < design.conditions.size(); ++i) {
+    patterns[design.conditions[i]] = EmbeddedThesisTable(design.error_tables[i]);
   }
   core::AtomicFile file(args.out);
-  const auto rows = analysis::WriteSyntheticLog(file.stream(), conditions, patterns, options);
+  const auto rows =
+      analysis::WriteSyntheticLog(file.stream(), design.conditions, patterns, design.options);
   file.Commit();
   std::fprintf(stderr, "wrote %s: %lld simulated trials (participants sim-P01...)\n",
                args.out.c_str(), static_cast<long long>(rows));
 }
 
-}  // namespace
-
-void AddAnalyzeCommands(CLI::App& app) {
-  auto* analyze =
-      app.add_subcommand("analyze", "Statistics of confusion matrices and response logs");
-  analyze->require_subcommand(1);
-
+void AddCountsCommand(CLI::App* analyze) {
   auto counts = std::make_shared<CountsArgs>();
   auto* c = analyze->add_subcommand("counts",
                                     "Measures of one confusion matrix (eq. 5.1-5.8, 5.12-5.13)");
@@ -454,7 +430,9 @@ void AddAnalyzeCommands(CLI::App& app) {
       ->capture_default_str();
   c->add_flag("--json", counts->json, "Print one JSON object");
   c->callback([counts] { RunCounts(*counts); });
+}
 
+void AddClusterCommand(CLI::App* analyze) {
   auto cluster = std::make_shared<ClusterArgs>();
   auto* k = analyze->add_subcommand(
       "cluster", "Hierarchical clustering of a dissimilarity table, as R's hclust");
@@ -467,7 +445,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   k->add_option("--cut", cluster->cut, "Also cut the tree at this height (R's cutree h=)");
   k->add_flag("--json", cluster->json, "Print {labels, merge, height, order} as JSON");
   k->callback([cluster] { RunCluster(*cluster); });
+}
 
+void AddLogCommand(CLI::App* analyze) {
   auto log = std::make_shared<LogArgs>();
   auto* l =
       analyze->add_subcommand("log", "Full analysis of a tidy response log, with an HTML report");
@@ -484,7 +464,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   l->add_flag("--quiet", log->quiet, "No progress bar");
   AddReportOptions(l, log->report);
   l->callback([log] { RunLog(*log); });
+}
 
+void AddCompareCommand(CLI::App* analyze) {
   auto compare = std::make_shared<CompareArgs>();
   auto* m = analyze->add_subcommand(
       "compare", "McNemar's tests between two conditions on paired trials of a response log");
@@ -501,7 +483,9 @@ void AddAnalyzeCommands(CLI::App& app) {
   m->add_flag("--json", compare->json, "Print one JSON object");
   m->add_flag("--quiet", compare->quiet, "No progress bar");
   m->callback([compare] { RunCompare(*compare); });
+}
 
+void AddTablesCommand(CLI::App* analyze) {
   auto tables = std::make_shared<TablesArgs>();
   auto* t = analyze->add_subcommand(
       "tables", "Report on named count tables (default: the thesis's table 5.3, embedded)");
@@ -510,7 +494,9 @@ void AddAnalyzeCommands(CLI::App& app) {
       ->capture_default_str();
   AddReportOptions(t, tables->report);
   t->callback([tables] { RunTables(*tables); });
+}
 
+void AddSimulateLogCommand(CLI::App* analyze) {
   auto sim = std::make_shared<SimulateArgs>();
   auto* s = analyze->add_subcommand(
       "simulate-log",
@@ -529,6 +515,20 @@ void AddAnalyzeCommands(CLI::App& app) {
                 "Sessions per condition and participant (the three sessions run this many times)")
       ->capture_default_str();
   s->callback([sim] { RunSimulate(*sim); });
+}
+
+}  // namespace
+
+void AddAnalyzeCommands(CLI::App& app) {
+  auto* analyze =
+      app.add_subcommand("analyze", "Statistics of confusion matrices and response logs");
+  analyze->require_subcommand(1);
+  AddCountsCommand(analyze);
+  AddClusterCommand(analyze);
+  AddLogCommand(analyze);
+  AddCompareCommand(analyze);
+  AddTablesCommand(analyze);
+  AddSimulateLogCommand(analyze);
 }
 
 }  // namespace plavis::cli
