@@ -3,22 +3,24 @@
 #   - the ordinary test build: fuzz_replay_<name>, the same harness run once on every file of
 #     its committed corpus (tests/fuzz/corpus/<name>: the seeds and every input that once found
 #     a bug), as the ctest test fuzz_replay_<name>.
-# The stimulus design's parser (stimuli/set/design.cc) needs only core, and is compiled into its
-# harness alone rather than linking stimuli_set with its OpenGL, FFmpeg and espeak dependencies.
+# The stimulus design's parser (stimuli/set/design.cc) needs only core and corpora/labels (its
+# SAMPA), and is compiled into its harness alone rather than linking stimuli_set with its
+# OpenGL, FFmpeg and espeak dependencies.
 set(PLAVIS_FUZZ_HARNESSES
   "response_log=plavis::analysis"
   "log_summary=plavis::analysis"
   "count_table=plavis::analysis"
   "textgrid=plavis::corpora_labels"
   "trajectory=plavis::tracker_model"
-  "design_json=plavis::experiment_design"
+  "design_json=plavis::experiment_design,plavis::corpora_labels"
   "manifest=plavis::experiment_design"
   "server_request=plavis::experiment_server")
 set(PLAVIS_FUZZ_TARGETS "")
 foreach(pair ${PLAVIS_FUZZ_HARNESSES})
   string(REPLACE "=" ";" pair "${pair}")
+  string(REPLACE "," ";" pair "${pair}")
   list(GET pair 0 name)
-  list(GET pair 1 dep)
+  list(SUBLIST pair 1 -1 dep)  # one library or several (a,b)
   set(sources ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cc)
   if(name STREQUAL "design_json")
     list(APPEND sources ${PROJECT_SOURCE_DIR}/stimuli/set/design.cc)
