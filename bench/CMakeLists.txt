@@ -22,9 +22,9 @@ target_link_libraries(stimuli_bench PRIVATE plavis::stimuli_set plavis::corpora_
 target_include_directories(stimuli_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The appearance models' per-frame and per-evaluation pieces (docs/APPEARANCE.md).
-if(TARGET plavis_tracker_appearance)
+if(TARGET plavis_tracker_track)
   add_executable(appearance_bench appearance_bench.cc)
-  target_link_libraries(appearance_bench PRIVATE plavis::tracker_appearance plavis::corpora_speaker
+  target_link_libraries(appearance_bench PRIVATE plavis::tracker_track plavis::corpora_speaker
     plavis::tracker_build benchmark::benchmark)
   target_include_directories(appearance_bench PRIVATE ${PROJECT_SOURCE_DIR})
 endif()

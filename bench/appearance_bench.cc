@@ -2,7 +2,8 @@
 // on the virtual speaker's 384 × 576 natural frames: warping the image into texture space
 // (SampleTexture), synthesising a texture (TextureModel::Predict), filtering a frame over the
 // face (FilterFrame), sampling the descriptors (SampleDescriptors) and synthesising them
-// (LocalAppearanceModel::Predict). The figures of docs/APPEARANCE.md.
+// (LocalAppearanceModel::Predict); one evaluation of the tracker's texture cost
+// (TextureCost). The figures of docs/APPEARANCE.md and docs/BENCHMARKS.md.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -16,6 +17,7 @@
 #include "tracker/appearance/texture_space.h"
 #include "tracker/build/model_builder.h"
 #include "tracker/model/face_mesh.h"
+#include "tracker/track/frame_cost.h"
 
 namespace {
 
@@ -122,6 +124,38 @@ BENCHMARK(BM_TexturePredict)
     ->Arg(100)
     ->Arg(150)
     ->ArgNames({"texel_cmm"})
+    ->Unit(benchmark::kMicrosecond);
+
+/// One evaluation of the tracker's texture cost ε(p) (tracker/track/frame_cost.h: X(α), the
+/// texels' projection, the image read under them, T(α) and the normalised residual summed)
+/// with a tex_lin model of 7 random modes. Args: texel size in 1/100 mm, sampling (0 nearest,
+/// 1 bilinear).
+void BM_TextureCost(benchmark::State& state) {
+  Lab& lab = TheLab();
+  tracker::TextureModel model;
+  model.parameters = lab.model->parameter_names();
+  model.space = Space(state.range(0) / 100.0);
+  const Eigen::Index n = 3 * model.space.texel_count();
+  model.valid.assign(model.space.texel_count(), 1);
+  model.t0 = Eigen::VectorXf::Constant(n, 128);
+  model.mt = Eigen::MatrixXf::Random(n, 7);
+  tracker::TextureCost cost(*lab.model, model, lab.cameras[0].P, tracker::ParameterLayout{7, false},
+                            state.range(1) == 0 ? tracker::TextureSampling::kNearest
+                                                : tracker::TextureSampling::kBilinear);
+  cost.SetFrame(&lab.frames[0]);
+  int k = 0;
+  for (auto _ : state) {
+    const Eigen::VectorXd alpha = Alpha(k++);
+    benchmark::DoNotOptimize(cost(alpha.data()));
+  }
+  state.counters["texels"] = model.space.texel_count();
+  state.counters["residual"] = static_cast<double>(cost.residual_size());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_TextureCost)
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->ArgNames({"texel_cmm", "bilinear"})
     ->Unit(benchmark::kMicrosecond);
 
 /// One frame filtered over the face's box (the bounding box of the model's projected points).

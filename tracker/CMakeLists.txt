@@ -36,6 +36,10 @@ endif()
 # OpenCV for colour planes, separable filters and image files.
 file(GLOB PLAVIS_TRACKER_APPEARANCE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/appearance/*.cc)
+# The texels' projection has AVX2 / AVX-512 clones (texture_space.cc): no fused multiply-add
+# in them, so that they compute the baseline's values.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/appearance/texture_space.cc
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(PLAVIS_TRACKER_APPEARANCE_SOURCES)
   plavis_add_library(NAME tracker_appearance
     SOURCES ${PLAVIS_TRACKER_APPEARANCE_SOURCES}
@@ -47,6 +51,12 @@ endif()
 # Nelder-Mead optimiser, the penalty and cost of eq. 3.9-3.10, the frame source (OpenCV:
 # cv::VideoCapture with the FFmpeg backend, cv::imread for numbered images, colour conversion).
 file(GLOB PLAVIS_TRACKER_TRACK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/track/*.cc)
+# The texture residual's loops (track/texture_residual.cc) are vectorised only when the
+# compiler may evaluate both sides of a float select: -fno-trapping-math (floating-point
+# exception flags are not observed); -ffp-contract=off keeps its AVX2 / AVX-512 clones free of
+# fused multiply-adds. Every value stays the one plain IEEE arithmetic gives.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/track/texture_residual.cc
+  PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 if(PLAVIS_TRACKER_TRACK_SOURCES)
   plavis_add_library(NAME tracker_track
     SOURCES ${PLAVIS_TRACKER_TRACK_SOURCES}

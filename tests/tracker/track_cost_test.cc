@@ -1,12 +1,16 @@
 // The tracker's cost ε(p) (eq. 3.5-3.10) on hand-made models, cameras and images whose every
 // value is computed by hand in the comments.
 #include "tracker/track/frame_cost.h"
+#include "tracker/track/texture_residual.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
+
+#include "core/error.h"
 
 namespace plavis::tracker {
 namespace {
@@ -235,6 +239,152 @@ TEST(TextureCost, EqualsTheWarpThenThePredictionThenTheResidual) {
     EXPECT_EQ(cost.residual_size(), size);
     EXPECT_EQ(size, 3 * (m - (m + 2) / 3));  // every modelled texel is in view
   }
+}
+
+/// A tex_lin model of three modes on 0.25 mm texels of the square (1 600 texels: seven blocks of
+/// TextureResidual, two runs of its float sums), with every case of the residual: texels not
+/// modelled, texels whose T(α) is black (L_s = 0), an image with black pixels (L_a = 0) and too
+/// short for the square's last rows (texels outside the support).
+struct ResidualCase {
+  Square sq;
+  TextureModel model;
+  cv::Mat image;
+  ResidualCase() {
+    model.kind = AppearanceKind::kTexLin;
+    model.parameters = {"p"};
+    TextureSpaceOptions fine;
+    fine.texel_mm = 0.25;
+    model.space = BuildTextureSpace(sq.shape, sq.mesh, fine);
+    const int m = model.space.texel_count();
+    model.valid.assign(m, 1);
+    model.t0.resize(3 * m);
+    model.mt.resize(3 * m, 3);
+    for (int t = 0; t < m; ++t) {
+      model.valid[t] = t % 11 != 0;
+      const bool black = t % 13 == 0;  // T0 = 0 and M_T = 0: L_s = 0 at any α
+      model.t0.segment<3>(3 * t) =
+          black ? Eigen::Vector3f::Zero() : Eigen::Vector3f(40 + t % 7, 80 + t % 3, 120 - t % 5);
+      for (int k = 0; k < 3; ++k) {
+        model.mt.block<3, 1>(3 * t, k) =
+            black ? Eigen::Vector3f::Zero()
+                  : Eigen::Vector3f(3 - k, -2 + 0.5f * (t % 4), 1 + (t + k) % 3);
+      }
+    }
+    // The square spans v = 50 … 70 (Square's comment): 66 rows leave its last rows outside.
+    image.create(66, 160, CV_8UC3);
+    for (int y = 0; y < image.rows; ++y) {
+      for (int x = 0; x < image.cols; ++x) {
+        const bool black = (x + y) % 9 == 0;
+        image.at<cv::Vec3b>(y, x) = black ? cv::Vec3b(0, 0, 0)
+                                          : cv::Vec3b(static_cast<std::uint8_t>(2 * x % 256),
+                                                      static_cast<std::uint8_t>(3 * y % 256),
+                                                      static_cast<std::uint8_t>(200 - x));
+      }
+    }
+  }
+};
+
+TEST(TextureResidual, EqualsTheStraightforwardSumAndTheResidualLoopItReplacedExactly) {
+  ResidualCase c;
+  const int m = c.model.space.texel_count();
+  ASSERT_GT(m, 4 * TextureResidual::kBlockTexels + TextureResidual::kSumTexels / 2);
+  const double alpha[3] = {0.7, -1.3, 2.1};
+  const Eigen::Vector3d alpha_v(alpha[0], alpha[1], alpha[2]);
+  // What it replaced: the warp (SampleTexture), T(α) (Predict), then the residual loop as it
+  // was written (frame_cost.cc before TextureResidual): float squares in texel order, added in
+  // double every 1 024 texels.
+  TextureSampler sampler(c.model.space, TextureSampling::kNearest);
+  std::vector<float> a(3 * m), s(3 * m);
+  std::vector<std::uint8_t> mask(m);
+  const Eigen::Matrix3Xd points = c.sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, 0.4));
+  sampler.SampleTexture(c.image, points, HandCamera(), c.sq.pose, a.data(), mask.data());
+  c.model.Predict(alpha_v, s.data());
+  double old_sum = 0, direct = 0;
+  std::int64_t old_texels = 0, black_a = 0, black_s = 0, outside = 0;
+  for (int begin = 0; begin < m; begin += 1024) {
+    float block = 0;
+    for (int t = begin; t < std::min(m, begin + 1024); ++t) {
+      const float w = static_cast<float>(mask[t] & c.model.valid[t]);
+      const float la = a[3 * t] + a[3 * t + 1] + a[3 * t + 2];
+      const float ls = s[3 * t] + s[3 * t + 1] + s[3 * t + 2];
+      const float ka = la > 0 ? 3.0f / la : 0.0f;
+      const float ks = ls > 0 ? 3.0f / ls : 0.0f;
+      const float e0 = a[3 * t] * ka - s[3 * t] * ks;
+      const float e1 = a[3 * t + 1] * ka - s[3 * t + 1] * ks;
+      const float e2 = a[3 * t + 2] * ka - s[3 * t + 2] * ks;
+      block += w * (e0 * e0 + e1 * e1 + e2 * e2);
+      old_texels += mask[t] & c.model.valid[t];
+    }
+    old_sum += block;
+  }
+  // The straightforward formula, in double: Σ over modelled texels of the support of
+  // Σ_c (a_c / L_a − s_c / L_s)², L = (R + G + B) / 3, a black colour left at 0.
+  for (int t = 0; t < m; ++t) {
+    outside += !mask[t];
+    if (!mask[t] || !c.model.valid[t]) continue;
+    const double la = (double{a[3 * t]} + a[3 * t + 1] + a[3 * t + 2]) / 3;
+    const double ls = (double{s[3 * t]} + s[3 * t + 1] + s[3 * t + 2]) / 3;
+    black_a += la == 0, black_s += ls == 0;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double e = (la > 0 ? a[3 * t + ch] / la : 0) - (ls > 0 ? s[3 * t + ch] / ls : 0);
+      direct += e * e;
+    }
+  }
+  // Every case is present.
+  EXPECT_GT(outside, 100);
+  EXPECT_GT(black_a, 10);
+  EXPECT_GT(black_s, 10);
+  EXPECT_GT(direct, 1.0);
+
+  TextureResidual residual(c.model, TextureSampling::kNearest);
+  residual.SetImage(c.image);
+  TextureSampler projected(c.model.space, TextureSampling::kNearest);
+  projected.ProjectTexels(points, HandCamera(), c.sq.pose);
+  const TextureResidual::Sum sum = residual.Accumulate(projected, alpha);
+  EXPECT_EQ(sum.texels, old_texels);
+  EXPECT_EQ(sum.squared, old_sum);  // the same arithmetic in the same order: bit for bit
+  EXPECT_NEAR(sum.squared, direct, 1e-6 * direct);
+}
+
+TEST(TextureResidual, BilinearEqualsTheStraightforwardSum) {
+  ResidualCase c;
+  const int m = c.model.space.texel_count();
+  const double alpha[3] = {-0.2, 0.9, 3.5};
+  TextureSampler sampler(c.model.space, TextureSampling::kBilinear);
+  std::vector<float> a(3 * m), s(3 * m);
+  std::vector<std::uint8_t> mask(m);
+  const Eigen::Matrix3Xd points = c.sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, -0.3));
+  sampler.SampleTexture(c.image, points, HandCamera(), c.sq.pose, a.data(), mask.data());
+  c.model.Predict(Eigen::Vector3d(alpha[0], alpha[1], alpha[2]), s.data());
+  double direct = 0;
+  std::int64_t texels = 0;
+  for (int t = 0; t < m; ++t) {
+    if (!mask[t] || !c.model.valid[t]) continue;
+    const double la = (double{a[3 * t]} + a[3 * t + 1] + a[3 * t + 2]) / 3;
+    const double ls = (double{s[3 * t]} + s[3 * t + 1] + s[3 * t + 2]) / 3;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double e = (la > 0 ? a[3 * t + ch] / la : 0) - (ls > 0 ? s[3 * t + ch] / ls : 0);
+      direct += e * e;
+    }
+    ++texels;
+  }
+  TextureResidual residual(c.model, TextureSampling::kBilinear);
+  residual.SetImage(c.image);
+  sampler.ProjectTexels(points, HandCamera(), c.sq.pose);
+  const TextureResidual::Sum sum = residual.Accumulate(sampler, alpha);
+  EXPECT_EQ(sum.texels, texels);
+  EXPECT_GT(direct, 1.0);
+  EXPECT_NEAR(sum.squared, direct, 1e-6 * direct);
+}
+
+TEST(TextureResidual, RefusesAnImageThatIsNotBgr) {
+  ResidualCase c;
+  TextureResidual residual(c.model, TextureSampling::kNearest);
+  EXPECT_THROW(residual.SetImage(cv::Mat(10, 10, CV_8UC1, cv::Scalar(1))), core::InputError);
+  EXPECT_THROW(residual.SetImage(cv::Mat()), core::InputError);
+  TextureModel broken = c.model;
+  broken.valid.pop_back();
+  EXPECT_THROW(TextureResidual(broken, TextureSampling::kNearest), core::InputError);
 }
 
 }  // namespace

@@ -55,10 +55,14 @@ void RasteriseTriangle(const TextureSpace& s, const std::array<Eigen::Vector3d, 
 }
 
 /// (u, v) and h_z of `count` texels of one triangle whose vertices project to the homogeneous
-/// a, b, c: h = w0 a + w1 b + w2 c. Kept apart so that the compiler vectorises it.
-void ProjectTexels(const float* __restrict w0, const float* __restrict w1,
-                   const float* __restrict w2, int count, const float* a, const float* b,
-                   const float* c, float* __restrict u, float* __restrict v, float* __restrict z) {
+/// a, b, c: h = w0 a + w1 b + w2 c. Kept apart so that the compiler vectorises it, for AVX-512,
+/// AVX2 or the baseline, whichever the processor has (function multi-versioning; the same
+/// values in the three: element-wise IEEE operations, no fused multiply-add: this file is
+/// compiled with -ffp-contract=off).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ProjectTriangleTexels(
+    const float* __restrict w0, const float* __restrict w1, const float* __restrict w2, int count,
+    const float* a, const float* b, const float* c, float* __restrict u, float* __restrict v,
+    float* __restrict z) {
   const float ax = a[0], ay = a[1], az = a[2], bx = b[0], by = b[1], bz = b[2], cx = c[0],
               cy = c[1], cz = c[2];
   for (int x = 0; x < count; ++x) {
@@ -178,13 +182,9 @@ TextureSampler::TextureSampler(const TextureSpace& space, TextureSampling sampli
   }
 }
 
-int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points,
-                                  const Matrix34& P, const RigidMotion& pose, float* out_rgb,
-                                  std::uint8_t* out_mask) {
+void TextureSampler::ProjectTexels(const Eigen::Matrix3Xd& points, const Matrix34& P,
+                                   const RigidMotion& pose) {
   const TextureSpace& s = *space_;
-  if (image.empty() || image.type() != CV_8UC3) {
-    throw core::InputError("texture sampling: expected an 8-bit 3-channel (BGR) image");
-  }
   if (points.cols() != s.point_count) {
     throw core::InputError(
         core::Format("texture sampling: a posture of %ld points for a texture "
@@ -225,9 +225,19 @@ int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& 
     const float* ha = &projected_[3 * s.triangles[t][0]];
     const float* hb = &projected_[3 * s.triangles[t][1]];
     const float* hc = &projected_[3 * s.triangles[t][2]];
-    ProjectTexels(w0_.data() + begin, w1_.data() + begin, w2_.data() + begin, end - begin, ha, hb,
-                  hc, u_.data() + begin, v_.data() + begin, z_.data() + begin);
+    ProjectTriangleTexels(w0_.data() + begin, w1_.data() + begin, w2_.data() + begin, end - begin,
+                          ha, hb, hc, u_.data() + begin, v_.data() + begin, z_.data() + begin);
   }
+}
+
+int TextureSampler::SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points,
+                                  const Matrix34& P, const RigidMotion& pose, float* out_rgb,
+                                  std::uint8_t* out_mask) {
+  const TextureSpace& s = *space_;
+  if (image.empty() || image.type() != CV_8UC3) {
+    throw core::InputError("texture sampling: expected an 8-bit 3-channel (BGR) image");
+  }
+  ProjectTexels(points, P, pose);
 
   // Pass 2: the support (the nearest pixel is in the image, whatever the sampling, so that
   // the support does not depend on it) and the image's values there.

@@ -86,6 +86,17 @@ class TextureSampler {
   int SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points, const Matrix34& P,
                     const RigidMotion& pose, float* out_rgb, std::uint8_t* out_mask);
 
+  /// SampleTexture's first phase alone, for callers that read the image themselves (the
+  /// tracker's texture cost, tracker/track/texture_residual.h): projects every texel of the
+  /// posture `points` moved by `pose` and seen by `P`. Afterwards u()[t], v()[t] are texel
+  /// t's image coordinates and z()[t] its homogeneous depth, > 0 in front of the camera and
+  /// 0 on a triangle facing away; the support is z > 0, −0.5 ≤ u < W − 0.5, −0.5 ≤ v < H − 0.5.
+  /// Throws InputError for a posture of the wrong size.
+  void ProjectTexels(const Eigen::Matrix3Xd& points, const Matrix34& P, const RigidMotion& pose);
+  const float* u() const { return u_.data(); }
+  const float* v() const { return v_.data(); }
+  const float* z() const { return z_.data(); }
+
   const TextureSpace& space() const { return *space_; }
   TextureSampling sampling() const { return sampling_; }
 

@@ -114,11 +114,11 @@ double LocalAppearanceCost::operator()(const double* p) {
 TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, const Matrix34& P,
                          ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty)
     : shape_(&shape),
-      model_(&model),
       P_(P),
       layout_(layout),
       penalty_(penalty),
-      sampler_(model.space, sampling) {
+      sampler_(model.space, sampling),
+      residual_(model, sampling) {
   CheckParameters(model.parameters, shape, "texture");
   penalty_.Check();
   const int k = static_cast<int>(shape.parameter_names().size());
@@ -126,13 +126,13 @@ TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, con
     throw core::InputError("tracker: the parameter layout does not match the shape model");
   if (model.space.point_count != shape.point_count())
     throw core::InputError("texture model: its texture space is not over the shape model's points");
-  const int m = model.space.texel_count();
   alpha_.resize(k);
-  posture_.resize(3 * shape.point_count());
   points_.resize(3, shape.point_count());
-  sampled_.resize(3 * static_cast<std::size_t>(m));
-  predicted_.resize(3 * static_cast<std::size_t>(m));
-  mask_.resize(m);
+}
+
+void TextureCost::SetFrame(const cv::Mat* bgr) {
+  residual_.SetImage(*bgr);
+  image_ = bgr;
 }
 
 double TextureCost::operator()(const double* p) {
@@ -140,42 +140,13 @@ double TextureCost::operator()(const double* p) {
   alpha_ = Eigen::Map<const Eigen::VectorXd>(p, layout_.alpha_count);
   Eigen::Map<Eigen::VectorXd>(points_.data(), points_.size()).noalias() =
       shape_->mean() + shape_->modes() * alpha_;
-  // I_a(S(p)): the analysed image under the projected posture (eq. 3.2-3.3), and T(α) (3.1).
-  sampler_.SampleTexture(*image_, points_, P_, layout_.Pose(p, fixed_pose_), sampled_.data(),
-                         mask_.data());
-  model_->Predict(alpha_, predicted_.data());
-  // e = I_a(S(p)) − I_s(p) on the intensity-normalised colours (eq. 3.4), over the texels of
-  // the support that the model holds. Written without branches (a texel outside is weighted
-  // 0) so that the compiler vectorises it.
-  const std::size_t m = mask_.size();
-  const float* a = sampled_.data();
-  const float* s = predicted_.data();
-  const std::uint8_t* mask = mask_.data();
-  const std::uint8_t* valid = model_->valid.data();
-  float squared_f = 0;
-  std::int32_t texels = 0;
-  double squared = 0;
-  constexpr std::size_t kBlock = 1024;  // float partial sums, added up in double per block
-  for (std::size_t begin = 0; begin < m; begin += kBlock) {
-    const std::size_t end = std::min(m, begin + kBlock);
-    squared_f = 0;
-    for (std::size_t t = begin; t < end; ++t) {
-      const float w = static_cast<float>(mask[t] & valid[t]);
-      const float la = a[3 * t] + a[3 * t + 1] + a[3 * t + 2];
-      const float ls = s[3 * t] + s[3 * t + 1] + s[3 * t + 2];
-      const float ka = la > 0 ? 3.0f / la : 0.0f;  // non-black: RGB / L, L = (R + G + B) / 3
-      const float ks = ls > 0 ? 3.0f / ls : 0.0f;
-      const float e0 = a[3 * t] * ka - s[3 * t] * ks;
-      const float e1 = a[3 * t + 1] * ka - s[3 * t + 1] * ks;
-      const float e2 = a[3 * t + 2] * ka - s[3 * t + 2] * ks;
-      squared_f += w * (e0 * e0 + e1 * e1 + e2 * e2);
-      texels += mask[t] & valid[t];
-    }
-    squared += squared_f;
-  }
-  const std::int64_t count = 3 * static_cast<std::int64_t>(texels);
-  residual_size_ = count;
-  return TrackingCost(squared, count, alpha_.data(), layout_.alpha_count, penalty_);
+  // S(p): every texel of the posed, projected posture (eq. 3.2-3.3); then the analysed image
+  // read there, T(α) (eq. 3.1) and e = I_a(S(p)) − I_s(p) on the intensity-normalised colours
+  // (eq. 3.4), summed over the texels of the support that the model holds.
+  sampler_.ProjectTexels(points_, P_, layout_.Pose(p, fixed_pose_));
+  const TextureResidual::Sum sum = residual_.Accumulate(sampler_, alpha_.data());
+  residual_size_ = 3 * sum.texels;
+  return TrackingCost(sum.squared, residual_size_, alpha_.data(), layout_.alpha_count, penalty_);
 }
 
 }  // namespace plavis::tracker

@@ -9,7 +9,8 @@
 //    evaluation only projects l points and samples 8 planes there.
 //  - TextureCost (tex_lin, tex_cst): the analysed image warped into texture space under the
 //    projected posture (the support S(p) of eq. 3.3) minus the model's texture T(α) (eq.
-//    3.1-3.4), both intensity-normalised (non-black texels: RGB / L, L = (R + G + B) / 3).
+//    3.1-3.4), both intensity-normalised (non-black texels: RGB / L, L = (R + G + B) / 3);
+//    the sum over the texels is TextureResidual's (texture_residual.h), by blocks in cache.
 // Both allocate nothing per evaluation: every buffer is sized by the constructor.
 
 #include <Eigen/Core>
@@ -23,6 +24,7 @@
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
 #include "tracker/track/penalty.h"
+#include "tracker/track/texture_residual.h"
 
 namespace plavis::tracker {
 
@@ -93,8 +95,10 @@ class TextureCost {
   TextureCost(const ShapeModel& shape, const TextureModel& model, const Matrix34& P,
               ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty = {});
 
-  /// The analysed frame (CV_8UC3, OpenCV's BGR order), kept by pointer.
-  void SetFrame(const cv::Mat* bgr) { image_ = bgr; }
+  /// The analysed frame (CV_8UC3, OpenCV's BGR order), kept by pointer (it must outlive the
+  /// evaluations of that frame) and copied once (TextureResidual::SetImage). Throws
+  /// InputError for another type.
+  void SetFrame(const cv::Mat* bgr);
   void SetFixedPose(const RigidMotion& pose) { fixed_pose_ = pose; }
 
   /// ε(p); +∞ when no modelled texel is visible.
@@ -105,18 +109,15 @@ class TextureCost {
 
  private:
   const ShapeModel* shape_;
-  const TextureModel* model_;
   Matrix34 P_;
   ParameterLayout layout_;
   PenaltyOptions penalty_;
   RigidMotion fixed_pose_;
   const cv::Mat* image_ = nullptr;
   TextureSampler sampler_;
+  TextureResidual residual_;
   Eigen::VectorXd alpha_;
-  Eigen::VectorXd posture_;  // 3 N, viewed as 3 × N
   Eigen::Matrix3Xd points_;
-  std::vector<float> sampled_, predicted_;
-  std::vector<std::uint8_t> mask_;
   std::int64_t residual_size_ = 0;
 };
 

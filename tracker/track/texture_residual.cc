@@ -1,0 +1,215 @@
+#include "tracker/track/texture_residual.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/error.h"
+
+namespace plavis::tracker {
+
+namespace {
+
+// The loops below are compiled three times, for AVX-512, AVX2 and the baseline (SSE2), and
+// the processor's best is chosen when the program loads (GCC's and Clang's function
+// multi-versioning). Every value is the same in the three: they are element-wise IEEE
+// operations in the same order (no reduction is vectorised; the file is compiled with
+// -ffp-contract=off, so no fused multiply-add either).
+#define PLAVIS_TEXTURE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+
+/// Byte offsets of the nearest pixels of `count` texels and their weights (1 when in the
+/// support and modelled): SampleTexture's test, written as arithmetic on masks so that it
+/// vectorises. A texel outside has offset 0 and weight 0; its coordinates are clamped first
+/// (NaN included) so that every conversion to int is defined.
+PLAVIS_TEXTURE_CLONES void NearestOffsets(const float* __restrict u, const float* __restrict v,
+                                          const float* __restrict z, const float* __restrict valid,
+                                          int count, int width, int height, int step,
+                                          std::int32_t* __restrict offset,
+                                          float* __restrict weight) {
+  const float u_end = width - 0.5f, v_end = height - 0.5f;
+  for (int x = 0; x < count; ++x) {
+    const float uu = u[x], vv = v[x];
+    const int inside = (z[x] > 0) & (uu >= -0.5f) & (uu < u_end) & (vv >= -0.5f) & (vv < v_end);
+    float uc = uu >= -0.5f ? uu : -0.5f, vc = vv >= -0.5f ? vv : -0.5f;
+    uc = uc < u_end ? uc : u_end, vc = vc < v_end ? vc : v_end;
+    // u + 0.5 ≥ 0 here: truncation is the floor (as SampleTexture).
+    const int col = static_cast<int>(uc + 0.5f), row = static_cast<int>(vc + 0.5f);
+    offset[x] = (row * step + 3 * col) * inside;
+    weight[x] = valid[x] * static_cast<float>(inside);
+  }
+}
+
+/// The 4 bytes from each offset (B, G, R of the pixel, then a byte of the next one): one load
+/// per texel. `pixels` has 3 bytes of padding after its last pixel.
+PLAVIS_TEXTURE_CLONES void GatherWords(const std::uint8_t* __restrict pixels,
+                                       const std::int32_t* __restrict offset, int count,
+                                       std::uint32_t* __restrict word) {
+  for (int x = 0; x < count; ++x) std::memcpy(&word[x], pixels + offset[x], 4);
+}
+
+/// I_a at the nearest pixels: R, G, B from the little-endian words B | G << 8 | R << 16.
+PLAVIS_TEXTURE_CLONES void UnpackWords(const std::uint32_t* __restrict word, int count,
+                                       float* __restrict r, float* __restrict g,
+                                       float* __restrict b) {
+  for (int x = 0; x < count; ++x) {
+    r[x] = static_cast<float>(static_cast<std::int32_t>((word[x] >> 16) & 0xff));
+    g[x] = static_cast<float>(static_cast<std::int32_t>((word[x] >> 8) & 0xff));
+    b[x] = static_cast<float>(static_cast<std::int32_t>(word[x] & 0xff));
+  }
+}
+
+/// I_a by bilinear interpolation where weight ≠ 0 (SampleTexture's formula and order; border
+/// pixels repeated half a pixel out), 0 elsewhere.
+void GatherBilinear(const cv::Mat& image, const float* u_of, const float* v_of, const float* weight,
+                    int count, float* r, float* g, float* b) {
+  const int w = image.cols, h = image.rows;
+  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
+  const std::size_t step = image.step;
+  for (int x = 0; x < count; ++x) {
+    if (weight[x] == 0) {
+      r[x] = g[x] = b[x] = 0.f;
+      continue;
+    }
+    const float u = std::min(std::max(u_of[x], 0.f), u_max);
+    const float v = std::min(std::max(v_of[x], 0.f), v_max);
+    const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+    const int du = u0 + 1 < w ? 3 : 0;
+    const std::size_t dv = v0 + 1 < h ? step : 0;
+    const float au = u - u0, av = v - v0;
+    const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av, w11 = au * av;
+    const std::uint8_t* p = image.data + v0 * step + 3 * u0;
+    float rgb[3];
+    for (int c = 0; c < 3; ++c)
+      rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
+    r[x] = rgb[0], g[x] = rgb[1], b[x] = rgb[2];
+  }
+}
+
+/// T(α) = T0 + M_T α on one block, mode after mode (eq. 2.2; TextureModel::Predict's order:
+/// T0 + a0 m0 rounds as T0 copied, then a0 m0 added). `rows` is one block of the packed
+/// model (valid, T0 R G B, then M_T R G B per mode; `stride` floats each).
+PLAVIS_TEXTURE_CLONES void PredictTexels(const float* __restrict rows, int stride,
+                                         const float* __restrict alpha, int modes, int count,
+                                         float* __restrict sr, float* __restrict sg,
+                                         float* __restrict sb) {
+  const float* t0r = rows + stride;
+  const float* t0g = t0r + stride;
+  const float* t0b = t0g + stride;
+  if (modes == 0) {
+    std::copy_n(t0r, count, sr), std::copy_n(t0g, count, sg), std::copy_n(t0b, count, sb);
+    return;
+  }
+  const float* mr = rows + 4 * stride;
+  for (int x = 0; x < count; ++x) {
+    sr[x] = t0r[x] + alpha[0] * mr[x];
+    sg[x] = t0g[x] + alpha[0] * mr[stride + x];
+    sb[x] = t0b[x] + alpha[0] * mr[2 * stride + x];
+  }
+  for (int k = 1; k < modes; ++k) {
+    const float a = alpha[k];
+    mr = rows + (4 + 3 * k) * stride;
+    for (int x = 0; x < count; ++x) {
+      sr[x] += a * mr[x];
+      sg[x] += a * mr[stride + x];
+      sb[x] += a * mr[2 * stride + x];
+    }
+  }
+}
+
+/// ‖e_t‖² weighted, e = I_a / L_a − T / L_s per channel on the non-black texels (RGB / L,
+/// L = (R + G + B) / 3; eq. 3.4): the residual loop's expression, term for term. The divisor
+/// is chosen before dividing so that the loop has no branch. Returns the texels of weight 1.
+PLAVIS_TEXTURE_CLONES std::int32_t SquaresOfTexels(
+    const float* __restrict r, const float* __restrict g, const float* __restrict b,
+    const float* __restrict sr, const float* __restrict sg, const float* __restrict sb,
+    const float* __restrict weight, int count, float* __restrict square) {
+  std::int32_t texels = 0;
+  for (int x = 0; x < count; ++x) {
+    const float la = r[x] + g[x] + b[x];
+    const float ls = sr[x] + sg[x] + sb[x];
+    const float qa = 3.0f / (la > 0 ? la : 1.0f);
+    const float qs = 3.0f / (ls > 0 ? ls : 1.0f);
+    const float ka = la > 0 ? qa : 0.0f;
+    const float ks = ls > 0 ? qs : 0.0f;
+    const float e0 = r[x] * ka - sr[x] * ks;
+    const float e1 = g[x] * ka - sg[x] * ks;
+    const float e2 = b[x] * ka - sb[x] * ks;
+    square[x] = weight[x] * (e0 * e0 + e1 * e1 + e2 * e2);
+    texels += weight[x] > 0;
+  }
+  return texels;
+}
+
+}  // namespace
+
+TextureResidual::TextureResidual(const TextureModel& model, TextureSampling sampling)
+    : sampling_(sampling),
+      texel_count_(model.space.texel_count()),
+      modes_(static_cast<int>(model.mt.cols())),
+      row_floats_((4 + 3 * modes_) * kBlockTexels),
+      coefficients_(modes_) {
+  if (model.t0.size() != 3 * static_cast<Eigen::Index>(texel_count_) ||
+      (modes_ > 0 && model.mt.rows() != model.t0.size()) ||
+      model.valid.size() != static_cast<std::size_t>(texel_count_)) {
+    throw core::InputError("texture model: T0, M_T and the valid texels disagree in size");
+  }
+  const int blocks = (texel_count_ + kBlockTexels - 1) / kBlockTexels;
+  rows_.assign(static_cast<std::size_t>(blocks) * row_floats_, 0.f);
+  for (int t = 0; t < texel_count_; ++t) {
+    float* rows = rows_.data() + static_cast<std::size_t>(t / kBlockTexels) * row_floats_;
+    const int x = t % kBlockTexels;
+    rows[x] = model.valid[t] ? 1.f : 0.f;
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Index i = 3 * static_cast<Eigen::Index>(t) + c;
+      rows[(1 + c) * kBlockTexels + x] = model.t0(i);
+      for (int k = 0; k < modes_; ++k) rows[(4 + 3 * k + c) * kBlockTexels + x] = model.mt(i, k);
+    }
+  }
+}
+
+void TextureResidual::SetImage(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw core::InputError("texture cost: expected an 8-bit 3-channel (BGR) image");
+  image_ = &bgr;
+  width_ = bgr.cols, height_ = bgr.rows;
+  const std::size_t row_bytes = 3 * static_cast<std::size_t>(width_);
+  pixels_.resize(row_bytes * height_ + 3);  // the padding read by the last pixel's word
+  for (int y = 0; y < height_; ++y) std::memcpy(&pixels_[y * row_bytes], bgr.ptr(y), row_bytes);
+}
+
+void TextureResidual::ReadBlock(const TextureSampler& projected, int begin, int count,
+                                const float* valid) {
+  NearestOffsets(projected.u() + begin, projected.v() + begin, projected.z() + begin, valid, count,
+                 width_, height_, 3 * width_, block_.offset, block_.weight);
+  if (sampling_ == TextureSampling::kNearest) {
+    GatherWords(pixels_.data(), block_.offset, count, block_.word);
+    UnpackWords(block_.word, count, block_.r, block_.g, block_.b);
+  } else {
+    GatherBilinear(*image_, projected.u() + begin, projected.v() + begin, block_.weight, count,
+                   block_.r, block_.g, block_.b);
+  }
+}
+
+TextureResidual::Sum TextureResidual::Accumulate(const TextureSampler& projected,
+                                                 const double* alpha) {
+  if (image_ == nullptr) throw core::Error("TextureResidual: no image set");
+  for (int k = 0; k < modes_; ++k) coefficients_[k] = static_cast<float>(alpha[k]);
+  Sum sum;
+  float run = 0;  // the squares of the current kSumTexels texels, in texel order
+  for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
+    const int count = std::min(kBlockTexels, texel_count_ - begin);
+    const float* rows = rows_.data() + static_cast<std::size_t>(begin / kBlockTexels) * row_floats_;
+    ReadBlock(projected, begin, count, rows);
+    PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, block_.sr, block_.sg,
+                  block_.sb);
+    sum.texels += SquaresOfTexels(block_.r, block_.g, block_.b, block_.sr, block_.sg, block_.sb,
+                                  block_.weight, count, block_.square);
+    for (int x = 0; x < count; ++x) run += block_.square[x];
+    if ((begin + count) % kSumTexels == 0 || begin + count == texel_count_) {
+      sum.squared += run;
+      run = 0;
+    }
+  }
+  return sum;
+}
+
+}  // namespace plavis::tracker
