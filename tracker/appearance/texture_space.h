@@ -29,8 +29,9 @@ namespace plavis::tracker {
 struct TextureSpaceOptions {
   /// Side of a texel on the reference shape's frontal view (mm). 1 mm gives 14 288 texels on
   /// the virtual speaker's face, sampled in about 53 µs per posture on one core
-  /// (docs/APPEARANCE.md); a whole evaluation of the tracker's ε (sampling, T(α), residual)
-  /// takes about 190 µs, about 13 frames/s at ~360 evaluations (docs/BENCHMARKS.md).
+  /// (docs/APPEARANCE.md); the tracker's ε (projection, sampling, T(α), residual: tracker/
+  /// track/texture_residual.h) at ~360 evaluations per frame runs at about 25 frames/s
+  /// (docs/BENCHMARKS.md "Tracking").
   double texel_mm = 1.0;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;
