@@ -23,6 +23,6 @@ target_include_directories(stimuli_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The appearance models' per-frame and per-evaluation pieces (docs/APPEARANCE.md).
 add_executable(appearance_bench appearance_bench.cc)
-target_link_libraries(appearance_bench PRIVATE plavis::tracker_appearance plavis::corpora_speaker
+target_link_libraries(appearance_bench PRIVATE plavis::tracker_track plavis::corpora_speaker
   plavis::tracker_build benchmark::benchmark)
 target_include_directories(appearance_bench PRIVATE ${PROJECT_SOURCE_DIR})

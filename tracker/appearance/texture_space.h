@@ -29,8 +29,9 @@ namespace plavis::tracker {
 struct TextureSpaceOptions {
   /// Side of a texel on the reference shape's frontal view (mm). 1 mm gives 14 288 texels on
   /// the virtual speaker's face, sampled in about 53 µs per posture on one core
-  /// (docs/APPEARANCE.md); a whole evaluation of the tracker's ε (sampling, T(α), residual)
-  /// takes about 190 µs, about 13 frames/s at ~360 evaluations (docs/BENCHMARKS.md).
+  /// (docs/APPEARANCE.md); the tracker's ε (projection, sampling, T(α), residual: tracker/
+  /// track/texture_residual.h) at ~360 evaluations per frame runs at about 25 frames/s
+  /// (docs/BENCHMARKS.md "Tracking").
   double texel_mm = 1.0;
   /// Empty when valid; else the option at fault and what is expected.
   std::string Check() const;
@@ -85,6 +86,17 @@ class TextureSampler {
   /// InputError for an image that is not CV_8UC3 or a posture of the wrong size.
   int SampleTexture(const cv::Mat& image, const Eigen::Matrix3Xd& points, const Matrix34& P,
                     const RigidMotion& pose, float* out_rgb, std::uint8_t* out_mask);
+
+  /// SampleTexture's first phase alone, for callers that read the image themselves (the
+  /// tracker's texture cost, tracker/track/texture_residual.h): projects every texel of the
+  /// posture `points` moved by `pose` and seen by `P`. Afterwards u()[t], v()[t] are texel
+  /// t's image coordinates and z()[t] its homogeneous depth, > 0 in front of the camera and
+  /// 0 on a triangle facing away; the support is z > 0, −0.5 ≤ u < W − 0.5, −0.5 ≤ v < H − 0.5.
+  /// Throws InputError for a posture of the wrong size.
+  void ProjectTexels(const Eigen::Matrix3Xd& points, const Matrix34& P, const RigidMotion& pose);
+  const float* u() const { return u_.data(); }
+  const float* v() const { return v_.data(); }
+  const float* z() const { return z_.data(); }
 
   const TextureSpace& space() const { return *space_; }
   TextureSampling sampling() const { return sampling_; }
