@@ -1,7 +1,5 @@
 // `plavis stimuli ...`, `plavis render` and `plavis speaker record`: stimuli from the virtual
 // speaker's recordings or from trajectory files (docs/STIMULI.md).
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,8 +11,7 @@
 #include "core/error.h"
 #include "core/json.h"
 #include "core/text.h"
-#include "corpora/speaker/recording_session.h"
-#include "corpora/speaker/sentences.h"
+#include "corpora/speaker/speaker_model.h"
 #include "corpora/speaker/speaker_recordings.h"
 #include "corpora/speaker/speaker_take.h"
 #include "corpora/speaker/tracking_camera.h"
@@ -23,7 +20,6 @@
 #include "stimuli/set/builder.h"
 #include "stimuli/set/design.h"
 #include "stimuli/set/model_video.h"
-#include "tracker/build/model_builder.h"
 #include "tracker/model/face_mesh.h"
 #include "tracker/model/trajectory.h"
 
@@ -31,46 +27,6 @@ namespace plavis::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct LoadedModel {
-  std::shared_ptr<const tracker::ShapeModel> model;
-  tracker::FaceMesh mesh;
-  std::string description;
-};
-
-/// The model of --model, or (empty) the virtual speaker's default model, built on the fly from
-/// its default session exactly as `plavis speaker synth` + `plavis model build` would.
-LoadedModel LoadOrBuildModel(const std::string& dir, bool quiet) {
-  LoadedModel m;
-  if (!dir.empty()) {
-    m.model = std::make_shared<tracker::ShapeModel>(tracker::LoadShapeModel(dir));
-    m.mesh = tracker::LoadFaceMesh(dir, *m.model);
-    m.description = dir;
-    return m;
-  }
-  char pattern[] = "/tmp/plavis-session-XXXXXX";
-  if (!mkdtemp(pattern)) throw core::Error("cannot create a temporary folder in /tmp");
-  const fs::path tmp = pattern;
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(p, ec);
-    }
-  } cleanup{tmp};
-  if (!quiet) std::fprintf(stderr, "no --model: building the virtual speaker's default model\n");
-  const speaker::VirtualSpeaker person;
-  speaker::StudioOptions studio;
-  studio.tracking = false;  // the model needs the four views only
-  speaker::RecordSession(person, studio, tmp / "session", true);
-  tracker::BuildOptions options;
-  options.quiet = true;
-  tracker::BuildResult result = tracker::BuildModel(tracker::ReadSession(tmp / "session"), options);
-  m.model = std::make_shared<tracker::ShapeModel>(result.pca.model);
-  m.mesh = tracker::BuildFaceMesh(*m.model);
-  m.description = "the virtual speaker's default model (built from its default session)";
-  return m;
-}
 
 stimuli::PointLightOptions::Layout ParseLayout(const std::string& layout) {
   if (layout == "pixel") return stimuli::PointLightOptions::Layout::kPixel;
@@ -101,14 +57,8 @@ void RunBuild(const BuildArgs& args) {
       args.design.empty()
           ? stimuli::ParseDesign(stimuli::ExperimentOneDesign(), "experiment I", known)
           : stimuli::ReadDesign(args.design, known);
-  if (args.quick) {
-    // The tests' variant: two consonants, two SNRs, the McGurk pair, every condition.
-    design.name += " (quick)";
-    design.vowels = {"a"};
-    design.consonants = {"b", "g"};
-    design.snr_db = {-6, 6};
-  }
-  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
+  if (args.quick) design = stimuli::QuickDesign(std::move(design));
+  const speaker::SpeakerModel m = speaker::LoadOrBuildSpeakerModel(args.model, args.quiet);
   speaker::RecordingOptions ro;
   ro.natural.look = speaker::ParseLook(args.look, "--look");
   ro.natural.supersample = args.supersample;
@@ -144,27 +94,7 @@ void RunBuild(const BuildArgs& args) {
                rate(s.encoded_frames, s.encode_seconds),
                s.files > 0 ? 1e3 * s.mux_seconds / s.files : 0.0,
                s.files > 0 ? 1e3 * s.check_seconds / s.files : 0.0);
-  if (args.json) {
-    core::Json j = {
-        {"files", s.files},
-        {"crossfade_files", s.crossfade_files},
-        {"wav_files", s.wav_files},
-        {"videos_encoded", s.videos_encoded},
-        {"seconds", s.seconds},
-        {"natural_frames", s.natural_frames},
-        {"natural_render_s", s.natural_seconds},
-        {"plf_frames", s.plf_frames},
-        {"plf_render_s", s.plf_seconds},
-        {"encoded_frames", s.encoded_frames},
-        {"encode_s", s.encode_seconds},
-        {"mux_s", s.mux_seconds},
-        {"check_s", s.check_seconds},
-        {"max_snr_error_db", s.max_snr_error_db},
-        {"max_delivered_snr_error_db",
-         options.check ? core::Json(s.max_delivered_snr_error_db) : core::Json(nullptr)},
-        {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
-    std::cout << j.dump(2) << "\n";
-  }
+  if (args.json) std::cout << stimuli::BuildSummaryJson(s).dump(2) << "\n";
 }
 
 struct DesignArgs {
@@ -201,7 +131,7 @@ void RunRender(const RenderArgs& args) {
   const fs::path out = args.out;
   stimuli::ContainerOfPath(out);
   core::PrepareOutputParent(out);
-  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
+  const speaker::SpeakerModel m = speaker::LoadOrBuildSpeakerModel(args.model, args.quiet);
   const tracker::Trajectory t =
       tracker::ReadTrajectory(args.trajectory, m.model->parameter_names());
   stimuli::TrajectoryVideoOptions options;
@@ -229,25 +159,20 @@ struct RecordArgs {
 void RunRecord(const RecordArgs& args) {
   speaker::TakeOptions take = args.take;
   take.video = !args.no_video;
-  if (take.sentence != 0) take.token = speaker::ThesisSentence(take.sentence, "--sentence").text;
-  take.Check();
   speaker::RecordingOptions ro;
   ro.natural.look = speaker::ParseLook(args.look, "--look");
   ro.head_motion = args.head_motion;
-  ro.head_motion.Check();
-  core::PrepareOutputParent(args.out);
-  const LoadedModel m = LoadOrBuildModel(args.model, args.quiet);
-  auto person = std::make_shared<const speaker::VirtualSpeaker>();
-  speaker::VirtualRecordings source(person, m.model, m.mesh, ro);
-  const speaker::TakeSummary s = speaker::WriteTake(source, take, args.out, args.quiet);
+  const speaker::RecordedTake recorded =
+      speaker::RecordTake(take, ro, args.model, args.out, args.quiet);
+  const speaker::TakeSummary& s = recorded.summary;
   std::fprintf(
       stderr,
       "wrote %s in %.1f s: \"%s\", speech.wav (%.2f s), speech.TextGrid, ground_truth.tsv and "
       "%s (%d frames at %.0f Hz, inversion RMS ≤ %.2f mm), calibration/ (%d beads "
       "labelled), look %s (simulated speaker)\n",
-      args.out.c_str(), s.seconds, take.token.c_str(), s.duration_s,
-      take.video ? "natural.mp4" : "no video", s.frames, take.fps, s.worst_inversion_rms_mm,
-      s.calibration_labels, args.look.c_str());
+      args.out.c_str(), s.seconds, recorded.take.token.c_str(), s.duration_s,
+      recorded.take.video ? "natural.mp4" : "no video", s.frames, recorded.take.fps,
+      s.worst_inversion_rms_mm, s.calibration_labels, args.look.c_str());
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 file(GLOB PLAVIS_SPEAKER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/speaker/*.cc)
 if(PLAVIS_SPEAKER_SOURCES)
   set(PLAVIS_SPEAKER_DEPS plavis::tracker_model plavis::core PkgConfig::ESPEAK)
-  foreach(dep corpora_labels stimuli_render stimuli_audio stimuli_av stimuli_set tracker_fit)
+  foreach(dep corpora_labels stimuli_render stimuli_audio stimuli_av stimuli_set tracker_build
+              tracker_fit)
     if(TARGET plavis_${dep})
       list(APPEND PLAVIS_SPEAKER_DEPS plavis::${dep})
     endif()

@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/progress.h"
 #include "corpora/labels/textgrid.h"
+#include "corpora/speaker/sentences.h"
+#include "corpora/speaker/speaker_model.h"
 #include "corpora/speaker/tracking_camera.h"
 #include "stimuli/audio/audio.h"
 #include "stimuli/av/stimulus_writer.h"
@@ -136,6 +139,20 @@ TakeSummary WriteTake(VirtualRecordings& source, const TakeOptions& options, con
                             TakeJson(source, options, camera, summary).dump(2) + "\n");
   out.Commit();
   return summary;
+}
+
+RecordedTake RecordTake(TakeOptions take, const RecordingOptions& recording,
+                        const fs::path& model_dir, const fs::path& dir, bool quiet) {
+  if (take.sentence != 0) take.token = ThesisSentence(take.sentence, "--sentence").text;
+  take.Check();
+  recording.head_motion.Check();
+  core::PrepareOutputParent(dir);
+  const SpeakerModel m = LoadOrBuildSpeakerModel(model_dir, quiet);
+  auto person = std::make_shared<const VirtualSpeaker>();
+  VirtualRecordings source(person, m.model, m.mesh, recording);
+  RecordedTake recorded{take, {}};
+  recorded.summary = WriteTake(source, take, dir, quiet);
+  return recorded;
 }
 
 }  // namespace plavis::speaker

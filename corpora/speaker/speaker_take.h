@@ -47,4 +47,20 @@ struct TakeSummary {
 TakeSummary WriteTake(VirtualRecordings& source, const TakeOptions& options,
                       const std::filesystem::path& dir, bool quiet = false);
 
+/// What RecordTake recorded: the options as used (the token resolved) and WriteTake's summary.
+struct RecordedTake {
+  TakeOptions take;
+  TakeSummary summary;
+};
+
+/// `plavis speaker record`: `take` (its token replaced by the text of thesis sentence
+/// `take.sentence` when that is not 0) checked, then `recording.head_motion` checked, both
+/// before anything is built (InputError naming the option); the model of `model_dir`
+/// (LoadOrBuildSpeakerModel: empty = the virtual speaker's default model) loaded or built; the
+/// take written into `dir` by WriteTake with the virtual speaker's recordings in `recording`'s
+/// look and head motion.
+RecordedTake RecordTake(TakeOptions take, const RecordingOptions& recording,
+                        const std::filesystem::path& model_dir, const std::filesystem::path& dir,
+                        bool quiet = false);
+
 }  // namespace plavis::speaker

@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <thread>
+#include <utility>
 
 #include "core/atomic_output.h"
 #include "core/error.h"
@@ -24,6 +25,10 @@
 #include "stimuli/av/decode_back.h"
 #include "stimuli/av/stimulus_writer.h"
 #include "stimuli/av/video_encoder.h"
+#include "stimuli/set/crossfade.h"
+#include "stimuli/set/job_pool.h"
+#include "stimuli/set/manifest.h"
+#include "stimuli/set/set_checks.h"
 
 namespace plavis::stimuli {
 namespace {
@@ -33,50 +38,6 @@ using Json = core::Json;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-/// Runs `count` jobs on `threads` workers; the calling thread draws the progress bar. The
-/// first exception of a job is rethrown once every worker has stopped.
-void RunJobs(int count, int threads, core::Progress* progress, std::atomic<int>* done_counter,
-             const std::function<void(int)>& job, RecordingSource* source = nullptr) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (;;) {
-      const int i = next.fetch_add(1);
-      if (i >= count) return;
-      {
-        std::lock_guard lock(error_mutex);
-        if (error) return;
-      }
-      try {
-        job(i);
-      } catch (...) {
-        std::lock_guard lock(error_mutex);
-        if (!error) error = std::current_exception();
-        return;
-      }
-    }
-  };
-  std::atomic<int> running{0};
-  auto worker = [&] {
-    work();
-    if (source) source->ReleaseThread();
-    --running;
-  };
-  std::vector<std::thread> pool;
-  const int n = std::max(1, std::min(threads, count));
-  running = n;
-  for (int t = 0; t < n; ++t) pool.emplace_back(worker);
-  // Until every worker has stopped (all jobs done, or a job failed and the others stopped).
-  while (running.load() > 0) {
-    if (progress) progress->Update(done_counter->load());
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  for (auto& t : pool) t.join();
-  if (progress) progress->Update(done_counter->load());
-  if (error) std::rethrow_exception(error);
 }
 
 /// A token's speech with its timeline: `lead_in` of silence, the speech, `lead_out`, padded to
@@ -149,580 +110,613 @@ std::string AudioKey(const PlannedStimulus& s) {
   return s.id.substr(s.condition.size() + 1);
 }
 
-}  // namespace
-
-VcvLandmarks LandmarksFromLabels(const corpora::TextGrid& labels, const std::string& token) {
-  const corpora::Tier* tier = labels.Find("phones");
-  if (!tier) throw core::InputError("token '" + token + "': its labels have no tier 'phones'");
-  std::vector<const corpora::Interval*> phones;
-  for (const auto& iv : tier->intervals)
-    if (!IsSilenceLabel(iv.text)) phones.push_back(&iv);
-  if (phones.size() != 3)
-    throw core::InputError("token '" + token + "': expected 3 labelled phones (V C V), got " +
-                           std::to_string(phones.size()));
-  return {phones[0]->xmin, phones[2]->xmin};
+long long Nanoseconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
 }
 
-VcvLandmarks LandmarksFromEnvelope(const Audio& audio) {
-  const int rate = audio.sample_rate;
-  const int win = std::max(1, rate / 100), hop = std::max(1, rate / 200);
-  std::vector<double> env;
-  for (std::size_t start = 0; start + win <= audio.samples.size(); start += hop) {
-    double e = 0;
-    for (int i = 0; i < win; ++i) e += double(audio.samples[start + i]) * audio.samples[start + i];
-    env.push_back(std::sqrt(e / win));
-  }
-  if (env.size() < 20) throw core::InputError("envelope landmarks: audio shorter than 0.1 s");
-  // The consonant is the frame with the deepest dip between two louder parts: the largest
-  // min(max before, max after) / level. The vowels are the maxima on either side of it.
-  const int n = static_cast<int>(env.size());
-  std::vector<double> before(n), after(n);
-  for (int i = 0; i < n; ++i) before[i] = std::max(env[i], i > 0 ? before[i - 1] : 0.0);
-  for (int i = n - 1; i >= 0; --i) after[i] = std::max(env[i], i + 1 < n ? after[i + 1] : 0.0);
-  const double floor = 1e-9 * after[0];
-  int dip = -1;
-  double best = 0;
-  for (int i = 1; i + 1 < n; ++i) {
-    const double score = std::min(before[i], after[i]) / (env[i] + floor);
-    if (score > best) {
-      best = score;
-      dip = i;
-    }
-  }
-  if (dip < 0 || best < 2) throw core::InputError("envelope landmarks: no consonant dip found");
-  const int p1 = static_cast<int>(std::max_element(env.begin(), env.begin() + dip) - env.begin());
-  const int p2 = static_cast<int>(std::max_element(env.begin() + dip, env.end()) - env.begin());
-  int release = dip;
-  while (release < p2 && env[release] < 0.5 * env[p2]) ++release;
-  int onset = 0;
-  while (onset < p1 && env[onset] < 0.5 * env[p1]) ++onset;
-  // Frame centres.
-  auto t = [&](int i) { return (i * hop + win / 2.0) / rate; };
-  return {t(onset), t(release)};
-}
+/// The worker threads' thread time and frame counts, summed over threads.
+struct BuildCounters {
+  std::atomic<long long> render_ns{0}, encode_ns{0}, mux_ns{0}, check_ns{0};
+  std::atomic<long long> natural_ns{0}, plf_ns{0};
+  std::atomic<long long> frames_rendered{0}, natural_frames{0}, plf_frames{0}, encoded_frames{0};
 
-SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& source,
-                                 const std::filesystem::path& out, const SetBuildOptions& options) {
-  const auto t_start = Clock::now();
-  SetBuildSummary summary;
-  core::PrepareOutputParent(out);
-  const std::vector<PlannedStimulus> plan = PlanStimuli(design);
-  const double fps = design.fps;
+  void CopyTo(SetBuildSummary& s) const {
+    s.frames_rendered = static_cast<int>(frames_rendered.load());
+    s.render_seconds = render_ns.load() * 1e-9;
+    s.natural_frames = static_cast<int>(natural_frames.load());
+    s.plf_frames = static_cast<int>(plf_frames.load());
+    s.natural_seconds = natural_ns.load() * 1e-9;
+    s.plf_seconds = plf_ns.load() * 1e-9;
+    s.encoded_frames = static_cast<int>(encoded_frames.load());
+    s.encode_seconds = encode_ns.load() * 1e-9;
+    s.mux_seconds = mux_ns.load() * 1e-9;
+    s.check_seconds = check_ns.load() * 1e-9;
+  }
+};
 
-  // 1. Speech of every token needed, and its timeline.
+/// What every phase reads: the design, its plan, the tokens' timelines and the staging folder;
+/// and the counters they add to.
+struct BuildContext {
+  const StimulusDesign& design;
+  const SetBuildOptions& options;
+  std::vector<PlannedStimulus> plan;
   std::map<std::string, TokenTimeline> timelines;
-  for (const auto& token : design.NeededTokens()) {
-    TokenTimeline tl;
-    tl.speech = source.Speech(token);
-    const Audio& a = tl.speech.audio;
-    if (a.sample_rate <= 0 || a.samples.empty())
-      throw core::InputError("token '" + token + "': empty speech audio");
-    if (const corpora::Tier* phones = tl.speech.labels.Find("phones")) {
-      tl.active =
-          ActiveFromLabels(*phones, a.sample_rate, static_cast<std::int64_t>(a.samples.size()));
-      tl.landmarks = design.mcgurk_alignment == McGurkAlignment::kEnvelope
-                         ? LandmarksFromEnvelope(a)
-                         : LandmarksFromLabels(tl.speech.labels, token);
-    } else {
-      tl.active = DetectActive(a);
-      tl.landmarks = LandmarksFromEnvelope(a);
-    }
-    const double duration =
-        design.noise.lead_in_s + double(a.samples.size()) / a.sample_rate + design.noise.lead_out_s;
-    // A whole number of natural frames too (fps / natural_fps frames each).
-    const int step = static_cast<int>(std::lround(fps / design.natural_fps));
-    tl.frames = static_cast<int>(std::ceil(duration * fps / step - 1e-9)) * step;
-    // The timeline is exactly frames / fps long; the sample count rounds it to the nearest
-    // sample (exact when the rate is a multiple of fps, as 22 050 / 50 and 48 000 / 50).
-    tl.samples = static_cast<std::size_t>(std::llround(tl.frames * double(a.sample_rate) / fps));
-    tl.speech_start =
-        static_cast<std::size_t>(std::llround(design.noise.lead_in_s * a.sample_rate));
-    timelines.emplace(token, std::move(tl));
+  std::filesystem::path root;  ///< the staging folder of the set
+  BuildCounters counters;
+
+  double fps() const { return design.fps; }
+  bool IsNatural(const std::string& condition) const {
+    return std::any_of(design.conditions.begin(), design.conditions.end(),
+                       [&](const ConditionSpec& c) {
+                         return c.name == condition && c.kind == ConditionSpec::Kind::kNatural;
+                       });
   }
-
-  core::AtomicDirectory dir(out);
-  const std::filesystem::path root = dir.staging();
-  std::filesystem::create_directories(root / "audio");
-  for (const auto& c : design.conditions) std::filesystem::create_directories(root / c.name);
-
-  // 2. Videos: each (condition, video token, container) rendered once and encoded once.
-  struct VideoJob {
-    const ConditionSpec* condition;
-    std::string key;    ///< the token, or for nil the length ("frames:N"): one still per length
-    std::string token;  ///< a token of that key
-    std::string container;
-    std::optional<EncodedVideo> video;
-  };
-  auto video_key = [&](const std::string& condition, const std::string& token) {
+  /// The video of a token in a condition is shared by the files of that key: the token, or for
+  /// nil the length ("frames:N": one still per length).
+  std::string VideoKey(const std::string& condition, const std::string& token) const {
     for (const auto& c : design.conditions)
       if (c.name == condition && c.kind == ConditionSpec::Kind::kNil)
         return "frames:" + std::to_string(timelines.at(token).frames);
     return token;
-  };
-  std::vector<VideoJob> video_jobs;
+  }
+};
+
+// ---- Phase 1: the speech of every token needed, and its timeline.
+
+TokenTimeline MakeTimeline(const StimulusDesign& design, const std::string& token,
+                           TokenSpeech speech) {
+  TokenTimeline tl;
+  tl.speech = std::move(speech);
+  const Audio& a = tl.speech.audio;
+  if (a.sample_rate <= 0 || a.samples.empty())
+    throw core::InputError("token '" + token + "': empty speech audio");
+  if (const corpora::Tier* phones = tl.speech.labels.Find("phones")) {
+    tl.active =
+        ActiveFromLabels(*phones, a.sample_rate, static_cast<std::int64_t>(a.samples.size()));
+    tl.landmarks = design.mcgurk_alignment == McGurkAlignment::kEnvelope
+                       ? LandmarksFromEnvelope(a)
+                       : LandmarksFromLabels(tl.speech.labels, token);
+  } else {
+    tl.active = DetectActive(a);
+    tl.landmarks = LandmarksFromEnvelope(a);
+  }
+  const double fps = design.fps;
+  const double duration =
+      design.noise.lead_in_s + double(a.samples.size()) / a.sample_rate + design.noise.lead_out_s;
+  // A whole number of natural frames too (fps / natural_fps frames each).
+  const int step = static_cast<int>(std::lround(fps / design.natural_fps));
+  tl.frames = static_cast<int>(std::ceil(duration * fps / step - 1e-9)) * step;
+  // The timeline is exactly frames / fps long; the sample count rounds it to the nearest
+  // sample (exact when the rate is a multiple of fps, as 22 050 / 50 and 48 000 / 50).
+  tl.samples = static_cast<std::size_t>(std::llround(tl.frames * double(a.sample_rate) / fps));
+  tl.speech_start = static_cast<std::size_t>(std::llround(design.noise.lead_in_s * a.sample_rate));
+  return tl;
+}
+
+std::map<std::string, TokenTimeline> RecordTimelines(const StimulusDesign& design,
+                                                     RecordingSource& source) {
+  std::map<std::string, TokenTimeline> timelines;
+  for (const auto& token : design.NeededTokens())
+    timelines.emplace(token, MakeTimeline(design, token, source.Speech(token)));
+  return timelines;
+}
+
+// ---- Phase 2: videos, each (condition, video token, container) rendered and encoded once.
+
+struct VideoJob {
+  const ConditionSpec* condition;
+  std::string key;    ///< BuildContext::VideoKey
+  std::string token;  ///< a token of that key
+  std::string container;
+  std::optional<EncodedVideo> video;
+};
+
+/// What the render phase leaves for the later ones.
+struct RenderedVideos {
+  std::vector<VideoJob> jobs;
+  /// The natural and plf frames of the cross-fade's token, by condition kind ("natural") or
+  /// point-light condition name.
+  std::map<std::string, std::vector<core::Image>> crossfade_frames;
+  int frame_width = 0, frame_height = 0;
+
+  const EncodedVideo& Find(const BuildContext& ctx, const std::string& condition,
+                           const std::string& token, const std::string& container) const {
+    const std::string key = ctx.VideoKey(condition, token);
+    for (const auto& j : jobs)
+      if (j.condition->name == condition && j.key == key && j.container == container)
+        return *j.video;
+    throw core::Error("internal: no video for " + condition + "/" + token);
+  }
+};
+
+std::vector<VideoJob> PlanVideoJobs(const BuildContext& ctx) {
+  const StimulusDesign& design = ctx.design;
   std::vector<std::string> video_tokens;
-  for (const auto& s : plan)
+  for (const auto& s : ctx.plan)
     if (std::find(video_tokens.begin(), video_tokens.end(), s.video_token) == video_tokens.end())
       video_tokens.push_back(s.video_token);
   if (design.crossfade && std::find(video_tokens.begin(), video_tokens.end(),
                                     design.crossfade_token) == video_tokens.end())
     video_tokens.push_back(design.crossfade_token);
+  std::vector<VideoJob> jobs;
   for (const auto& c : design.conditions)
     for (const auto& t : video_tokens)
       for (const auto& k : design.containers) {
-        const std::string key = video_key(c.name, t);
-        const bool known =
-            std::any_of(video_jobs.begin(), video_jobs.end(), [&](const VideoJob& j) {
-              return j.condition == &c && j.key == key && j.container == k;
-            });
-        if (!known) video_jobs.push_back({&c, key, t, k, std::nullopt});
+        const std::string key = ctx.VideoKey(c.name, t);
+        const bool known = std::any_of(jobs.begin(), jobs.end(), [&](const VideoJob& j) {
+          return j.condition == &c && j.key == key && j.container == k;
+        });
+        if (!known) jobs.push_back({&c, key, t, k, std::nullopt});
       }
+  return jobs;
+}
 
-  // The cross-fade needs the natural and plf frames of one token: kept from the render.
-  std::mutex frames_mutex;
-  std::map<std::string, std::vector<core::Image>> crossfade_frames;  // by condition kind
-  int frame_w = 0, frame_h = 0;
-  std::atomic<int> done{0};
-  std::atomic<long long> render_ns{0}, encode_ns{0}, frames_rendered{0};
-  std::atomic<long long> natural_ns{0}, plf_ns{0}, natural_frames{0}, plf_frames{0},
-      encoded_frames{0};
-  {
-    core::Progress progress("render + encode videos", static_cast<long long>(video_jobs.size()),
-                            options.quiet);
-    // Frames of a (condition, token) are rendered once for all containers.
-    std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
-    for (int i = 0; i < static_cast<int>(video_jobs.size()); ++i)
-      groups[{video_jobs[i].condition->name, video_jobs[i].key}].push_back(i);
-    std::vector<std::vector<int>> group_list;
-    for (auto& [k, v] : groups) group_list.push_back(v);
-    std::mutex size_mutex;
-    RunJobs(
-        static_cast<int>(group_list.size()), options.threads, &progress, &done,
-        [&](int g) {
-          const auto& first = video_jobs[group_list[g][0]];
-          const TokenTimeline& tl = timelines.at(first.token);
-          const double t0 = -design.noise.lead_in_s;
-          const bool natural = first.condition->kind == ConditionSpec::Kind::kNatural;
-          const double cfps = natural ? design.natural_fps : fps;
-          const int cframes =
-              natural ? tl.frames / static_cast<int>(std::lround(fps / cfps)) : tl.frames;
-          const auto r0 = Clock::now();
-          std::vector<core::Image> frames;
-          if (first.condition->kind == ConditionSpec::Kind::kNil) {
-            const auto [w, h] = source.FrameSize();
-            frames.assign(tl.frames, NeutralFrame(w, h));
-          } else {
-            frames = source.Video(first.token, *first.condition, t0, cframes, cfps);
-            if (static_cast<int>(frames.size()) != cframes)
-              throw core::Error("recording source returned " + std::to_string(frames.size()) +
-                                " frames for '" + first.token + "', expected " +
-                                std::to_string(cframes));
-            frames_rendered += cframes;
-          }
-          const auto r1 = Clock::now();
-          const long long dt =
-              std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
-          if (natural) {
-            natural_ns += dt;
-            natural_frames += cframes;
-          } else if (first.condition->kind == ConditionSpec::Kind::kPointLight) {
-            plf_ns += dt;
-            plf_frames += cframes;
-          }
-          {
-            std::lock_guard lock(size_mutex);
-            if (frame_w == 0) {
-              frame_w = frames[0].width;
-              frame_h = frames[0].height;
-            }
-          }
-          for (int i : group_list[g]) {
-            auto& job = video_jobs[i];
-            VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
-                                 Rational{static_cast<int>(cfps), 1}, VideoOptions{});
-            for (const auto& f : frames) encoder.Add(f);
-            job.video = encoder.Finish();
-            encoded_frames += static_cast<long long>(frames.size());
-          }
-          const auto r2 = Clock::now();
-          render_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0).count();
-          encode_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(r2 - r1).count();
-          if (design.crossfade && first.token == design.crossfade_token &&
-              first.condition->kind != ConditionSpec::Kind::kNil) {
-            std::lock_guard lock(frames_mutex);
-            crossfade_frames[first.condition->kind == ConditionSpec::Kind::kNatural
-                                 ? "natural"
-                                 : first.condition->name] = std::move(frames);
-          }
-          done += static_cast<int>(group_list[g].size());
-        },
-        &source);
-    progress.Finish();
+/// The frames of a condition's video of `job.token` (the nil condition: the still frame).
+std::vector<core::Image> RenderFrames(BuildContext& ctx, RecordingSource& source,
+                                      const VideoJob& job) {
+  const TokenTimeline& tl = ctx.timelines.at(job.token);
+  const ConditionSpec::Kind kind = job.condition->kind;
+  if (kind == ConditionSpec::Kind::kNil) {
+    const auto [w, h] = source.FrameSize();
+    return std::vector<core::Image>(tl.frames, NeutralFrame(w, h));
   }
-  summary.videos_encoded = static_cast<int>(video_jobs.size());
-  summary.frames_rendered = static_cast<int>(frames_rendered.load());
-  summary.render_seconds = render_ns.load() * 1e-9;
-  summary.natural_frames = static_cast<int>(natural_frames.load());
-  summary.plf_frames = static_cast<int>(plf_frames.load());
-  summary.natural_seconds = natural_ns.load() * 1e-9;
-  summary.plf_seconds = plf_ns.load() * 1e-9;
-  summary.encoded_frames = static_cast<int>(encoded_frames.load());
-  summary.encode_seconds = encode_ns.load() * 1e-9;
-  auto find_video = [&](const std::string& condition, const std::string& token,
-                        const std::string& container) -> const EncodedVideo& {
-    const std::string key = video_key(condition, token);
-    for (const auto& j : video_jobs)
-      if (j.condition->name == condition && j.key == key && j.container == container)
-        return *j.video;
-    throw core::Error("internal: no video for " + condition + "/" + token);
-  };
+  const bool natural = kind == ConditionSpec::Kind::kNatural;
+  const double cfps = natural ? ctx.design.natural_fps : ctx.fps();
+  const int cframes =
+      natural ? tl.frames / static_cast<int>(std::lround(ctx.fps() / cfps)) : tl.frames;
+  const double t0 = -ctx.design.noise.lead_in_s;
+  const auto r0 = Clock::now();
+  std::vector<core::Image> frames = source.Video(job.token, *job.condition, t0, cframes, cfps);
+  if (static_cast<int>(frames.size()) != cframes)
+    throw core::Error("recording source returned " + std::to_string(frames.size()) +
+                      " frames for '" + job.token + "', expected " + std::to_string(cframes));
+  const long long dt = Nanoseconds(r0, Clock::now());
+  ctx.counters.frames_rendered += cframes;
+  (natural ? ctx.counters.natural_ns : ctx.counters.plf_ns) += dt;
+  (natural ? ctx.counters.natural_frames : ctx.counters.plf_frames) += cframes;
+  return frames;
+}
 
-  // 3. Audio variants: one mixture per (audio token, video token, asynchrony, SNR), shared by
-  //    every visual condition, written as WAV.
-  std::vector<AudioVariant> variants;
-  std::map<std::string, int> variant_of_key;
+/// Renders the frames of one (condition, key) and encodes them for each of its containers.
+void RenderAndEncodeGroup(BuildContext& ctx, RecordingSource& source, const std::vector<int>& group,
+                          RenderedVideos& videos, std::mutex& mutex) {
+  const VideoJob& first = videos.jobs[group[0]];
+  const bool natural = first.condition->kind == ConditionSpec::Kind::kNatural;
+  const double cfps = natural ? ctx.design.natural_fps : ctx.fps();
+  const auto r0 = Clock::now();
+  std::vector<core::Image> frames = RenderFrames(ctx, source, first);
+  const auto r1 = Clock::now();
+  {
+    std::lock_guard lock(mutex);
+    if (videos.frame_width == 0) {
+      videos.frame_width = frames[0].width;
+      videos.frame_height = frames[0].height;
+    }
+  }
+  for (int i : group) {
+    VideoJob& job = videos.jobs[i];
+    VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
+                         Rational{static_cast<int>(cfps), 1}, VideoOptions{});
+    for (const auto& f : frames) encoder.Add(f);
+    job.video = encoder.Finish();
+    ctx.counters.encoded_frames += static_cast<long long>(frames.size());
+  }
+  const auto r2 = Clock::now();
+  ctx.counters.render_ns += Nanoseconds(r0, r1);
+  ctx.counters.encode_ns += Nanoseconds(r1, r2);
+  if (ctx.design.crossfade && first.token == ctx.design.crossfade_token &&
+      first.condition->kind != ConditionSpec::Kind::kNil) {
+    std::lock_guard lock(mutex);
+    videos.crossfade_frames[natural ? "natural" : first.condition->name] = std::move(frames);
+  }
+}
+
+RenderedVideos RenderAndEncodeVideos(BuildContext& ctx, RecordingSource& source) {
+  RenderedVideos videos;
+  videos.jobs = PlanVideoJobs(ctx);
+  // Frames of a (condition, key) are rendered once for all containers.
+  std::map<std::pair<std::string, std::string>, std::vector<int>> groups;
+  for (int i = 0; i < static_cast<int>(videos.jobs.size()); ++i)
+    groups[{videos.jobs[i].condition->name, videos.jobs[i].key}].push_back(i);
+  std::vector<std::vector<int>> group_list;
+  for (auto& [k, v] : groups) group_list.push_back(v);
+  std::mutex mutex;
+  std::atomic<int> done{0};
+  core::Progress progress("render + encode videos", static_cast<long long>(videos.jobs.size()),
+                          ctx.options.quiet);
+  RunJobs(
+      static_cast<int>(group_list.size()), ctx.options.threads, &progress, &done,
+      [&](int g) {
+        RenderAndEncodeGroup(ctx, source, group_list[g], videos, mutex);
+        done += static_cast<int>(group_list[g].size());
+      },
+      [&] { source.ReleaseThread(); });
+  progress.Finish();
+  return videos;
+}
+
+// ---- Phase 3: audio variants, one mixture per (audio token, video token, asynchrony, SNR),
+//      shared by every visual condition, written as WAV.
+
+struct AudioVariants {
+  std::vector<AudioVariant> list;
+  std::map<std::string, int> index_of_key;
+};
+
+AudioVariants PlanAudioVariants(const std::vector<PlannedStimulus>& plan) {
+  AudioVariants variants;
   for (const auto& s : plan) {
     const std::string key = AudioKey(s);
-    if (variant_of_key.count(key)) continue;
-    variant_of_key[key] = static_cast<int>(variants.size());
+    if (variants.index_of_key.count(key)) continue;
+    variants.index_of_key[key] = static_cast<int>(variants.list.size());
     AudioVariant v;
     v.key = key;
     v.plan = &s;
-    variants.push_back(std::move(v));
+    variants.list.push_back(std::move(v));
   }
-  std::atomic<long long> mux_ns{0}, check_ns{0};
-  {
-    done = 0;
-    core::Progress progress("mix audio", static_cast<long long>(variants.size()), options.quiet);
-    RunJobs(static_cast<int>(variants.size()), options.threads, &progress, &done, [&](int i) {
-      AudioVariant& v = variants[i];
-      const PlannedStimulus& s = *v.plan;
-      const TokenTimeline& video_tl = timelines.at(s.video_token);
-      const TokenTimeline& audio_tl = timelines.at(s.audio_token);
-      const Audio& speech = audio_tl.speech.audio;
-      const int rate = speech.sample_rate;
-      // Place the audio token's speech on the video token's timeline. Congruent: at the
-      // lead-in. McGurk: so that its landmark falls on the video token's landmark (sample
-      // accurate), then moved by the asynchrony.
-      long long start = static_cast<long long>(video_tl.speech_start);
-      if (s.mcgurk) {
-        const double la = design.mcgurk_alignment == McGurkAlignment::kVowelOnset
-                              ? audio_tl.landmarks.first_vowel_onset_s
-                              : audio_tl.landmarks.release_s;
-        const double lv = design.mcgurk_alignment == McGurkAlignment::kVowelOnset
-                              ? video_tl.landmarks.first_vowel_onset_s
-                              : video_tl.landmarks.release_s;
-        start += std::llround((lv - la) * rate) + std::llround(s.asynchrony_ms * 1e-3 * rate);
-        v.intended_shift_ms =
-            double(start - static_cast<long long>(video_tl.speech_start)) * 1e3 / rate;
-      }
-      // The recording's silent head or tail may be cut where the shift pushes it out of the
-      // video's timeline; its labelled (active) speech may not.
-      const long long length = static_cast<long long>(speech.samples.size());
-      const long long timeline = static_cast<long long>(video_tl.samples);
-      const long long cut_front = std::max(0LL, -start);
-      const long long cut_back = std::max(0LL, start + length - timeline);
-      std::vector<Segment> active;
-      for (const auto& seg : audio_tl.active) {
-        if (seg.begin < cut_front || seg.end > length - cut_back)
-          throw core::InputError("stimulus '" + s.id + "': the speech of '" + s.audio_token +
-                                 "' shifted by " + std::to_string(v.intended_shift_ms) +
-                                 " ms does not fit in the video of '" + s.video_token +
-                                 "' (increase noise.lead_in_s / lead_out_s)");
-        active.push_back({seg.begin - cut_front, seg.end - cut_front});
-      }
-      Audio kept;
-      kept.sample_rate = rate;
-      kept.samples.assign(speech.samples.begin() + cut_front, speech.samples.end() - cut_back);
-      start += cut_front;
-      // The noise covers the whole timeline: lead-in, the speech, lead-out (MixAtSnr measures
-      // P_noise over all of it, SPEC.md 6).
-      const std::vector<float> noise =
-          design.noise.kind == "speech-shaped"
-              ? SpeechShapedNoise(speech, static_cast<std::int64_t>(video_tl.samples), s.noise_seed)
-              : WhiteNoise(static_cast<std::int64_t>(video_tl.samples), s.noise_seed);
-      MixOptions mo;
-      mo.snr_db = s.snr_db;
-      mo.policy = ToPolicy(design.noise.level_policy);
-      mo.level_dbfs = design.noise.level_dbfs;
-      mo.lead_in_s = double(start) / rate;
-      mo.lead_out_s = double(timeline - start - static_cast<long long>(kept.samples.size())) / rate;
-      // The fade stays in the noise-only lead-in and lead-out (shorter when a shift ate them).
-      mo.ramp_s = std::min({design.noise.ramp_s, mo.lead_in_s, mo.lead_out_s});
-      v.ramp_s = mo.ramp_s;
-      v.mix = MixAtSnr(kept, active, noise, mo);
-      if (v.mix.mixture.samples.size() != video_tl.samples)
-        throw core::Error("stimulus '" + s.id + "': mixture of " +
-                          std::to_string(v.mix.mixture.samples.size()) + " samples, expected " +
-                          std::to_string(video_tl.samples));
-      v.wav = "audio/" + v.key + ".wav";
-      WriteWav(root / v.wav, v.mix.mixture);
-      if (options.check) {
-        const auto c0 = Clock::now();
-        v.delivered_speech = DeliveredSpeech(v.mix, design.containers, fps, video_tl.frames);
-        check_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - c0).count();
-      }
-      ++done;
-    });
-    progress.Finish();
-  }
+  return variants;
+}
 
-  // 4. Every file: the condition's encoded video muxed with the variant's audio, then checked.
-  struct FileRow {
-    const PlannedStimulus* plan;
-    std::string container;
-    std::string file;
-    const AudioVariant* variant;
-    bool decode_video;  ///< the first file of its video stream: decoded; the others demuxed
-    DecodeReport check;
-    DeliveredSnr delivered;  ///< from the decoded audio, when checked
-    std::string sha256;
-  };
+/// The audio token's speech placed on the video token's timeline.
+struct PlacedSpeech {
+  Audio kept;                   ///< the speech, its silent head or tail cut where it overflows
+  std::vector<Segment> active;  ///< in kept's samples
+  long long start = 0;          ///< kept's first sample on the timeline
+  double shift_ms = 0;          ///< McGurk: start relative to the video token's speech start
+};
+
+/// Congruent: at the lead-in. McGurk: so that the audio token's landmark falls on the video
+/// token's landmark (sample accurate), then moved by the asynchrony. The recording's silent
+/// head or tail may be cut where the shift pushes it out of the video's timeline; its labelled
+/// (active) speech may not (InputError naming the stimulus).
+PlacedSpeech PlaceSpeech(const BuildContext& ctx, const PlannedStimulus& s) {
+  const TokenTimeline& video_tl = ctx.timelines.at(s.video_token);
+  const TokenTimeline& audio_tl = ctx.timelines.at(s.audio_token);
+  const Audio& speech = audio_tl.speech.audio;
+  const int rate = speech.sample_rate;
+  PlacedSpeech p;
+  p.start = static_cast<long long>(video_tl.speech_start);
+  if (s.mcgurk) {
+    const bool onset = ctx.design.mcgurk_alignment == McGurkAlignment::kVowelOnset;
+    const double la = onset ? audio_tl.landmarks.first_vowel_onset_s : audio_tl.landmarks.release_s;
+    const double lv = onset ? video_tl.landmarks.first_vowel_onset_s : video_tl.landmarks.release_s;
+    p.start += std::llround((lv - la) * rate) + std::llround(s.asynchrony_ms * 1e-3 * rate);
+    p.shift_ms = double(p.start - static_cast<long long>(video_tl.speech_start)) * 1e3 / rate;
+  }
+  const long long length = static_cast<long long>(speech.samples.size());
+  const long long timeline = static_cast<long long>(video_tl.samples);
+  const long long cut_front = std::max(0LL, -p.start);
+  const long long cut_back = std::max(0LL, p.start + length - timeline);
+  for (const auto& seg : audio_tl.active) {
+    if (seg.begin < cut_front || seg.end > length - cut_back)
+      throw core::InputError("stimulus '" + s.id + "': the speech of '" + s.audio_token +
+                             "' shifted by " + std::to_string(p.shift_ms) +
+                             " ms does not fit in the video of '" + s.video_token +
+                             "' (increase noise.lead_in_s / lead_out_s)");
+    p.active.push_back({seg.begin - cut_front, seg.end - cut_front});
+  }
+  p.kept.sample_rate = rate;
+  p.kept.samples.assign(speech.samples.begin() + cut_front, speech.samples.end() - cut_back);
+  p.start += cut_front;
+  return p;
+}
+
+/// Mixes one variant at its SNR and writes its WAV; with checks, also its clean speech through
+/// each container's audio path.
+void MixVariant(BuildContext& ctx, AudioVariant& v) {
+  const PlannedStimulus& s = *v.plan;
+  const StimulusDesign& design = ctx.design;
+  const TokenTimeline& video_tl = ctx.timelines.at(s.video_token);
+  const Audio& speech = ctx.timelines.at(s.audio_token).speech.audio;
+  const int rate = speech.sample_rate;
+  const PlacedSpeech placed = PlaceSpeech(ctx, s);
+  v.intended_shift_ms = placed.shift_ms;
+  // The noise covers the whole timeline: lead-in, the speech, lead-out (MixAtSnr measures
+  // P_noise over all of it, SPEC.md 6).
+  const auto timeline = static_cast<long long>(video_tl.samples);
+  const std::vector<float> noise =
+      design.noise.kind == "speech-shaped"
+          ? SpeechShapedNoise(speech, static_cast<std::int64_t>(timeline), s.noise_seed)
+          : WhiteNoise(static_cast<std::int64_t>(timeline), s.noise_seed);
+  MixOptions mo;
+  mo.snr_db = s.snr_db;
+  mo.policy = ToPolicy(design.noise.level_policy);
+  mo.level_dbfs = design.noise.level_dbfs;
+  mo.lead_in_s = double(placed.start) / rate;
+  mo.lead_out_s =
+      double(timeline - placed.start - static_cast<long long>(placed.kept.samples.size())) / rate;
+  // The fade stays in the noise-only lead-in and lead-out (shorter when a shift ate them).
+  mo.ramp_s = std::min({design.noise.ramp_s, mo.lead_in_s, mo.lead_out_s});
+  v.ramp_s = mo.ramp_s;
+  v.mix = MixAtSnr(placed.kept, placed.active, noise, mo);
+  if (v.mix.mixture.samples.size() != video_tl.samples)
+    throw core::Error("stimulus '" + s.id + "': mixture of " +
+                      std::to_string(v.mix.mixture.samples.size()) + " samples, expected " +
+                      std::to_string(video_tl.samples));
+  v.wav = "audio/" + v.key + ".wav";
+  WriteWav(ctx.root / v.wav, v.mix.mixture);
+  if (ctx.options.check) {
+    const auto c0 = Clock::now();
+    v.delivered_speech = DeliveredSpeech(v.mix, design.containers, ctx.fps(), video_tl.frames);
+    ctx.counters.check_ns += Nanoseconds(c0, Clock::now());
+  }
+}
+
+AudioVariants MixAudioVariants(BuildContext& ctx) {
+  AudioVariants variants = PlanAudioVariants(ctx.plan);
+  std::atomic<int> done{0};
+  core::Progress progress("mix audio", static_cast<long long>(variants.list.size()),
+                          ctx.options.quiet);
+  RunJobs(static_cast<int>(variants.list.size()), ctx.options.threads, &progress, &done,
+          [&](int i) {
+            MixVariant(ctx, variants.list[i]);
+            ++done;
+          });
+  progress.Finish();
+  return variants;
+}
+
+// ---- Phase 4: every file, the condition's encoded video muxed with the variant's audio, then
+//      checked.
+
+struct FileRow {
+  const PlannedStimulus* plan;
+  std::string container;
+  std::string file;
+  const AudioVariant* variant;
+  bool decode_video;  ///< the first file of its video stream: decoded; the others demuxed
+  DecodeReport check;
+  DeliveredSnr delivered;  ///< from the decoded audio, when checked
+  std::string sha256;
+};
+
+std::vector<FileRow> PlanFiles(const BuildContext& ctx, const AudioVariants& variants) {
   std::vector<FileRow> rows;
   std::set<std::string> decoded_streams;
-  for (const auto& s : plan)
-    for (const auto& k : design.containers) {
+  for (const auto& s : ctx.plan)
+    for (const auto& k : ctx.design.containers) {
       const bool first =
           decoded_streams
-              .insert(s.condition + "/" + video_key(s.condition, s.video_token) + "/" + k)
+              .insert(s.condition + "/" + ctx.VideoKey(s.condition, s.video_token) + "/" + k)
               .second;
       rows.push_back({&s,
                       k,
                       s.condition + "/" + s.id + "." + k,  // the design's names are the extensions
-                      &variants[variant_of_key.at(AudioKey(s))],
+                      &variants.list[variants.index_of_key.at(AudioKey(s))],
                       first,
                       {},
                       {},
                       {}});
     }
-  {
-    done = 0;
-    core::Progress progress("mux + check files", static_cast<long long>(rows.size()),
-                            options.quiet);
-    RunJobs(static_cast<int>(rows.size()), options.threads, &progress, &done, [&](int i) {
-      FileRow& r = rows[i];
-      const Audio& audio = r.variant->mix.mixture;
-      AudioInput input{audio.samples.data(), audio.samples.size(), audio.sample_rate, 0.0};
-      const auto m0 = Clock::now();
-      WriteStimulus(root / r.file, find_video(r.plan->condition, r.plan->video_token, r.container),
-                    &input, AudioOptions{});
-      const auto m1 = Clock::now();
-      if (options.check) {
-        DecodeOptions decode;
-        decode.decode_video = r.decode_video;
-        decode.keep_audio = true;
-        r.check = DecodeBack(root / r.file, &input, decode);
-        const Audio decoded{r.check.audio_sample_rate, std::move(r.check.audio)};
-        r.check.audio = {};
-        r.delivered = MeasureDeliveredSnr(r.variant->mix, decoded,
-                                          r.variant->delivered_speech.at(r.container));
-      }
-      r.sha256 = Sha256Hex(root / r.file);
-      const auto m2 = Clock::now();
-      mux_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(m1 - m0).count();
-      check_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(m2 - m1).count();
-      ++done;
-    });
-    progress.Finish();
-  }
-  summary.mux_seconds = mux_ns.load() * 1e-9;
-  summary.check_seconds = check_ns.load() * 1e-9;
+  return rows;
+}
 
-  // 5. The cross-fade natural → plf of one utterance, with its clean speech.
-  Json crossfade = nullptr;
-  Json preview = nullptr;
-  if (design.crossfade && crossfade_frames.count("natural")) {
-    std::string plf_name;
-    for (const auto& c : design.conditions)
-      if (c.kind == ConditionSpec::Kind::kPointLight && crossfade_frames.count(c.name)) {
-        plf_name = c.name;
-        break;
-      }
-    if (!plf_name.empty()) {
-      const auto& a = crossfade_frames.at("natural");
-      const auto& b = crossfade_frames.at(plf_name);
-      const TokenTimeline& tl = timelines.at(design.crossfade_token);
-      Audio clean;
-      clean.sample_rate = tl.speech.audio.sample_rate;
-      clean.samples.assign(tl.samples, 0.0f);
-      std::copy(tl.speech.audio.samples.begin(), tl.speech.audio.samples.end(),
-                clean.samples.begin() + tl.speech_start);
-      // Natural alone for the first quarter, a linear fade over the middle half, point-light
-      // alone for the last quarter; at the point-light's rate (each natural frame held for
-      // fps / natural_fps frames).
-      const int n = static_cast<int>(b.size());
-      const int hold = std::max<int>(1, n / static_cast<int>(a.size()));
-      if (a[0].width != b[0].width || a[0].height != b[0].height)
-        throw core::InputError("cross-fade: the natural and " + plf_name +
-                               " frames differ in size; set \"crossfade\": false");
-      for (const auto& k : design.containers) {
-        VideoEncoder encoder(ToContainer(k), b[0].width, b[0].height,
-                             Rational{static_cast<int>(fps), 1}, VideoOptions{});
-        for (int f = 0; f < n; ++f) {
-          const double w = std::clamp((double(f) / std::max(1, n - 1) - 0.25) / 0.5, 0.0, 1.0);
-          const core::Image& na = a[std::min<std::size_t>(f / hold, a.size() - 1)];
-          core::Image img(b[f].width, b[f].height);
-          for (std::size_t p = 0; p < img.pixels.size(); ++p) {
-            auto mixc = [&](std::uint8_t x, std::uint8_t y) {
-              return static_cast<std::uint8_t>(std::lround((1 - w) * x + w * y));
-            };
-            img.pixels[p] = {mixc(na.pixels[p].r, b[f].pixels[p].r),
-                             mixc(na.pixels[p].g, b[f].pixels[p].g),
-                             mixc(na.pixels[p].b, b[f].pixels[p].b)};
-          }
-          encoder.Add(img);
-        }
-        const std::string file = "crossfade-natural-" + plf_name + "." + k;
-        AudioInput input{clean.samples.data(), clean.samples.size(), clean.sample_rate, 0.0};
-        WriteStimulus(root / file, encoder.Finish(), &input, AudioOptions{});
-        ++summary.crossfade_files;
-        crossfade[k] = {{"file", file},
+void MuxAndCheckFile(BuildContext& ctx, const EncodedVideo& video, FileRow& r) {
+  const Audio& audio = r.variant->mix.mixture;
+  AudioInput input{audio.samples.data(), audio.samples.size(), audio.sample_rate, 0.0};
+  const auto m0 = Clock::now();
+  WriteStimulus(ctx.root / r.file, video, &input, AudioOptions{});
+  const auto m1 = Clock::now();
+  if (ctx.options.check) {
+    DecodeOptions decode;
+    decode.decode_video = r.decode_video;
+    decode.keep_audio = true;
+    r.check = DecodeBack(ctx.root / r.file, &input, decode);
+    const Audio decoded{r.check.audio_sample_rate, std::move(r.check.audio)};
+    r.check.audio = {};
+    r.delivered =
+        MeasureDeliveredSnr(r.variant->mix, decoded, r.variant->delivered_speech.at(r.container));
+  }
+  r.sha256 = Sha256Hex(ctx.root / r.file);
+  const auto m2 = Clock::now();
+  ctx.counters.mux_ns += Nanoseconds(m0, m1);
+  ctx.counters.check_ns += Nanoseconds(m1, m2);
+}
+
+std::vector<FileRow> MuxAndCheckFiles(BuildContext& ctx, const RenderedVideos& videos,
+                                      const AudioVariants& variants) {
+  std::vector<FileRow> rows = PlanFiles(ctx, variants);
+  std::atomic<int> done{0};
+  core::Progress progress("mux + check files", static_cast<long long>(rows.size()),
+                          ctx.options.quiet);
+  RunJobs(static_cast<int>(rows.size()), ctx.options.threads, &progress, &done, [&](int i) {
+    FileRow& r = rows[i];
+    MuxAndCheckFile(ctx, videos.Find(ctx, r.plan->condition, r.plan->video_token, r.container), r);
+    ++done;
+  });
+  progress.Finish();
+  return rows;
+}
+
+// ---- Phase 5: the cross-fade natural → plf of one utterance, with its clean speech.
+
+/// What the cross-fade phase adds to the manifest.
+struct CrossfadeOutput {
+  core::Json crossfade = nullptr;  ///< by container
+  core::Json preview = nullptr;
+  int files = 0;
+};
+
+/// The first point-light condition whose frames of the cross-fade token were kept, or "".
+std::string CrossfadeTarget(const StimulusDesign& design, const RenderedVideos& videos) {
+  for (const auto& c : design.conditions)
+    if (c.kind == ConditionSpec::Kind::kPointLight && videos.crossfade_frames.count(c.name))
+      return c.name;
+  return "";
+}
+
+/// The token's speech alone on its timeline (silence around it).
+Audio CrossfadeSpeech(const TokenTimeline& tl) {
+  Audio clean;
+  clean.sample_rate = tl.speech.audio.sample_rate;
+  clean.samples.assign(tl.samples, 0.0f);
+  std::copy(tl.speech.audio.samples.begin(), tl.speech.audio.samples.end(),
+            clean.samples.begin() + tl.speech_start);
+  return clean;
+}
+
+CrossfadeOutput WriteCrossfade(const BuildContext& ctx, const RenderedVideos& videos) {
+  const StimulusDesign& design = ctx.design;
+  CrossfadeOutput out;
+  if (!design.crossfade || !videos.crossfade_frames.count("natural")) return out;
+  const std::string plf_name = CrossfadeTarget(design, videos);
+  if (plf_name.empty()) return out;
+  const auto& a = videos.crossfade_frames.at("natural");
+  const auto& b = videos.crossfade_frames.at(plf_name);
+  const Audio clean = CrossfadeSpeech(ctx.timelines.at(design.crossfade_token));
+  const int n = static_cast<int>(b.size());
+  const int hold = std::max<int>(1, n / static_cast<int>(a.size()));
+  if (a[0].width != b[0].width || a[0].height != b[0].height)
+    throw core::InputError("cross-fade: the natural and " + plf_name +
+                           " frames differ in size; set \"crossfade\": false");
+  for (const auto& k : design.containers) {
+    VideoEncoder encoder(ToContainer(k), b[0].width, b[0].height,
+                         Rational{static_cast<int>(ctx.fps()), 1}, VideoOptions{});
+    for (int f = 0; f < n; ++f) encoder.Add(CrossfadeFrame(a, b, f, hold));
+    const std::string file = "crossfade-natural-" + plf_name + "." + k;
+    AudioInput input{clean.samples.data(), clean.samples.size(), clean.sample_rate, 0.0};
+    WriteStimulus(ctx.root / file, encoder.Finish(), &input, AudioOptions{});
+    ++out.files;
+    out.crossfade[k] = {{"file", file},
                         {"token", design.crossfade_token},
                         {"from", "natural"},
                         {"to", plf_name},
                         {"fade", "natural for the first quarter, linear over the middle half"},
-                        {"sha256", Sha256Hex(root / file)}};
-      }
-      // A picture of the set for people: the middle frame of the utterance, natural | plf.
-      const core::Image& pb = b[n / 2];
-      const core::Image& pa = a[std::min<std::size_t>((n / 2) / hold, a.size() - 1)];
-      core::Image sheet(pa.width + pb.width, std::max(pa.height, pb.height));
-      for (int y = 0; y < pa.height; ++y)
-        for (int x = 0; x < pa.width; ++x) sheet.at(x, y) = pa.at(x, y);
-      for (int y = 0; y < pb.height; ++y)
-        for (int x = 0; x < pb.width; ++x) sheet.at(pa.width + x, y) = pb.at(x, y);
-      core::WritePng(root / "preview.png", sheet);
-      preview = "preview.png";
-    }
+                        {"sha256", Sha256Hex(ctx.root / file)}};
   }
+  core::WritePng(ctx.root / "preview.png", PreviewSheet(a, b, hold));
+  out.preview = "preview.png";
+  return out;
+}
 
-  // 6. The manifest.
-  Json files = Json::array();
-  std::string tsv;  // the same columns as the JSON, header from the first row
+// ---- Phase 6: the manifest, and the set's checks against the options' limits.
 
-  std::string worst_delivered;  // the file of max_delivered_snr_error_db
-  for (const auto& r : rows) {
-    const PlannedStimulus& s = *r.plan;
-    const Mix& mix = r.variant->mix;
-    const double err = std::abs(mix.achieved_snr_db - s.snr_db);
-    summary.max_snr_error_db = std::max(summary.max_snr_error_db, err);
-    const double delivered_err = std::abs(r.delivered.snr_db - s.snr_db);
-    if (options.check && delivered_err >= summary.max_delivered_snr_error_db) {
-      summary.max_delivered_snr_error_db = delivered_err;
-      worst_delivered = r.file;
-    }
-    Json j;
-    j["file"] = r.file;
-    j["id"] = s.id;
-    j["condition"] = s.condition;
-    j["container"] = r.container;
-    j["audio_token"] = s.audio_token;
-    j["video_token"] = s.video_token;
-    j["vowel"] = s.vowel;
-    j["audio_consonant"] = s.audio_consonant;
-    j["video_consonant"] = s.video_consonant;
-    j["mcgurk"] = s.mcgurk;
-    j["snr_db"] = s.snr_db;
-    j["achieved_snr_db"] = mix.achieved_snr_db;
-    j["quantised_snr_db"] = mix.quantised_snr_db;
-    j["delivered_snr_db"] = options.check ? Json(r.delivered.snr_db) : Json(nullptr);
-    j["delivered_speech_change_db"] =
-        options.check ? Json(r.delivered.speech_change_db) : Json(nullptr);
-    j["delivered_noise_change_db"] =
-        options.check ? Json(r.delivered.noise_change_db) : Json(nullptr);
-    j["speech_gain"] = mix.speech_gain;
-    j["noise_gain"] = mix.noise_gain;
-    j["peak_dbfs"] = mix.peak_dbfs;
-    j["noise_kind"] = design.noise.kind;
-    j["noise_seed"] = s.noise_seed;
-    j["level_policy"] = design.noise.level_policy;
-    j["level_dbfs"] = design.noise.level_dbfs;
-    j["lead_in_s"] = design.noise.lead_in_s;
-    j["lead_out_s"] = design.noise.lead_out_s;
-    j["ramp_s"] = r.variant->ramp_s;
-    j["asynchrony_ms"] = s.asynchrony_ms;
-    j["audio_shift_ms"] = r.variant->intended_shift_ms;
-    const bool natural_condition = std::any_of(
-        design.conditions.begin(), design.conditions.end(), [&](const ConditionSpec& c) {
-          return c.name == s.condition && c.kind == ConditionSpec::Kind::kNatural;
-        });
-    const double cfps = natural_condition ? design.natural_fps : fps;
-    const int frames =
-        timelines.at(s.video_token).frames / static_cast<int>(std::lround(fps / cfps));
-    j["fps"] = cfps;
-    j["frames"] = frames;
-    if (options.check) {
-      j["video_duration_s"] = r.check.video_duration_s;
-      j["audio_duration_s"] = r.check.audio_duration_s;
-      j["intended_av_offset_ms"] = 0.0;
-      j["measured_av_offset_ms"] = r.check.av_offset_s * 1e3;
-      j["video_check"] = r.decode_video ? "decoded" : "demuxed";
-      summary.max_av_offset_error_ms =
-          std::max(summary.max_av_offset_error_ms, std::abs(r.check.av_offset_s * 1e3));
-      summary.max_duration_mismatch_frames =
-          std::max(summary.max_duration_mismatch_frames,
-                   std::abs(r.check.video_duration_s - r.check.audio_duration_s) * cfps);
-      if (r.check.video_frames != frames)
-        throw core::Error(r.file + ": decoded " + std::to_string(r.check.video_frames) +
-                          " frames, wrote " + std::to_string(frames));
-    } else {
-      j["video_duration_s"] = nullptr;
-      j["audio_duration_s"] = nullptr;
-      j["intended_av_offset_ms"] = 0.0;
-      j["measured_av_offset_ms"] = nullptr;
-      j["video_check"] = nullptr;
-    }
-    j["wav"] = r.variant->wav;
-    j["sha256"] = r.sha256;
-    files.push_back(j);
-    if (tsv.empty()) {
-      for (const auto& [k, v] : j.items()) tsv += (tsv.empty() ? "" : "\t") + k;
-      tsv += "\n";
-    }
-    std::string line;
-    for (const auto& [k, v] : j.items()) {
-      if (!line.empty()) line += '\t';
-      line += v.is_string() ? v.get<std::string>() : v.is_null() ? "NA" : v.dump();
-    }
-    tsv += line + "\n";
+/// A file's manifest row. Throws core::Error when the decoded file has another number of
+/// frames than was written.
+ManifestRow MakeManifestRow(const BuildContext& ctx, const FileRow& r) {
+  const PlannedStimulus& s = *r.plan;
+  const Mix& mix = r.variant->mix;
+  const NoiseSpec& noise = ctx.design.noise;
+  const bool check = ctx.options.check;
+  ManifestRow row;
+  row.file = r.file;
+  row.id = s.id;
+  row.condition = s.condition;
+  row.container = r.container;
+  row.audio_token = s.audio_token;
+  row.video_token = s.video_token;
+  row.vowel = s.vowel;
+  row.audio_consonant = s.audio_consonant;
+  row.video_consonant = s.video_consonant;
+  row.mcgurk = s.mcgurk;
+  row.snr_db = s.snr_db;
+  row.achieved_snr_db = mix.achieved_snr_db;
+  row.quantised_snr_db = mix.quantised_snr_db;
+  if (check) {
+    row.delivered_snr_db = r.delivered.snr_db;
+    row.delivered_speech_change_db = r.delivered.speech_change_db;
+    row.delivered_noise_change_db = r.delivered.noise_change_db;
   }
-  summary.files = static_cast<int>(rows.size());
-  summary.wav_files = static_cast<int>(variants.size());
-  Json manifest;
-  manifest["format"] = "plavis-stimulus-set/1";
-  manifest["design"] = DesignToJson(design);
-  manifest["source"] = source.Describe();
-  manifest["frame_size"] = {frame_w, frame_h};
-  manifest["files"] = files;
-  manifest["crossfade"] = crossfade;
-  manifest["preview"] = preview;
-  manifest["checks"] = {
-      {"max_snr_error_db", summary.max_snr_error_db},
-      {"max_delivered_snr_error_db",
-       options.check ? Json(summary.max_delivered_snr_error_db) : Json(nullptr)},
-      {"max_av_offset_error_ms",
-       options.check ? Json(summary.max_av_offset_error_ms) : Json(nullptr)},
-      {"max_duration_mismatch_frames",
-       options.check ? Json(summary.max_duration_mismatch_frames) : Json(nullptr)}};
-  core::WriteFileAtomically(root / "manifest.tsv", tsv);
-  core::WriteFileAtomically(root / "manifest.json", manifest.dump(2) + "\n");
-  core::WriteFileAtomically(root / "design.json", DesignToJson(design).dump(2) + "\n");
-  if (summary.max_snr_error_db > 0.05)
-    throw core::Error("achieved SNR differs from the target by " +
-                      std::to_string(summary.max_snr_error_db) + " dB (> 0.05 dB)");
-  if (options.check && summary.max_delivered_snr_error_db > kMaxDeliveredSnrErrorDb)
-    throw core::Error(worst_delivered +
-                      ": the SNR of the decoded audio differs from the target by " +
-                      std::to_string(summary.max_delivered_snr_error_db) + " dB (> " +
-                      core::FormatNumber(kMaxDeliveredSnrErrorDb) + " dB)");
-  if (options.check && summary.max_av_offset_error_ms > 2.0)
-    throw core::Error("a file's measured A/V offset is " +
-                      std::to_string(summary.max_av_offset_error_ms) + " ms (> 2 ms)");
-  if (options.check && summary.max_duration_mismatch_frames > 1.0)
-    throw core::Error("a file's audio and video durations differ by more than one frame");
+  row.speech_gain = mix.speech_gain;
+  row.noise_gain = mix.noise_gain;
+  row.peak_dbfs = mix.peak_dbfs;
+  row.noise_kind = noise.kind;
+  row.noise_seed = s.noise_seed;
+  row.level_policy = noise.level_policy;
+  row.level_dbfs = noise.level_dbfs;
+  row.lead_in_s = noise.lead_in_s;
+  row.lead_out_s = noise.lead_out_s;
+  row.ramp_s = r.variant->ramp_s;
+  row.asynchrony_ms = s.asynchrony_ms;
+  row.audio_shift_ms = r.variant->intended_shift_ms;
+  row.fps = ctx.IsNatural(s.condition) ? ctx.design.natural_fps : ctx.fps();
+  row.frames =
+      ctx.timelines.at(s.video_token).frames / static_cast<int>(std::lround(ctx.fps() / row.fps));
+  if (check) {
+    row.video_duration_s = r.check.video_duration_s;
+    row.audio_duration_s = r.check.audio_duration_s;
+    row.measured_av_offset_ms = r.check.av_offset_s * 1e3;
+    row.video_check = r.decode_video ? "decoded" : "demuxed";
+    if (r.check.video_frames != row.frames)
+      throw core::Error(r.file + ": decoded " + std::to_string(r.check.video_frames) +
+                        " frames, wrote " + std::to_string(row.frames));
+  }
+  row.wav = r.variant->wav;
+  row.sha256 = r.sha256;
+  return row;
+}
+
+void CopyChecks(const ManifestChecks& c, SetBuildSummary& s) {
+  s.max_snr_error_db = c.max_snr_error_db;
+  s.max_delivered_snr_error_db = c.max_delivered_snr_error_db.value_or(0);
+  s.max_av_offset_error_ms = c.max_av_offset_error_ms.value_or(0);
+  s.max_duration_mismatch_frames = c.max_duration_mismatch_frames.value_or(0);
+}
+
+}  // namespace
+
+SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& source,
+                                 const std::filesystem::path& out, const SetBuildOptions& options) {
+  options.Check();
+  const auto t_start = Clock::now();
+  core::PrepareOutputParent(out);
+  BuildContext ctx{design, options, PlanStimuli(design), RecordTimelines(design, source), {}, {}};
+  core::AtomicDirectory dir(out);
+  ctx.root = dir.staging();
+  std::filesystem::create_directories(ctx.root / "audio");
+  for (const auto& c : design.conditions) std::filesystem::create_directories(ctx.root / c.name);
+
+  const RenderedVideos videos = RenderAndEncodeVideos(ctx, source);
+  const AudioVariants variants = MixAudioVariants(ctx);
+  const std::vector<FileRow> files = MuxAndCheckFiles(ctx, videos, variants);
+  const CrossfadeOutput crossfade = WriteCrossfade(ctx, videos);
+
+  SetManifest manifest;
+  for (const FileRow& r : files) manifest.rows.push_back(MakeManifestRow(ctx, r));
+  std::string worst_delivered_file;
+  const ManifestChecks checks = FindWorstCases(manifest.rows, options.check, &worst_delivered_file);
+  manifest.design = DesignToJson(design);
+  manifest.source = source.Describe();
+  manifest.frame_width = videos.frame_width;
+  manifest.frame_height = videos.frame_height;
+  manifest.crossfade = crossfade.crossfade;
+  manifest.preview = crossfade.preview;
+  manifest.checks = checks;
+  WriteManifest(ctx.root, manifest);
+  core::WriteFileAtomically(ctx.root / "design.json", DesignToJson(design).dump(2) + "\n");
+  EnforceLimits(checks, worst_delivered_file, options);
   dir.Commit();
+
+  SetBuildSummary summary;
+  summary.checked = options.check;
+  summary.files = static_cast<int>(files.size());
+  summary.crossfade_files = crossfade.files;
+  summary.wav_files = static_cast<int>(variants.list.size());
+  summary.videos_encoded = static_cast<int>(videos.jobs.size());
+  ctx.counters.CopyTo(summary);
+  CopyChecks(checks, summary);
   summary.seconds = Seconds(t_start, Clock::now());
   return summary;
+}
+
+core::Json BuildSummaryJson(const SetBuildSummary& s) {
+  return {{"files", s.files},
+          {"crossfade_files", s.crossfade_files},
+          {"wav_files", s.wav_files},
+          {"videos_encoded", s.videos_encoded},
+          {"seconds", s.seconds},
+          {"natural_frames", s.natural_frames},
+          {"natural_render_s", s.natural_seconds},
+          {"plf_frames", s.plf_frames},
+          {"plf_render_s", s.plf_seconds},
+          {"encoded_frames", s.encoded_frames},
+          {"encode_s", s.encode_seconds},
+          {"mux_s", s.mux_seconds},
+          {"check_s", s.check_seconds},
+          {"max_snr_error_db", s.max_snr_error_db},
+          {"max_delivered_snr_error_db",
+           s.checked ? Json(s.max_delivered_snr_error_db) : Json(nullptr)},
+          {"max_av_offset_error_ms", s.max_av_offset_error_ms}};
 }
 
 }  // namespace plavis::stimuli

@@ -10,9 +10,11 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/json.h"
 #include "corpora/labels/textgrid.h"
 #include "stimuli/audio/audio.h"
 #include "stimuli/set/design.h"
+#include "stimuli/set/landmarks.h"
 
 namespace plavis::stimuli {
 
@@ -44,17 +46,30 @@ class RecordingSource {
   virtual std::string Describe() const = 0;
 };
 
-struct SetBuildOptions {
-  int threads = 2;     ///< worker threads (rendering, encoding, muxing)
-  bool quiet = false;  ///< no progress bar
-  bool check = true;   ///< decode every file back (A/V offset, durations) for the manifest
-};
-
 /// The build fails when the SNR of a file's decoded audio (manifest `delivered_snr_db`) is
 /// further than this from its target.
 inline constexpr double kMaxDeliveredSnrErrorDb = 0.1;
 
+struct SetBuildOptions {
+  int threads = 2;     ///< worker threads (rendering, encoding, muxing)
+  bool quiet = false;  ///< no progress bar
+  bool check = true;   ///< decode every file back (A/V offset, durations) for the manifest
+  /// The set's pass/fail limits (manifest "checks"); the decode-back ones only with `check`.
+  /// |achieved − target| SNR of every WAV's mixture, dB (the 16-bit mixtures measure within
+  /// 1e-4 dB, docs/STIMULI-AUDIO.md).
+  double max_snr_error_db = 0.05;
+  /// |delivered − target| SNR of every decoded MP4/WebM audio, dB.
+  double max_delivered_snr_error_db = kMaxDeliveredSnrErrorDb;
+  /// |measured A/V offset| of every decoded file, ms (the offset is measured to the sample).
+  double max_av_offset_ms = 2.0;
+  /// |video − audio duration| of every decoded file, in video frames.
+  double max_duration_mismatch_frames = 1.0;
+
+  void Check() const;  ///< throws core::InputError naming the bad field
+};
+
 struct SetBuildSummary {
+  bool checked = false;     ///< the files were decoded back (SetBuildOptions::check)
   int files = 0;            ///< A/V files of the manifest (MP4/WebM): its rows
   int crossfade_files = 0;  ///< the cross-fade's A/V files (one per container), not in the rows
   int wav_files = 0;
@@ -75,22 +90,17 @@ struct SetBuildSummary {
   double max_duration_mismatch_frames = 0;
 };
 
-/// Builds the set into `out` (atomically: the folder appears complete or not at all).
+/// Builds the set into `out` (atomically: the folder appears complete or not at all), in six
+/// phases: the tokens' speech and timelines; every (condition, video token, container) video
+/// rendered and encoded once; every audio variant mixed once (WAV); every file muxed and
+/// checked; the cross-fade and preview.png; manifest.{tsv,json} and design.json. Throws
+/// core::InputError for bad options (naming the field) or material, core::Error when a file
+/// fails one of the options' limits (naming the file or the worst value).
 SetBuildSummary BuildStimulusSet(const StimulusDesign& design, RecordingSource& source,
                                  const std::filesystem::path& out, const SetBuildOptions& options);
 
-/// Acoustic landmarks of a VCV (for McGurk alignment), in seconds from the audio's start.
-struct VcvLandmarks {
-  double first_vowel_onset_s = 0;
-  double release_s = 0;  ///< end of the consonant = onset of the second vowel
-};
-/// From the labels (tier "phones": V C V between optional silences); InputError naming the
-/// token when the tier is missing or not V C V.
-VcvLandmarks LandmarksFromLabels(const corpora::TextGrid& labels, const std::string& token);
-/// From the envelope alone (10 ms RMS frames, 5 ms hop): the consonant is the envelope's
-/// deepest minimum between the two vowel maxima; the release is the first frame after it
-/// whose level reaches half (−6 dB) of the second vowel's maximum. Returns the release only
-/// (first_vowel_onset_s from the first frame reaching half of the first maximum).
-VcvLandmarks LandmarksFromEnvelope(const Audio& audio);
+/// The build's figures as `plavis stimuli build --json` prints them (docs/CLI.md): counts,
+/// thread times (s) and the worst errors; max_delivered_snr_error_db null when not checked.
+core::Json BuildSummaryJson(const SetBuildSummary& summary);
 
 }  // namespace plavis::stimuli

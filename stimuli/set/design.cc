@@ -385,6 +385,14 @@ void RefuseDuplicateIds(const std::vector<PlannedStimulus>& plan) {
 
 }  // namespace
 
+StimulusDesign QuickDesign(StimulusDesign design) {
+  design.name += " (quick)";
+  design.vowels = {"a"};
+  design.consonants = {"b", "g"};
+  design.snr_db = {-6, 6};
+  return design;
+}
+
 std::vector<PlannedStimulus> PlanStimuli(const StimulusDesign& d) {
   std::vector<PlannedStimulus> out;
   for (const auto& c : d.conditions) {

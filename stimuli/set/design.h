@@ -97,6 +97,10 @@ StimulusDesign ReadDesign(const std::filesystem::path& path,
 /// need trajectory files) as JSON documents — the shipped examples.
 core::Json ExperimentOneDesign();
 core::Json ExperimentTwoDesign();
+/// The small variant of `design` for tests and demos (`plavis stimuli build --quick`): its
+/// name + " (quick)", the vowel a, the consonants b and g, the SNRs −6 and +6 dB; its
+/// conditions, McGurk pairs, asynchronies, noise and containers unchanged.
+StimulusDesign QuickDesign(StimulusDesign design);
 /// The design back as JSON (written next to the set, with every default filled in).
 core::Json DesignToJson(const StimulusDesign& design);
 
