@@ -12,7 +12,11 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/image.h"
 #include "tests/test_util.h"
@@ -142,25 +146,24 @@ struct FfmpegSnr {
   int lag = 0;  ///< samples at 48 kHz between the decoded stimulus and the decoded clean speech
 };
 
-/// The SNR a listener gets from the set's file `f` (a congruent stimulus, not McGurk), measured
-/// with the ffmpeg command-line tool and this test's own arithmetic: the clean speech c =
-/// speech_gain × `speech` (the take's 22 050 Hz speech) from the lead-in is taken out of the
-/// set's WAV, which leaves the noise as written (wav − c); c is sent through the delivery path
-/// by ffmpeg (soxr to 48 kHz with the cutoff and precision of AudioOptions' defaults, then the
-/// container's encoder with its settings); the stimulus and c's file are decoded by ffmpeg and
-/// aligned (the lag of the largest correlation within ±1 ms); delivered noise = decoded
-/// stimulus − decoded c. SNR = the label + the change of the speech's power − the change of the
-/// noise's power, both over the whole timeline.
+/// The SNR a listener gets from the set's file `f`, measured with the ffmpeg command-line tool
+/// and this test's own arithmetic: the clean speech c = speech_gain × `speech` (the take's
+/// 22 050 Hz speech) from sample `start` of the WAV (FindSpeech) is taken out of the set's WAV,
+/// which leaves the noise as written (wav − c); c is sent through the delivery path by ffmpeg (soxr
+/// to 48 kHz with the cutoff and precision of AudioOptions' defaults, then the container's encoder
+/// with its settings); the stimulus and c's file are decoded by ffmpeg and aligned (the lag of the
+/// largest correlation within ±1 ms); delivered noise = decoded stimulus − decoded c. SNR = the
+/// label + the change of the speech's power − the change of the noise's power, both over the whole
+/// timeline.
 FfmpegSnr MeasureWithFfmpeg(const fs::path& set, const json& f, const std::vector<double>& speech,
-                            const fs::path& work) {
+                            std::size_t start, const fs::path& work) {
   int rate = 0;
   const std::vector<double> wav = ReadPcm16(set / f["wav"].get<std::string>(), &rate);
   EXPECT_EQ(rate, 22050);
   const double gain = f["speech_gain"];
-  const auto lead = static_cast<std::size_t>(std::lround(f["lead_in_s"].get<double>() * rate));
   std::vector<double> clean(wav.size(), 0.0), noise(wav.size());
-  for (std::size_t i = 0; i < speech.size() && lead + i < wav.size(); ++i)
-    clean[lead + i] = gain * speech[i];
+  for (std::size_t i = 0; i < speech.size() && start + i < wav.size(); ++i)
+    clean[start + i] = gain * speech[i];
   for (std::size_t i = 0; i < wav.size(); ++i) noise[i] = wav[i] - clean[i];
   const bool mp4 = f["container"] == "mp4";
   const fs::path clean_wav = work / "clean.wav", clean_file = work / (mp4 ? "c.mp4" : "c.webm");
@@ -197,16 +200,88 @@ FfmpegSnr MeasureWithFfmpeg(const fs::path& set, const json& f, const std::vecto
   return r;
 }
 
+/// A take of the virtual speaker (`plavis speaker record TOKEN --no-video`): the clean speech
+/// a set's stimuli of that token are mixed from (the same synthesis), and its labelled phones.
+struct CleanTake {
+  std::vector<double> speech;  ///< 22 050 Hz, from the take's speech.wav
+  int rate = 0;
+  /// [xmin, xmax) in s of the intervals of speech.TextGrid with a label (the phones V C V).
+  std::vector<std::pair<double, double>> phones;
+  double duration_s() const { return double(speech.size()) / rate; }
+  double release_s() const { return phones.at(2).first; }  ///< onset of the second vowel
+};
+
+CleanTake RecordClean(const std::string& token, const fs::path& dir) {
+  const auto r = testing::RunPlavis("speaker record " + token + " --no-video --quiet --out '" +
+                                    dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  CleanTake take;
+  take.speech = ReadPcm16(dir / "speech.wav", &take.rate);
+  // The long TextGrid format: "xmin = ", "xmax = " then "text = " of each interval.
+  std::ifstream in(dir / "speech.TextGrid");
+  double xmin = 0, xmax = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    const std::string key =
+        line.substr(line.find_first_not_of(' '), eq - line.find_first_not_of(' '));
+    const std::string value = line.substr(eq + 3);
+    if (key == "xmin") xmin = std::stod(value);
+    if (key == "xmax") xmax = std::stod(value);
+    if (key == "text" && value.find("\"\"") != 0) take.phones.push_back({xmin, xmax});
+  }
+  EXPECT_EQ(take.phones.size(), 3u) << token;
+  return take;
+}
+
+/// The lag in [from, to] maximising sum_i x[lag + i] c[i] (over the i where both exist): where
+/// `c` sits in `x`.
+long BestLag(const std::vector<double>& x, const std::vector<double>& c, long from, long to) {
+  long best_lag = from;
+  double best = -1e300;
+  for (long lag = from; lag <= to; ++lag) {
+    double sum = 0;
+    for (long i = std::max(0L, -lag); i < static_cast<long>(c.size()); ++i) {
+      const long j = lag + i;
+      if (j >= static_cast<long>(x.size())) break;
+      sum += x[j] * c[i];
+    }
+    if (sum > best) {
+      best = sum;
+      best_lag = lag;
+    }
+  }
+  return best_lag;
+}
+
+/// Where a WAV of the set holds the take's speech: the first sample of the speech.
+std::size_t FindSpeech(const std::vector<double>& wav, const CleanTake& take) {
+  return static_cast<std::size_t>(
+      BestLag(wav, take.speech, 0, static_cast<long>(wav.size() - take.speech.size() / 2)));
+}
+
 class QuickSet : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
     result_ = new testing::CommandResult(testing::RunPlavis(
         "stimuli build --quick --quiet --out '" + (*dir_ / "set").string() + "'"));
+    aba_ = new CleanTake(RecordClean("aba", *dir_ / "aba"));
+    aga_ = new CleanTake(RecordClean("aga", *dir_ / "aga"));
   }
   static void TearDownTestSuite() {
+    delete aga_;
+    delete aba_;
     delete result_;
     delete dir_;
+  }
+  static const CleanTake& Take(const std::string& token) { return token == "aba" ? *aba_ : *aga_; }
+  /// The frames of a file's video: its timeline (0.1 s of lead-in, the video token's speech,
+  /// 0.1 s of lead-out) rounded up to whole natural frames, 2 at 50 Hz, 1 at 25 Hz (natural).
+  static int ExpectedFrames(const json& f) {
+    const int natural_frames =
+        static_cast<int>(std::ceil((0.2 + Take(f["video_token"]).duration_s()) * 25 - 1e-9));
+    return f["condition"] == "natural" ? natural_frames : 2 * natural_frames;
   }
   static fs::path Set() { return *dir_ / "set"; }
   static json Manifest() {
@@ -215,9 +290,12 @@ class QuickSet : public ::testing::Test {
   }
   static testing::TempDir* dir_;
   static testing::CommandResult* result_;
+  static CleanTake *aba_, *aga_;
 };
 testing::TempDir* QuickSet::dir_ = nullptr;
 testing::CommandResult* QuickSet::result_ = nullptr;
+CleanTake* QuickSet::aba_ = nullptr;
+CleanTake* QuickSet::aga_ = nullptr;
 
 TEST_F(QuickSet, HasEveryFileOfTheDesign) {
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
@@ -279,19 +357,83 @@ TEST_F(QuickSet, PreviewShowsTheNaturalAndThePointLightFace) {
   EXPECT_GT(right_bright, 200);
 }
 
-TEST_F(QuickSet, SnrAndSyncAreExact) {
+TEST_F(QuickSet, WavSnrRecomputedFromTheCleanSpeech) {
+  // Each of the six WAVs taken apart with the clean speech c of its audio token (its own take):
+  // c is found in the WAV by correlation, the speech part is s = g c with g the manifest's
+  // speech_gain — checked against the least-squares gain <wav, c> / <c, c> within 4 σ, σ² =
+  // P_noise / <c, c> — and the noise is wav − s. SNR = 10 log10(P_speech / P_noise): P_speech the
+  // mean of s² over the labelled phones (round(t × 22 050)), P_noise the mean of the noise² over
+  // the timeline without the design's 50 ms fades at its ends (the SNR is defined before the
+  // fade). Leaving out the fades' 2R samples of N moves P_noise by a relative σ of
+  // (2R / N) √(2 / 2R + 2 / (N − 2R)) for white noise (0.3 %, 0.013 dB): within 4 σ of the target.
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   const json manifest = Manifest();  // kept alive over the loop
+  std::set<std::string> wavs;
   for (const auto& f : manifest["files"]) {
-    const double target = f["snr_db"];
-    EXPECT_NEAR(f["achieved_snr_db"].get<double>(), target, 0.05) << f["file"];
-    EXPECT_NEAR(f["quantised_snr_db"].get<double>(), target, 0.05) << f["file"];
-    // What a participant hears: the decoded MP4's audio (the build's own measurement).
-    EXPECT_NEAR(f["delivered_snr_db"].get<double>(), target, 0.1) << f["file"];
-    EXPECT_LE(std::abs(f["measured_av_offset_ms"].get<double>()), 2.0) << f["file"];
-    EXPECT_LE(std::abs(f["video_duration_s"].get<double>() - f["audio_duration_s"].get<double>()),
-              1.0 / 50)
-        << f["file"];
+    if (!wavs.insert(f["wav"].get<std::string>()).second) continue;
+    int rate = 0;
+    const std::vector<double> wav = ReadPcm16(Set() / f["wav"].get<std::string>(), &rate);
+    ASSERT_EQ(rate, 22050);
+    const CleanTake& take = Take(f["audio_token"]);
+    const std::size_t start = FindSpeech(wav, take);
+    if (!f["mcgurk"].get<bool>()) {
+      EXPECT_EQ(start, 2205u) << f["wav"];  // the 0.1 s lead-in
+    }
+    const double g = f["speech_gain"];
+    std::vector<double> s(wav.size(), 0.0);
+    double cc = 0, wc = 0;
+    for (std::size_t i = 0; i < take.speech.size() && start + i < wav.size(); ++i) {
+      s[start + i] = g * take.speech[i];
+      cc += take.speech[i] * take.speech[i];
+      wc += wav[start + i] * take.speech[i];
+    }
+    const long n = static_cast<long>(wav.size()), ramp = std::lround(0.05 * rate);
+    double noise = 0;
+    for (long i = ramp; i < n - ramp; ++i) noise += (wav[i] - s[i]) * (wav[i] - s[i]);
+    noise /= double(n - 2 * ramp);
+    EXPECT_NEAR(wc / cc, g, 4 * std::sqrt(noise / cc)) << f["wav"];
+    double speech = 0;
+    long active = 0;
+    for (const auto& [x0, x1] : take.phones)
+      for (long i = std::lround(x0 * rate); i < std::lround(x1 * rate); ++i, ++active)
+        speech += s[start + i] * s[start + i];
+    speech /= double(active);
+    const double sigma = 2.0 * ramp / n * std::sqrt(1.0 / ramp + 2.0 / double(n - 2 * ramp));
+    EXPECT_NEAR(10 * std::log10(speech / noise), f["snr_db"].get<double>(),
+                10 * std::log10(1 + 4 * sigma))
+        << f["wav"];
+  }
+  EXPECT_EQ(wavs.size(), 6u);
+}
+
+TEST_F(QuickSet, AvOffsetAndDurationsMeasuredByFfmpeg) {
+  // Every file decoded by ffprobe/ffmpeg. The A/V offset is where the WAV's audio is heard
+  // relative to the first video frame: the streams' start times plus the lag (within ±2 ms)
+  // that best correlates the decoded audio with the WAV resampled to 48 kHz by ffmpeg; a 48 kHz
+  // sample is 0.021 ms. The decoded audio lasts as long as the video's frames (their number is
+  // checked in FilesAreWhatTheBrowserNeeds) within one frame.
+  ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const json manifest = Manifest();                    // kept alive over the loop
+  std::map<std::string, std::vector<double>> wav_48k;  // each WAV resampled once
+  for (const auto& f : manifest["files"]) {
+    const fs::path file = Set() / f["file"].get<std::string>();
+    const json p =
+        json::parse(Shell("ffprobe -v error -show_streams -of json '" + file.string() + "'"));
+    ASSERT_EQ(p["streams"].size(), 2u) << file;
+    const json& v = p["streams"][0]["codec_type"] == "video" ? p["streams"][0] : p["streams"][1];
+    const json& a = p["streams"][0]["codec_type"] == "audio" ? p["streams"][0] : p["streams"][1];
+    const std::vector<double> decoded = Decode48k(file);
+    const std::string wav_name = f["wav"];
+    if (!wav_48k.count(wav_name)) wav_48k[wav_name] = Decode48k(Set() / wav_name);
+    const long lag = BestLag(decoded, wav_48k[wav_name], -96, 96);
+    const double offset_ms = (std::stod(a["start_time"].get<std::string>()) -
+                              std::stod(v["start_time"].get<std::string>())) *
+                                 1e3 +
+                             lag / 48.0;
+    EXPECT_LE(std::abs(offset_ms), 0.021) << file;
+    EXPECT_NEAR(f["measured_av_offset_ms"].get<double>(), offset_ms, 0.021) << file;
+    const double fps = f["condition"] == "natural" ? 25 : 50;
+    EXPECT_LE(std::abs(decoded.size() / 48000.0 - ExpectedFrames(f) / fps), 1 / fps) << file;
   }
 }
 
@@ -303,12 +445,7 @@ TEST_F(QuickSet, DeliveredSnrMeasuredWithFfmpegIsTheTarget) {
   // power, taken over the whole timeline here and over the labelled phones in the build).
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
   testing::TempDir work;
-  const auto take = testing::RunPlavis("speaker record aba --no-video --quiet --out '" +
-                                       (work / "take").string() + "'");
-  ASSERT_EQ(take.exit_code, 0) << take.err;
-  int rate = 0;
-  const std::vector<double> speech = ReadPcm16(work / "take" / "speech.wav", &rate);
-  ASSERT_EQ(rate, 22050);
+  const std::vector<double>& speech = Take("aba").speech;
   const json manifest = Manifest();
   int checked = 0;
   for (const auto& f : manifest["files"]) {
@@ -316,7 +453,7 @@ TEST_F(QuickSet, DeliveredSnrMeasuredWithFfmpegIsTheTarget) {
     if (file != "nil/nil_aba_snr-06.mp4" && file != "natural/natural_aba_snr+06.mp4" &&
         file != "plf/plf_aba_snr-06.mp4")
       continue;
-    const FfmpegSnr r = MeasureWithFfmpeg(Set(), f, speech, work.path());
+    const FfmpegSnr r = MeasureWithFfmpeg(Set(), f, speech, 2205, work.path());
     EXPECT_EQ(r.lag, 0) << file;
     EXPECT_NEAR(r.snr_db, f["snr_db"].get<double>(), 0.1) << file;
     EXPECT_NEAR(r.snr_db, f["delivered_snr_db"].get<double>(), 0.005) << file;
@@ -378,7 +515,8 @@ TEST_F(QuickSet, FilesAreWhatTheBrowserNeeds) {
     EXPECT_EQ(v["height"], 576);
     // The natural video at the thesis's 25 Hz, the others at the trajectories' 50 Hz.
     EXPECT_EQ(v["avg_frame_rate"], f["condition"] == "natural" ? "25/1" : "50/1");
-    EXPECT_EQ(std::stoi(v["nb_read_frames"].get<std::string>()), f["frames"].get<int>());
+    EXPECT_EQ(std::stoi(v["nb_read_frames"].get<std::string>()), ExpectedFrames(f)) << file;
+    EXPECT_EQ(f["frames"].get<int>(), ExpectedFrames(f)) << file;
     EXPECT_EQ(a["codec_name"], "aac");
     const auto boxes = TopLevelBoxes(file);
     const auto moov = std::find(boxes.begin(), boxes.end(), "moov");
@@ -390,15 +528,28 @@ TEST_F(QuickSet, FilesAreWhatTheBrowserNeeds) {
 }
 
 TEST_F(QuickSet, McGurkAudioIsAlignedOnTheRelease) {
+  // The McGurk WAVs hold [aba]'s speech placed so that its release (the onset of its second
+  // vowel, from its take's labels) falls on [aga]'s release in [aga]'s video, whose speech starts
+  // after the 0.1 s lead-in (2205 samples): found by correlation in the WAV, to the sample. At
+  // +6 dB the correlation's peak stands about 10 σ of the noise above its neighbours; at −6 dB
+  // about 2.5 σ, so there within one sample.
   ASSERT_EQ(result_->exit_code, 0) << result_->err;
+  const double rate = 22050;
+  const double expected = 2205 + (Take("aga").release_s() - Take("aba").release_s()) * rate;
+  std::set<std::string> wavs;
   const json manifest = Manifest();  // kept alive over the loop
   for (const auto& f : manifest["files"]) {
-    if (!f["mcgurk"].get<bool>()) continue;
-    // The audio of [aba] moved so that its release falls on [aga]'s: a shift of a few tens of
-    // ms at most between two productions of the same frame a_a (both last about 0.6 s).
-    EXPECT_LT(std::abs(f["audio_shift_ms"].get<double>()), 80.0) << f["file"];
-    EXPECT_EQ(f["asynchrony_ms"].get<double>(), 0.0);
+    if (!f["mcgurk"].get<bool>() || !wavs.insert(f["wav"].get<std::string>()).second) continue;
+    int wav_rate = 0;
+    const std::vector<double> wav = ReadPcm16(Set() / f["wav"].get<std::string>(), &wav_rate);
+    const double start = static_cast<double>(FindSpeech(wav, Take("aba")));
+    EXPECT_LE(std::abs(start - expected), f["snr_db"].get<double>() > 0 ? 0.5 : 1.5) << f["wav"];
+    // The manifest says where it put it.
+    EXPECT_NEAR(f["audio_shift_ms"].get<double>(), (start - 2205) / rate * 1e3,
+                f["snr_db"].get<double>() > 0 ? 1e-9 : 1e3 / rate + 1e-9)
+        << f["wav"];
   }
+  EXPECT_EQ(wavs.size(), 2u);
 }
 
 TEST_F(QuickSet, SameInputsGiveTheSameFiles) {
@@ -466,31 +617,31 @@ TEST(StimuliBuild, AsynchronySweepAndWebm) {
   std::ifstream in(dir / "set" / "manifest.json");
   const json m = json::parse(in);
   ASSERT_EQ(m["files"].size(), 3u);  // aba + McGurk at 0 and +170 ms
-  std::map<double, double> shift;
+  ASSERT_EQ(m["files"][0]["file"], "nil/nil_aba_snr+00.webm");
+  const CleanTake aba = RecordClean("aba", dir / "take");
+  // Where each WAV holds [aba]'s speech (found by correlation; at 0 dB its peak stands about
+  // 5 σ of the noise above its neighbours), and the SNR the Opus track delivers, measured with
+  // ffmpeg from there.
+  std::map<std::string, std::size_t> start;
   for (const auto& f : m["files"]) {
     EXPECT_EQ(f["container"], "webm");
-    if (f["mcgurk"].get<bool>()) shift[f["asynchrony_ms"].get<double>()] = f["audio_shift_ms"];
     const json p = Probe(dir / "set" / f["file"].get<std::string>());
     for (const auto& st : p["streams"])
       EXPECT_EQ(st["codec_name"], st["codec_type"] == "video" ? "vp9" : "opus");
+    int rate = 0;
+    const std::vector<double> wav = ReadPcm16(dir / "set" / f["wav"].get<std::string>(), &rate);
+    start[f["id"]] = FindSpeech(wav, aba);
+    const FfmpegSnr by_ffmpeg =
+        MeasureWithFfmpeg(dir / "set", f, aba.speech, start[f["id"]], dir.path());
+    EXPECT_EQ(by_ffmpeg.lag, 0) << f["file"];
+    EXPECT_NEAR(by_ffmpeg.snr_db, 0.0, 0.1) << f["file"];
+    EXPECT_NEAR(by_ffmpeg.snr_db, f["delivered_snr_db"].get<double>(), 0.005) << f["file"];
   }
-  ASSERT_EQ(shift.size(), 2u);
-  EXPECT_NEAR(shift[170] - shift[0], 3749.0 / 22050 * 1000, 1e-9);
-  // The Opus track delivers the SNR too: the build's measurement of each file, and ffmpeg's of
-  // the congruent one.
-  for (const auto& f : m["files"])
-    EXPECT_NEAR(f["delivered_snr_db"].get<double>(), 0.0, 0.1) << f["file"];
-  const auto take = testing::RunPlavis("speaker record aba --no-video --quiet --out '" +
-                                       (dir / "take").string() + "'");
-  ASSERT_EQ(take.exit_code, 0) << take.err;
-  int rate = 0;
-  const std::vector<double> speech = ReadPcm16(dir / "take" / "speech.wav", &rate);
-  const json& aba = m["files"][0];
-  ASSERT_EQ(aba["file"], "nil/nil_aba_snr+00.webm");
-  const FfmpegSnr by_ffmpeg = MeasureWithFfmpeg(dir / "set", aba, speech, dir.path());
-  EXPECT_EQ(by_ffmpeg.lag, 0);
-  EXPECT_NEAR(by_ffmpeg.snr_db, 0.0, 0.1);
-  EXPECT_NEAR(by_ffmpeg.snr_db, aba["delivered_snr_db"].get<double>(), 0.005);
+  ASSERT_EQ(start.size(), 3u);
+  EXPECT_EQ(start["nil_aba_snr+00"], 2205u);  // the 0.1 s lead-in
+  EXPECT_EQ(start["nil_mcgurk-Aaba-Vaga_async+170_snr+00"] -
+                start["nil_mcgurk-Aaba-Vaga_async+000_snr+00"],
+            3749u);
 }
 
 TEST(StimuliBuild, PointLightConditionFromTrajectoryFiles) {

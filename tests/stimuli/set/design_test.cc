@@ -137,6 +137,26 @@ TEST(Design, BadInputNamesTheKey) {
   EXPECT_NE(message({{"noise", {{"level_dbfs", 3}}}}).find("below 0 dBFS"), std::string::npos);
 }
 
+TEST(Design, QuickVariantOfExperimentOne) {
+  // `plavis stimuli build --quick`: a × {b, g} × {−6, +6} dB + the McGurk pair × {−6, +6} dB in
+  // each of the three conditions, 3 × 6 stimuli, named as docs/STIMULI.md says.
+  const StimulusDesign full = ParseDesign(ExperimentOneDesign(), "exp1", kKnown);
+  const StimulusDesign d = QuickDesign(full);
+  EXPECT_EQ(d.name, full.name + " (quick)");
+  std::vector<std::string> ids;
+  for (const auto& s : PlanStimuli(d)) ids.push_back(s.id);
+  std::vector<std::string> expected;
+  for (const std::string c : {"nil", "natural", "plf"})
+    for (const std::string stem : {"aba_snr-06", "aba_snr+06", "aga_snr-06", "aga_snr+06",
+                                   "mcgurk-Aaba-Vaga_snr-06", "mcgurk-Aaba-Vaga_snr+06"})
+      expected.push_back(c + "_" + stem);
+  EXPECT_EQ(ids, expected);
+  // The rest of the design is kept.
+  EXPECT_EQ(DesignToJson(d)["noise"], DesignToJson(full)["noise"]);
+  EXPECT_EQ(DesignToJson(d)["containers"], DesignToJson(full)["containers"]);
+  EXPECT_EQ(d.crossfade_token, "aba");
+}
+
 TEST(Design, SplitVcvTakesMultiCharacterSymbols) {
   const VcvParts p = SplitVcv("a~ba~", kKnown);
   EXPECT_EQ(p.vowel, "a~");
