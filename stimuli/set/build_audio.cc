@@ -105,7 +105,7 @@ void MixVariant(BuildContext& ctx, AudioVariant& v) {
   const PlacedSpeech placed = PlaceSpeech(ctx, s);
   v.intended_shift_ms = placed.shift_ms;
   // The noise covers the whole timeline: lead-in, the speech, lead-out (MixAtSnr measures
-  // P_noise over all of it, SPEC.md 6).
+  // P_noise over all of it: the SNR of docs/STIMULI.md).
   const auto timeline = static_cast<long long>(video_tl.samples);
   const std::vector<float> noise =
       design.noise.kind == "speech-shaped"
