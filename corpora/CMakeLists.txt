@@ -5,7 +5,7 @@ plavis_add_library(NAME corpora_speaker
   SOURCES ${PLAVIS_SPEAKER_SOURCES}
   DEPS plavis::tracker_model plavis::core PkgConfig::ESPEAK plavis::corpora_labels
        plavis::stimuli_render plavis::stimuli_audio plavis::stimuli_av plavis::stimuli_set
-       plavis::tracker_fit)
+       plavis::tracker_build plavis::tracker_fit)
 # The thesis's 77 sentences (appendix), compiled in: `plavis speaker record --sentence N`.
 plavis_embed_files(TARGET plavis_corpora_speaker FUNCTION plavis::speaker::EmbeddedCorpus FILES
   sentences-fr.tsv=${CMAKE_CURRENT_SOURCE_DIR}/data/sentences-fr.tsv)
