@@ -9,7 +9,7 @@
 namespace plavis::analysis {
 
 /// Counts of responses per stimulus. Inside plavis rows are stimuli and columns are responses
-/// (SPEC.md 6); the thesis prints the transpose (table 5.3), see Orientation. The matrix may be
+/// (docs/ANALYSIS.md); the thesis prints the transpose (table 5.3), see Orientation. The matrix may be
 /// rectangular: responses outside the stimulus set are allowed.
 struct ConfusionMatrix {
   std::vector<std::string> stimuli;    ///< row labels

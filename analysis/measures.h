@@ -1,5 +1,5 @@
 #pragma once
-// Measures of a confusion matrix (thesis eq. 5.1-5.8, SPEC.md 5): identification and error
+// Measures of a confusion matrix (thesis eq. 5.1-5.8, section 5.3): identification and error
 // rates, entropies, transmitted information, van Son's error dispersion; with Miller-Madow
 // bias correction and seeded bootstrap intervals.
 

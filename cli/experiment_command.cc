@@ -1,4 +1,4 @@
-// `plavis serve`, `plavis export` and `plavis experiment init`: the experiment runner of issue 5
+// `plavis serve`, `plavis export` and `plavis experiment init`: the experiment runner (docs/EXPERIMENT.md)
 // (docs/EXPERIMENT.md). Each command parses its options and calls the experiment library.
 #include <pthread.h>
 

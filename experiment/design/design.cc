@@ -234,7 +234,7 @@ Json ResponseButtonJson(const ResponseButton& button) {
 }
 
 Json ExperimentOneJson() {
-  // SPEC.md 5 / thesis section 5.3: the 10 consonants of the French inventory used there, in
+  // Thesis section 5.3: the 10 consonants of the French inventory used there, in
   // SAMPA (the code the log keeps); the buttons show the French letter that spells each (j for
   // /Z/, r for /R/), which is also its key on a French keyboard.
   Json responses = Json::array();

@@ -1,5 +1,5 @@
 #pragma once
-// The design of a perceptual experiment (issue 5, SPEC.md 5: sessions nil → natural → plf,
+// The design of a perceptual experiment (docs/EXPERIMENT.md; thesis chapter 5: sessions nil → natural → plf,
 // familiarisation, forced choice among the consonant buttons) and the plan of trials drawn
 // once per participant. The JSON format is docs/EXPERIMENT.md ("experiment.json").
 
@@ -93,10 +93,10 @@ ExperimentDesign ReadExperimentDesign(const std::filesystem::path& path);
 core::Json ExperimentDesignToJson(const ExperimentDesign& design);
 /// A button as the design and the server's API write it: {"label", "key", "text"}.
 core::Json ResponseButtonJson(const ResponseButton& button);
-/// The thesis's experiment I (SPEC.md 5): the 10 consonants b d g v z Z R l m n, sessions nil,
+/// The thesis's experiment I (section 5.4): the 10 consonants b d g v z Z R l m n, sessions nil,
 /// natural, plf with 4 practice trials each, the cross-fade before plf.
 core::Json ExperimentOneJson();
-/// The thesis's experiment II (SPEC.md 5, thesis 5.5): one session mixing the point-light
+/// The thesis's experiment II (section 5.5): one session mixing the point-light
 /// conditions `conditions` (ground truth and trackers) in a random order, 4 practice trials,
 /// a break every 50 trials.
 core::Json ExperimentTwoJson(const std::vector<std::string>& conditions = {"ground_truth"});

@@ -1,9 +1,10 @@
 #pragma once
-// The connection layer under the experiment server (issue 12). httplib's own per-connection
-// loop holds a worker thread for the whole life of a connection: it reads a request for as long
-// as its client sends a byte every read timeout, and between requests it waits, on its worker,
-// for the next one. This layer, in place of httplib's (Server::process_and_close_socket is
-// virtual, and the task queue is Server::new_task_queue), changes both:
+// The connection layer under the experiment server (docs/EXPERIMENT.md, "Connections"). httplib's
+// own per-connection loop holds a worker thread for the whole life of a connection: it reads a
+// request for as long as its client sends a byte every read timeout, and between requests it waits,
+// on its worker, for the next one. This layer, in place of httplib's
+// (Server::process_and_close_socket is virtual, and the task queue is Server::new_task_queue),
+// changes both:
 //
 //   - Every request has a deadline and a byte budget ("A slow or lying client ties up a
 //     worker"): the request line, headers and body must arrive within `request_timeout` of the

@@ -28,7 +28,7 @@ class Server;
 namespace plavis::experiment {
 
 struct ServerOptions {
-  std::string host = "127.0.0.1";  ///< loopback unless told otherwise (issue 5)
+  std::string host = "127.0.0.1";  ///< loopback unless told otherwise (docs/EXPERIMENT.md)
   int port = 8080;                 ///< 0 = any free port (tests)
   /// Larger bodies get 413, however they are framed (Content-Length or chunked), before they
   /// are read: an announced length at once, a chunked body as soon as it passes the limit.

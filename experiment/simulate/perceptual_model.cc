@@ -9,7 +9,7 @@
 namespace plavis::experiment {
 namespace {
 
-/// Phonetic features of the ten voiced consonants of experiment I (SPEC.md 5.4.1.1; SAMPA).
+/// Phonetic features of the ten voiced consonants of experiment I (thesis section 5.4.1.1; SAMPA).
 /// manner: 0 stop, 1 fricative, 2 liquid, 3 nasal. place: 0 labial (bilabial, labiodental),
 /// 1 coronal, 2 postalveolar, 3 dorsal (velar, uvular). viseme: 0 bilabial {b m}, 1
 /// labiodental {v}, 2 protruded postalveolar {Z}, 3 the lips-open group whose tongue place is

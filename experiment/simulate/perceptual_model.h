@@ -1,7 +1,7 @@
 #pragma once
-// The perceptual model of the virtual participants (issue 5, "Virtual participants";
+// The perceptual model of the virtual participants (docs/EXPERIMENT-SIMULATE.md;
 // docs/EXPERIMENT-SIMULATE.md "The model"): how a simulated listener-viewer identifies a VCV
-// stimulus of experiment I (SPEC.md 5.4.1.1) among the design's consonant buttons.
+// stimulus of experiment I (thesis section 5.4.1.1) among the design's consonant buttons.
 //
 // Auditory support (per response r, audio consonant c, SNR s, participant offset u):
 //   P_A(s) = g + (1 - g - l) / (1 + exp(-(s - s50_A)/w + u))     (the synthetic log's nil curve,

@@ -1,5 +1,5 @@
 #pragma once
-// Virtual participants (issue 5, "Virtual participants"; docs/EXPERIMENT-SIMULATE.md): N simulated
+// Virtual participants (docs/EXPERIMENT-SIMULATE.md): N simulated
 // people who take the experiment through the same HTTP API as the page (docs/EXPERIMENT.md "HTTP
 // API"), created with {"simulated": true} so that the server stores them as "sim-NNNN", and who
 // answer every trial from the perceptual model of perceptual_model.h. They write nothing but

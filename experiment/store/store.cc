@@ -12,7 +12,7 @@
 namespace plavis::experiment {
 namespace {
 
-// Version 2 (issue 12) adds participants.idempotency_key; a version-1 store is migrated in
+// Version 2 adds participants.idempotency_key; a version-1 store is migrated in
 // place when it is opened (Migrate), its data untouched.
 constexpr int kSchemaVersion = 2;
 

@@ -1,8 +1,8 @@
 #pragma once
-// The durable store of an experiment (issue 5, "Store and export"): participants, their plans
+// The durable store of an experiment (docs/EXPERIMENT.md, "The store"): participants, their plans
 // drawn once at creation, their responses and the page's events, in one SQLite file in WAL mode
 // with synchronous = FULL, so that a response is on disk before the server acknowledges it.
-// Answers that arrive together are committed together (group commit, issue 12): one
+// Answers that arrive together are committed together (group commit): one
 // transaction and one fsync for every answer waiting when the previous commit ends, and none
 // is acknowledged before its commit has returned. Reads go through a second connection, so
 // they never wait for a commit's fsync (WAL: readers see every committed transaction).

@@ -1,7 +1,7 @@
 #pragma once
 // A stimulus-set design (docs/STIMULI.md, "Design"): which tokens, SNRs, visual conditions and
 // McGurk pairs to build, how to mix the noise and how to encode. The default is the thesis's
-// experiment I (section 5.4.1.1, SPEC.md 5): V in {a, i, u} × C in {b d g v z Z R l m n} × SNR in
+// experiment I (thesis section 5.4.1.1): V in {a, i, u} × C in {b d g v z Z R l m n} × SNR in
 // {-24, -18, -12, -6, 0, +6} dB + the McGurk stimulus (audio [aba] on video [aga]) at each SNR,
 // i.e. 186 stimuli for each of the visual conditions nil, natural and plf.
 
@@ -73,7 +73,7 @@ struct StimulusDesign {
   NoiseSpec noise;
   std::vector<std::string> containers = {"mp4"};  ///< mp4 and/or webm
   double fps = 50;  ///< frame rate of the point-light and nil videos (the trajectories' 50 Hz)
-  /// Frame rate of the natural video: 25 Hz as the thesis's recordings (SPEC.md 5); must
+  /// Frame rate of the natural video: 25 Hz as the thesis's recordings (section 5.4.1.2); must
   /// divide `fps`, so that every condition's video lasts the same whole number of frames.
   double natural_fps = 25;
   bool crossfade = true;  ///< the natural → plf video shown before plf

@@ -1,6 +1,6 @@
 #pragma once
 // Videos of a shape model animated by a parameter trajectory: the point-light face of the plf
-// condition (SPEC.md 5.2.3), the Gouraud-shaded surface and a lit, coloured surface; and
+// condition (thesis section 5.2.3), the Gouraud-shaded surface and a lit, coloured surface; and
 // `plavis render TRAJ.tsv --model MODEL --style ...`.
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// End-to-end tests of `plavis analyze`: the machine-readable contract of the issue, exit codes,
+// End-to-end tests of `plavis analyze`: the machine-readable contract (docs/CLI.md), exit codes,
 // messages, and that failures leave no half-written output.
 #include <gtest/gtest.h>
 

@@ -358,7 +358,7 @@ TEST_F(ServeProcessTest, SigkillLosesNoAcknowledgedResponseAndResumes) {
 }
 
 TEST_F(ServeProcessTest, ConcurrentAnswersAreDurableWhenAcknowledged) {
-  // Group commit (issue 12): twelve participants answer as fast as they can, each on its own
+  // Group commit: twelve participants answer as fast as they can, each on its own
   // connection, so that answers share commits; the server is SIGKILLed while they go on. Every
   // answer acknowledged before the kill is in the store the restarted server reads.
   TempDir dir;

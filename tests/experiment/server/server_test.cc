@@ -401,7 +401,7 @@ TEST(ExperimentServer, GarbageOnTheSocketDoesNotStopTheServer) {
   EXPECT_EQ(r->status, 200);
 }
 
-// ---- issue 12: hostile and careless clients, over raw sockets --------------------------------
+// ---- hostile and careless clients, over raw sockets --------------------------------
 
 using Clock = std::chrono::steady_clock;
 
@@ -756,7 +756,7 @@ TEST(ExperimentServerHardening, TimesMustExist) {
   const std::string token = Body(c.Post("/api/participants", "{}", "application/json"))["token"];
   for (const char* field : {"presented_at", "answered_at"}) {
     Json a = Answer("nil", 0, "b");
-    a[field] = "2026-13-45T99:99:99Z";  // the issue's probe, stored before
+    a[field] = "2026-13-45T99:99:99Z";  // an impossible date, stored before
     auto r = Submit(c, token, a);
     EXPECT_EQ(r->status, 400) << r->body;
     EXPECT_NE(Body(r)["error"].get<std::string>().find(field), std::string::npos) << r->body;
@@ -859,7 +859,7 @@ TEST(ExperimentServerHardening, DamagedStoreAtStartUpIsAnErrorAndLeftAsItIs) {
   }
 }
 
-// ---- issue 12: idle keep-alive connections hold no worker ------------------------------------
+// ---- idle keep-alive connections hold no worker ------------------------------------
 
 /// A keep-alive request for the design (no body, no token).
 constexpr const char* kConfigRequest = "GET /api/config HTTP/1.1\r\nHost: x\r\n\r\n";

@@ -379,7 +379,7 @@ TEST(Simulate, LostAcknowledgementsAreRetriedWithTheSameBodyAndStoredOnce) {
 
 TEST(Simulate, KeepAliveParticipantsBeyondTheWorkersFetchTheirMediaOnce) {
   // Ten participants keep their connection on a server of 8 workers (idle connections are
-  // parked: issue 12), and fetch what the page fetches.
+  // parked), and fetch what the page fetches.
   TempDir dir;
   WriteExperiment(dir.path());
   Running run(dir.path());

@@ -255,7 +255,7 @@ TEST(ExperimentStore, IdempotencyKeyReturnsTheSameParticipant) {
 }
 
 TEST(ExperimentStore, VersionOneStoreIsMigratedAndKeepsItsData) {
-  // A store as plavis wrote it before issue 12 (schema version 1: participants without
+  // A store as plavis wrote it before the idempotency keys (schema version 1: participants without
   // idempotency_key), written here with SQLite directly, with one participant and one answer.
   Fixture f;
   {
