@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/search_options.h"
 #include "core/json.h"
 #include "core/text.h"
 #include "corpora/study/optimiser_study.h"
@@ -24,6 +25,7 @@ struct StudyArgs {
   bool quick = false;
   bool json = false;
   bool quiet = false;
+  SearchArgs search;  ///< `tracking study` only
 };
 
 /// A number of study.json, NaN where it is null (no finite value).
@@ -62,7 +64,8 @@ Options ParseStudyArgs(const StudyArgs& args) {
 }
 
 void RunStudy(const StudyArgs& args) {
-  const auto o = ParseStudyArgs<study::StudyOptions>(args);
+  auto o = ParseStudyArgs<study::StudyOptions>(args);
+  o.search = ParseSearchArgs(args.search);
   const core::Json study = study::RunTrackingStudy(o);
   PrintSummary(study);
   if (args.json) std::cout << study.dump(2) << "\n";
@@ -217,6 +220,7 @@ void AddTrackingCommands(CLI::App& app) {
   s->add_option("--threads", args->threads, "Worker threads (over sentences and kinds)")
       ->capture_default_str();
   s->add_flag("--quick", args->quick, "2 sentences, the first look only (tests, demo)");
+  AddSearchOptions(s, &args->search);
   s->add_flag("--json", args->json, "Print study.json on stdout");
   s->add_flag("--quiet", args->quiet, "No progress on stderr");
   s->callback([args] { RunStudy(*args); });

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/search_options.h"
 #include "tracker/track/track_video.h"
 
 namespace plavis::cli {
@@ -13,9 +14,10 @@ namespace {
 
 struct TrackArgs {
   std::string video, model, appearance = "tex_lin", calibration, out;
-  std::string pose = "estimated", prediction = "previous", sampling;
+  std::string pose = "estimated", sampling;
   std::string optimiser = "nelder-mead";
   tracker::TrackOptions options;
+  SearchArgs search;
   bool json = false;
 };
 
@@ -23,7 +25,7 @@ void RunTrack(TrackArgs& args) {
   tracker::TrackOptions& o = args.options;
   o.kind = tracker::ParseAppearanceKind(args.appearance, "--appearance");
   o.pose = tracker::ParsePoseMode(args.pose, "--pose");
-  o.prediction = tracker::ParsePrediction(args.prediction, "--prediction");
+  o.search = ParseSearchArgs(args.search);
   o.method = tracker::ParseOptimiser(args.optimiser, "--optimiser");
   if (!args.sampling.empty())
     o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
@@ -67,10 +69,7 @@ void AddTrackCommand(CLI::App& app) {
                 "estimated (head pose every frame) or fixed (estimated on the first frame, then "
                 "held: a head rest)")
       ->capture_default_str();
-  t->add_option("--prediction", args->prediction,
-                "Start of each frame's search: previous (the previous estimate, as the thesis) "
-                "or velocity (plus the last change)")
-      ->capture_default_str();
+  AddSearchOptions(t, &args->search);
   t->add_option("--texture-sampling", args->sampling,
                 "Texture models: nearest or bilinear (default: as the model was built)");
   t->add_option("--optimiser", args->optimiser,

@@ -80,6 +80,7 @@ FitTable FitEstimatedPose(const VisemeStudyRequest& r, const std::vector<HeldOut
     o.kind = variants[k].kind;
     o.method = variants[k].optimiser;
     o.look = r.look;
+    o.search = r.search;
     o.quiet = true;
     for (std::size_t v = 0; v < visemes.size(); ++v) {
       const tracker::TrackResult t =

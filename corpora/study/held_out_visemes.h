@@ -52,6 +52,9 @@ struct VisemeStudyRequest {
   /// The optimisers each kind fits with (track_variant.h: named by the kind alone with the
   /// default {nelder-mead}, else "<kind>-<optimiser>").
   std::vector<tracker::Optimiser> optimisers = {tracker::Optimiser::kNelderMead};
+  /// How the tracker searches (its starts, pre-fit, coarse-to-fine and restarts): `plavis
+  /// track`'s defaults unless the study is told otherwise.
+  tracker::SearchOptions search = {};
 };
 
 /// Fits every held-out viseme with every kind (and optimiser) under both protocols and writes,

@@ -47,6 +47,7 @@ TrackRun Track(const SentenceStudyRequest& r, const SentenceRun& run, const Trac
   o.kind = variant.kind;
   o.method = variant.optimiser;
   o.look = r.look;
+  o.search = r.search;
   o.start_time_s = run.t0_s;
   o.quiet = true;
   const tracker::TrackResult t = tracker::TrackVideo(run.folder / "natural.mp4", r.material.model,

@@ -56,6 +56,9 @@ struct SentenceStudyRequest {
   /// The optimisers each kind is tracked with (track_variant.h: the tracks are named by the
   /// kind alone with the default {nelder-mead}, else "<kind>-<optimiser>").
   std::vector<tracker::Optimiser> optimisers = {tracker::Optimiser::kNelderMead};
+  /// How the tracker searches (its starts, pre-fit, coarse-to-fine and restarts): `plavis
+  /// track`'s defaults unless the study is told otherwise.
+  tracker::SearchOptions search = {};
 };
 
 /// The look's recordings: the virtual speaker filmed by that look's tracking camera, its ground

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tracker/appearance/appearance_model.h"
+#include "tracker/track/track_video.h"
 
 namespace plavis::study {
 
@@ -26,6 +27,10 @@ struct StudyOptions {
   /// The first `sentences` of the thesis's 77 (appendix; thesis 4.2.2 tracks all of them).
   int sentences = 10;
   int threads = 2;  ///< worker threads over sentences and visemes
+  /// How the tracker searches on the sentences and on the visemes with the pose estimated
+  /// (`plavis track`'s --prediction, --rigid-prefit, --coarse-scales, --first-frame-restarts,
+  /// --restarts); its defaults unless told otherwise.
+  tracker::SearchOptions search;
   /// The tests' and the demo's variant: 2 sentences, the first look only, every kind.
   bool quick = false;
   bool quiet = false;

@@ -22,14 +22,21 @@ namespace {
 
 using Clock = StudyClock;
 
+Json SearchJson(const tracker::SearchOptions& s) {
+  return {{"prediction", tracker::PredictionName(s.prediction)},
+          {"rigid_prefit", s.rigid_prefit},
+          {"rigid_step_mm", s.rigid_step_mm},
+          {"rigid_step_deg", s.rigid_step_deg},
+          {"coarse_scales", s.coarse_scales},
+          {"first_frame_restarts", s.first_frame_restarts},
+          {"restarts", s.restarts}};
+}
+
 Json SettingsJson(const StudyOptions& o) {
   Json kinds = Json::array();
   for (const auto k : o.kinds) kinds.push_back(tracker::AppearanceKindName(k));
-  return {{"looks", o.looks},
-          {"kinds", kinds},
-          {"sentences", o.sentences},
-          {"threads", o.threads},
-          {"quick", o.quick}};
+  return {{"looks", o.looks},     {"kinds", kinds},   {"sentences", o.sentences},
+          {"threads", o.threads}, {"quick", o.quick}, {"search", SearchJson(o.search)}};
 }
 
 }  // namespace
@@ -55,8 +62,10 @@ Json RunTrackingStudy(const StudyOptions& options) {
   auto t = Clock::now();
   study["visemes"] = Json::object();
   for (const std::string& look : o.looks) {
-    study["visemes"][look] = StudyHeldOutVisemes(
-        {material, look, o.kinds, root / "visemes" / look, root, o.threads, o.quiet});
+    VisemeStudyRequest request{material, look,      o.kinds, root / "visemes" / look,
+                               root,     o.threads, o.quiet};
+    request.search = o.search;
+    study["visemes"][look] = StudyHeldOutVisemes(request);
   }
   seconds["visemes"] = Since(t);
 
@@ -70,8 +79,10 @@ Json RunTrackingStudy(const StudyOptions& options) {
   for (const std::string& look : o.looks) {
     if (!o.quiet)
       std::fprintf(stderr, "study: %zu sentences in the %s look\n", ids.size(), look.c_str());
-    const std::vector<SentenceRun> runs = RunSentences(
-        {material, look, o.kinds, ids, root / "sentences" / look, root, o.threads, o.quiet});
+    SentenceStudyRequest request{material, look,      o.kinds, ids, root / "sentences" / look,
+                                 root,     o.threads, o.quiet};
+    request.search = o.search;
+    const std::vector<SentenceRun> runs = RunSentences(request);
     study["sentences"][look] = SummariseSentences(runs, kinds, root);
   }
   seconds["sentences"] = Since(t);

@@ -172,6 +172,50 @@ void LaLinTracksWithLevenbergMarquardt() {
   }
 }
 
+/// The evals column of a trajectory, per frame.
+std::vector<int> EvalsPerFrame(const fs::path& trajectory) {
+  const auto rows = ReadTsv(trajectory);
+  std::vector<int> evals;
+  if (rows.empty()) return evals;
+  const std::size_t column = rows[0].size() - 1;
+  EXPECT_EQ(rows[0][column], "evals");
+  for (std::size_t f = 1; f < rows.size(); ++f) evals.push_back(std::stoi(rows[f][column]));
+  return evals;
+}
+
+void LaLinTracksWithTheSearchStages() {
+  // The thesis's search (every option at its default) against the rigid pre-fit, two restarts of
+  // the first frame and the checked velocity prediction.
+  const auto plain = Track("la_lin");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(json::parse(plain.out)["predictions_kept"], 0);
+  const std::vector<int> plain_evals = EvalsPerFrame(Dir() / "T" / "la_lin.tsv");
+  const std::string d = Dir().string();
+  const auto r = testing::RunPlavis(
+      "track '" + d + "/T/natural.mp4' --model '" + d + "/M' --appearance la_lin --calibration '" +
+      d + "/T/calibration' --start-time -0.25 --rigid-prefit true --first-frame-restarts 2 " +
+      "--prediction velocity-checked --quiet --json --out '" + d + "/T/la_lin_stages.tsv'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const auto rms =
+      RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "T" / "la_lin_stages.tsv");
+  EXPECT_LT(Median(rms), 3.0) << "la_lin median 3D RMS with the search stages";
+  const std::vector<int> evals = EvalsPerFrame(Dir() / "T" / "la_lin_stages.tsv");
+  ASSERT_EQ(evals.size(), plain_evals.size());
+  // The first frame: the pre-fit (7 vertices at least), the search (14 at least), then up to
+  // two restarts, each with its own budget N = 1000.
+  EXPECT_GE(evals[0], 7 + 14);
+  EXPECT_LE(evals[0], 4 * 1000);
+  // Frames 2 on evaluate both candidate starts first (2 evaluations), the search after.
+  for (std::size_t f = 2; f < evals.size(); ++f) {
+    EXPECT_GE(evals[f], 2 + 14) << "frame " << f;
+    EXPECT_LE(evals[f], 2 + 1000) << "frame " << f;
+  }
+  const int kept = j["predictions_kept"].get<int>();
+  EXPECT_GE(kept, 0);
+  EXPECT_LE(kept, static_cast<int>(evals.size()) - 2);
+}
+
 void BadInputIsAClearErrorAndWritesNothing() {
   const std::string d = Dir().string();
   const auto missing_kind = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
@@ -218,6 +262,12 @@ void BadInputIsAClearErrorAndWritesNothing() {
       {"tex_lin", " --optimiser levenberg-marquardt", "only for la_lin and la_cst"},
       {"la_lin", " --optimiser levenberg-marquardt --lm-ftol -1", "--lm-ftol"},
       {"la_lin", " --optimiser levenberg-marquardt --lm-step-mm 0", "--lm-step-mm"},
+      {"la_lin", " --prediction kalman", "--prediction: 'kalman'"},
+      {"la_lin", " --coarse-scales 4,1", "--coarse-scales"},
+      {"la_lin", " --coarse-scales 4,x", "--coarse-scales: 'x'"},
+      {"la_lin", " --first-frame-restarts 50", "--first-frame-restarts"},
+      {"la_lin", " --restarts -1", "--restarts"},
+      {"la_lin", " --rigid-prefit true --rigid-step-mm 0", "--rigid-step-mm"},
   };
   for (const auto& c : optimiser_cases) {
     const auto bad = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +
@@ -241,6 +291,10 @@ TEST_F(TrackedTake, TracksATakeWithTexLinAndLaLinAndRefusesBadInput) {
   {
     SCOPED_TRACE("la_lin, Levenberg-Marquardt");
     LaLinTracksWithLevenbergMarquardt();
+  }
+  {
+    SCOPED_TRACE("la_lin, the search stages");
+    LaLinTracksWithTheSearchStages();
   }
   {
     SCOPED_TRACE("bad input");

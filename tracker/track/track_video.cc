@@ -30,16 +30,6 @@ PoseMode ParsePoseMode(const std::string& name, const std::string& what) {
   throw core::InputError(what + ": '" + name + "', expected estimated or fixed");
 }
 
-const char* PredictionName(Prediction prediction) {
-  return prediction == Prediction::kVelocity ? "velocity" : "previous";
-}
-
-Prediction ParsePrediction(const std::string& name, const std::string& what) {
-  if (name == "previous") return Prediction::kPrevious;
-  if (name == "velocity") return Prediction::kVelocity;
-  throw core::InputError(what + ": '" + name + "', expected previous or velocity");
-}
-
 const char* OptimiserName(Optimiser optimiser) {
   return optimiser == Optimiser::kLevenbergMarquardt ? "levenberg-marquardt" : "nelder-mead";
 }
@@ -59,6 +49,7 @@ std::string TrackOptions::Check() const {
   if (fps && !(*fps > 0 && std::isfinite(*fps))) return "--fps: expected > 0";
   if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
     return "initial simplex steps: expected > 0";
+  if (const std::string e = search.Check(); !e.empty()) return e;
   if (!OptimiserApplies(method, kind)) {
     return std::string("--optimiser levenberg-marquardt: only for la_lin and la_cst, not ") +
            AppearanceKindName(kind) +
@@ -169,7 +160,8 @@ cv::Rect FaceBox(const ShapeModel& shape, const std::vector<int>& points_used,
   return clipped;
 }
 
-/// One frame's search: the cost of the chosen appearance model over that frame.
+/// One frame's search: the cost of the chosen appearance model over that frame, and the stages
+/// of SearchOptions (rigid pre-fit, coarse-to-fine simplex, restarts) around the optimiser.
 class FrameFitter {
  public:
   FrameFitter(const LoadedModels& models, const Matrix34& P, const TrackOptions& options,
@@ -178,9 +170,7 @@ class FrameFitter {
         P_(P),
         options_(options),
         layout_{static_cast<int>(models.shape.parameter_names().size()), with_pose} {
-    NelderMeadOptions nm = options.optimiser;
-    nm.initial_steps = options.steps.Steps(layout_.alpha_count, with_pose);
-    solver_ = std::make_unique<NelderMead>(layout_.size(), nm);
+    solver_ = MakeSolver(1.0);
     if (models.texture) {
       texture_ = std::make_unique<TextureCost>(models.shape, *models.texture, P, layout_,
                                                options.sampling.value_or(models.texture->sampling),
@@ -197,34 +187,104 @@ class FrameFitter {
         lm_ = std::make_unique<MinpackLm>(layout_.size(), local_->residual_count(), lm);
       }
     }
+    const SearchOptions& search = options.search;
+    for (const double scale : search.coarse_scales) coarse_.push_back(MakeSolver(scale));
+    if (with_pose && search.rigid_prefit)
+      rigid_ = std::make_unique<NelderMead>(6, RigidPrefitOptions(options.optimiser, search));
   }
 
-  /// Minimises ε over `bgr` from (alpha, pose); the pose is held when not estimated.
-  NelderMeadResult Fit(const cv::Mat& bgr, const Eigen::VectorXd& alpha, const RigidMotion& pose) {
+  /// The frame to analyse; the local descriptors are filtered over the box of the selected
+  /// points at (alpha, pose) grown by the margin (section 3.5): the pixels the search can reach.
+  /// The pose is the one held when it is not estimated.
+  void SetFrame(const cv::Mat& bgr, const Eigen::VectorXd& alpha, const RigidMotion& pose) {
     if (texture_) {
       texture_->SetFrame(&bgr);
       texture_->SetFixedPose(pose);
-      return solver_->Minimize(*texture_, layout_.Pack(alpha, pose));
+      return;
     }
-    // The descriptors of the frame, once, over the box of the selected points at the start
-    // grown by the margin (section 3.5): the pixels the search can reach.
     const cv::Rect roi = FaceBox(models_->shape, models_->local->points, alpha, pose, P_, bgr.cols,
                                  bgr.rows, options_.roi_margin_px);
     filter_->FilterFrame(bgr, roi, &planes_);
     local_->SetFrame(&planes_);
     local_->SetFixedPose(pose);
-    if (lm_) return FitLocalLeastSquares(*lm_, *local_, layout_.Pack(alpha, pose));
-    return solver_->Minimize(*local_, layout_.Pack(alpha, pose));
+  }
+
+  /// ε(p) on the current frame.
+  double Cost(const double* p) { return texture_ ? (*texture_)(p) : (*local_)(p); }
+
+  /// The frame's optimiser (Nelder-Mead or Levenberg-Marquardt) from `start`.
+  NelderMeadResult Search(const Eigen::VectorXd& start) {
+    if (lm_) return FitLocalLeastSquares(*lm_, *local_, start);
+    return Simplex(*solver_, start);
+  }
+
+  /// The first frame's stages from (alpha, pose): the rigid pre-fit (then the frame filtered
+  /// again at its pose), the coarse simplexes, the search, the restarts.
+  NelderMeadResult FitFirst(const cv::Mat& bgr, const Eigen::VectorXd& alpha, RigidMotion pose) {
+    NelderMeadResult total;
+    SetFrame(bgr, alpha, pose);
+    if (rigid_) {
+      Accumulate(&total, RigidPrefit(alpha, pose));
+      pose = layout_.Pose(total.x.data(), pose);
+      SetFrame(bgr, alpha, pose);
+    }
+    Eigen::VectorXd start = layout_.Pack(alpha, pose);
+    for (const auto& coarse : coarse_) {
+      Accumulate(&total, Simplex(*coarse, start));
+      start = total.x;
+    }
+    Accumulate(&total, Search(start));
+    Restart(options_.search.first_frame_restarts, &total);
+    return total;
+  }
+
+  /// A later frame's search from `start` (the frame set), then its restarts; `prior` are the
+  /// evaluations already spent on the frame (choosing its start).
+  NelderMeadResult FitNext(const Eigen::VectorXd& start, int prior) {
+    NelderMeadResult run = Search(start);
+    run.evaluations += prior;
+    Restart(options_.search.restarts, &run);
+    return run;
   }
 
   const ParameterLayout& layout() const { return layout_; }
 
  private:
+  std::unique_ptr<NelderMead> MakeSolver(double scale) const {
+    NelderMeadOptions nm = options_.optimiser;
+    nm.initial_steps = options_.steps.Steps(layout_.alpha_count, layout_.with_pose);
+    for (double& step : nm.initial_steps) step *= scale;
+    return std::make_unique<NelderMead>(layout_.size(), nm);
+  }
+
+  NelderMeadResult Simplex(NelderMead& solver, const Eigen::VectorXd& start) {
+    if (texture_) return solver.Minimize(*texture_, start);
+    return solver.Minimize(*local_, start);
+  }
+
+  /// The pose alone, α held (search_stages.h).
+  NelderMeadResult RigidPrefit(const Eigen::VectorXd& alpha, const RigidMotion& pose) {
+    if (texture_) return FitPoseAlone(*rigid_, *texture_, layout_, alpha, pose);
+    return FitPoseAlone(*rigid_, *local_, layout_, alpha, pose);
+  }
+
+  /// Up to `count` more Nelder-Mead runs from the best point (search_stages.h).
+  void Restart(int count, NelderMeadResult* total) {
+    if (count == 0) return;
+    if (texture_) {
+      RestartFromBest(*solver_, *texture_, count, options_.optimiser.delta_a, total);
+    } else {
+      RestartFromBest(*solver_, *local_, count, options_.optimiser.delta_a, total);
+    }
+  }
+
   const LoadedModels* models_;
   Matrix34 P_;
   TrackOptions options_;
   ParameterLayout layout_;
   std::unique_ptr<NelderMead> solver_;
+  std::vector<std::unique_ptr<NelderMead>> coarse_;  // one per SearchOptions::coarse_scales
+  std::unique_ptr<NelderMead> rigid_;                // set for the rigid pre-fit
   std::unique_ptr<TextureCost> texture_;
   std::unique_ptr<LocalAppearanceCost> local_;
   std::unique_ptr<MinpackLm> lm_;  // set for --optimiser levenberg-marquardt
@@ -232,6 +292,61 @@ class FrameFitter {
   std::unique_ptr<LocalFilter> filter_;
   DescriptorPlanes planes_;
 };
+
+/// A frame's estimate (α and pose).
+struct Estimate {
+  Eigen::VectorXd alpha;
+  RigidMotion pose;
+};
+
+/// Where a frame's search starts, the frame set on `fitter` (except the first frame's, which
+/// FitFirst sets), and the evaluations spent choosing it.
+struct FrameStart {
+  Eigen::VectorXd alpha;
+  RigidMotion pose;
+  int evaluations = 0;
+  bool prediction_kept = false;
+};
+
+/// The constant-velocity prediction from the last two estimates.
+Estimate Extrapolate(const Estimate& last, const Estimate& before) {
+  Estimate e{2 * last.alpha - before.alpha, last.pose};
+  e.pose.t = 2 * last.pose.t - before.pose.t;
+  e.pose.r = 2 * last.pose.r - before.pose.r;
+  return e;
+}
+
+/// The start of frame `index` (SearchOptions::prediction): the last estimate, or the
+/// constant-velocity prediction from frame 2 on, unconditionally (the frame filtered at it) or
+/// only when its ε on this frame is lower than the last estimate's (filtered at the last).
+FrameStart ChooseStart(FrameFitter& fitter, const cv::Mat& bgr, int index, Prediction prediction,
+                       const Estimate& last, const Estimate& before) {
+  FrameStart s{last.alpha, last.pose};
+  if (index == 0) return s;
+  if (prediction == Prediction::kPrevious || index < 2) {
+    fitter.SetFrame(bgr, s.alpha, s.pose);
+    return s;
+  }
+  const Estimate predicted = Extrapolate(last, before);
+  if (prediction == Prediction::kVelocity) {
+    s.alpha = predicted.alpha;
+    s.pose = predicted.pose;
+    fitter.SetFrame(bgr, s.alpha, s.pose);
+    return s;
+  }
+  fitter.SetFrame(bgr, last.alpha, last.pose);
+  const ParameterLayout& layout = fitter.layout();
+  // With the pose held, both candidates share it (the layout's p has α alone).
+  const double at_last = fitter.Cost(layout.Pack(last.alpha, last.pose).data());
+  const double at_predicted = fitter.Cost(layout.Pack(predicted.alpha, predicted.pose).data());
+  s.evaluations = 2;
+  if (at_predicted < at_last) {
+    s.alpha = predicted.alpha;
+    s.pose = predicted.pose;
+    s.prediction_kept = true;
+  }
+  return s;
+}
 
 void Summarise(TrackResult* r) {
   const int n = static_cast<int>(r->evaluations.size());
@@ -289,19 +404,18 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   int index = 0;
   while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(bgr)) {
     perturber.Apply(index, bgr);
-    Eigen::VectorXd start_alpha = alpha;
-    RigidMotion start_pose = pose;
-    if (options.prediction == Prediction::kVelocity && index >= 2) {
-      start_alpha = 2 * alpha - previous_alpha;
-      start_pose.t = 2 * pose.t - previous_pose.t;
-      start_pose.r = 2 * pose.r - previous_pose.r;
-    }
     FrameFitter& fitter = (index > 0 && alpha_fitter) ? *alpha_fitter : first_fitter;
-    const NelderMeadResult fit = fitter.Fit(bgr, start_alpha, start_pose);
+    const FrameStart start = ChooseStart(fitter, bgr, index, options.search.prediction,
+                                         {alpha, pose}, {previous_alpha, previous_pose});
+    result.predictions_kept += start.prediction_kept;
+    const NelderMeadResult fit =
+        index == 0
+            ? fitter.FitFirst(bgr, start.alpha, start.pose)
+            : fitter.FitNext(fitter.layout().Pack(start.alpha, start.pose), start.evaluations);
     previous_alpha = alpha;
     previous_pose = pose;
     alpha = fit.x.head(k);
-    pose = fitter.layout().Pose(fit.x.data(), start_pose);
+    pose = fitter.layout().Pose(fit.x.data(), start.pose);
     TrajectoryFrame f;
     f.time_s = options.start_time_s + index / fps;
     f.frame = index;
@@ -329,6 +443,7 @@ std::string TrackSummaryJson(const TrackResult& r) {
   j["evals_per_frame"] = {{"mean", r.evals_mean}, {"median", r.evals_median}, {"p95", r.evals_p95}};
   j["cost_median"] = r.cost_median;
   j["frames_at_budget"] = r.frames_at_budget;
+  j["predictions_kept"] = r.predictions_kept;
   j["calibration_rms_px"] = r.calibration.rms_px;
   j["optimiser"] = OptimiserName(r.optimiser);
   return j.dump(2);

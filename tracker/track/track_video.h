@@ -24,6 +24,7 @@
 #include "tracker/track/minpack_lm.h"
 #include "tracker/track/nelder_mead.h"
 #include "tracker/track/penalty.h"
+#include "tracker/track/search_stages.h"
 
 namespace plavis::tracker {
 
@@ -34,14 +35,6 @@ enum class PoseMode {
 /// "estimated" / "fixed"; ParsePoseMode throws InputError naming `what` otherwise.
 const char* PoseModeName(PoseMode mode);
 PoseMode ParsePoseMode(const std::string& name, const std::string& what);
-
-/// The start of each frame's search after the first.
-enum class Prediction {
-  kPrevious,  ///< the previous frame's estimate (the thesis)
-  kVelocity,  ///< the previous estimate plus the last frame-to-frame change (constant velocity)
-};
-const char* PredictionName(Prediction prediction);
-Prediction ParsePrediction(const std::string& name, const std::string& what);
 
 /// The optimiser of each frame's search (docs/TRACKING.md, "The optimiser study").
 enum class Optimiser {
@@ -62,7 +55,7 @@ struct TrackOptions {
   AppearanceKind kind = AppearanceKind::kTexLin;
   std::string look = "beads";
   PoseMode pose = PoseMode::kEstimated;
-  Prediction prediction = Prediction::kPrevious;
+  SearchOptions search;  ///< starts, pre-fit, coarse-to-fine and restarts
   /// Nelder-Mead, the default: it wins the optimiser study on accuracy (docs/TRACKING.md, "The
   /// optimiser study": Levenberg-Marquardt loses first frames far from the start).
   Optimiser method = Optimiser::kNelderMead;
@@ -105,7 +98,8 @@ struct TrackResult {
   std::vector<int> evaluations;  ///< per frame
   double evals_mean = 0, evals_median = 0, evals_p95 = 0;
   double cost_median = 0;
-  int frames_at_budget = 0;                      ///< frames whose search stopped at max_evaluations
+  int frames_at_budget = 0;  ///< frames one of whose searches stopped at max_evaluations
+  int predictions_kept = 0;  ///< frames whose checked velocity prediction was kept
   Optimiser optimiser = Optimiser::kNelderMead;  ///< the method used
 };
 

@@ -1,0 +1,44 @@
+#include "cli/search_options.h"
+
+#include "core/error.h"
+
+namespace plavis::cli {
+
+void AddSearchOptions(CLI::App* c, SearchArgs* args) {
+  tracker::SearchOptions& o = args->options;
+  c->add_option("--prediction", args->prediction,
+                "Start of each frame's search after the first: previous (the previous estimate, "
+                "as the thesis), velocity (plus the last change) or velocity-checked (that, kept "
+                "only when its cost on the new frame is lower)")
+      ->capture_default_str();
+  c->add_option("--rigid-prefit", o.rigid_prefit,
+                "First frame: fit the pose alone (α = 0) from the reference pose before the full "
+                "search (true/false)")
+      ->capture_default_str();
+  c->add_option("--rigid-step-mm", o.rigid_step_mm,
+                "Rigid pre-fit: initial simplex step of each translation (mm)")
+      ->capture_default_str();
+  c->add_option("--rigid-step-deg", o.rigid_step_deg,
+                "Rigid pre-fit: initial simplex step of each rotation (°)")
+      ->capture_default_str();
+  c->add_option("--coarse-scales", args->coarse_scales,
+                "First frame: comma-separated scales (> 1) of the initial simplex steps, searched "
+                "in turn before the steps themselves, e.g. 4,2 (default: none)");
+  c->add_option("--first-frame-restarts", o.first_frame_restarts,
+                "First frame: restarts of Nelder-Mead from its best point (0-20; they stop when "
+                "one no longer lowers the cost by a relative δa)")
+      ->capture_default_str();
+  c->add_option("--restarts", o.restarts,
+                "Frames after the first: restarts of Nelder-Mead from its best point (0-20)")
+      ->capture_default_str();
+}
+
+tracker::SearchOptions ParseSearchArgs(const SearchArgs& args) {
+  tracker::SearchOptions o = args.options;
+  o.prediction = tracker::ParsePrediction(args.prediction, "--prediction");
+  o.coarse_scales = tracker::ParseCoarseScales(args.coarse_scales, "--coarse-scales");
+  if (const std::string e = o.Check(); !e.empty()) throw core::InputError(e);
+  return o;
+}
+
+}  // namespace plavis::cli
