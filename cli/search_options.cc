@@ -23,7 +23,8 @@ void AddSearchOptions(CLI::App* c, SearchArgs* args) {
       ->capture_default_str();
   c->add_option("--coarse-scales", args->coarse_scales,
                 "First frame: comma-separated scales (> 1) of the initial simplex steps, searched "
-                "in turn before the steps themselves, e.g. 4,2 (default: none)");
+                "in turn before the steps themselves, or none")
+      ->capture_default_str();
   c->add_option("--first-frame-restarts", o.first_frame_restarts,
                 "First frame: restarts of Nelder-Mead from its best point (0-20; they stop when "
                 "one no longer lowers the cost by a relative δa)")

@@ -12,7 +12,7 @@ namespace plavis::cli {
 
 struct SearchArgs {
   std::string prediction = "previous";
-  std::string coarse_scales;  ///< "4,2"; empty: none
+  std::string coarse_scales = "none";  ///< "4,2"; "none" (or empty): none
   tracker::SearchOptions options;
 };
 

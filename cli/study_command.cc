@@ -25,7 +25,7 @@ struct StudyArgs {
   bool quick = false;
   bool json = false;
   bool quiet = false;
-  SearchArgs search;  ///< `tracking study` only
+  SearchArgs search;
 };
 
 /// A number of study.json, NaN where it is null (no finite value).
@@ -78,6 +78,7 @@ struct RobustnessArgs {
   std::string sentences = "2";
   std::string noise = "0,2,4,8,16", gains = "0.6,0.8,1,1.2,1.4", head = "0,1,2,4";
   study::RobustnessOptions options;
+  SearchArgs search;
   bool json = false;
 };
 
@@ -107,6 +108,7 @@ void RunRobustnessCommand(RobustnessArgs& args) {
   o.noise_sigmas = study::ParseLevels(args.noise, "--noise-sigmas");
   o.gains = study::ParseLevels(args.gains, "--gains");
   o.head_motion_mm = study::ParseLevels(args.head, "--head-motion-mm");
+  o.search = ParseSearchArgs(args.search);
   const core::Json r = study::RunRobustness(o);
   PrintCurves(r);
   if (args.json) std::cout << r.dump(2) << "\n";
@@ -152,6 +154,7 @@ void AddRobustnessCommand(CLI::App& tracking) {
   r->add_flag("--quick", o.quick,
               "1 sentence, the first look, each ladder reduced to its reference and its farthest "
               "level (tests)");
+  AddSearchOptions(r, &args->search);
   r->add_flag("--json", args->json, "Print robustness.json on stdout");
   r->add_flag("--quiet", o.quiet, "No progress on stderr");
   r->callback([args] { RunRobustnessCommand(*args); });
@@ -159,7 +162,8 @@ void AddRobustnessCommand(CLI::App& tracking) {
 
 /// The study's table (optimisers.tsv) and verdict on stderr.
 void RunOptimisers(const StudyArgs& args) {
-  const auto o = ParseStudyArgs<study::OptimiserStudyOptions>(args);
+  auto o = ParseStudyArgs<study::OptimiserStudyOptions>(args);
+  o.search = ParseSearchArgs(args.search);
   const core::Json study = study::RunOptimiserStudy(o);
   std::fputs(study::OptimiserTable(study["comparison"]).c_str(), stderr);
   const core::Json& v = study["comparison"]["verdict"];
@@ -189,6 +193,7 @@ void AddOptimisersCommand(CLI::App* tracking) {
       ->capture_default_str();
   s->add_option("--threads", args->threads, "Worker threads")->capture_default_str();
   s->add_flag("--quick", args->quick, "2 sentences, the first look only (tests)");
+  AddSearchOptions(s, &args->search);
   s->add_flag("--json", args->json, "Print optimisers.json on stdout");
   s->add_flag("--quiet", args->quiet, "No progress on stderr");
   s->callback([args] { RunOptimisers(*args); });

@@ -46,6 +46,7 @@ void TrackEveryLook(const StudyOptions& o, const StudyMaterial& material, const 
     VisemeStudyRequest v{material, look,      o.kinds, root / "visemes" / look,
                          root,     o.threads, o.quiet};
     v.optimisers = optimisers;
+    v.search = o.search;
     study["visemes"][look] = StudyHeldOutVisemes(v);
   }
   seconds["visemes"] = Since(t);
@@ -59,6 +60,7 @@ void TrackEveryLook(const StudyOptions& o, const StudyMaterial& material, const 
     SentenceStudyRequest s{material, look,      o.kinds, ids, root / "sentences" / look,
                            root,     o.threads, o.quiet};
     s.optimisers = optimisers;
+    s.search = o.search;
     study["sentences"][look] = SummariseSentences(RunSentences(s), names, root);
   }
   seconds["sentences"] = Since(t);
@@ -77,6 +79,7 @@ StudyOptions OptimiserStudyOptions::AsStudyOptions() const {
   o.threads = threads;
   o.quick = quick;
   o.quiet = quiet;
+  o.search = search;
   return o;
 }
 

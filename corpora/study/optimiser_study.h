@@ -33,6 +33,8 @@ struct OptimiserStudyOptions {
   int threads = 2;
   bool quick = false;  ///< 2 sentences, the first look (tests)
   bool quiet = false;
+  /// The tracker's search around either optimiser (StudyOptions::search).
+  tracker::SearchOptions search;
   /// The tracking study's options with these values (their Check and Effective apply).
   StudyOptions AsStudyOptions() const;
 };

@@ -168,6 +168,7 @@ void RunTrack(const RobustnessOptions& o, const tracker::ShapeModel& shape, cons
   tracker::TrackOptions t;
   t.kind = job.kind;
   t.look = take.look;
+  t.search = o.search;
   t.start_time_s = take.t0_s;
   t.quiet = true;
   t.perturbation.seed = o.seed;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tracker/appearance/appearance_model.h"
+#include "tracker/track/search_stages.h"
 
 namespace plavis::study {
 
@@ -39,6 +40,8 @@ struct RobustnessOptions {
   double head_motion_deg_per_mm = 0.5;
   std::uint64_t seed = 20050704;  ///< of the camera noise (FramePerturbation::seed)
   int threads = 2;
+  /// The tracker's search (`plavis track`'s --prediction, --coarse-scales, …): its defaults.
+  tracker::SearchOptions search;
   /// Tests: 1 sentence, the first look, each ladder reduced to its reference and its level
   /// farthest from it.
   bool quick = false;

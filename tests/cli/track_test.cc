@@ -184,17 +184,18 @@ std::vector<int> EvalsPerFrame(const fs::path& trajectory) {
 }
 
 void LaLinTracksWithTheSearchStages() {
-  // The thesis's search (every option at its default) against the rigid pre-fit, two restarts of
-  // the first frame and the checked velocity prediction.
-  const auto plain = Track("la_lin");
+  // The thesis's single search on every frame against the rigid pre-fit, the coarse-to-fine
+  // simplex, two restarts of the first frame and the checked velocity prediction.
+  const auto plain = Track("la_lin", " --coarse-scales none --first-frame-restarts 0");
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_EQ(json::parse(plain.out)["predictions_kept"], 0);
   const std::vector<int> plain_evals = EvalsPerFrame(Dir() / "T" / "la_lin.tsv");
   const std::string d = Dir().string();
   const auto r = testing::RunPlavis(
       "track '" + d + "/T/natural.mp4' --model '" + d + "/M' --appearance la_lin --calibration '" +
-      d + "/T/calibration' --start-time -0.25 --rigid-prefit true --first-frame-restarts 2 " +
-      "--prediction velocity-checked --quiet --json --out '" + d + "/T/la_lin_stages.tsv'");
+      d + "/T/calibration' --start-time -0.25 --rigid-prefit true --coarse-scales 4,2 " +
+      "--first-frame-restarts 2 " + "--prediction velocity-checked --quiet --json --out '" + d +
+      "/T/la_lin_stages.tsv'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   const auto rms =
@@ -202,10 +203,12 @@ void LaLinTracksWithTheSearchStages() {
   EXPECT_LT(Median(rms), 3.0) << "la_lin median 3D RMS with the search stages";
   const std::vector<int> evals = EvalsPerFrame(Dir() / "T" / "la_lin_stages.tsv");
   ASSERT_EQ(evals.size(), plain_evals.size());
-  // The first frame: the pre-fit (7 vertices at least), the search (14 at least), then up to
-  // two restarts, each with its own budget N = 1000.
-  EXPECT_GE(evals[0], 7 + 14);
-  EXPECT_LE(evals[0], 4 * 1000);
+  // The first frame: the pre-fit (7 vertices at least), the searches at the scales 4 and 2 and
+  // at 1 (14 at least each), then up to two restarts, each with its own budget N = 1000. The
+  // thesis's single search spends one budget at most.
+  EXPECT_GE(evals[0], 7 + 3 * 14);
+  EXPECT_LE(evals[0], 6 * 1000);
+  EXPECT_LE(plain_evals[0], 1000);
   // Frames 2 on evaluate both candidate starts first (2 evaluations), the search after.
   for (std::size_t f = 2; f < evals.size(); ++f) {
     EXPECT_GE(evals[f], 2 + 14) << "frame " << f;

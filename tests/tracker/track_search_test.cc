@@ -193,6 +193,8 @@ TEST(Accumulate, KeepsTheBetterPointAndFlagsTheBudget) {
 }
 
 TEST(SearchOptions, DefaultsAreTheThesisSearchAndBadValuesAreNamed) {
+  // The thesis's single search on every frame: no stage won the study of the search stages on
+  // the sentences (docs/TRACKING.md).
   const SearchOptions d;
   EXPECT_EQ(d.Check(), "");
   EXPECT_EQ(d.prediction, Prediction::kPrevious);
@@ -225,6 +227,7 @@ TEST(SearchOptions, ParsesPredictionsAndScales) {
   EXPECT_THROW(ParsePrediction("kalman", "--prediction"), core::InputError);
   EXPECT_EQ(ParseCoarseScales("4, 2", "--coarse-scales"), (std::vector<double>{4, 2}));
   EXPECT_TRUE(ParseCoarseScales("", "--coarse-scales").empty());
+  EXPECT_TRUE(ParseCoarseScales("none", "--coarse-scales").empty());
   try {
     ParseCoarseScales("4,x", "--coarse-scales");
     ADD_FAILURE() << "no error";

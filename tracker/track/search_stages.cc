@@ -31,7 +31,7 @@ Prediction ParsePrediction(const std::string& name, const std::string& what) {
 
 std::vector<double> ParseCoarseScales(const std::string& list, const std::string& what) {
   std::vector<double> scales;
-  if (core::Trim(list).empty()) return scales;
+  if (core::Trim(list).empty() || core::Trim(list) == "none") return scales;
   for (const std::string_view item : core::Split(list, ',')) {
     const std::string text(core::Trim(item));
     const auto v = core::ParseDouble(text);

@@ -29,8 +29,9 @@ Prediction ParsePrediction(const std::string& name, const std::string& what);
 
 /// How each frame's search is started and repeated (docs/TRACKING.md, "The search stages"): the
 /// first frame starts far from its solution (the neutral posture at the appearance model's
-/// reference pose), every next frame near it. Every stage is Nelder-Mead with the thesis's stopping
-/// rules and its own budget N; a frame's evaluations are the sum over its stages.
+/// reference pose), every next frame near it. Every stage is a search with the thesis's stopping
+/// rules and its own budget N (Nelder-Mead, but for the frame's own search with --optimiser
+/// levenberg-marquardt); a frame's evaluations are the sum over its stages.
 struct SearchOptions {
   /// Frames after the first: the start of the search.
   Prediction prediction = Prediction::kPrevious;
@@ -42,7 +43,10 @@ struct SearchOptions {
   double rigid_step_deg = 2.0;  ///< (2° RMS per axis: docs/TRACKING-STUDY.md)
   /// First frame: coarse-to-fine initial simplex. The full search runs first with the simplex
   /// steps (TrackOptions::steps) multiplied by each of these scales in turn, each from the
-  /// previous result, then with the steps themselves. Empty: none. Each scale > 1.
+  /// previous result, then with the steps themselves. Empty (the default): none. Each scale > 1.
+  /// With {4, 2} and 3 restarts (below) a lone first frame is 1.1-2.5× more accurate in six of
+  /// eight cells of the study of the search stages, but the sentences are not (docs/TRACKING.md):
+  /// off by default.
   std::vector<double> coarse_scales;
   /// First frame: Nelder-Mead restarted this many times more from its best point, with a fresh
   /// initial simplex; the restarts end early when one lowers ε by a relative δa or less.
@@ -53,8 +57,8 @@ struct SearchOptions {
   std::string Check() const;
 };
 
-/// "4,2" → {4, 2}; "" → none. Throws core::InputError naming `what` for a field that is not a
-/// number (SearchOptions::Check checks the values).
+/// "4,2" → {4, 2}; "" or "none" → none. Throws core::InputError naming `what` for a field that is
+/// not a number (SearchOptions::Check checks the values).
 std::vector<double> ParseCoarseScales(const std::string& list, const std::string& what);
 
 /// The rigid pre-fit's Nelder-Mead settings: `base` (the stopping rules, N) with the initial
