@@ -1,8 +1,8 @@
 #pragma once
-// `plavis tracking optimisers`: the tracker's optimiser study (issue 10, "An optimiser study"):
-// the same held-out visemes and sentences as `plavis tracking study`, tracked with Nelder-Mead
-// (the thesis's, section 3.4.1) and with Levenberg-Marquardt (MINPACK's, by Eigen, on the
-// residual vector whose squared norm is ε²: frame_cost.h) for the kinds each applies to, and
+// `plavis tracking optimisers`: the tracker's optimiser study (docs/TRACKING.md, "The optimiser
+// study"): the same held-out visemes and sentences as `plavis tracking study`, tracked with
+// Nelder-Mead (the thesis's, section 3.4.1) and with Levenberg-Marquardt (MINPACK's, by Eigen, on
+// the residual vector whose squared norm is ε²: frame_cost.h) for the kinds each applies to, and
 // compared in evaluations per frame, time per frame and accuracy (3D RMS against the truth).
 //
 // OUT/ (written atomically; docs/TRACKING.md "The optimiser study", docs/FORMATS.md):

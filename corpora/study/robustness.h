@@ -1,5 +1,5 @@
 #pragma once
-// `plavis tracking robustness` (issue 10, "Robustness curves"): the tracker's error against
+// `plavis tracking robustness` (docs/TRACKING.md, "Robustness curves"): the tracker's error against
 // camera noise, a global illumination change and head motion. The first N of the thesis's
 // sentences are recorded by the virtual speaker (speaker::WriteTake, as `plavis speaker record
 // --sentence n --look L --model MODEL` does), once with the head at rest and once per level of

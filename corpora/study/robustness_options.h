@@ -1,5 +1,5 @@
 #pragma once
-// The settings of `plavis tracking robustness` (issue 10, "Robustness curves"): the same
+// The settings of `plavis tracking robustness` (docs/TRACKING.md, "Robustness curves"): the same
 // sentences tracked at a ladder of camera noise, of global illumination gain and of head-motion
 // amplitude, for the appearance models of the studied looks.
 

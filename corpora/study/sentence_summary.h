@@ -43,7 +43,8 @@ core::Json SummariseSentences(const std::vector<SentenceRun>& runs,
                               const std::vector<std::string>& kinds,
                               const std::filesystem::path& root);
 
-/// Frames above this 3D RMS count as a loss of track (the issue's "no frame above 3 mm").
+/// Frames above this 3D RMS count as a loss of track (docs/TRACKING-STUDY.md: "no frame above 3
+/// mm").
 inline constexpr double kLostTrackMm = 3.0;
 
 }  // namespace plavis::study

@@ -1,6 +1,6 @@
 #pragma once
 // study.html and its figures, drawn from study.json alone (so that the page and the numbers
-// cannot disagree): the thesis's figures beside the measured ones, the ranking, the issue's
+// cannot disagree): the thesis's figures beside the measured ones, the ranking, the project's
 // targets, and per look the held-out visemes (thesis fig. 4.1, 4.7) and the sentences (fig.
 // 4.4, 4.5) as box plots with the neutral-posture baseline and the modelling error, each
 // sentence's evaluation page linked.

@@ -3,7 +3,8 @@
 // visemes (fig. 4.1-4.2), its 77 sentences (fig. 4.4-4.5, section 4.2.2.1) and the
 // teleconference look (fig. 4.7, 4.10), each with the value measured on the virtual speaker and
 // a verdict; the ranking tex_lin < tex_cst < la_lin < la_cst, reproduced or not and, where not,
-// by how much and how consistently across sentences; and the accuracy targets.
+// by how much and how consistently across sentences; and the project's accuracy targets
+// (docs/TRACKING-STUDY.md).
 
 #include "core/json.h"
 

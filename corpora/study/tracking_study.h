@@ -1,6 +1,6 @@
 #pragma once
-// `plavis tracking study`: the thesis's chapter 4 on the virtual speaker (issue 10). Held-out
-// visemes (4.2.1, 4.3.1) and sentences (4.2.2, 4.3.2) × the appearance models × the looks,
+// `plavis tracking study`: the thesis's chapter 4 on the virtual speaker (docs/TRACKING-STUDY.md).
+// Held-out visemes (4.2.1, 4.3.1) and sentences (4.2.2, 4.3.2) × the appearance models × the looks,
 // tracked and evaluated with the project's own tracker (tracker/track) and evaluation
 // (tracker/eval), and one page that sets the figures beside the thesis's.
 //

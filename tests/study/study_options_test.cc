@@ -61,7 +61,7 @@ TEST(StudyOptions, QuickKeepsTwoSentencesAndTheFirstLook) {
   const StudyOptions q = o.Effective();
   EXPECT_EQ(q.sentences, 2);
   EXPECT_EQ(q.looks, std::vector<std::string>{"beads"});
-  EXPECT_EQ(q.kinds.size(), 4u);  // the four kinds (the issue's --quick)
+  EXPECT_EQ(q.kinds.size(), 4u);  // the four kinds (docs/TRACKING.md, --quick)
   o.quick = false;
   EXPECT_EQ(o.Effective().sentences, 10);  // the default: 10 sentences
   EXPECT_EQ(o.Effective().looks.size(), 2u);

@@ -1,5 +1,5 @@
 #pragma once
-// The tracker's cost function ε(p) for one analysed frame (thesis section 3.2, SPEC.md §3):
+// The tracker's cost function ε(p) for one analysed frame (thesis section 3.2):
 // the analysis-by-synthesis difference e between the analysed image and what the face model
 // predicts for the control vector p = (α, t, r) (eq. 1.12), normalised by its size, plus the
 // penalty K(α) (eq. 3.9-3.10).

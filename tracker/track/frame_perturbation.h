@@ -1,5 +1,5 @@
 #pragma once
-// A perturbation of the analysed frames, for robustness studies (issue 10, "Robustness
+// A perturbation of the analysed frames, for robustness studies (docs/TRACKING.md, "Robustness
 // curves"): camera noise and a global change of illumination applied to every decoded frame
 // before the tracker analyses it, as a worse camera or a darker or brighter room would give.
 //
@@ -20,9 +20,9 @@
 namespace plavis::tracker {
 
 struct FramePerturbation {
-  double noise_sigma = 0;         ///< σ of the additive Gaussian noise, grey levels (0 … 128)
-  double gain = 1;                ///< multiplies every channel value (0 < gain ≤ 10)
-  double offset = 0;              ///< added to every channel value, grey levels (−255 … 255)
+  double noise_sigma = 0;  ///< σ of the additive Gaussian noise, grey levels (0 … 128)
+  double gain = 1;         ///< multiplies every channel value (0 < gain ≤ 10)
+  double offset = 0;       ///< added to every channel value, grey levels (−255 … 255)
   std::uint64_t seed = core::kDefaultSeed;  ///< of the noise (with the frame index)
   /// Whether frames are changed at all (σ > 0, gain ≠ 1 or offset ≠ 0).
   bool Active() const;

@@ -1,6 +1,6 @@
 #pragma once
 // The Nelder-Mead simplex method exactly as Lagarias, Reeds, Wright & Wright (1998) state it
-// and as the thesis uses it (section 3.4.1, SPEC §3): the optimiser of the tracker's cost
+// and as the thesis uses it (section 3.4.1): the optimiser of the tracker's cost
 // ε(p) (eq. 3.9). Allocation-free per iteration: the simplex and the trial points live in the
 // solver object, which can be reused from frame to frame.
 
@@ -52,7 +52,8 @@ struct NelderMeadOptions {
   double shrink = 0.5;
 
   /// Stopping rules, tested after the ordering step; the method stops when all three hold
-  /// (thesis 3.4.1, whose names "absolute" / "relative" are swapped: SPEC §3):
+  /// (thesis 3.4.1, whose names "absolute" / "relative" are swapped: docs/TRACKING.md, "The
+  /// search"):
   ///   δa: (ε_{n+1} − ε_1) / (|ε_{n+1}| + |ε_1|) ≤ delta_a  (the thesis writes ε_{n+1} + ε_1;
   ///       the same for the tracker's non-negative costs; 0/0 counts as 0);
   ///   δr: ε_{n+1} − ε_1 ≤ delta_r  (1.0 "is then always true" for the thesis's costs);

@@ -1,5 +1,5 @@
 #pragma once
-// The tracker's cost (thesis section 3.2.3, SPEC §3): ε(p) = ‖e‖₂ / N_e + K(α) (eq. 3.9), with
+// The tracker's cost (thesis section 3.2.3): ε(p) = ‖e‖₂ / N_e + K(α) (eq. 3.9), with
 // the penalty of statistically improbable articulatory parameters K(α) = Σ ρ(α_i),
 // ρ(x) = λ (exp((|x| − γ)²) − 1) if |x| ≥ γ, else 0 (eq. 3.10).
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The texture residual of the tracker's cost (thesis eq. 3.1-3.4, SPEC.md §3), summed: the
+// The texture residual of the tracker's cost (thesis eq. 3.1-3.4), summed: the
 // analysed image read at every texel of the projected posture, the model's texture T(α) =
 // T0 + M_T α, both intensity-normalised per texel (non-black: RGB / L, L = (R + G + B) / 3),
 // their squared difference summed over the texels of the support S(p) that the model holds.

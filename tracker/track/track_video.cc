@@ -394,7 +394,7 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   result.trajectory.parameters = models.shape.parameter_names();
   result.optimiser = options.method;
 
-  // 3. Frame by frame, warm-started (SPEC.md §3).
+  // 3. Frame by frame, warm-started (thesis section 3.4).
   core::Progress progress("track " + std::string(AppearanceKindName(options.kind)), total,
                           options.quiet);
   cv::Mat bgr;

@@ -3,10 +3,10 @@
 // p = (α, t, r) minimising ε(p) (eq. 3.9) by Nelder-Mead (section 3.4.1; or, for the local
 // appearance models, Levenberg-Marquardt on the residual vector: TrackOptions::method), the
 // first frame from the neutral posture (α = 0), searched coarse to fine and restarted, every next
-// frame warm-started from the previous estimate (SPEC.md §3; the stages: search_stages.h). The
-// camera is calibrated by DLT on the take's images of the calibration object (never a true camera);
-// the start pose is the pose of the appearance model's reference image. Output: a parameter
-// trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the evaluations spent.
+// frame warm-started from the previous estimate (thesis section 3.4; the stages: search_stages.h).
+// The camera is calibrated by DLT on the take's images of the calibration object (never a true
+// camera); the start pose is the pose of the appearance model's reference image. Output: a
+// parameter trajectory (docs/TRAJECTORIES.md) with, per frame, ε and the evaluations spent.
 
 #include <filesystem>
 #include <functional>
