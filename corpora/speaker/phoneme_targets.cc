@@ -4,13 +4,14 @@
 // consonant gestures superposed on the vowel's posture with the degree of coarticulation of each
 // place.
 
+#include "corpora/speaker/phoneme_targets.h"
+
 #include <algorithm>
 #include <map>
 #include <optional>
 #include <string>
 
 #include "core/error.h"
-#include "corpora/speaker/virtual_speaker.h"
 
 namespace plavis::speaker {
 namespace {
@@ -92,7 +93,8 @@ double LowerRaiseForGap(double jaw_deg, double upper_raise, double rounding, dou
   return -2.0 + upper_raise + 1.8 * std::max(rounding, 0.0) + 1.6 * jaw_deg - gap_mm;
 }
 
-Controls Consonant(const Controls& v, char c) {
+/// The consonant's own gesture on the vowel context's posture v (all but the larynx and smile).
+Controls ConsonantGesture(const Controls& v, char c) {
   Controls k = v;
   switch (c) {
     case 'p':
@@ -168,47 +170,48 @@ Controls Consonant(const Controls& v, char c) {
       k.jaw_protrusion_mm = 1.0;
       break;
   }
-  // Larynx: voicing lowers it, the dorsal consonants raise it.
+  return k;
+}
+
+/// The larynx height of consonant c in the vowel context v: voicing lowers it, the dorsal
+/// consonants raise it.
+double ConsonantLarynx(const Controls& v, char c) {
   switch (c) {
     case 'k':
-      k.larynx_mm = v.larynx_mm + 4.0;
-      break;
+      return v.larynx_mm + 4.0;
     case 'g':
-      k.larynx_mm = v.larynx_mm + 2.4;
-      break;
+      return v.larynx_mm + 2.4;
     case 'R':
-      k.larynx_mm = v.larynx_mm + 2.4;
-      break;
+      return v.larynx_mm + 2.4;
     case 'p':
     case 't':
-      k.larynx_mm = v.larynx_mm + 0.8;
-      break;
+      return v.larynx_mm + 0.8;
     case 's':
-      k.larynx_mm = v.larynx_mm + 1.6;
-      break;
+      return v.larynx_mm + 1.6;
     case 'S':
-      k.larynx_mm = v.larynx_mm - 0.8;
-      break;
+      return v.larynx_mm - 0.8;
     case 'b':
     case 'd':
     case 'v':
     case 'z':
     case 'Z':
     case 'D':
-      k.larynx_mm = v.larynx_mm - 2.4;
-      break;
+      return v.larynx_mm - 2.4;
     case 'm':
     case 'n':
     case 'l':
     case 'J':
-      k.larynx_mm = v.larynx_mm - 1.6;
-      break;
+      return v.larynx_mm - 1.6;
     case 'N':  // velar (raises, as [g]) and nasal (lowers, as [n])
-      k.larynx_mm = v.larynx_mm + 0.8;
-      break;
+      return v.larynx_mm + 0.8;
     default:
-      break;
+      return v.larynx_mm;
   }
+}
+
+Controls Consonant(const Controls& v, char c) {
+  Controls k = ConsonantGesture(v, c);
+  k.larynx_mm = ConsonantLarynx(v, c);
   k.smile = 0.5 * v.smile;
   return k;
 }

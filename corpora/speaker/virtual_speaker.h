@@ -15,22 +15,15 @@
 #include <vector>
 
 #include "core/random.h"
+#include "corpora/speaker/controls.h"
+#include "corpora/speaker/phoneme_targets.h"  // TargetOf, ThesisVisemes, KnownPhonemes, ...
 #include "tracker/model/shape_model.h"
 
 namespace plavis::speaker {
 
-/// The world's articulatory controls. They are NOT the model's parameters (jaw1 ... lar1): the
-/// model is learned from the recordings, and its parameters are checked against these.
-struct Controls {
-  double jaw_open_deg = 0;  ///< jaw rotation about the condylar axis, degrees (0 = teeth together)
-  double jaw_protrusion_mm = 0;  ///< jaw forward (+) / retracted (−)
-  double lip_rounding = 0;  ///< −1 spread ([i]) … 0 neutral … +1 rounded ([u]); also protrudes
-  double lip_protrusion_mm = 0;   ///< protrusion on top of the rounding's own ([S Z])
-  double lower_lip_raise_mm = 0;  ///< lower lip up (+), e.g. against the upper incisors for [f v]
-  double upper_lip_raise_mm = 0;  ///< upper lip up (+)
-  double smile = 0;               ///< 0 … 1: corners and cheeks up and back
-  double larynx_mm = 0;           ///< larynx up (+) / down (−)
-};
+namespace detail {
+struct Anatomy;  // virtual_speaker_anatomy.h
+}  // namespace detail
 
 /// What a mesh triangle is made of, for renderers (added to the interface by the speaker
 /// implementation: the studio colours and shades by it).
@@ -80,30 +73,7 @@ class VirtualSpeaker {
   const Mesh& rest_mesh() const;
 
  private:
-  struct Anatomy;
-  std::shared_ptr<const Anatomy> anatomy_;
+  std::shared_ptr<const detail::Anatomy> anatomy_;
 };
-
-/// The articulatory target of a viseme: a vowel ("a", "e~"), a VCV ("ibi", "ufu"), "rest" or
-/// "preph" (SAMPA labels; thesis section 1.2, docs/SPEAKER.md). Throws InputError for an unknown
-/// phoneme.
-Controls TargetOf(std::string_view viseme);
-
-/// The 68 visemes of the model build (14 vowels and 54 VCV consonants, mostly in the contexts
-/// i, a, u; thesis section 1.5): the 14 vowels, then the 18 consonants in [iCi], [aCa], [uCu].
-std::vector<std::string> ThesisVisemes();
-
-/// The phonemes TargetOf knows (SAMPA): the 14 vowels and the 18 consonants of the corpus,
-/// then those of running speech: the schwa @, the semi-vowels j w H, the nasals J N (added).
-const std::vector<std::string>& KnownPhonemes();
-
-/// How the articulation treats a phoneme in time (utterance.h): vowels (with the schwa) and
-/// semi-vowels reach their own target; consonants the target of their VCV context.
-enum class PhonemeClass { kVowel, kSemivowel, kConsonant };
-/// The class of a phoneme of KnownPhonemes(); nullopt for anything else.
-std::optional<PhonemeClass> ClassOf(std::string_view phoneme);
-/// The vowel whose context a vowel or semi-vowel gives a neighbouring consonant: itself for a
-/// vowel, i u y for j w H (the semi-vowel's vowel). Throws InputError otherwise.
-std::string ContextVowel(std::string_view phoneme);
 
 }  // namespace plavis::speaker
