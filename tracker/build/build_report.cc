@@ -1,4 +1,6 @@
 // The model folder and its readable report (thesis 1.6: table 1.1, fig. 1.6-1.8).
+#include "tracker/build/build_report.h"
+
 #include <cmath>
 #include <filesystem>
 
@@ -51,9 +53,8 @@ th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.figs{displa
 .note{color:#555;font-size:.9em}img{border:1px solid #ddd}.banner{background:#fff3cd;border:1px solid #e0c36a;padding:.6em 1em}
 )";
 
-std::string RenderBuildReport(const BuildResult& result, const SessionData& session) {
-  const Json& r = result.report;
-  const auto& names = result.pca.model.parameter_names();
+/// The page's head and the session it was built from.
+std::string HeadHtml(const Json& r, const SessionData& session) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>plavis shape "
       "model</title><style>" +
@@ -69,7 +70,12 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
        std::to_string(session.cameras.size()) + " views; skull frame of <b>" +
        plot::Escape(r["reference_viseme"].get<std::string>()) + "</b>; built in " +
        core::Format("%.2f", r["build_seconds"].get<double>()) + " s.</p>";
+  return h;
+}
 
+/// The accuracy table: calibration, triangulation, variance, modelling error.
+std::string AccuracyHtml(const Json& r) {
+  std::string h;
   h += "<h2>Accuracy</h2><table><thead><tr><th>measure</th><th>value</th><th>target</th></tr></"
        "thead><tbody>";
   for (const auto& [camera, rms] : r["calibration_rms_px"].items()) {
@@ -88,7 +94,12 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
            "≤ 0.6 (thesis ≈ 0.5)");
   h += Row("modelling error per viseme, max (mm)", Cell(r["modelling_error_max_mm"], 3), "&lt; 1");
   h += "</tbody></table>";
+  return h;
+}
 
+/// The variance explained per parameter (table 1.1).
+std::string VarianceHtml(const Json& r, const std::vector<std::string>& names) {
+  std::string h;
   h += "<h2>Variance explained per parameter (table 1.1)</h2><table><thead><tr>";
   for (const auto& n : names) h += "<th>" + n + "</th>";
   h += "<th>cumulative</th></tr></thead><tbody><tr>";
@@ -96,7 +107,12 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
   h += "<td>" + Cell(r["variance_explained"]["cumulative"], 1) + "</td></tr></tbody></table>";
   h += "<p class=\"note\">Thesis, speaker hl: 16.1, 50.1, 10.2, 9.6, 6.7, 1.6, 2.0; cumulative "
        "96.3 %.</p>";
+  return h;
+}
 
+/// The parameters against the controls they are named after, when measured.
+std::string MeaningHtml(const Json& r) {
+  std::string h;
   if (r.contains("parameter_control_correlation")) {
     h += "<h2>What the parameters mean</h2><p>Correlation over the visemes of each learned "
          "parameter with the "
@@ -109,8 +125,12 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
     }
     h += "</tbody></table>";
   }
+  return h;
+}
 
-  // Fig. 1.6: RMS deviation of the data from the mean posture and RMS residual, per viseme.
+/// Fig. 1.6: RMS deviation of the data from the mean posture and RMS residual, per viseme.
+std::string ModellingErrorHtml(const Json& r) {
+  std::string h;
   plot::BoxPlot box;
   box.title = "Deviation per viseme before and after modelling (fig. 1.6)";
   box.y_label = "RMS over the points (mm)";
@@ -133,12 +153,21 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
          Cell(r["viseme_deviation_mm"][v], 2) + "</td></tr>";
   }
   h += "</tbody></table>";
+  return h;
+}
 
+/// The visemes on factorial planes (fig. 1.7).
+std::string PlanesHtml(const GuidedPcaResult& pca, const std::vector<std::string>& visemes) {
+  std::string h;
   h += "<h2>The visemes on factorial planes (fig. 1.7)</h2><div class=\"figs\">" +
-       Plane(result.pca, session.visemes, 0, 1) + Plane(result.pca, session.visemes, 2, 3) +
-       Plane(result.pca, session.visemes, 4, 5) + Plane(result.pca, session.visemes, 6, 0) +
-       "</div>";
+       Plane(pca, visemes, 0, 1) + Plane(pca, visemes, 2, 3) + Plane(pca, visemes, 4, 5) +
+       Plane(pca, visemes, 6, 0) + "</div>";
+  return h;
+}
 
+/// The nomograms at ±2σ (fig. 1.8).
+std::string NomogramsHtml(const std::vector<std::string>& names) {
+  std::string h;
   h += "<h2>Nomograms at ±2σ (fig. 1.8)</h2><p>Blue −2σ, grey 0, red +2σ; front view (as seen "
        "facing the speaker) "
        "and profile.</p><div class=\"figs\">";
@@ -146,6 +175,13 @@ std::string RenderBuildReport(const BuildResult& result, const SessionData& sess
     h += "<img src=\"nomograms/" + n + ".png\" alt=\"nomogram of " + n + "\">";
   h += "</div></body></html>\n";
   return h;
+}
+
+std::string RenderBuildReport(const BuildResult& result, const SessionData& session) {
+  const Json& r = result.report;
+  const auto& names = result.pca.model.parameter_names();
+  return HeadHtml(r, session) + AccuracyHtml(r) + VarianceHtml(r, names) + MeaningHtml(r) +
+         ModellingErrorHtml(r) + PlanesHtml(result.pca, session.visemes) + NomogramsHtml(names);
 }
 
 }  // namespace
