@@ -1,4 +1,4 @@
-// The participant page of `plavis serve` (issue 5; docs/EXPERIMENT-PAGE.md). Plain JS, no build
+// The participant page of `plavis serve` (docs/EXPERIMENT-PAGE.md). Plain JS, no build
 // step. It speaks the HTTP API of /work/briefs/experiment-contract.md (docs/EXPERIMENT-PAGE.md
 // repeats what the page relies on) and nothing else.
 'use strict';
@@ -434,7 +434,7 @@
         }
         button.append(kbd);
       }
-      button.addEventListener('click', () => answer(response.label, button));
+      button.addEventListener('click', (event) => answer(response.label, button, event.timeStamp));
       el.responseButtons.append(button);
     }
   }
@@ -448,9 +448,10 @@
     }
   }
 
-  function answer(label, button) {
+  // `at`: the input event's timeStamp (the performance.now() clock), the moment of the click or
+  // key press itself: on a busy machine the handler may run later than that.
+  function answer(label, button, at = performance.now()) {
     if (!state.answerable || !state.resolveAnswer) return;
-    const at = performance.now();
     setButtonsEnabled(false);  // a second click (double click) finds the buttons disabled
     if (button) button.classList.add('chosen');
     const resolve = state.resolveAnswer;
@@ -468,7 +469,7 @@
     if (!match) return;
     event.preventDefault();
     const button = [...el.responseButtons.children].find((b) => b.dataset.response === match.label);
-    answer(match.label, button);
+    answer(match.label, button, event.timeStamp);
   });
 
   document.addEventListener('visibilitychange', () => {
@@ -524,12 +525,14 @@
       state.resolveAnswer = resolve;
     });
     const played = await loadAndPlay(trial.stimulus_url, trial.stimulus);
-    const enabledAt = performance.now();
     setButtonsEnabled(true);
     reportLayout();
     el.app.dataset.answerable = 'true';
     el.responses.focus();  // announces the group's label ("choose")
     setStatus('');
+    // rt_ms counts from here: the buttons enabled and the page laid out for the answer (no input
+    // is handled before this task ends).
+    const enabledAt = performance.now();
     const {label, at} = await answered;
     el.app.dataset.answerable = 'false';
 
@@ -537,7 +540,8 @@
       session: trial.session,
       trial: trial.trial,
       response: label,
-      rt_ms: Math.round((at - enabledAt) * 10) / 10,
+      // (An input queued while the enabling task ran is stamped before its end: 0.)
+      rt_ms: Math.round(Math.max(0, at - enabledAt) * 10) / 10,
       rt_first_frame_ms: Math.round((at - played.firstFrame) * 10) / 10,
       presented_at: isoFromPerf(played.firstFrame),
       answered_at: isoFromPerf(at),

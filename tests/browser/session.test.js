@@ -30,30 +30,45 @@ const kScreenshot =
 const kChromium = process.env.PLAVIS_CHROMIUM || '/usr/bin/chromium';
 const kThinkMs = 300;    // the test waits this long after the buttons are enabled
 // rt_ms against the test's own clock of the same answer (kRtProbe): both are performance.now()
-// differences in the page. The probe sees the answering event just before the page does, and
-// the enabling only once the page's enabling task has ended (it also lays the trial out, about
-// 10 ms on a loaded machine), so rt_ms is the probe's time plus at most that.
+// times in the page. The probe takes the answering event's own timeStamp, as the page does, and
+// the enabling when its MutationObserver runs, right after the page's enabling task (at whose
+// end the page takes its time), so the two agree within the time of a microtask; the margin is
+// for a loaded machine.
 const kRtProbeLagMs = 60;
+// The playback as the probe saw it ('playing' to 'ended' of the trial's video) bounds
+// rt_first_frame_ms - rt_ms from above: a loaded machine plays the 0.5 s stimulus slower.
+const kPlaybackSlackMs = 250;
 const kTrialTimeoutMs = 15000;
 const kStallMs = 2300;  // a simulated stall, longer than the page's 2 s report threshold
 
 // The test's own clock of every answer, independent of app.js's rt_ms (an init script of each
 // browser context): when #responses stops being aria-disabled (a MutationObserver, whose
-// callback runs right after the task that enabled the buttons) and the last click or keydown
-// that reached the window before it was disabled again (a capturing listener, which runs before
-// the page's own handlers). window.__rtProbe maps "session/trial" to their difference in ms.
+// callback runs right after the task that enabled the buttons) and the timeStamp of the last
+// click or keydown that reached the window before it was disabled again (a capturing listener,
+// which runs before the page's own handlers). window.__rtProbe maps "session/trial" to their
+// difference in ms; window.__playback to the first 'playing' and the 'ended' of its video.
 function kRtProbe() {
   window.__rtProbe = {};
+  window.__playback = {};
   let enabledAt = null;
   let lastEventAt = null;
+  const trialKey = () => {
+    const app = document.getElementById('app');
+    return app.dataset.session + '/' + app.dataset.trial;
+  };
   for (const type of ['click', 'keydown']) {
-    window.addEventListener(type, () => { lastEventAt = performance.now(); }, true);
+    window.addEventListener(type, (event) => { lastEventAt = event.timeStamp; }, true);
+  }
+  for (const type of ['playing', 'ended']) {  // media events do not bubble; capture sees them
+    window.addEventListener(type, (event) => {
+      const playback = window.__playback[trialKey()] ??= {};
+      playback[type] ??= event.timeStamp;
+    }, true);
   }
   const watch = () => {
     const responses = document.getElementById('responses');
     new MutationObserver(() => {
-      const app = document.getElementById('app');
-      const key = app.dataset.session + '/' + app.dataset.trial;
+      const key = trialKey();
       if (responses.getAttribute('aria-disabled') === 'false') {
         if (enabledAt === null) enabledAt = performance.now();
       } else if (enabledAt !== null) {
@@ -198,6 +213,7 @@ async function main() {
   try {
     // ------------------------------------------------------------------ first browser (fr)
     const probes = {};  // "session/trial" → the test's own rt (kRtProbe), collected per page
+    const playbacks = {};  // "session/trial" → {playing, ended} of its video (kRtProbe)
     const context1 = await browser.newContext({viewport: {width: 1280, height: 900}});
     await context1.addInitScript(kRtProbe);
     const page = await context1.newPage();
@@ -290,6 +306,7 @@ async function main() {
         () => document.getElementById('app').dataset.screen === 'message', null,
         {timeout: kTrialTimeoutMs});  // the break: nil/1 is stored
     Object.assign(probes, await page.evaluate(() => window.__rtProbe));  // a reload clears it
+    Object.assign(playbacks, await page.evaluate(() => window.__playback));
     await page.reload();
     await page.waitForSelector('#app[data-ready="true"]');
     assert.equal(await page.inputValue('#token-input'), token, 'token kept in localStorage');
@@ -356,6 +373,7 @@ async function main() {
     await page.unrouteAll({behavior: 'wait'});
     assert.deepEqual(pageErrors, []);
     Object.assign(probes, await page.evaluate(() => window.__rtProbe));
+    Object.assign(playbacks, await page.evaluate(() => window.__playback));
     await context1.close();
 
     // ------------------------------------------------------------------ another browser (en)
@@ -433,6 +451,7 @@ async function main() {
         kStrings.en.progress.replace('{done}', '6').replace('{total}', '6'));
     assert.deepEqual(pageErrors, []);
     Object.assign(probes, await page2.evaluate(() => window.__rtProbe));
+    Object.assign(playbacks, await page2.evaluate(() => window.__playback));
     await context2.close();
 
     // ------------------------------------------------------------------ what the server holds
@@ -459,11 +478,19 @@ async function main() {
       assert.ok(key in probes, `${key}: the probe saw no answer`);
       assert.ok(rt >= probes[key] - 1 && rt <= probes[key] + kRtProbeLagMs,
                 `${key}: rt_ms ${rt}, the probe's ${probes[key].toFixed(1)} ms`);
-      // From the first frame: the whole stimulus (0.5 s, buttons enabled at its end) + rt_ms.
+      // From the first frame: the whole stimulus (0.5 s, buttons enabled at its end) + rt_ms;
+      // at most the playback the probe saw (longer than the file on a loaded machine, and with
+      // the stalled trial's pause) and the slack.
       const playback = rtFirst - rt - (want.stallMs || 0);
+      const seen = playbacks[key];
+      assert.ok(seen && seen.playing !== undefined && seen.ended !== undefined,
+                `${key}: the probe saw no playback`);
+      const seenMs = seen.ended - seen.playing;
       assert.ok(
-          playback >= stimulusMs - 60 && playback <= stimulusMs + 250,
-          `${key}: rt_first_frame_ms - rt_ms = ${playback} ms for a ${stimulusMs} ms video`);
+          playback >= stimulusMs - 60 &&
+              rtFirst - rt <= Math.max(stimulusMs + (want.stallMs || 0), seenMs) + kPlaybackSlackMs,
+          `${key}: rt_first_frame_ms - rt_ms = ${rtFirst - rt} ms for a ${stimulusMs} ms video ` +
+              `(stall ${want.stallMs || 0} ms), played in ${seenMs.toFixed(0)} ms as the probe saw`);
       const span = Date.parse(row.answered_at) - Date.parse(row.presented_at);
       assert.ok(Math.abs(span - rtFirst) <= 2, `${key}: answered_at - presented_at = ${span}`);
       log(`  ${key} ${row.response} (${want.via}) rt_ms ${rt} rt_first_frame_ms ${rtFirst}`);
