@@ -24,8 +24,8 @@ const char* BootstrapUnitName(BootstrapUnit unit);
 BootstrapUnit ParseBootstrapUnit(const std::string& name, const std::string& option);
 
 struct BootstrapOptions {
-  int replicates = 2000;          ///< number of resampled matrices
-  double level = 0.95;            ///< two-sided coverage of the percentile interval
+  int replicates = 2000;                    ///< number of resampled matrices
+  double level = 0.95;                      ///< two-sided coverage of the percentile interval
   std::uint64_t seed = core::kDefaultSeed;  ///< same seed → same interval
   /// Checks the options; returns false with a message naming the bad field.
   bool Check(std::string* error) const;

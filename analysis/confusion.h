@@ -9,8 +9,8 @@
 namespace plavis::analysis {
 
 /// Counts of responses per stimulus. Inside plavis rows are stimuli and columns are responses
-/// (docs/ANALYSIS.md); the thesis prints the transpose (table 5.3), see Orientation. The matrix may be
-/// rectangular: responses outside the stimulus set are allowed.
+/// (docs/ANALYSIS.md); the thesis prints the transpose (table 5.3), see Orientation. The matrix may
+/// be rectangular: responses outside the stimulus set are allowed.
 struct ConfusionMatrix {
   std::vector<std::string> stimuli;    ///< row labels
   std::vector<std::string> responses;  ///< column labels

@@ -1,5 +1,6 @@
-// `plavis serve`, `plavis export` and `plavis experiment init`: the experiment runner (docs/EXPERIMENT.md)
-// (docs/EXPERIMENT.md). Each command parses its options and calls the experiment library.
+// `plavis serve`, `plavis export` and `plavis experiment init`: the experiment runner
+// (docs/EXPERIMENT.md) (docs/EXPERIMENT.md). Each command parses its options and calls the
+// experiment library.
 #include <pthread.h>
 
 #include <atomic>

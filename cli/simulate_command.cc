@@ -1,7 +1,7 @@
-// `plavis simulate`: virtual participants through a running `plavis serve` (docs/EXPERIMENT-SIMULATE.md, "Virtual
-// participants"; docs/EXPERIMENT-SIMULATE.md). It parses its options and calls the experiment
-// library; it writes nothing but through the server's API, and labels everything it prints as
-// simulated.
+// `plavis simulate`: virtual participants through a running `plavis serve`
+// (docs/EXPERIMENT-SIMULATE.md, "Virtual participants"; docs/EXPERIMENT-SIMULATE.md). It parses its
+// options and calls the experiment library; it writes nothing but through the server's API, and
+// labels everything it prints as simulated.
 #include <cstdio>
 #include <memory>
 

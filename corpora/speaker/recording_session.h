@@ -18,9 +18,9 @@ namespace plavis::speaker {
 
 struct StudioOptions {
   std::uint64_t seed = core::kDefaultSeed;  ///< labelling noise, head motion, token variability
-  double label_noise_px = 0.25;   ///< σ of the labelling noise, per image coordinate
-  double head_motion_mm = 2.0;    ///< σ of the head's translation per viseme
-  double head_motion_deg = 1.0;   ///< σ of the head's rotation per viseme, per axis
+  double label_noise_px = 0.25;             ///< σ of the labelling noise, per image coordinate
+  double head_motion_mm = 2.0;              ///< σ of the head's translation per viseme
+  double head_motion_deg = 1.0;             ///< σ of the head's rotation per viseme, per axis
   /// Token-to-token variability of the articulation itself, as a multiple of the per-control
   /// σ of VaryControls (0 = every token exactly on its target).
   double articulation_variability = 1.0;

@@ -1,7 +1,7 @@
 #pragma once
-// The design of a perceptual experiment (docs/EXPERIMENT.md; thesis chapter 5: sessions nil → natural → plf,
-// familiarisation, forced choice among the consonant buttons) and the plan of trials drawn
-// once per participant. The JSON format is docs/EXPERIMENT.md ("experiment.json").
+// The design of a perceptual experiment (docs/EXPERIMENT.md; thesis chapter 5: sessions nil →
+// natural → plf, familiarisation, forced choice among the consonant buttons) and the plan of trials
+// drawn once per participant. The JSON format is docs/EXPERIMENT.md ("experiment.json").
 
 #include <cstdint>
 #include <filesystem>

@@ -277,9 +277,7 @@ void AddApiRoutes(httplib::Server& s, ExperimentApi& api, std::size_t max_body) 
   s.Get("/api/config", JsonGet([&api](Request) { return api.Design(); }));
   s.Get("/api/admin/status", JsonGet([&api](Request r) { return api.AdminStatus(r); }));
   s.Get("/api/admin/export", [&api](const httplib::Request& req, httplib::Response& res) {
-    Guarded(req, res, [&] {
-      SendContent(res, api.AdminExport(RequestOf(req)));
-    });
+    Guarded(req, res, [&] { SendContent(res, api.AdminExport(RequestOf(req))); });
   });
   // Any other POST: a JSON 404, its body unread.
   s.Post(".*", httplib::Server::HandlerWithContentReader([](const httplib::Request& req,

@@ -285,9 +285,9 @@ std::unique_ptr<GlContext> GlContext::Create(int width, int height, GlBackend ba
                            std::to_string(height) + ": expected 1 to 16384 pixels per side");
   }
   if (backend == GlBackend::kAuto) backend = g_preferred.load();
-  const std::vector<GlBackend> order = backend == GlBackend::kAuto
-                                           ? std::vector<GlBackend>{GlBackend::kEgl, GlBackend::kOsMesa}
-                                           : std::vector<GlBackend>{backend};
+  const std::vector<GlBackend> order =
+      backend == GlBackend::kAuto ? std::vector<GlBackend>{GlBackend::kEgl, GlBackend::kOsMesa}
+                                  : std::vector<GlBackend>{backend};
   std::string failures;
   for (GlBackend b : order) {
     if (g_current != nullptr) {

@@ -182,8 +182,8 @@ TEST(ResponseLog, KeyColumnsAreTheBuiltInOnesThenTheExtraKeys) {
   options.quiet = true;
   options.extra_keys = {"block", "condition", "vowel", "participant", "block"};
   const LogCube cube = ReadResponseLog(path.string(), French(), options);
-  EXPECT_EQ(cube.key_columns, (std::vector<std::string>{"condition", "snr_db", "vowel", "block",
-                                                         "participant"}));
+  EXPECT_EQ(cube.key_columns,
+            (std::vector<std::string>{"condition", "snr_db", "vowel", "block", "participant"}));
   EXPECT_EQ(DefaultGrouping(cube), (std::vector<std::string>{"condition", "snr_db"}));
 
   const auto bare = dir / "bare.tsv";

@@ -142,9 +142,8 @@ TEST_F(AtomicOutputTest, PrepareOutputParentNamesAParentThatCannotBeAFolder) {
     PrepareOutputParent(out);
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              out.string() + ": cannot create the folder '" + (dir_ / "plain" / "sub").string() +
-                  "'");
+    EXPECT_EQ(std::string(e.what()), out.string() + ": cannot create the folder '" +
+                                         (dir_ / "plain" / "sub").string() + "'");
   }
 }
 
@@ -155,8 +154,8 @@ TEST_F(AtomicOutputTest, ReadFileReadsBytesAndNamesAMissingFile) {
     ReadFile(dir_ / "missing.tsv");
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
-              (dir_ / "missing.tsv").string() + ": cannot open for reading: No such file or directory");
+    EXPECT_EQ(std::string(e.what()), (dir_ / "missing.tsv").string() +
+                                         ": cannot open for reading: No such file or directory");
   }
 }
 
