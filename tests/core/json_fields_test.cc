@@ -58,11 +58,17 @@ TEST(JsonFields, NameTheFileTheFieldAndWhatWasThere) {
 
 TEST(JsonFields, RefuseAnUnknownKeyListingTheKnownOnes) {
   const Json doc = Json::parse(R"({"name": "x", "colour": 1})");
-  EXPECT_EQ(Message([&] { CheckKnownKeys(doc, {"seed", "name"}, "exp.json", ""); }),
+  EXPECT_EQ(Message([&] {
+              CheckKnownKeys(doc, {"seed", "name"}, "exp.json", "");
+            }),
             "exp.json: 'colour': unknown key (known: name, seed)");
-  EXPECT_EQ(Message([&] { CheckKnownKeys(doc, {"seed", "name"}, "exp.json", "sessions[0]"); }),
+  EXPECT_EQ(Message([&] {
+              CheckKnownKeys(doc, {"seed", "name"}, "exp.json", "sessions[0]");
+            }),
             "exp.json: 'sessions[0].colour': unknown key (known: name, seed)");
-  EXPECT_EQ(Message([&] { CheckKnownKeys(doc, {"name", "colour"}, "exp.json", ""); }),
+  EXPECT_EQ(Message([&] {
+              CheckKnownKeys(doc, {"name", "colour"}, "exp.json", "");
+            }),
             "(no error)");
 }
 

@@ -12,8 +12,7 @@
 namespace plavis::tracker {
 namespace {
 
-using Linearise =
-    std::function<void(const Eigen::VectorXd&, Eigen::VectorXd*, Eigen::MatrixXd*)>;
+using Linearise = std::function<void(const Eigen::VectorXd&, Eigen::VectorXd*, Eigen::MatrixXd*)>;
 
 /// y = a + b t through (0, 1), (1, 3), (2, 4): the normal equations [3 3; 3 5] (a, b) = (8, 11)
 /// give a = 7/6, b = 3/2; the residuals a + b t − y are 1/6, −1/3, 1/6, so ‖r‖² = 1/6.
@@ -28,7 +27,8 @@ TEST(LevenbergMarquardt, FitsAStraightLineToItsNormalEquationsSolution) {
     }
   };
   const LevenbergMarquardtResult result = LevenbergMarquardt(line, Eigen::Vector2d(10, -10));
-  constexpr double kLinearTolerance = 1e-9;  // a linear problem: exact up to the damping's last step
+  constexpr double kLinearTolerance =
+      1e-9;  // a linear problem: exact up to the damping's last step
   EXPECT_NEAR(result.x(0), 7.0 / 6.0, kLinearTolerance);
   EXPECT_NEAR(result.x(1), 1.5, kLinearTolerance);
   EXPECT_NEAR(result.cost, 1.0 / 6.0, kLinearTolerance);
