@@ -12,7 +12,7 @@
 #include "corpora/study/study_parallel.h"
 #include "corpora/study/study_paths.h"
 #include "corpora/study/track_variant.h"
-#include "tracker/appearance/tsv_table.h"
+#include "tracker/build/tsv_table.h"
 #include "tracker/build/calibration.h"
 #include "tracker/eval/evaluate_files.h"
 #include "tracker/eval/evaluation.h"

@@ -10,7 +10,7 @@
 #include "core/error.h"
 #include "core/json.h"
 #include "core/text.h"
-#include "tracker/appearance/tsv_table.h"
+#include "tracker/build/tsv_table.h"
 
 namespace plavis::tracker {
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/text.h"
-#include "tracker/appearance/tsv_table.h"
+#include "tracker/build/tsv_table.h"
 #include "tracker/build/triangulation.h"
 
 namespace plavis::tracker {

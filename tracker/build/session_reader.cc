@@ -10,76 +10,13 @@
 #include "core/error.h"
 #include "core/json.h"
 #include "core/text.h"
+#include "tracker/build/tsv_table.h"
 
 namespace plavis::tracker {
 namespace fs = std::filesystem;
 using core::Json;
 
 namespace {
-
-/// A TSV file with a required header, read row by row with named columns.
-class Table {
- public:
-  Table(const fs::path& path, const std::vector<std::string>& required) : name_(path.string()) {
-    const std::string text = core::ReadFile(path);
-    std::int64_t line_number = 0;
-    for (std::string_view line : core::Split(text, '\n')) {
-      ++line_number;
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (core::Trim(line).empty() || line.front() == '#') continue;
-      const auto fields = core::Split(line, '\t');
-      if (header_.empty()) {
-        ReadHeader(fields, required, line_number);
-        continue;
-      }
-      if (fields.size() != header_.size()) {
-        core::ThrowInput(name_, line_number, {},
-                         "expected " + std::to_string(header_.size()) +
-                             " tab-separated fields, got " + std::to_string(fields.size()));
-      }
-      rows_.emplace_back();
-      for (const auto f : fields) rows_.back().emplace_back(core::Trim(f));
-      lines_.push_back(line_number);
-    }
-    if (header_.empty()) core::ThrowInput(name_, 0, {}, "empty file (expected a header)");
-  }
-
-  std::size_t size() const { return rows_.size(); }
-  int Column(const std::string& name) const {
-    const auto it = std::find(header_.begin(), header_.end(), name);
-    return it == header_.end() ? -1 : static_cast<int>(it - header_.begin());
-  }
-  const std::string& At(std::size_t row, const std::string& column) const {
-    return rows_[row][Column(column)];
-  }
-  double Number(std::size_t row, const std::string& column) const {
-    const auto v = core::ParseDouble(At(row, column));
-    if (!v) Fail(row, column, "expected a finite number, got '" + At(row, column) + "'");
-    return *v;
-  }
-  [[noreturn]] void Fail(std::size_t row, const std::string& column,
-                         const std::string& what) const {
-    core::ThrowInput(name_, lines_[row], column, what);
-  }
-  const std::vector<std::string>& header() const { return header_; }
-
- private:
-  template <typename Fields>
-  void ReadHeader(const Fields& fields, const std::vector<std::string>& required,
-                  std::int64_t line_number) {
-    for (const auto f : fields) header_.emplace_back(core::Trim(f));
-    for (const auto& r : required) {
-      if (std::find(header_.begin(), header_.end(), r) == header_.end()) {
-        core::ThrowInput(name_, line_number, {}, "missing column '" + r + "'");
-      }
-    }
-  }
-
-  std::string name_;
-  std::vector<std::string> header_;
-  std::vector<std::vector<std::string>> rows_;
-  std::vector<std::int64_t> lines_;
-};
 
 using Index = std::unordered_map<std::string, int>;
 
@@ -88,7 +25,7 @@ struct Indices {
   Index camera, point, bead, viseme;
 };
 
-int Lookup(const Index& map, const std::string& key, const Table& table, std::size_t row,
+int Lookup(const Index& map, const std::string& key, const TsvTable& table, std::size_t row,
            const std::string& column, const char* what) {
   const auto it = map.find(key);
   if (it == map.end()) table.Fail(row, column, std::string("unknown ") + what + " '" + key + "'");
@@ -118,7 +55,7 @@ void ReadCameras(const fs::path& dir, SessionData* s, Indices* index) {
 
 /// points.tsv: the labelled points and their groups.
 void ReadPoints(const fs::path& dir, SessionData* s, Indices* index) {
-  const Table points(dir / "points.tsv", {"point", "groups"});
+  const TsvTable points(dir / "points.tsv", {"point", "groups"});
   for (std::size_t r = 0; r < points.size(); ++r) {
     ModelPoint p;
     p.name = points.At(r, "point");
@@ -136,7 +73,7 @@ void ReadPoints(const fs::path& dir, SessionData* s, Indices* index) {
 /// calibration/object.tsv and calibration/labels.tsv: the calibration object's beads and
 /// their labels in each view.
 void ReadCalibration(const fs::path& dir, SessionData* s, Indices* index) {
-  const Table object(dir / "calibration" / "object.tsv", {"bead", "x", "y", "z"});
+  const TsvTable object(dir / "calibration" / "object.tsv", {"bead", "x", "y", "z"});
   s->object_positions.resize(3, static_cast<Eigen::Index>(object.size()));
   for (std::size_t r = 0; r < object.size(); ++r) {
     const std::string& bead = object.At(r, "bead");
@@ -146,7 +83,7 @@ void ReadCalibration(const fs::path& dir, SessionData* s, Indices* index) {
     s->object_positions.col(r) =
         Eigen::Vector3d(object.Number(r, "x"), object.Number(r, "y"), object.Number(r, "z"));
   }
-  const Table calibration(dir / "calibration" / "labels.tsv", {"camera", "bead", "u", "v"});
+  const TsvTable calibration(dir / "calibration" / "labels.tsv", {"camera", "bead", "u", "v"});
   s->calibration_labels.resize(s->cameras.size());
   for (std::size_t r = 0; r < calibration.size(); ++r) {
     const int c =
@@ -159,7 +96,7 @@ void ReadCalibration(const fs::path& dir, SessionData* s, Indices* index) {
 
 /// visemes.tsv and labels.tsv: the filmed postures and the points' labels in each view.
 void ReadVisemeLabels(const fs::path& dir, SessionData* s, Indices* index) {
-  const Table visemes(dir / "visemes.tsv", {"viseme"});
+  const TsvTable visemes(dir / "visemes.tsv", {"viseme"});
   for (std::size_t r = 0; r < visemes.size(); ++r) {
     const std::string& v = visemes.At(r, "viseme");
     if (!index->viseme.emplace(v, static_cast<int>(r)).second)
@@ -168,7 +105,7 @@ void ReadVisemeLabels(const fs::path& dir, SessionData* s, Indices* index) {
   }
   if (s->visemes.size() < 2)
     throw core::InputError((dir / "visemes.tsv").string() + ": needs at least 2 visemes");
-  const Table labels(dir / "labels.tsv", {"viseme", "camera", "point", "u", "v"});
+  const TsvTable labels(dir / "labels.tsv", {"viseme", "camera", "point", "u", "v"});
   s->labels.resize(s->visemes.size());
   for (std::size_t r = 0; r < labels.size(); ++r) {
     const int v = Lookup(index->viseme, labels.At(r, "viseme"), labels, r, "viseme", "viseme");
@@ -185,7 +122,7 @@ void ReadVisemeLabels(const fs::path& dir, SessionData* s, Indices* index) {
 
 void ReadTruthCameras(const fs::path& truth_dir, const SessionData& s, const Indices& index,
                       SessionData::Truth* truth) {
-  const Table cams(truth_dir / "cameras.tsv", {"camera"});
+  const TsvTable cams(truth_dir / "cameras.tsv", {"camera"});
   truth->cameras.assign(s.cameras.size(), Matrix34::Zero());
   for (std::size_t r = 0; r < cams.size(); ++r) {
     const int c = Lookup(index.camera, cams.At(r, "camera"), cams, r, "camera", "camera");
@@ -201,7 +138,7 @@ void ReadTruthPoints(const fs::path& truth_dir, const SessionData& s, const Indi
                      SessionData::Truth* truth) {
   truth->points_in_skull.assign(s.visemes.size(),
                                 Eigen::Matrix3Xd::Constant(3, s.points.size(), NAN));
-  const Table pts(truth_dir / "points3d.tsv", {"viseme", "point", "x", "y", "z"});
+  const TsvTable pts(truth_dir / "points3d.tsv", {"viseme", "point", "x", "y", "z"});
   for (std::size_t r = 0; r < pts.size(); ++r) {
     const int v = Lookup(index.viseme, pts.At(r, "viseme"), pts, r, "viseme", "viseme");
     const int p = Lookup(index.point, pts.At(r, "point"), pts, r, "point", "point");
@@ -213,7 +150,8 @@ void ReadTruthPoints(const fs::path& truth_dir, const SessionData& s, const Indi
 void ReadTruthHeadPoses(const fs::path& truth_dir, const SessionData& s, const Indices& index,
                         SessionData::Truth* truth) {
   truth->world_from_skull.resize(s.visemes.size());
-  const Table poses(truth_dir / "head_poses.tsv", {"viseme", "tx", "ty", "tz", "rx", "ry", "rz"});
+  const TsvTable poses(truth_dir / "head_poses.tsv",
+                       {"viseme", "tx", "ty", "tz", "rx", "ry", "rz"});
   for (std::size_t r = 0; r < poses.size(); ++r) {
     const int v = Lookup(index.viseme, poses.At(r, "viseme"), poses, r, "viseme", "viseme");
     truth->world_from_skull[v].t =
@@ -225,7 +163,7 @@ void ReadTruthHeadPoses(const fs::path& truth_dir, const SessionData& s, const I
 
 void ReadTruthControls(const fs::path& truth_dir, const SessionData& s, const Indices& index,
                        SessionData::Truth* truth) {
-  const Table controls(truth_dir / "controls.tsv", {"viseme"});
+  const TsvTable controls(truth_dir / "controls.tsv", {"viseme"});
   for (const auto& h : controls.header()) {
     if (h != "viseme") truth->control_names.push_back(h);
   }

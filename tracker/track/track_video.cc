@@ -14,7 +14,7 @@
 #include "core/json.h"
 #include "core/progress.h"
 #include "core/text.h"
-#include "tracker/appearance/tsv_table.h"
+#include "tracker/build/tsv_table.h"
 #include "tracker/track/frame_cost.h"
 #include "tracker/track/frame_source.h"
 #include "tracker/track/local_least_squares.h"

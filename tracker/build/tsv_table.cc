@@ -1,4 +1,4 @@
-#include "tracker/appearance/tsv_table.h"
+#include "tracker/build/tsv_table.h"
 
 #include <algorithm>
 

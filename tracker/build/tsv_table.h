@@ -1,6 +1,7 @@
 #pragma once
-// A small tab-separated table with a required header, read whole (the appearance folders'
-// files are a few thousand rows at most), whose errors name the file, line and column.
+// A small tab-separated table with a required header, read whole (a session's files and the
+// appearance folders' are a few thousand rows at most), whose errors name the file, line and
+// column: the one TSV reader of tracker/build's session reader and of tracker/appearance.
 
 #include <cstdint>
 #include <filesystem>
