@@ -56,8 +56,9 @@ inline constexpr std::uint64_t SplitMix64(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-/// FNV-1a offset basis (the usual start of Fnv1a).
-inline constexpr std::uint64_t kFnv1aBasis = 1469598103934665603ULL;
+/// The 64-bit FNV offset basis, 14695981039346656037 (Fowler, Noll and Vo; the usual start
+/// of Fnv1a).
+inline constexpr std::uint64_t kFnv1aBasis = 0xcbf29ce484222325ULL;
 /// The 64-bit FNV prime, 2^40 + 2^8 + 0xb3.
 inline constexpr std::uint64_t kFnv1aPrime = 1099511628211ULL;
 /// 64-bit FNV-1a of `text` from `basis`: derives reproducible seeds from names (a token, an

@@ -39,11 +39,6 @@ std::uint64_t Mix(std::initializer_list<std::uint64_t> words) {
   return h;
 }
 
-std::uint64_t HashText(const std::string& s) {  // FNV-1a, 64 bits
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * core::kFnv1aPrime;
-  return h;
-}
 
 /// What the simulation needs of a manifest row.
 struct StimulusFacts {
@@ -217,7 +212,7 @@ std::string RunParticipant(const SimulationOptions& options,
   for (const Json& b : p.at("responses")) labels.push_back(b.at("label").get<std::string>());
   const PerceptualModel model(labels, options.model);
 
-  core::Rng trait_rng(Mix({options.seed, HashText(id)}));
+  core::Rng trait_rng(Mix({options.seed, core::Fnv1a(id)}));
   const VirtualTraits traits = DrawTraits(options.model, trait_rng);
   auto clock = std::chrono::system_clock::now();  // the participant's virtual clock
   int consecutive_rejections = 0;
@@ -237,7 +232,7 @@ std::string RunParticipant(const SimulationOptions& options,
     const std::vector<double> probabilities =
         model.Probabilities(s.audio_consonant, s.video_consonant, s.condition, s.snr_db, traits);
     core::Rng rng(
-        Mix({options.seed, HashText(id), HashText(session), static_cast<std::uint64_t>(trial)}));
+        Mix({options.seed, core::Fnv1a(id), core::Fnv1a(session), static_cast<std::uint64_t>(trial)}));
     const int response = model.DrawResponse(probabilities, rng);
     const double rt_ms = model.DrawRtMs(probabilities, traits, rng);
     const double first_frame_ms = options.presentation_ms + rt_ms;
