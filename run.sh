@@ -43,10 +43,13 @@ case "$what" in
     cmake -S . -B "${build_dir}-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DPLAVIS_SANITIZE=address,undefined -DPLAVIS_BUILD_TESTS=ON -DPLAVIS_BUILD_BENCH=OFF >/dev/null
     cmake --build "${build_dir}-sanitize" -j "$jobs"
+    root="$(pwd)"
     cd "${build_dir}-sanitize"
     # Every report is an error; leaks too. Child processes (plavis run by the tests) inherit it.
     export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+    # Leaks inside third-party libraries only, each documented in the file.
+    export LSAN_OPTIONS="suppressions=${root}/scripts/lsan.supp:print_suppressions=0"
     exec ctest --output-on-failure -j "$jobs" --timeout 3000 "$@" ;;
   *) echo "usage: bash run.sh demo|test|bench|build|fuzz|sanitize" >&2; exit 2 ;;
 esac

@@ -83,13 +83,13 @@ add_dependencies(study_tests plavis)
 
 # The installed package (cmake/PlavisPackage.cmake): `cmake --install` into a fresh prefix, then
 # a project outside the tree finds it with find_package(plavis) and links plavis::analysis.
-set(PLAVIS_CONSUMER_LINK_FLAGS "")
+set(PLAVIS_CONSUMER_SANITIZE_FLAGS "")
 if(PLAVIS_SANITIZE)
-  set(PLAVIS_CONSUMER_LINK_FLAGS "-fsanitize=${PLAVIS_SANITIZE}")
+  set(PLAVIS_CONSUMER_SANITIZE_FLAGS "-fsanitize=${PLAVIS_SANITIZE}")
 endif()
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
-    -DCXX=${CMAKE_CXX_COMPILER} -DLINK_FLAGS=${PLAVIS_CONSUMER_LINK_FLAGS}
+    -DCXX=${CMAKE_CXX_COMPILER} -DSANITIZE_FLAGS=${PLAVIS_CONSUMER_SANITIZE_FLAGS}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.cmake)
 set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)

@@ -114,7 +114,7 @@ template <typename T>
 void ReadPod(const std::string& in, std::size_t& pos, T* data, std::size_t count) {
   const std::size_t bytes = sizeof(T) * count;
   if (pos + bytes > in.size()) throw core::Error("speech synthesis: truncated result");
-  std::memcpy(data, in.data() + pos, bytes);
+  if (bytes > 0) std::memcpy(data, in.data() + pos, bytes);  // data may be null when empty
   pos += bytes;
 }
 

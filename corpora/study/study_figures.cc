@@ -46,8 +46,8 @@ Json Values(const Json& tracks, std::initializer_list<std::string> path) {
   Json out = Json::object();
   for (const auto& [kind, t] : tracks.items()) {
     const Json* at = &t;
-    for (const std::string& key : path) at = &(*at)[key];
-    out[kind] = *at;
+    for (const std::string& key : path) at = at != nullptr ? core::FindPath(*at, {key}) : nullptr;
+    out[kind] = at != nullptr ? *at : Json(nullptr);
   }
   return out;
 }

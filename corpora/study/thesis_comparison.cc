@@ -16,18 +16,12 @@ const std::vector<std::string> kThesisRanking = {"tex_lin", "tex_cst", "la_lin",
 const char* kLips[4] = {"A", "B", "Pi", "Ps"};
 
 /// The number at `path` in `j`, NaN when a key is missing or the value is not a number.
-double Get(const Json& j, std::initializer_list<std::string> path) {
-  const Json* at = &j;
-  for (const std::string& key : path) {
-    if (!at->is_object() || !at->contains(key)) return std::nan("");
-    at = &(*at)[key];
-  }
-  return at->is_number() ? at->get<double>() : std::nan("");
+double Get(const Json& j, std::initializer_list<std::string_view> path) {
+  return core::NumberAt(j, path);
 }
 
 const Json* Section(const Json& study, const std::string& part, const std::string& look) {
-  if (!study.contains(part) || !study[part].contains(look)) return nullptr;
-  return &study[part][look];
+  return core::FindPath(study, {part, look});
 }
 double VisemeMedian(const Json& s, const std::string& look, const std::string& kind) {
   const Json* v = Section(s, "visemes", look);

@@ -25,20 +25,15 @@ const Material kMaterials[] = {
     {"sentences_frames", "sentences", "frames", "rms_median_mm"}};
 
 const Json* Tracks(const Json& study, const Material& m, const std::string& look) {
-  if (!study.contains(m.part) || !study[m.part].contains(look)) return nullptr;
-  const Json& s = study[m.part][look];
-  if (std::string(m.part) == "visemes") {
-    if (!s.contains("known_pose") || !s["known_pose"].contains("tracks")) return nullptr;
-    return &s["known_pose"]["tracks"];
-  }
-  return s.contains("tracks") && s["tracks"].is_object() ? &s["tracks"] : nullptr;
+  if (std::string(m.part) == "visemes")
+    return core::FindPath(study, {m.part, look, "known_pose", "tracks"});
+  const Json* tracks = core::FindPath(study, {m.part, look, "tracks"});
+  return tracks != nullptr && tracks->is_object() ? tracks : nullptr;
 }
 
 double Median(const Json& tracks, const Material& m, const std::string& kind) {
-  if (!tracks.contains(kind)) return std::nan("");
-  const Json& t = std::string(m.part) == "visemes" ? tracks[kind] : tracks[kind][m.where];
-  const Json& v = t["rms_mm"]["median"];
-  return v.is_number() ? v.get<double>() : std::nan("");
+  if (std::string(m.part) == "visemes") return core::NumberAt(tracks, {kind, "rms_mm", "median"});
+  return core::NumberAt(tracks, {kind, m.where, "rms_mm", "median"});
 }
 
 /// Per item (viseme or sentence) errors of a kind.
@@ -46,14 +41,15 @@ std::vector<double> Items(const Json& study, const Material& m, const std::strin
                           const std::string& kind) {
   std::vector<double> out;
   if (std::string(m.part) == "visemes") {
-    for (const Json& x : study["visemes"][look]["known_pose"]["tracks"][kind]["values"])
-      out.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+    const Json* values =
+        core::FindPath(study, {"visemes", look, "known_pose", "tracks", kind, "values"});
+    if (values == nullptr || !values->is_array()) return out;
+    for (const Json& x : *values) out.push_back(x.is_number() ? x.get<double>() : std::nan(""));
     return out;
   }
-  for (const Json& row : study["sentences"][look]["sentences"]) {
-    const Json& v = row["tracks"][kind][m.row];
-    out.push_back(v.is_number() ? v.get<double>() : std::nan(""));
-  }
+  const Json* rows = core::FindPath(study, {"sentences", look, "sentences"});
+  if (rows == nullptr || !rows->is_array()) return out;
+  for (const Json& row : *rows) out.push_back(core::NumberAt(row, {"tracks", kind, m.row}));
   return out;
 }
 
@@ -120,15 +116,12 @@ Json LookRanking(const Json& study, const Material& m, const std::string& look) 
 
 double SentenceValue(const Json& study, const std::string& look, const std::string& kind,
                      std::initializer_list<std::string> path) {
-  if (!study.contains("sentences") || !study["sentences"].contains(look)) return std::nan("");
-  const Json* at = &study["sentences"][look]["tracks"];
-  if (!at->contains(kind)) return std::nan("");
-  at = &(*at)[kind];
+  const Json* at = core::FindPath(study, {"sentences", look, "tracks", kind});
   for (const std::string& key : path) {
-    if (!at->is_object() || !at->contains(key)) return std::nan("");
-    at = &(*at)[key];
+    if (at == nullptr) break;
+    at = core::FindPath(*at, {key});
   }
-  return at->is_number() ? at->get<double>() : std::nan("");
+  return at != nullptr && at->is_number() ? at->get<double>() : std::nan("");
 }
 
 }  // namespace

@@ -2,7 +2,10 @@
 # checks that the command, the data and the package files are where docs/ARCHITECTURE.md says,
 # then configures, builds and runs tests/package/consumer against it with find_package(plavis).
 #   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DLIBDIR=lib -DCXX=c++ \
-#         [-DLINK_FLAGS=-fsanitize=...] -P check_package.cmake
+#         [-DSANITIZE_FLAGS=-fsanitize=...] -P check_package.cmake
+# A sanitized build's libraries need a consumer compiled and linked with the same sanitizers:
+# under AddressSanitizer Eigen allocates with its own aligned malloc (it does not trust glibc's
+# alignment there), and an inline destructor compiled without it would free with plain free.
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR LIBDIR CXX)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "check_package.cmake: -D${var}=... is required")
@@ -31,6 +34,6 @@ endforeach()
 run(${prefix}/bin/plavis speaker --help)
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/package/consumer -B ${WORK_DIR}/consumer
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX}
-    "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}")
+    "-DCMAKE_CXX_FLAGS=${SANITIZE_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${SANITIZE_FLAGS}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/consumer)
 run(${WORK_DIR}/consumer/consumer)

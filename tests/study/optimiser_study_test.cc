@@ -108,8 +108,9 @@ TEST(OptimiserStudy, QuickStudyComparesBothOptimisersOnTheSameMaterial) {
     EXPECT_NEAR(neutral_frames, row["neutral_rms_mm_median"].get<double>(), 1e-9);
     EXPECT_GT(row["ms_per_frame"].get<double>(), 0);
     if (row["optimiser"] == "levenberg-marquardt") {
-      for (const std::string& e : ReadTsv(take / (track + ".tsv")).at("evals"))
-        EXPECT_GE(std::stoi(e), 15);
+      // The table held by name: a range-for over a member of a temporary reads freed memory.
+      const auto table = ReadTsv(take / (track + ".tsv"));
+      for (const std::string& e : table.at("evals")) EXPECT_GE(std::stoi(e), 15);
     }
   }
 }

@@ -3,9 +3,11 @@
 // tie-breaking, each stopping rule alone and together, the evaluation cap, Rosenbrock, the
 // options' checks and the absence of allocation per iteration.
 //
-// This file wraps glibc's malloc, calloc and realloc to count allocations (Eigen allocates
-// with malloc, operator new ends in malloc); the wrappers forward to glibc's own functions
-// (__libc_malloc, ...) and are the only ones in the tracker_tests binary.
+// This file counts allocations (Eigen allocates with malloc, operator new ends in malloc): it
+// wraps glibc's malloc, calloc and realloc, forwarding to glibc's own functions (__libc_malloc,
+// ...), the only such wrappers in the tracker_tests binary; under AddressSanitizer, which owns
+// malloc, through the sanitizer's allocation hook instead (a wrapper would run before the
+// sanitizer is initialised).
 
 #include "tracker/track/nelder_mead.h"
 
@@ -23,6 +25,18 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+// The sanitizer runtime's hook (sanitizer/allocator_interface.h, which GCC 12 does not ship).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+namespace {
+void CountAllocation(const volatile void*, std::size_t) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+void IgnoreFree(const volatile void*) {}
+const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
+}  // namespace
+#else
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -42,6 +56,7 @@ void* realloc(void* p, std::size_t size) noexcept {
 }
 void free(void* p) noexcept { __libc_free(p); }
 }
+#endif
 
 namespace plavis::tracker {
 namespace {
@@ -298,6 +313,11 @@ TEST(NelderMead, TreatsANanCostAsInfinite) {
 }
 
 TEST(NelderMead, AllocatesNothingWhileIterating) {
+  // The counter counts: one vector, at least one allocation.
+  const long before = g_allocations.load();
+  std::vector<double>* volatile probe = new std::vector<double>(100);  // volatile: not elided
+  EXPECT_GE(g_allocations.load(), before + 1);
+  delete probe;
   long first = -1, last = -1;
   auto f = [&](const double* x) {
     last = g_allocations.load();

@@ -39,7 +39,7 @@ float ParseFloat(const TsvTable& t, std::size_t row, const std::string& column) 
 // Little-endian float32 arrays (byte-swapped on a big-endian host).
 std::string FloatBytes(const float* data, std::size_t count) {
   std::string out(count * 4, '\0');
-  std::memcpy(out.data(), data, count * 4);
+  if (count > 0) std::memcpy(out.data(), data, count * 4);  // data may be null when empty
   if constexpr (std::endian::native == std::endian::big) {
     for (std::size_t i = 0; i < out.size(); i += 4)
       std::swap(out[i], out[i + 3]), std::swap(out[i + 1], out[i + 2]);
