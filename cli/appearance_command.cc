@@ -20,6 +20,7 @@ struct AppearanceArgs {
   std::string sampling = "nearest";
   double texel_mm = tracker::TextureSpaceOptions{}.texel_mm;
   double sigma_px = 0;
+  int rigid_points = tracker::AppearanceBuildOptions{}.rigid_points;
   std::string reference;
   bool json = false;
   bool quiet = false;
@@ -37,6 +38,7 @@ void RunBuild(const AppearanceArgs& args) {
   options.texture_sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
   options.texture.texel_mm = args.texel_mm;
   options.sigma_px = args.sigma_px;
+  options.rigid_points = args.rigid_points;
   options.training.reference_viseme = args.reference;
   options.quiet = args.quiet;
   const core::Json report = tracker::BuildAppearanceModels(args.session, args.model, options);
@@ -71,6 +73,12 @@ void AddAppearanceCommands(CLI::App& app) {
                 "σ0 of the local descriptors in px (0: 5.4174 px scaled by the camera's px/mm "
                 "over 3 px/mm)")
       ->capture_default_str();
+  b->add_option("--rigid-points", args->rigid_points,
+                "Rigid points added to la_lin and la_cst (forehead, brows, eye corners, nose: "
+                "points the articulation does not move), which pin the head pose; 0: the "
+                "thesis's selection alone")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   b->add_option("--reference", args->reference,
                 "Reference image of tex_cst and la_cst (default: rest, else the viseme "
                 "closest to the neutral posture)");

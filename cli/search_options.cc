@@ -32,6 +32,20 @@ void AddSearchOptions(CLI::App* c, SearchArgs* args) {
   c->add_option("--restarts", o.restarts,
                 "Frames after the first: restarts of Nelder-Mead from its best point (0-20)")
       ->capture_default_str();
+  tracker::PosePriorOptions& prior = o.pose_prior;
+  c->add_option("--pose-prior", prior.weight,
+                "Frames after the first, pose estimated: the weight μ of the temporal prior on "
+                "the pose, ε (1 + μ q) with q the squared distance to the recent poses in units "
+                "of --pose-prior-mm and --pose-prior-deg (0: none, the thesis's cost)")
+      ->capture_default_str();
+  c->add_option("--pose-prior-mm", prior.scale_mm, "Pose prior: the scale of each translation")
+      ->capture_default_str();
+  c->add_option("--pose-prior-deg", prior.scale_deg, "Pose prior: the scale of each rotation")
+      ->capture_default_str();
+  c->add_option("--pose-prior-tau", prior.time_constant_s,
+                "Pose prior: the time constant (s) of the average of the past poses it pulls "
+                "towards (0: the previous frame's pose)")
+      ->capture_default_str();
 }
 
 tracker::SearchOptions ParseSearchArgs(const SearchArgs& args) {

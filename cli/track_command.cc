@@ -14,7 +14,7 @@ namespace {
 
 struct TrackArgs {
   std::string video, model, appearance = "tex_lin", calibration, out;
-  std::string pose = "estimated", sampling;
+  std::string pose = "estimated", sampling = "bilinear";
   std::string optimiser = "nelder-mead";
   tracker::TrackOptions options;
   SearchArgs search;
@@ -27,8 +27,7 @@ void RunTrack(TrackArgs& args) {
   o.pose = tracker::ParsePoseMode(args.pose, "--pose");
   o.search = ParseSearchArgs(args.search);
   o.method = tracker::ParseOptimiser(args.optimiser, "--optimiser");
-  if (!args.sampling.empty())
-    o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
+  o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
   const tracker::TrackResult r = tracker::TrackVideo(args.video, args.model, args.calibration, o);
   tracker::WriteTrajectory(r.trajectory, args.out);
   std::fprintf(stderr,
@@ -71,7 +70,9 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   AddSearchOptions(t, &args->search);
   t->add_option("--texture-sampling", args->sampling,
-                "Texture models: nearest or bilinear (default: as the model was built)");
+                "Texture models: how the analysed image is read, bilinear (continuous ε) or "
+                "nearest (the thesis's pixel, as the models are built)")
+      ->capture_default_str();
   t->add_option("--optimiser", args->optimiser,
                 "nelder-mead (the thesis's, every model) or levenberg-marquardt (la_lin, la_cst)")
       ->capture_default_str();

@@ -29,7 +29,12 @@ Json SearchJson(const tracker::SearchOptions& s) {
           {"rigid_step_deg", s.rigid_step_deg},
           {"coarse_scales", s.coarse_scales},
           {"first_frame_restarts", s.first_frame_restarts},
-          {"restarts", s.restarts}};
+          {"restarts", s.restarts},
+          {"pose_prior",
+           {{"weight", s.pose_prior.weight},
+            {"scale_mm", s.pose_prior.scale_mm},
+            {"scale_deg", s.pose_prior.scale_deg},
+            {"time_constant_s", s.pose_prior.time_constant_s}}}};
 }
 
 Json SettingsJson(const StudyOptions& o) {

@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -206,6 +208,80 @@ TEST(AppearanceCli, RebuildingOneKindKeepsTheOthers) {
   const TextureModel tex = LoadTextureModel(look / "tex_lin", LoadShapeModel(s.model));
   EXPECT_EQ(tex.sampling, TextureSampling::kBilinear);
   EXPECT_EQ(tex.space.texel_mm, 2);
+}
+
+/// 3 max_k ‖M_X[p, k]‖ of every point of MODEL/modes.tsv, read here: how far (mm) one
+/// parameter moves the point at ±3σ.
+std::map<std::string, double> ArticulatoryReach(const fs::path& model) {
+  std::map<std::string, std::vector<double>> squared;  // point → per parameter Σ_xyz m²
+  for (const auto& row : ReadTsv(model / "modes.tsv")) {
+    const std::string coordinate = row.at("coordinate");
+    auto& s = squared[coordinate.substr(0, coordinate.rfind('.'))];
+    s.resize(row.size() - 1, 0);
+    std::size_t k = 0;
+    for (const auto& [column, value] : row) {
+      if (column == "coordinate") continue;
+      s[k++] += std::pow(std::stod(value), 2);
+    }
+  }
+  std::map<std::string, double> reach;
+  for (const auto& [point, s] : squared)
+    reach[point] = 3 * std::sqrt(*std::max_element(s.begin(), s.end()));
+  return reach;
+}
+
+// The rigid points added to the thesis's selection (not in the thesis): points that no
+// parameter moves by more than 0.5 mm at ±3σ, by the model's own modes read here, none of the
+// thesis's per-parameter points, and the model's points exactly the union of both; with
+// --rigid-points 0 the thesis's selection alone.
+TEST(AppearanceCli, RigidPointsAreThoseTheArticulationDoesNotMove) {
+  Studio& s = TheStudio();
+  testing::TempDir dir;
+  const fs::path model = dir / "model";
+  fs::copy(s.model, model, fs::copy_options::recursive);
+  const std::map<std::string, double> reach = ArticulatoryReach(model);
+  const auto build = [&](int rigid) {
+    const auto run = testing::RunPlavis("appearance build '" + s.session.string() + "' --model '" +
+                                        model.string() + "' --look beads --kinds la_lin " +
+                                        "--quiet --json --rigid-points " + std::to_string(rigid));
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    return core::Json::parse(run.out)["local"];
+  };
+  const auto names_of = [](const core::Json& list) {
+    std::set<std::string> names;
+    for (const auto& n : list) names.insert(n.get<std::string>());
+    return names;
+  };
+  const auto model_points = [&] {
+    const LocalAppearanceModel lin =
+        LoadLocalAppearanceModel(model / "appearance" / "beads" / "la_lin", LoadShapeModel(model));
+    return std::set<std::string>(lin.point_names.begin(), lin.point_names.end());
+  };
+
+  const core::Json with = build(20);
+  const std::set<std::string> rigid = names_of(with["rigid_points"]);
+  std::set<std::string> thesis;
+  for (const auto& [parameter, list] : with["selected_per_parameter"].items())
+    for (const auto& n : list) thesis.insert(n.get<std::string>());
+  ASSERT_GE(rigid.size(), 6u);  // forehead, brows, eye corners, nose: about 20 on this face
+  EXPECT_LE(rigid.size(), 20u);
+  for (const std::string& p : rigid) {
+    EXPECT_LE(reach.at(p), 0.5) << p;
+    EXPECT_EQ(thesis.count(p), 0u) << p;
+  }
+  std::set<std::string> both = thesis;
+  both.insert(rigid.begin(), rigid.end());
+  EXPECT_EQ(model_points(), both);
+  EXPECT_EQ(with["selected_count"].get<std::size_t>(), both.size());
+
+  // Fewer asked: a subset of the same points.
+  const std::set<std::string> three = names_of(build(3)["rigid_points"]);
+  EXPECT_EQ(three.size(), 3u);
+  for (const std::string& p : three) EXPECT_EQ(rigid.count(p), 1u) << p;
+
+  const core::Json without = build(0);
+  EXPECT_TRUE(without["rigid_points"].empty());
+  EXPECT_EQ(model_points(), thesis);
 }
 
 TEST(AppearanceCli, BadInputFailsCleanly) {

@@ -111,6 +111,46 @@ TEST(LocalAppearanceResiduals, AreInfiniteWhenAPointIsBehindTheCamera) {
   for (double x : r) EXPECT_TRUE(std::isinf(x));
 }
 
+// The pose prior (pose_prior.h) multiplies ε and every residual by 1 + μ q. p = (α = 0,
+// tx = 1 mm): point 0 moves to x = 1, u = 60, reads 2c + 1.2 against LA0's 2c + 1.7 (−0.5);
+// point 1 to x = 2, u = 70, reads 2c + 1.4 against 2c + 1.2 (+0.2): ‖e‖ = sqrt(8 · 0.25 +
+// 8 · 0.04) = sqrt(2.32), D = ‖e‖ / 16 = 0.0951972. With μ = 0.5, s_t = 1 mm and the reference
+// at the identity pose, q = (1 / 1)² = 1: ε' = 1.5 D; with the reference at tx = 1, q = 0.
+TEST(LocalAppearanceResiduals, ThePosePriorScalesTheCostAndEveryResidual) {
+  const ShapeModel shape = Shape();
+  const LocalAppearanceModel model = Model();
+  const DescriptorPlanes planes = Planes();
+  LocalAppearanceCost cost(shape, model, Camera(), ParameterLayout{1, true});
+  cost.SetFrame(&planes);
+  const double p[7] = {0, 1, 0, 0, 0, 0, 0};
+  const double d = std::sqrt(2.32) / 16;
+  EXPECT_NEAR(cost(p), d, 1e-6);
+  PosePriorOptions prior;
+  prior.weight = 0.5;
+  cost.SetPosePrior(prior, RigidMotion{});
+  EXPECT_NEAR(cost(p), 1.5 * d, 1e-6);
+  std::vector<double> r(cost.residual_count());
+  cost.Residuals(p, r.data());
+  EXPECT_NEAR(r[0], 1.5 * -0.5 / 16, 1e-6);
+  EXPECT_NEAR(r[8], 1.5 * 0.2 / 16, 1e-6);
+  double squared = 0;
+  for (double x : r) squared += x * x;
+  EXPECT_NEAR(std::sqrt(squared), 1.5 * d, 1e-6);
+  RigidMotion at_p;
+  at_p.t = {1, 0, 0};
+  cost.SetPosePrior(prior, at_p);
+  EXPECT_NEAR(cost(p), d, 1e-6);
+  cost.SetPosePrior(prior, RigidMotion{});
+  cost.ClearPosePrior();
+  EXPECT_NEAR(cost(p), d, 1e-6);
+  // With the pose held (α alone) the prior does not apply.
+  LocalAppearanceCost held(shape, model, Camera(), ParameterLayout{1, false});
+  held.SetFrame(&planes);
+  held.SetFixedPose(at_p);
+  held.SetPosePrior(prior, RigidMotion{});
+  EXPECT_NEAR(held(p), d, 1e-6);
+}
+
 TEST(LocalAppearanceResiduals, LevenbergMarquardtFindsTheAlphaThePlanesShow) {
   // The descriptors of point 0 match LA0 at 1 + 0.2 α = 1.7: α = 3.5 (ε = 0 there). The
   // penalty (3.5 > γ = 3) is off (λ = 0) so that the minimum is that α exactly.

@@ -33,6 +33,13 @@ struct AppearanceBuildOptions {
   double min_present_fraction = 0.5;
   /// Section 2.3.2.1: the best points of each parameter kept in the local appearance model.
   int points_per_parameter = 20;
+  /// Not in the thesis: up to this many rigid points added to the local appearance models'
+  /// selection, points that no parameter moves by more than `rigid_max_mm` at ±3σ (forehead,
+  /// brows, eye corners, nose), those of highest contrast first. The thesis's points are all
+  /// moved by the articulation, which leaves the head pose loosely determined; these pin it
+  /// (docs/APPEARANCE.md, "Rigid points"). 0: the thesis's selection.
+  int rigid_points = 20;
+  double rigid_max_mm = 0.5;
   /// σ0 of the descriptors (px); 0: LocalAppearanceSigma() of the calibrated camera's scale.
   double sigma_px = 0;
   double truncation_error = 1e-5;  ///< e of footnote 27

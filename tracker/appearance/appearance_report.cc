@@ -111,7 +111,14 @@ std::string LocalSection(const Json& l) {
       " taps (truncation rule: " + l["truncation"].get<std::string>() +
       "); filtering the face's box of " + Number(l["filter_roi_pixels"], 0) + " px takes " +
       Number(l["filter_frame_ms"], 2) + " ms. " + Number(l["selected_count"], 0) +
-      " points selected of " + Number(l["candidates"], 0) + " candidates (thesis: 51).</p>";
+      " points selected of " + Number(l["candidates"], 0) + " candidates (thesis: 51)";
+  const std::size_t rigid = l.contains("rigid_points") ? l["rigid_points"].size() : 0;
+  if (rigid > 0) {
+    h += ", of which " + std::to_string(rigid) +
+         " rigid points added to the thesis's selection (no parameter moves them by more than " +
+         Number(l["rigid_max_mm"], 2) + " mm at ±3σ): they pin the head pose";
+  }
+  h += ".</p>";
   h += "<table><thead><tr><th>parameter</th><th>its 20 best points, best first</th></tr></thead>"
        "<tbody>";
   for (const auto& [p, list] : l["selected_per_parameter"].items()) {
@@ -123,7 +130,8 @@ std::string LocalSection(const Json& l) {
   h += "</tbody></table><div class=\"figs\">" +
        Figure("fig2.11-selected-points.png",
               "Fig. 2.11: the points of the model seen in the reference image (small dots) and "
-              "those selected for the local appearance model (large discs)") +
+              "those selected for the local appearance model (large discs): orange, the "
+              "thesis's selection; blue, the rigid points added to it") +
        Figure("local-rms.svg",
               "RMS deviation of the descriptors from their mean and residual "
               "after la_lin, per viseme") +

@@ -110,9 +110,11 @@ std::vector<int> Components(const std::vector<int>& points) {
 }
 
 /// Fig. 2.11: the reference image (twice its size) with every point seen there as a small
-/// dot and the selected points as large discs.
+/// dot and the selected points as large discs, orange (the thesis's selection) or blue (the
+/// rigid points among them).
 core::Image SelectionFigure(const TrainingSet& set, const cv::Mat& image, const ShapeModel& shape,
-                            const DescriptorData& data, const std::vector<int>& selected) {
+                            const DescriptorData& data, const std::vector<int>& selected,
+                            const std::vector<int>& rigid) {
   constexpr int kScale = 2;
   cv::Mat big;
   cv::resize(image, big, cv::Size(), kScale, kScale, cv::INTER_LINEAR);
@@ -133,10 +135,11 @@ core::Image SelectionFigure(const TrainingSet& set, const cv::Mat& image, const 
                  kShift);
   }
   for (const int p : selected) {
+    const bool is_rigid = std::find(rigid.begin(), rigid.end(), p) != rigid.end();
+    const cv::Scalar colour = is_rigid ? cv::Scalar(230, 120, 20) : cv::Scalar(0, 140, 255);
     cv::circle(big, fixed(at(p)), 6 * kOne, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA,
                kShift);
-    cv::circle(big, fixed(at(p)), 5 * kOne, cv::Scalar(0, 140, 255), cv::FILLED, cv::LINE_AA,
-               kShift);
+    cv::circle(big, fixed(at(p)), 5 * kOne, colour, cv::FILLED, cv::LINE_AA, kShift);
   }
   return FromBgr(big);
 }
@@ -155,6 +158,51 @@ Json VarianceJson(const VarianceTable& t, const std::vector<std::string>& names)
   for (std::size_t k = 0; k < names.size(); ++k) j[names[k]] = t.per_parameter_percent[k];
   j["cumulative"] = t.cumulative_percent;
   return j;
+}
+
+/// The model points of `indices` into `candidates`.
+std::vector<int> Points(const std::vector<int>& candidates, const std::vector<int>& indices) {
+  std::vector<int> out;
+  for (const int s : indices) out.push_back(candidates[s]);
+  return out;
+}
+
+/// The largest displacement (mm) of model point `p` that any one parameter gives at ±3σ:
+/// 3 max_k ‖M_X[p, k]‖ (α is in units of σ).
+double ArticulatoryReachMm(const ShapeModel& shape, int p) {
+  return 3 * shape.modes().middleRows(3 * p, 3).colwise().norm().maxCoeff();
+}
+
+/// The rigid points added to the selection (not in the thesis: docs/APPEARANCE.md, "Rigid
+/// points"): among the candidates not selected, those no parameter moves by more than
+/// `max_mm` at ±3σ, the `count` of highest contrast (the mean over the training images where
+/// it is seen of the squared gradient descriptors, Y Cb Cr × Gx Gy), as indices into
+/// `candidates`, in increasing order.
+std::vector<int> SelectRigidPoints(const ShapeModel& shape, const std::vector<int>& candidates,
+                                   const std::vector<int>& selected, const DescriptorData& data,
+                                   const std::vector<int>& train, int count, double max_mm) {
+  if (count <= 0) return {};
+  constexpr int kGradients[] = {0, 1, 3, 4, 6, 7};  // Y*Gx Y*Gy Cb*Gx Cb*Gy Cr*Gx Cr*Gy
+  std::vector<std::pair<double, int>> ranked;       // (−contrast, index into candidates)
+  for (int s = 0; s < static_cast<int>(candidates.size()); ++s) {
+    if (std::binary_search(selected.begin(), selected.end(), s)) continue;
+    const int p = candidates[s];
+    if (ArticulatoryReachMm(shape, p) > max_mm) continue;
+    double sum = 0;
+    int seen = 0;
+    for (const int v : train) {
+      if (!data.present(v, kDescriptorSize * p)) continue;
+      for (const int c : kGradients) sum += Eigen::numext::abs2(data.d(v, kDescriptorSize * p + c));
+      ++seen;
+    }
+    if (seen > 0) ranked.emplace_back(-sum / seen, s);
+  }
+  std::sort(ranked.begin(), ranked.end());
+  if (static_cast<int>(ranked.size()) > count) ranked.resize(count);
+  std::vector<int> out;
+  for (const auto& [contrast, s] : ranked) out.push_back(s);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace
@@ -212,6 +260,12 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   const PointSelection selection =
       SelectPoints(explained, kDescriptorSize, std::vector<std::uint8_t>(candidates.size(), 1),
                    options.points_per_parameter);
+  const std::vector<int> rigid =
+      SelectRigidPoints(shape, candidates, selection.points, data, set.train,
+                        options.rigid_points, options.rigid_max_mm);
+  std::vector<int> chosen = selection.points;  // into `candidates`
+  chosen.insert(chosen.end(), rigid.begin(), rigid.end());
+  std::sort(chosen.begin(), chosen.end());
 
   LocalAppearanceModel lin;
   lin.kind = AppearanceKind::kLaLin;
@@ -221,7 +275,7 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   lin.filter = filter_options;
   lin.px_per_mm = px_per_mm;
   std::vector<int> columns;  // into `all`
-  for (const int s : selection.points) {
+  for (const int s : chosen) {
     lin.points.push_back(candidates[s]);
     lin.point_names.push_back(shape.points()[candidates[s]].name);
     for (int c = 0; c < kDescriptorSize; ++c) columns.push_back(kDescriptorSize * s + c);
@@ -234,8 +288,14 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   cst.mla.resize(lin.la0.size(), 0);
   cst.la0 = data.d(set.reference, Components(lin.points)).transpose();
 
-  // Diagnostics over the selected points: table 2.2 (LA), RMS per viseme.
+  // Diagnostics: table 2.2 (LA) over the thesis's selection (the rigid points, which the
+  // articulation does not move, would only dilute it), the RMS per viseme over every point.
   const std::vector<int> selected_columns = Components(lin.points);
+  const std::vector<int> thesis_columns = Components(Points(candidates, selection.points));
+  std::vector<int> thesis_beta_columns;  // into `all`
+  for (const int s : selection.points)
+    for (int c = 0; c < kDescriptorSize; ++c) thesis_beta_columns.push_back(kDescriptorSize * s + c);
+  const Eigen::MatrixXd thesis_beta = fit.beta(Eigen::all, thesis_beta_columns);
   Json report;
   report["px_per_mm"] = px_per_mm;
   report["sigma_px"] = filter_options.sigma_px;
@@ -246,6 +306,10 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   report["candidates"] = candidates.size();
   report["selected_count"] = lin.points.size();
   report["selected"] = lin.point_names;
+  Json rigid_names = Json::array();
+  for (const int s : rigid) rigid_names.push_back(shape.points()[candidates[s]].name);
+  report["rigid_points"] = rigid_names;
+  report["rigid_max_mm"] = options.rigid_max_mm;
   Json per = Json::object();
   for (std::size_t k = 0; k < names.size(); ++k) {
     Json list = Json::array();
@@ -255,13 +319,13 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   }
   report["selected_per_parameter"] = per;
   report["variance_explained"]["train"] =
-      VarianceJson(VarianceExplained(a_train, data.d(set.train, selected_columns),
-                                     data.present(set.train, selected_columns), beta),
+      VarianceJson(VarianceExplained(a_train, data.d(set.train, thesis_columns),
+                                     data.present(set.train, thesis_columns), thesis_beta),
                    names);
   if (!set.test.empty()) {
     report["variance_explained"]["test"] = VarianceJson(
-        VarianceExplained(TrainingAlphas(set, set.test), data.d(set.test, selected_columns),
-                          data.present(set.test, selected_columns), beta),
+        VarianceExplained(TrainingAlphas(set, set.test), data.d(set.test, thesis_columns),
+                          data.present(set.test, thesis_columns), thesis_beta),
         names);
   }
   const Eigen::MatrixXf d_selected = data.d(Eigen::all, selected_columns);
@@ -272,7 +336,8 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
                          "RMS over the selected points' descriptors", "local-rms.svg"},
                         out);
   out->png.emplace_back("fig2.11-selected-points.png",
-                        SelectionFigure(set, images[set.reference], shape, data, lin.points));
+                        SelectionFigure(set, images[set.reference], shape, data, lin.points,
+                                        Points(candidates, rigid)));
   out->report["local"] = std::move(report);
   if (want_lin) out->la_lin = std::move(lin);
   if (want_cst) out->la_cst = std::move(cst);

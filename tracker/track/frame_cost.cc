@@ -108,7 +108,8 @@ double LocalAppearanceCost::operator()(const double* p) {
     squared += e * e;
   }
   return TrackingCost(squared, static_cast<std::int64_t>(observed_.size()), alpha_.data(),
-                      layout_.alpha_count, penalty_);
+                      layout_.alpha_count, penalty_) *
+         prior_.Factor(layout_.Pose(p, fixed_pose_));
 }
 
 TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, const Matrix34& P,
@@ -146,7 +147,8 @@ double TextureCost::operator()(const double* p) {
   sampler_.ProjectTexels(points_, P_, layout_.Pose(p, fixed_pose_));
   const TextureResidual::Sum sum = residual_.Accumulate(sampler_, alpha_.data());
   residual_size_ = 3 * sum.texels;
-  return TrackingCost(sum.squared, residual_size_, alpha_.data(), layout_.alpha_count, penalty_);
+  return TrackingCost(sum.squared, residual_size_, alpha_.data(), layout_.alpha_count, penalty_) *
+         prior_.Factor(layout_.Pose(p, fixed_pose_));
 }
 
 }  // namespace plavis::tracker

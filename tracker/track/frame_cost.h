@@ -24,6 +24,7 @@
 #include "tracker/model/camera.h"
 #include "tracker/model/shape_model.h"
 #include "tracker/track/penalty.h"
+#include "tracker/track/pose_prior.h"
 #include "tracker/track/texture_residual.h"
 
 namespace plavis::tracker {
@@ -57,6 +58,12 @@ class LocalAppearanceCost {
   void SetFrame(const DescriptorPlanes* planes) { planes_ = planes; }
   /// The head pose held when the layout does not estimate it.
   void SetFixedPose(const RigidMotion& pose) { fixed_pose_ = pose; }
+  /// ε(p) multiplied by the pose prior's 1 + μ q against `reference` from now on (pose_prior.h;
+  /// only when the layout estimates the pose and options.enabled()); ClearPosePrior ends it.
+  void SetPosePrior(const PosePriorOptions& options, const RigidMotion& reference) {
+    prior_.Set(options, reference, layout_.with_pose);
+  }
+  void ClearPosePrior() { prior_.Clear(); }
 
   /// ε(p). +∞ when a selected point falls behind the camera.
   double operator()(const double* p);
@@ -80,6 +87,7 @@ class LocalAppearanceCost {
   ParameterLayout layout_;
   PenaltyOptions penalty_;
   RigidMotion fixed_pose_;
+  ActivePosePrior prior_;
   const DescriptorPlanes* planes_ = nullptr;
   Eigen::VectorXd mean_;   // X0 of the selected points (3 l)
   Eigen::MatrixXd modes_;  // M_X of the selected points (3 l × parameters)
@@ -100,6 +108,11 @@ class TextureCost {
   /// InputError for another type.
   void SetFrame(const cv::Mat* bgr);
   void SetFixedPose(const RigidMotion& pose) { fixed_pose_ = pose; }
+  /// As LocalAppearanceCost::SetPosePrior.
+  void SetPosePrior(const PosePriorOptions& options, const RigidMotion& reference) {
+    prior_.Set(options, reference, layout_.with_pose);
+  }
+  void ClearPosePrior() { prior_.Clear(); }
 
   /// ε(p); +∞ when no modelled texel is visible.
   double operator()(const double* p);
@@ -113,6 +126,7 @@ class TextureCost {
   ParameterLayout layout_;
   PenaltyOptions penalty_;
   RigidMotion fixed_pose_;
+  ActivePosePrior prior_;
   const cv::Mat* image_ = nullptr;
   TextureSampler sampler_;
   TextureResidual residual_;

@@ -32,6 +32,10 @@ void LocalAppearanceCost::Residuals(const double* p, double* r) {
   const double penalty = Penalty(alpha_.data(), k, penalty_);
   for (int j = 0; j < k; ++j)
     r[n + j] = std::sqrt(PenaltyTerm(alpha_[j], penalty_) * (2 * d + penalty));
+  // The pose prior's factor on every entry: ‖r‖ = ε (1 + μ q) = ε'.
+  const double factor = prior_.Factor(layout_.Pose(p, fixed_pose_));
+  if (factor != 1)
+    for (int i = 0; i < n + k; ++i) r[i] *= factor;
 }
 
 }  // namespace plavis::tracker

@@ -58,7 +58,7 @@ std::string SearchOptions::Check() const {
   if (first_frame_restarts < 0 || first_frame_restarts > 20)
     return "--first-frame-restarts: expected 0 to 20";
   if (restarts < 0 || restarts > 20) return "--restarts: expected 0 to 20";
-  return "";
+  return pose_prior.Check();
 }
 
 NelderMeadOptions RigidPrefitOptions(const NelderMeadOptions& base, const SearchOptions& search) {

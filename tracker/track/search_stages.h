@@ -13,6 +13,7 @@
 #include "tracker/model/camera.h"
 #include "tracker/track/frame_cost.h"
 #include "tracker/track/nelder_mead.h"
+#include "tracker/track/pose_prior.h"
 
 namespace plavis::tracker {
 
@@ -53,6 +54,9 @@ struct SearchOptions {
   int first_frame_restarts = 0;
   /// Frames after the first: the same restarts.
   int restarts = 0;
+  /// Frames after the first, when the pose is estimated: the temporal prior on the pose
+  /// (pose_prior.h; not in the thesis).
+  PosePriorOptions pose_prior;
   /// Empty when valid; else the option at fault (its command-line name) and what is expected.
   std::string Check() const;
 };

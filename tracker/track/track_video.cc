@@ -173,7 +173,7 @@ class FrameFitter {
     solver_ = MakeSolver(1.0);
     if (models.texture) {
       texture_ = std::make_unique<TextureCost>(models.shape, *models.texture, P, layout_,
-                                               options.sampling.value_or(models.texture->sampling),
+                                               options.sampling,
                                                options.penalty);
     } else {
       local_ = std::make_unique<LocalAppearanceCost>(models.shape, *models.local, P, layout_,
@@ -211,6 +211,15 @@ class FrameFitter {
 
   /// ε(p) on the current frame.
   double Cost(const double* p) { return texture_ ? (*texture_)(p) : (*local_)(p); }
+
+  /// The pose prior against `reference` for the next searches (pose_prior.h).
+  void SetPosePrior(const RigidMotion& reference) {
+    if (texture_) {
+      texture_->SetPosePrior(options_.search.pose_prior, reference);
+    } else {
+      local_->SetPosePrior(options_.search.pose_prior, reference);
+    }
+  }
 
   /// The frame's optimiser (Nelder-Mead or Levenberg-Marquardt) from `start`.
   NelderMeadResult Search(const Eigen::VectorXd& start) {
@@ -401,10 +410,12 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
   FramePerturber perturber(options.perturbation);
   Eigen::VectorXd alpha = Eigen::VectorXd::Zero(k), previous_alpha = alpha;
   RigidMotion pose = models.start_pose, previous_pose = pose;
+  PoseReference reference(options.search.pose_prior, fps);
   int index = 0;
   while ((options.max_frames == 0 || index < options.max_frames) && frames.Next(bgr)) {
     perturber.Apply(index, bgr);
     FrameFitter& fitter = (index > 0 && alpha_fitter) ? *alpha_fitter : first_fitter;
+    if (!reference.empty()) fitter.SetPosePrior(reference.pose());
     const FrameStart start = ChooseStart(fitter, bgr, index, options.search.prediction,
                                          {alpha, pose}, {previous_alpha, previous_pose});
     result.predictions_kept += start.prediction_kept;
@@ -416,6 +427,7 @@ TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
     previous_pose = pose;
     alpha = fit.x.head(k);
     pose = fitter.layout().Pose(fit.x.data(), start.pose);
+    reference.Add(pose);
     TrajectoryFrame f;
     f.time_s = options.start_time_s + index / fps;
     f.frame = index;

@@ -66,8 +66,12 @@ struct TrackOptions {
   TrackingDifferenceSteps difference_steps;
   TrackingSimplexSteps steps;  ///< the initial simplex around each start
   PenaltyOptions penalty;      ///< λ, γ of eq. 3.10
-  /// Texture models: how the analysed image is sampled; unset = as the model was built.
-  std::optional<TextureSampling> sampling;
+  /// Texture models: how the analysed image is read at the texels' projections. Bilinear by
+  /// default (not the thesis's nearest pixel, which the models are built with): ε is then
+  /// continuous in p, where the nearest pixel makes it a staircase on whose steps Nelder-Mead
+  /// stops; on the study's sentences tex_lin's error halves (docs/TRACKING.md "Reading the
+  /// image").
+  TextureSampling sampling = TextureSampling::kBilinear;
   /// Local appearance: the filtered region is the bounding box of the selected points'
   /// projection at the frame's start, grown by this many pixels (the search moves the points
   /// within it; a point outside is read at the region's border).
