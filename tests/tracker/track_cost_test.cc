@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
+#include <random>
 #include <vector>
 
 #include "core/error.h"
@@ -375,6 +378,126 @@ TEST(TextureResidual, BilinearEqualsTheStraightforwardSum) {
   EXPECT_EQ(sum.texels, texels);
   EXPECT_GT(direct, 1.0);
   EXPECT_NEAR(sum.squared, direct, 1e-6 * direct);
+}
+
+/// The bilinear read as TextureResidual did it before it was vectorised (GatherBilinear, a
+/// scalar loop over image.data with image.step), after the support test of NearestOffsets:
+/// the B, G, R → R, G, B colour of a texel projected at (u, v) of depth sign z, and whether it
+/// is in the support (the colour is then 0).
+bool OldBilinear(const cv::Mat& image, float u_of, float v_of, float z, float* rgb_out) {
+  const int w = image.cols, h = image.rows;
+  const bool inside = z > 0 && u_of >= -0.5f && u_of < w - 0.5f && v_of >= -0.5f &&
+                      v_of < h - 0.5f;
+  rgb_out[0] = rgb_out[1] = rgb_out[2] = 0.f;
+  if (!inside) return false;
+  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
+  const std::size_t step = image.step;
+  const float u = std::min(std::max(u_of, 0.f), u_max);
+  const float v = std::min(std::max(v_of, 0.f), v_max);
+  const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
+  const int du = u0 + 1 < w ? 3 : 0;
+  const std::size_t dv = v0 + 1 < h ? step : 0;
+  const float au = u - u0, av = v - v0;
+  const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av, w11 = au * av;
+  const std::uint8_t* p = image.data + v0 * step + 3 * u0;
+  float rgb[3];
+  for (int c = 0; c < 3; ++c)
+    rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
+  std::copy_n(rgb, 3, rgb_out);
+  return true;
+}
+
+/// ‖e_t‖² of one texel as the residual loop wrote it (frame_cost.cc before TextureResidual).
+float OldSquare(const float* a, const float* s) {
+  const float la = a[0] + a[1] + a[2];
+  const float ls = s[0] + s[1] + s[2];
+  const float ka = la > 0 ? 3.0f / la : 0.0f;
+  const float ks = ls > 0 ? 3.0f / ls : 0.0f;
+  const float e0 = a[0] * ka - s[0] * ks;
+  const float e1 = a[1] * ka - s[1] * ks;
+  const float e2 = a[2] * ka - s[2] * ks;
+  return e0 * e0 + e1 * e1 + e2 * e2;
+}
+
+TEST(TextureResidual, BilinearEqualsTheScalarGatherItReplacedExactly) {
+  ResidualCase c;
+  const int m = c.model.space.texel_count();
+  const int w = c.image.cols, h = c.image.rows;
+  // Projections anywhere, and on every border case: at 0 and −0, half a pixel out (the last
+  // float inside and the first outside), at w − 1 and h − 1 (no right / lower neighbour),
+  // between w − 1 and w − 0.5 (clamped), beyond, NaN and ±∞; depths ≤ 0 and NaN.
+  const auto borders = [](int n) {
+    const float inf = std::numeric_limits<float>::infinity();
+    const float last = static_cast<float>(n - 1), end = n - 0.5f;
+    return std::vector<float>{-2.f, std::nextafter(-0.5f, -inf), -0.5f, -0.25f, -0.f, 0.f, 0.5f,
+                              1.f, last - 0.5f, std::nextafter(last, -inf), last,
+                              std::nextafter(last, inf), last + 0.25f, std::nextafter(end, -inf),
+                              end, static_cast<float>(n), n + 7.5f,
+                              std::numeric_limits<float>::quiet_NaN(), inf, -inf};
+  };
+  const std::vector<float> u_border = borders(w), v_border = borders(h);
+  const std::vector<float> z_bad = {0.f, -0.f, -1.f, std::numeric_limits<float>::quiet_NaN()};
+  std::mt19937 rng(20261222);
+  std::uniform_real_distribution<float> u_any(-1.f, w + 0.f), v_any(-1.f, h + 0.f);
+  std::uniform_int_distribution<std::size_t> u_pick(0, u_border.size() - 1),
+      v_pick(0, v_border.size() - 1), z_pick(0, z_bad.size() - 1);
+  std::vector<float> u(m), v(m), z(m);
+  for (int t = 0; t < m; ++t) {
+    u[t] = t % 4 == 0 || t % 4 == 2 ? u_border[u_pick(rng)] : u_any(rng);
+    v[t] = t % 4 == 1 || t % 4 == 2 ? v_border[v_pick(rng)] : v_any(rng);
+    z[t] = t % 7 == 3 ? z_bad[z_pick(rng)] : 0.5f + t % 5;
+  }
+  const double alpha[3] = {1.1, -0.6, 2.7};
+  std::vector<float> s(3 * m), a(3 * m);
+  c.model.Predict(Eigen::Vector3d(alpha[0], alpha[1], alpha[2]), s.data());
+  // The old gather, then the residual loop: float squares in texel order, added in double
+  // every 1 024 texels.
+  std::vector<float> square(m, 0.f);
+  std::vector<std::uint8_t> in(m);
+  double old_sum = 0;
+  std::int64_t old_texels = 0;
+  int at_last_u = 0, at_last_v = 0, clamped = 0, bad_z = 0, nan_u = 0;
+  for (int begin = 0; begin < m; begin += 1024) {
+    float run = 0;
+    for (int t = begin; t < std::min(m, begin + 1024); ++t) {
+      in[t] = OldBilinear(c.image, u[t], v[t], z[t], &a[3 * t]) && c.model.valid[t];
+      square[t] = static_cast<float>(in[t]) * OldSquare(&a[3 * t], &s[3 * t]);
+      run += square[t];
+      old_texels += in[t];
+      at_last_u += in[t] && u[t] == w - 1, at_last_v += in[t] && v[t] == h - 1;
+      clamped += in[t] && (u[t] > w - 1 || v[t] > h - 1 || u[t] < 0 || v[t] < 0);
+      bad_z += !(z[t] > 0), nan_u += std::isnan(u[t]);
+    }
+    old_sum += run;
+  }
+  // Every case is present.
+  EXPECT_GT(old_texels, m / 3);
+  EXPECT_LT(old_texels, m - 200);
+  EXPECT_GT(at_last_u, 5);
+  EXPECT_GT(at_last_v, 5);
+  EXPECT_GT(clamped, 50);
+  EXPECT_GT(bad_z, 100);
+  EXPECT_GT(nan_u, 10);
+  EXPECT_GT(old_sum, 1.0);
+
+  TextureResidual residual(c.model, TextureSampling::kBilinear);
+  residual.SetImage(c.image);
+  const TextureResidual::Sum sum = residual.Accumulate(u.data(), v.data(), z.data(), alpha);
+  EXPECT_EQ(sum.texels, old_texels);
+  EXPECT_EQ(sum.squared, old_sum);  // the same arithmetic in the same order: bit for bit
+  // Texel by texel (a sum of one, so that no last bit is lost in the sum): every other texel
+  // put behind the camera.
+  std::vector<float> behind(m, -1.f);
+  int differ = 0, first = -1;
+  for (int t = 0; t < m; ++t) {
+    if (!in[t]) continue;
+    behind[t] = z[t];
+    const TextureResidual::Sum one = residual.Accumulate(u.data(), v.data(), behind.data(), alpha);
+    behind[t] = -1.f;
+    if (one.texels != 1 || one.squared != double{square[t]}) ++differ, first = first < 0 ? t : first;
+  }
+  EXPECT_EQ(differ, 0) << "first at texel " << first << ", u " << u[std::max(first, 0)]
+                       << ", v " << v[std::max(first, 0)];
 }
 
 TEST(TextureResidual, RefusesAnImageThatIsNotBgr) {

@@ -16,6 +16,8 @@ namespace {
 // -ffp-contract=off, so no fused multiply-add either).
 #define PLAVIS_TEXTURE_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 
+constexpr int kBlock = TextureResidual::kBlockTexels;
+
 /// Byte offsets of the nearest pixels of `count` texels and their weights (1 when in the
 /// support and modelled): SampleTexture's test, written as arithmetic on masks so that it
 /// vectorises. A texel outside has offset 0 and weight 0; its coordinates are clamped first
@@ -38,8 +40,8 @@ PLAVIS_TEXTURE_CLONES void NearestOffsets(const float* __restrict u, const float
   }
 }
 
-/// The 4 bytes from each offset (B, G, R of the pixel, then a byte of the next one): one load
-/// per texel. `pixels` has 3 bytes of padding after its last pixel.
+/// The 4 bytes from each offset (B, G, R of the pixel, then a byte of the next one or of the
+/// padding): one load per texel. `pixels` has 3 bytes of padding after its last pixel.
 PLAVIS_TEXTURE_CLONES void GatherWords(const std::uint8_t* __restrict pixels,
                                        const std::int32_t* __restrict offset, int count,
                                        std::uint32_t* __restrict word) {
@@ -57,30 +59,60 @@ PLAVIS_TEXTURE_CLONES void UnpackWords(const std::uint32_t* __restrict word, int
   }
 }
 
-/// I_a by bilinear interpolation where weight ≠ 0 (SampleTexture's formula and order; border
-/// pixels repeated half a pixel out), 0 elsewhere.
-void GatherBilinear(const cv::Mat& image, const float* u_of, const float* v_of, const float* weight,
-                    int count, float* r, float* g, float* b) {
-  const int w = image.cols, h = image.rows;
-  const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
-  const std::size_t step = image.step;
+/// The four pixels of `count` texels' bilinear interpolation (SampleTexture's formula: border
+/// pixels repeated half a pixel out) and the support, as arithmetic on masks so that it
+/// vectorises: `weight` as NearestOffsets; `offset` the byte offsets in the rows of
+/// `row_bytes` of the pixels (u0, v0), (u0 + 1, v0), (u0, v0 + 1), (u0 + 1, v0 + 1), the step
+/// 0 at the last column or row; `corner` their weights w00, w01, w10, w11, the same float
+/// expressions in the same order as the scalar loop this replaced. Every texel's coordinates
+/// are clamped to [0, w − 1] × [0, h − 1] (NaN to 0), so every offset is a pixel of the image.
+PLAVIS_TEXTURE_CLONES void BilinearOffsets(const float* __restrict u, const float* __restrict v,
+                                           const float* __restrict z,
+                                           const float* __restrict valid, int count, int width,
+                                           int height, int row_bytes,
+                                           std::int32_t (*__restrict offset)[kBlock],
+                                           float (*__restrict corner)[kBlock],
+                                           float* __restrict weight) {
+  const float u_end = width - 0.5f, v_end = height - 0.5f;
+  const float u_max = static_cast<float>(width - 1), v_max = static_cast<float>(height - 1);
   for (int x = 0; x < count; ++x) {
-    if (weight[x] == 0) {
-      r[x] = g[x] = b[x] = 0.f;
-      continue;
-    }
-    const float u = std::min(std::max(u_of[x], 0.f), u_max);
-    const float v = std::min(std::max(v_of[x], 0.f), v_max);
-    const int u0 = static_cast<int>(u), v0 = static_cast<int>(v);
-    const int du = u0 + 1 < w ? 3 : 0;
-    const std::size_t dv = v0 + 1 < h ? step : 0;
-    const float au = u - u0, av = v - v0;
-    const float w00 = (1 - au) * (1 - av), w01 = au * (1 - av), w10 = (1 - au) * av, w11 = au * av;
-    const std::uint8_t* p = image.data + v0 * step + 3 * u0;
-    float rgb[3];
-    for (int c = 0; c < 3; ++c)
-      rgb[2 - c] = w00 * p[c] + w01 * p[du + c] + w10 * p[dv + c] + w11 * p[dv + du + c];
-    r[x] = rgb[0], g[x] = rgb[1], b[x] = rgb[2];
+    const float uu = u[x], vv = v[x];
+    const int inside = (z[x] > 0) & (uu >= -0.5f) & (uu < u_end) & (vv >= -0.5f) & (vv < v_end);
+    weight[x] = valid[x] * static_cast<float>(inside);
+    // std::min(std::max(uu, 0.f), u_max) (std::max(a, b) is a < b ? b : a, std::min(a, b)
+    // b < a ? b : a) for every uu but NaN, which becomes 0 instead of staying NaN.
+    const float um = uu >= 0.f ? uu : 0.f, vm = vv >= 0.f ? vv : 0.f;
+    const float uc = u_max < um ? u_max : um, vc = v_max < vm ? v_max : vm;
+    const int u0 = static_cast<int>(uc), v0 = static_cast<int>(vc);
+    const int du = u0 + 1 < width ? 3 : 0;
+    const int dv = v0 + 1 < height ? row_bytes : 0;
+    const float au = uc - u0, av = vc - v0;
+    corner[0][x] = (1 - au) * (1 - av);
+    corner[1][x] = au * (1 - av);
+    corner[2][x] = (1 - au) * av;
+    corner[3][x] = au * av;
+    const int p = v0 * row_bytes + 3 * u0;
+    offset[0][x] = p;
+    offset[1][x] = p + du;
+    offset[2][x] = p + dv;
+    offset[3][x] = p + dv + du;
+  }
+}
+
+/// One channel of I_a from the four pixels' words (`shift` 16 R, 8 G, 0 B) and weights:
+/// w00 p00 + w01 p01 + w10 p10 + w11 p11 in that order (uint8 to float, exact), 0 where
+/// weight = 0.
+PLAVIS_TEXTURE_CLONES void CombineWords(const std::uint32_t (*__restrict word)[kBlock],
+                                        const float (*__restrict corner)[kBlock],
+                                        const float* __restrict weight, int count, int shift,
+                                        float* __restrict out) {
+  for (int x = 0; x < count; ++x) {
+    const auto byte = [&](int k) {
+      return static_cast<float>(static_cast<std::int32_t>((word[k][x] >> shift) & 0xff));
+    };
+    const float sum = corner[0][x] * byte(0) + corner[1][x] * byte(1) +
+                      corner[2][x] * byte(2) + corner[3][x] * byte(3);
+    out[x] = weight[x] == 0 ? 0.f : sum;
   }
 }
 
@@ -169,36 +201,45 @@ TextureResidual::TextureResidual(const TextureModel& model, TextureSampling samp
 void TextureResidual::SetImage(const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3)
     throw core::InputError("texture cost: expected an 8-bit 3-channel (BGR) image");
-  image_ = &bgr;
   width_ = bgr.cols, height_ = bgr.rows;
   const std::size_t row_bytes = 3 * static_cast<std::size_t>(width_);
   pixels_.resize(row_bytes * height_ + 3);  // the padding read by the last pixel's word
   for (int y = 0; y < height_; ++y) std::memcpy(&pixels_[y * row_bytes], bgr.ptr(y), row_bytes);
 }
 
-void TextureResidual::ReadBlock(const TextureSampler& projected, int begin, int count,
+void TextureResidual::ReadBlock(const float* u, const float* v, const float* z, int count,
                                 const float* valid) {
-  NearestOffsets(projected.u() + begin, projected.v() + begin, projected.z() + begin, valid, count,
-                 width_, height_, 3 * width_, block_.offset, block_.weight);
+  const int row_bytes = 3 * width_;
   if (sampling_ == TextureSampling::kNearest) {
+    NearestOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.offset, block_.weight);
     GatherWords(pixels_.data(), block_.offset, count, block_.word);
     UnpackWords(block_.word, count, block_.r, block_.g, block_.b);
-  } else {
-    GatherBilinear(*image_, projected.u() + begin, projected.v() + begin, block_.weight, count,
-                   block_.r, block_.g, block_.b);
+    return;
   }
+  BilinearOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.corner_offset,
+                  block_.corner_weight, block_.weight);
+  for (int k = 0; k < 4; ++k)
+    GatherWords(pixels_.data(), block_.corner_offset[k], count, block_.corner_word[k]);
+  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 16, block_.r);
+  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 8, block_.g);
+  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 0, block_.b);
 }
 
 TextureResidual::Sum TextureResidual::Accumulate(const TextureSampler& projected,
                                                  const double* alpha) {
-  if (image_ == nullptr) throw core::Error("TextureResidual: no image set");
+  return Accumulate(projected.u(), projected.v(), projected.z(), alpha);
+}
+
+TextureResidual::Sum TextureResidual::Accumulate(const float* u, const float* v, const float* z,
+                                                 const double* alpha) {
+  if (pixels_.empty()) throw core::Error("TextureResidual: no image set");
   for (int k = 0; k < modes_; ++k) coefficients_[k] = static_cast<float>(alpha[k]);
   Sum sum;
   float run = 0;  // the squares of the current kSumTexels texels, in texel order
   for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
     const int count = std::min(kBlockTexels, texel_count_ - begin);
     const float* rows = rows_.data() + static_cast<std::size_t>(begin / kBlockTexels) * row_floats_;
-    ReadBlock(projected, begin, count, rows);
+    ReadBlock(u + begin, v + begin, z + begin, count, rows);
     PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, block_.sr, block_.sg,
                   block_.sb);
     sum.texels += SquaresOfTexels(block_.r, block_.g, block_.b, block_.sr, block_.sg, block_.sb,

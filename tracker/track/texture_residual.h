@@ -14,8 +14,10 @@
 // the tracks are byte-identical), laid out so that the compiler vectorises it: the model's
 // T0 and M_T repacked once, per block of kBlockTexels texels, channel by channel (structure
 // of arrays); per evaluation and block, in cache: the pixel offsets and the support (one
-// vectorised loop), the gather of the pixels (the only scalar loop besides the sum), T(α), the
-// squares of the normalised differences (vectorised), then the squares added in texel order.
+// vectorised loop; bilinear: the four pixels' offsets and weights), the gather of the pixels
+// (one 4-byte word each), their colours (bilinear: weighted in the scalar formula's order),
+// T(α), the squares of the normalised differences (all vectorised), then the squares added
+// in texel order.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -45,17 +47,20 @@ class TextureResidual {
   };
 
   /// The analysed frame (CV_8UC3, OpenCV's BGR order), copied once with 3 bytes of padding
-  /// (so that a pixel is read as one 4-byte word) and kept by pointer for bilinear sampling:
-  /// it must outlive the evaluations of that frame. Throws InputError for another type.
+  /// (so that a pixel is read as one 4-byte word, by either sampling). Throws InputError for
+  /// another type.
   void SetImage(const cv::Mat& bgr);
 
   /// The sum for the texels' projections in `projected` (TextureSampler::ProjectTexels of the
   /// same texture space, just called) over the image set, at the parameters `alpha` (one per
   /// M_T column; ignored by tex_cst). Allocates nothing.
   Sum Accumulate(const TextureSampler& projected, const double* alpha);
+  /// The same for texel t projected at (u[t], v[t]) of depth sign z[t] (texel_count each; any
+  /// float, NaN included: a texel outside the image or with z ≤ 0 is out of the support).
+  Sum Accumulate(const float* u, const float* v, const float* z, const double* alpha);
 
  private:
-  /// Per-block scratch, one structure of arrays (about 10 KB: in L1 cache).
+  /// Per-block scratch, one structure of arrays (about 22 KB: in L1 cache).
   struct Block {
     alignas(64) std::int32_t offset[kBlockTexels];  // byte offset of the nearest pixel
     alignas(64) std::uint32_t word[kBlockTexels];   // its B, G, R bytes (and one more)
@@ -63,8 +68,13 @@ class TextureResidual {
     alignas(64) float r[kBlockTexels], g[kBlockTexels], b[kBlockTexels];     // I_a
     alignas(64) float sr[kBlockTexels], sg[kBlockTexels], sb[kBlockTexels];  // T(α)
     alignas(64) float square[kBlockTexels];  // ‖e_t‖², weighted
+    // Bilinear: the four pixels (u0, v0), (u0 + 1, v0), (u0, v0 + 1), (u0 + 1, v0 + 1).
+    alignas(64) std::int32_t corner_offset[4][kBlockTexels];  // their byte offsets
+    alignas(64) std::uint32_t corner_word[4][kBlockTexels];   // their B, G, R bytes (and one)
+    alignas(64) float corner_weight[4][kBlockTexels];         // w00, w01, w10, w11
   };
-  void ReadBlock(const TextureSampler& projected, int begin, int count, const float* valid);
+  /// I_a and the support of `count` texels (the block's u, v, z), into block_.
+  void ReadBlock(const float* u, const float* v, const float* z, int count, const float* valid);
 
   TextureSampling sampling_;
   int texel_count_ = 0;
@@ -74,7 +84,6 @@ class TextureResidual {
   /// the last block padded with invalid texels.
   std::vector<float> rows_;
   std::vector<float> coefficients_;  // α as float, as TextureModel::Predict multiplies
-  const cv::Mat* image_ = nullptr;
   int width_ = 0, height_ = 0;
   std::vector<std::uint8_t> pixels_;  // the image's rows back to back, then 3 bytes
   Block block_;
