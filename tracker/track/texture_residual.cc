@@ -99,20 +99,27 @@ PLAVIS_TEXTURE_CLONES void BilinearOffsets(const float* __restrict u, const floa
   }
 }
 
-/// One channel of I_a from the four pixels' words (`shift` 16 R, 8 G, 0 B) and weights:
-/// w00 p00 + w01 p01 + w10 p10 + w11 p11 in that order (uint8 to float, exact), 0 where
-/// weight = 0.
-PLAVIS_TEXTURE_CLONES void CombineWords(const std::uint32_t (*__restrict word)[kBlock],
-                                        const float (*__restrict corner)[kBlock],
-                                        const float* __restrict weight, int count, int shift,
-                                        float* __restrict out) {
+/// I_a from the four pixels at `offset`, weighted by `corner`: per channel w00 p00 + w01 p01 +
+/// w10 p10 + w11 p11 in that order (uint8 to float, exact), 0 where weight = 0. One 4-byte
+/// word per pixel (`pixels` has 3 bytes of padding after its last pixel).
+PLAVIS_TEXTURE_CLONES void GatherBilinear(const std::uint8_t* __restrict pixels,
+                                          const std::int32_t (*__restrict offset)[kBlock],
+                                          const float (*__restrict corner)[kBlock],
+                                          const float* __restrict weight, int count,
+                                          float* __restrict r, float* __restrict g,
+                                          float* __restrict b) {
   for (int x = 0; x < count; ++x) {
-    const auto byte = [&](int k) {
-      return static_cast<float>(static_cast<std::int32_t>((word[k][x] >> shift) & 0xff));
+    std::uint32_t word[4];
+    for (int k = 0; k < 4; ++k) std::memcpy(&word[k], pixels + offset[k][x], 4);
+    const auto channel = [&](int shift) {
+      const auto byte = [&](int k) {
+        return static_cast<float>(static_cast<std::int32_t>((word[k] >> shift) & 0xff));
+      };
+      const float sum = corner[0][x] * byte(0) + corner[1][x] * byte(1) +
+                        corner[2][x] * byte(2) + corner[3][x] * byte(3);
+      return weight[x] == 0 ? 0.f : sum;
     };
-    const float sum = corner[0][x] * byte(0) + corner[1][x] * byte(1) +
-                      corner[2][x] * byte(2) + corner[3][x] * byte(3);
-    out[x] = weight[x] == 0 ? 0.f : sum;
+    r[x] = channel(16), g[x] = channel(8), b[x] = channel(0);
   }
 }
 
@@ -218,11 +225,8 @@ void TextureResidual::ReadBlock(const float* u, const float* v, const float* z, 
   }
   BilinearOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.corner_offset,
                   block_.corner_weight, block_.weight);
-  for (int k = 0; k < 4; ++k)
-    GatherWords(pixels_.data(), block_.corner_offset[k], count, block_.corner_word[k]);
-  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 16, block_.r);
-  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 8, block_.g);
-  CombineWords(block_.corner_word, block_.corner_weight, block_.weight, count, 0, block_.b);
+  GatherBilinear(pixels_.data(), block_.corner_offset, block_.corner_weight, block_.weight, count,
+                 block_.r, block_.g, block_.b);
 }
 
 TextureResidual::Sum TextureResidual::Accumulate(const TextureSampler& projected,

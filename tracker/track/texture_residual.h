@@ -60,7 +60,7 @@ class TextureResidual {
   Sum Accumulate(const float* u, const float* v, const float* z, const double* alpha);
 
  private:
-  /// Per-block scratch, one structure of arrays (about 22 KB: in L1 cache).
+  /// Per-block scratch, one structure of arrays (about 18 KB: in L1 cache).
   struct Block {
     alignas(64) std::int32_t offset[kBlockTexels];  // byte offset of the nearest pixel
     alignas(64) std::uint32_t word[kBlockTexels];   // its B, G, R bytes (and one more)
@@ -70,7 +70,6 @@ class TextureResidual {
     alignas(64) float square[kBlockTexels];  // ‖e_t‖², weighted
     // Bilinear: the four pixels (u0, v0), (u0 + 1, v0), (u0, v0 + 1), (u0 + 1, v0 + 1).
     alignas(64) std::int32_t corner_offset[4][kBlockTexels];  // their byte offsets
-    alignas(64) std::uint32_t corner_word[4][kBlockTexels];   // their B, G, R bytes (and one)
     alignas(64) float corner_weight[4][kBlockTexels];         // w00, w01, w10, w11
   };
   /// I_a and the support of `count` texels (the block's u, v, z), into block_.
