@@ -39,7 +39,6 @@ std::uint64_t Mix(std::initializer_list<std::uint64_t> words) {
   return h;
 }
 
-
 /// What the simulation needs of a manifest row.
 struct StimulusFacts {
   std::string condition, audio_consonant, video_consonant;
@@ -231,8 +230,8 @@ std::string RunParticipant(const SimulationOptions& options,
     const StimulusFacts& s = facts->second;
     const std::vector<double> probabilities =
         model.Probabilities(s.audio_consonant, s.video_consonant, s.condition, s.snr_db, traits);
-    core::Rng rng(
-        Mix({options.seed, core::Fnv1a(id), core::Fnv1a(session), static_cast<std::uint64_t>(trial)}));
+    core::Rng rng(Mix(
+        {options.seed, core::Fnv1a(id), core::Fnv1a(session), static_cast<std::uint64_t>(trial)}));
     const int response = model.DrawResponse(probabilities, rng);
     const double rt_ms = model.DrawRtMs(probabilities, traits, rng);
     const double first_frame_ms = options.presentation_ms + rt_ms;

@@ -27,14 +27,16 @@ std::atomic<long> g_allocations{0};
 
 #if defined(__SANITIZE_ADDRESS__)
 // The sanitizer runtime's hook (sanitizer/allocator_interface.h, which GCC 12 does not ship).
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
 void CountAllocation(const volatile void*, std::size_t) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 void IgnoreFree(const volatile void*) {}
-const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
+const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(CountAllocation, IgnoreFree);
 }  // namespace
 #else
 extern "C" {

@@ -386,8 +386,7 @@ TEST(TextureResidual, BilinearEqualsTheStraightforwardSum) {
 /// is in the support (the colour is then 0).
 bool OldBilinear(const cv::Mat& image, float u_of, float v_of, float z, float* rgb_out) {
   const int w = image.cols, h = image.rows;
-  const bool inside = z > 0 && u_of >= -0.5f && u_of < w - 0.5f && v_of >= -0.5f &&
-                      v_of < h - 0.5f;
+  const bool inside = z > 0 && u_of >= -0.5f && u_of < w - 0.5f && v_of >= -0.5f && v_of < h - 0.5f;
   rgb_out[0] = rgb_out[1] = rgb_out[2] = 0.f;
   if (!inside) return false;
   const float u_max = static_cast<float>(w - 1), v_max = static_cast<float>(h - 1);
@@ -429,11 +428,16 @@ TEST(TextureResidual, BilinearEqualsTheScalarGatherItReplacedExactly) {
   const auto borders = [](int n) {
     const float inf = std::numeric_limits<float>::infinity();
     const float last = static_cast<float>(n - 1), end = n - 0.5f;
-    return std::vector<float>{-2.f, std::nextafter(-0.5f, -inf), -0.5f, -0.25f, -0.f, 0.f, 0.5f,
-                              1.f, last - 0.5f, std::nextafter(last, -inf), last,
-                              std::nextafter(last, inf), last + 0.25f, std::nextafter(end, -inf),
-                              end, static_cast<float>(n), n + 7.5f,
-                              std::numeric_limits<float>::quiet_NaN(), inf, -inf};
+    return std::vector<float>{-2.f,         std::nextafter(-0.5f, -inf),
+                              -0.5f,        -0.25f,
+                              -0.f,         0.f,
+                              0.5f,         1.f,
+                              last - 0.5f,  std::nextafter(last, -inf),
+                              last,         std::nextafter(last, inf),
+                              last + 0.25f, std::nextafter(end, -inf),
+                              end,          static_cast<float>(n),
+                              n + 7.5f,     std::numeric_limits<float>::quiet_NaN(),
+                              inf,          -inf};
   };
   const std::vector<float> u_border = borders(w), v_border = borders(h);
   const std::vector<float> z_bad = {0.f, -0.f, -1.f, std::numeric_limits<float>::quiet_NaN()};
@@ -494,10 +498,11 @@ TEST(TextureResidual, BilinearEqualsTheScalarGatherItReplacedExactly) {
     behind[t] = z[t];
     const TextureResidual::Sum one = residual.Accumulate(u.data(), v.data(), behind.data(), alpha);
     behind[t] = -1.f;
-    if (one.texels != 1 || one.squared != double{square[t]}) ++differ, first = first < 0 ? t : first;
+    if (one.texels != 1 || one.squared != double{square[t]})
+      ++differ, first = first < 0 ? t : first;
   }
-  EXPECT_EQ(differ, 0) << "first at texel " << first << ", u " << u[std::max(first, 0)]
-                       << ", v " << v[std::max(first, 0)];
+  EXPECT_EQ(differ, 0) << "first at texel " << first << ", u " << u[std::max(first, 0)] << ", v "
+                       << v[std::max(first, 0)];
 }
 
 TEST(TextureResidual, RefusesAnImageThatIsNotBgr) {

@@ -65,7 +65,8 @@ std::string AppearanceBuildOptions::Check() const {
   if (rigid_points < 0)
     return core::Format("appearance: rigid_points = %d, expected >= 0", rigid_points);
   if (!(rigid_max_mm >= 0 && std::isfinite(rigid_max_mm)))
-    return core::Format("appearance: rigid_max_mm = %g, expected a finite value >= 0", rigid_max_mm);
+    return core::Format("appearance: rigid_max_mm = %g, expected a finite value >= 0",
+                        rigid_max_mm);
   if (points_per_parameter < 1)
     return core::Format("appearance: points_per_parameter = %d, expected >= 1",
                         points_per_parameter);

@@ -261,8 +261,8 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
       SelectPoints(explained, kDescriptorSize, std::vector<std::uint8_t>(candidates.size(), 1),
                    options.points_per_parameter);
   const std::vector<int> rigid =
-      SelectRigidPoints(shape, candidates, selection.points, data, set.train,
-                        options.rigid_points, options.rigid_max_mm);
+      SelectRigidPoints(shape, candidates, selection.points, data, set.train, options.rigid_points,
+                        options.rigid_max_mm);
   std::vector<int> chosen = selection.points;  // into `candidates`
   chosen.insert(chosen.end(), rigid.begin(), rigid.end());
   std::sort(chosen.begin(), chosen.end());
@@ -294,7 +294,8 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   const std::vector<int> thesis_columns = Components(Points(candidates, selection.points));
   std::vector<int> thesis_beta_columns;  // into `all`
   for (const int s : selection.points)
-    for (int c = 0; c < kDescriptorSize; ++c) thesis_beta_columns.push_back(kDescriptorSize * s + c);
+    for (int c = 0; c < kDescriptorSize; ++c)
+      thesis_beta_columns.push_back(kDescriptorSize * s + c);
   const Eigen::MatrixXd thesis_beta = fit.beta(Eigen::all, thesis_beta_columns);
   Json report;
   report["px_per_mm"] = px_per_mm;

@@ -24,8 +24,8 @@ namespace plavis::tracker {
 struct PosePriorOptions {
   /// μ: a pose one scale away from the reference in one coordinate raises ε by this fraction.
   double weight = 0;
-  double scale_mm = 1;       ///< s_t, on each translation
-  double scale_deg = 1;      ///< s_r, on each rotation angle
+  double scale_mm = 1;         ///< s_t, on each translation
+  double scale_deg = 1;        ///< s_r, on each rotation angle
   double time_constant_s = 1;  ///< τ of the reference pose; 0: the previous frame's pose
   bool enabled() const { return weight > 0; }
   /// Empty when valid; else the option at fault ('--pose-prior', '--pose-prior-mm',

@@ -67,9 +67,8 @@ PLAVIS_TEXTURE_CLONES void UnpackWords(const std::uint32_t* __restrict word, int
 /// expressions in the same order as the scalar loop this replaced. Every texel's coordinates
 /// are clamped to [0, w − 1] × [0, h − 1] (NaN to 0), so every offset is a pixel of the image.
 PLAVIS_TEXTURE_CLONES void BilinearOffsets(const float* __restrict u, const float* __restrict v,
-                                           const float* __restrict z,
-                                           const float* __restrict valid, int count, int width,
-                                           int height, int row_bytes,
+                                           const float* __restrict z, const float* __restrict valid,
+                                           int count, int width, int height, int row_bytes,
                                            std::int32_t (*__restrict offset)[kBlock],
                                            float (*__restrict corner)[kBlock],
                                            float* __restrict weight) {
@@ -115,8 +114,8 @@ PLAVIS_TEXTURE_CLONES void GatherBilinear(const std::uint8_t* __restrict pixels,
       const auto byte = [&](int k) {
         return static_cast<float>(static_cast<std::int32_t>((word[k] >> shift) & 0xff));
       };
-      const float sum = corner[0][x] * byte(0) + corner[1][x] * byte(1) +
-                        corner[2][x] * byte(2) + corner[3][x] * byte(3);
+      const float sum = corner[0][x] * byte(0) + corner[1][x] * byte(1) + corner[2][x] * byte(2) +
+                        corner[3][x] * byte(3);
       return weight[x] == 0 ? 0.f : sum;
     };
     r[x] = channel(16), g[x] = channel(8), b[x] = channel(0);
