@@ -10,8 +10,8 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/text.h"
-#include "tracker/build/tsv_table.h"
 #include "tracker/build/triangulation.h"
+#include "tracker/build/tsv_table.h"
 
 namespace plavis::tracker {
 namespace fs = std::filesystem;
