@@ -6,8 +6,12 @@
 
 namespace plavis::core {
 
+std::string FieldLocation(std::string_view source, std::string_view path) {
+  return std::string(source) + ": '" + std::string(path) + "'";
+}
+
 void FieldError(std::string_view source, std::string_view path, std::string_view what) {
-  throw InputError(std::string(source) + ": '" + std::string(path) + "': " + std::string(what));
+  throw InputError(FieldLocation(source, path) + ": " + std::string(what));
 }
 
 std::string DescribeValue(const Json& value) {

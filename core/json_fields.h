@@ -12,7 +12,11 @@
 
 namespace plavis::core {
 
-/// Throws InputError("<source>: '<path>': <what>").
+/// "<source>: '<path>'": where a field is, the prefix of FieldError's messages (for a parser
+/// of one value that takes the name of what it parses, e.g. stimuli::ParseContainer).
+std::string FieldLocation(std::string_view source, std::string_view path);
+
+/// Throws InputError(FieldLocation(source, path) + ": <what>").
 [[noreturn]] void FieldError(std::string_view source, std::string_view path, std::string_view what);
 
 /// What a value is, for "got ...": its JSON type ("string", "array", ...), or its text for a

@@ -14,18 +14,6 @@ namespace {
 // other, so the SNR could not be exact in the file.
 constexpr double kMaxAbsSnrDb = 60;
 
-const char* PolicyName(LevelPolicy policy) {
-  switch (policy) {
-    case LevelPolicy::kSpeechConstant:
-      return "speech-constant";
-    case LevelPolicy::kNoiseConstant:
-      return "noise-constant";
-    case LevelPolicy::kMixtureConstant:
-      return "mixture-constant";
-  }
-  return "?";
-}
-
 std::string Db(double value) { return core::Format("%+.2f", value); }
 
 }  // namespace
@@ -185,8 +173,9 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
     // A level that leaves 1 dB of headroom for this very noise (the gains scale linearly).
     const double fitting = options.level_dbfs - mix.peak_dbfs - 1;
     throw core::InputError("mix: at SNR " + Db(options.snr_db) + " dB and level " +
-                           Db(options.level_dbfs) + " dBFS (" + PolicyName(options.policy) +
-                           ") the mixture would clip: peak " + Db(mix.peak_dbfs) +
+                           Db(options.level_dbfs) + " dBFS (" +
+                           std::string(LevelPolicyName(options.policy)) +
+                           "-constant) the mixture would clip: peak " + Db(mix.peak_dbfs) +
                            " dBFS, first clipped sample " + std::to_string(clip_at) +
                            "; use a lower level_dbfs, e.g. " + core::Format("%.1f", fitting) +
                            " dBFS (or another noise seed)");

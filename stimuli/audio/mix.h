@@ -8,21 +8,9 @@
 
 #include "stimuli/audio/activity.h"
 #include "stimuli/audio/audio.h"
+#include "stimuli/audio/level_policy.h"
 
 namespace plavis::stimuli {
-
-/// Which level stays the same across SNRs.
-enum class LevelPolicy {
-  /// The active speech has RMS `level_dbfs` at every SNR; the noise is set from it. The
-  /// default: the speech the participant must identify is equally loud in every stimulus, and
-  /// only the noise changes with the SNR, as in the thesis's experiments.
-  kSpeechConstant,
-  /// The noise has RMS `level_dbfs` at every SNR; the speech is set from it.
-  kNoiseConstant,
-  /// The whole mixture (lead-in, speech and lead-out) has RMS `level_dbfs`: equal loudness of
-  /// the files, the speech getting quieter as the SNR falls.
-  kMixtureConstant,
-};
 
 /// Options of MixAtSnr.
 struct MixOptions {

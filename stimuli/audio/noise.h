@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "stimuli/audio/audio.h"
+#include "stimuli/audio/noise_kind.h"
 
 namespace plavis::stimuli {
 

@@ -8,10 +8,6 @@
 
 namespace plavis::stimuli {
 
-std::string_view ContainerName(Container container) {
-  return container == Container::kMp4 ? "mp4" : "webm";
-}
-
 void VideoOptions::Check() const {
   if (crf != -1 && (crf < 0 || crf > 63)) {
     throw core::InputError("video option crf: expected -1 (codec default) or 0..63, got " +

@@ -12,19 +12,11 @@
 #include <vector>
 
 #include "core/image.h"
+#include "stimuli/av/container.h"
 
 struct AVCodecParameters;
 
 namespace plavis::stimuli {
-
-/// The two browser-playable containers of the experiment pages.
-enum class Container {
-  kMp4,   ///< H.264 yuv420p + AAC, "faststart" (moov atom before mdat)
-  kWebm,  ///< VP9 yuv420p + Opus
-};
-
-/// "mp4" or "webm" (the libavformat muxer name, also the file extension without the dot).
-std::string_view ContainerName(Container container);
 
 /// An exact frame rate num/den frames per second, e.g. {50, 1}, {25, 1} or {30000, 1001}.
 struct Rational {

@@ -12,25 +12,17 @@ namespace {
 
 using Clock = BuildClock;
 
-LevelPolicy ToPolicy(const std::string& p) {
-  if (p == "noise") return LevelPolicy::kNoiseConstant;
-  if (p == "mixture") return LevelPolicy::kMixtureConstant;
-  return LevelPolicy::kSpeechConstant;
-}
-
 /// A mix's clean speech (speech_part) through each container's audio path, as WriteStimulus
 /// would put it under a video of `frames` at `fps` (every condition's video of a token lasts
 /// that long): the reference that the delivered SNR subtracts from the decoded file.
-std::map<std::string, Audio> DeliveredSpeech(const Mix& mix,
-                                             const std::vector<std::string>& containers, double fps,
-                                             int frames) {
+std::map<Container, Audio> DeliveredSpeech(const Mix& mix, const std::vector<Container>& containers,
+                                           double fps, int frames) {
   const AudioInput clean{mix.speech_part.samples.data(), mix.speech_part.samples.size(),
                          mix.speech_part.sample_rate, 0.0};
   const AudioOptions options;
-  std::map<std::string, Audio> out;
-  for (const auto& k : containers) {
-    const TrackTiming timing{ToContainer(k), Rational{static_cast<int>(std::lround(fps)), 1},
-                             frames};
+  std::map<Container, Audio> out;
+  for (Container k : containers) {
+    const TrackTiming timing{k, Rational{static_cast<int>(std::lround(fps)), 1}, frames};
     out[k] = Audio{options.sample_rate, DeliveredAudio(timing, clean, options)};
   }
   return out;
@@ -108,12 +100,12 @@ void MixVariant(BuildContext& ctx, AudioVariant& v) {
   // P_noise over all of it: the SNR of docs/STIMULI.md).
   const auto timeline = static_cast<long long>(video_tl.samples);
   const std::vector<float> noise =
-      design.noise.kind == "speech-shaped"
+      design.noise.kind == NoiseKind::kSpeechShaped
           ? SpeechShapedNoise(speech, static_cast<std::int64_t>(timeline), s.noise_seed)
           : WhiteNoise(static_cast<std::int64_t>(timeline), s.noise_seed);
   MixOptions mo;
   mo.snr_db = s.snr_db;
-  mo.policy = ToPolicy(design.noise.level_policy);
+  mo.policy = design.noise.level_policy;
   mo.level_dbfs = design.noise.level_dbfs;
   mo.lead_in_s = double(placed.start) / rate;
   mo.lead_out_s =

@@ -39,10 +39,6 @@ struct TokenTimeline {
   std::size_t speech_start = 0;  ///< where the speech starts on the timeline, samples
 };
 
-inline Container ToContainer(const std::string& c) {
-  return c == "webm" ? Container::kWebm : Container::kMp4;
-}
-
 /// A stimulus's audio variant: its id without its condition prefix.
 inline std::string AudioKey(const PlannedStimulus& s) {
   return s.id.substr(s.condition.size() + 1);
@@ -102,7 +98,7 @@ struct VideoJob {
   const ConditionSpec* condition;
   std::string key;    ///< BuildContext::VideoKey
   std::string token;  ///< a token of that key
-  std::string container;
+  Container container;
   std::optional<EncodedVideo> video;
 };
 
@@ -116,7 +112,7 @@ struct RenderedVideos {
 
   /// The encoded video of `token` in `condition` and `container` (core::Error if none).
   const EncodedVideo& Find(const BuildContext& ctx, const std::string& condition,
-                           const std::string& token, const std::string& container) const;
+                           const std::string& token, Container container) const;
 };
 
 /// Renders and encodes every video of the plan (and the cross-fade token's) on the options'
@@ -134,9 +130,9 @@ struct AudioVariant {
                                  ///< to the video token's (landmark alignment + asynchrony)
   std::string wav;
   double ramp_s = 0;  ///< the fade actually applied
-  /// By container name: mix.speech_part sent through the file's audio path (DeliveredAudio),
-  /// the reference of the delivered SNR; only when the files are checked.
-  std::map<std::string, Audio> delivered_speech;
+  /// By container: mix.speech_part sent through the file's audio path (DeliveredAudio), the
+  /// reference of the delivered SNR; only when the files are checked.
+  std::map<Container, Audio> delivered_speech;
 };
 
 struct AudioVariants {

@@ -92,7 +92,7 @@ void RenderAndEncodeGroup(BuildContext& ctx, RecordingSource& source, const std:
   }
   for (int i : group) {
     VideoJob& job = videos.jobs[i];
-    VideoEncoder encoder(ToContainer(job.container), frames[0].width, frames[0].height,
+    VideoEncoder encoder(job.container, frames[0].width, frames[0].height,
                          Rational{static_cast<int>(cfps), 1}, VideoOptions{});
     for (const auto& f : frames) encoder.Add(f);
     job.video = encoder.Finish();
@@ -135,8 +135,7 @@ RenderedVideos RenderAndEncodeVideos(BuildContext& ctx, RecordingSource& source)
 }
 
 const EncodedVideo& RenderedVideos::Find(const BuildContext& ctx, const std::string& condition,
-                                         const std::string& token,
-                                         const std::string& container) const {
+                                         const std::string& token, Container container) const {
   const std::string key = ctx.VideoKey(condition, token);
   for (const auto& j : jobs)
     if (j.condition->name == condition && j.key == key && j.container == container) return *j.video;
@@ -180,19 +179,20 @@ CrossfadeOutput WriteCrossfade(const BuildContext& ctx, const RenderedVideos& vi
     throw core::InputError("cross-fade: the natural and " + plf_name +
                            " frames differ in size; set \"crossfade\": false");
   for (const auto& k : design.containers) {
-    VideoEncoder encoder(ToContainer(k), b[0].width, b[0].height,
-                         Rational{static_cast<int>(ctx.fps()), 1}, VideoOptions{});
+    VideoEncoder encoder(k, b[0].width, b[0].height, Rational{static_cast<int>(ctx.fps()), 1},
+                         VideoOptions{});
     for (int f = 0; f < n; ++f) encoder.Add(CrossfadeFrame(a, b, f, hold));
-    const std::string file = "crossfade-natural-" + plf_name + "." + k;
+    const std::string name(ContainerName(k));
+    const std::string file = "crossfade-natural-" + plf_name + "." + name;
     AudioInput input{clean.samples.data(), clean.samples.size(), clean.sample_rate, 0.0};
     WriteStimulus(ctx.root / file, encoder.Finish(), &input, AudioOptions{});
     ++out.files;
-    out.crossfade[k] = {{"file", file},
-                        {"token", design.crossfade_token},
-                        {"from", "natural"},
-                        {"to", plf_name},
-                        {"fade", "natural for the first quarter, linear over the middle half"},
-                        {"sha256", Sha256Hex(ctx.root / file)}};
+    out.crossfade[name] = {{"file", file},
+                           {"token", design.crossfade_token},
+                           {"from", "natural"},
+                           {"to", plf_name},
+                           {"fade", "natural for the first quarter, linear over the middle half"},
+                           {"sha256", Sha256Hex(ctx.root / file)}};
   }
   core::WritePng(ctx.root / "preview.png", PreviewSheet(a, b, hold));
   out.preview = "preview.png";

@@ -78,7 +78,7 @@ std::map<std::string, TokenTimeline> RecordTimelines(const StimulusDesign& desig
 
 struct FileRow {
   const PlannedStimulus* plan;
-  std::string container;
+  Container container;
   std::string file;
   const AudioVariant* variant;
   bool decode_video;  ///< the first file of its video stream: decoded; the others demuxed
@@ -91,14 +91,15 @@ std::vector<FileRow> PlanFiles(const BuildContext& ctx, const AudioVariants& var
   std::vector<FileRow> rows;
   std::set<std::string> decoded_streams;
   for (const auto& s : ctx.plan)
-    for (const auto& k : ctx.design.containers) {
+    for (Container k : ctx.design.containers) {
+      const std::string name(ContainerName(k));
       const bool first =
           decoded_streams
-              .insert(s.condition + "/" + ctx.VideoKey(s.condition, s.video_token) + "/" + k)
+              .insert(s.condition + "/" + ctx.VideoKey(s.condition, s.video_token) + "/" + name)
               .second;
       rows.push_back({&s,
                       k,
-                      s.condition + "/" + s.id + "." + k,  // the design's names are the extensions
+                      s.condition + "/" + s.id + "." + name,  // the names are the extensions
                       &variants.list[variants.index_of_key.at(AudioKey(s))],
                       first,
                       {},

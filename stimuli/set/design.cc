@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "core/atomic_output.h"
@@ -132,6 +133,8 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
   if (!json.is_object()) throw core::InputError(std::string(source) + ": expected a JSON object");
   StimulusDesign d;
   d.conditions = DefaultConditions();
+  // Parsed into d.containers after the other fields' checks (the order of the messages).
+  std::optional<std::vector<std::string>> containers;
   for (const auto& [key, v] : json.items()) {
     if (key == "name") {
       d.name = core::StringField(v, source, key, /*allow_empty=*/true);
@@ -181,15 +184,12 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
       for (const auto& [k, x] : v.items()) {
         const std::string name = "noise." + k;
         if (k == "kind") {
-          d.noise.kind = core::StringField(x, source, name, /*allow_empty=*/true);
-          if (d.noise.kind != "white" && d.noise.kind != "speech-shaped")
-            core::FieldError(source, name, "expected white or speech-shaped");
+          d.noise.kind = ParseNoiseKind(core::StringField(x, source, name, /*allow_empty=*/true),
+                                        core::FieldLocation(source, name));
         } else if (k == "level_policy") {
-          d.noise.level_policy = core::StringField(x, source, name, /*allow_empty=*/true);
-          if (d.noise.level_policy != "speech" && d.noise.level_policy != "noise" &&
-              d.noise.level_policy != "mixture")
-            core::FieldError(source, name,
-                             "expected speech, noise or mixture (the level held constant)");
+          d.noise.level_policy =
+              ParseLevelPolicy(core::StringField(x, source, name, /*allow_empty=*/true),
+                               core::FieldLocation(source, name));
         } else if (k == "level_dbfs") {
           d.noise.level_dbfs = core::NumberField(x, source, name);
           if (!(d.noise.level_dbfs < 0))
@@ -210,7 +210,7 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
         if (!(s >= 0 && s <= 5))
           core::FieldError(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
     } else if (key == "containers") {
-      d.containers = core::StringListField(v, source, key);
+      containers = core::StringListField(v, source, key);
     } else if (key == "fps") {
       d.fps = core::NumberField(v, source, key);
       if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
@@ -251,9 +251,11 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
       core::FieldError(source, "conditions", "duplicate '" + c.name + "'");
   if (d.conditions.empty())
     core::FieldError(source, "conditions", "expected at least one condition");
-  for (const auto& c : d.containers)
-    if (c != "mp4" && c != "webm")
-      core::FieldError(source, "containers", "expected mp4 or webm, got " + c);
+  if (containers) {
+    d.containers.clear();
+    for (const auto& c : *containers)
+      d.containers.push_back(ParseContainer(c, core::FieldLocation(source, "containers")));
+  }
   if (d.containers.empty()) core::FieldError(source, "containers", "expected mp4 and/or webm");
   for (auto& m : d.mcgurk) {
     m.audio = SplitVcv(m.audio_token, known);
@@ -304,13 +306,15 @@ Json DesignToJson(const StimulusDesign& d) {
                           : d.mcgurk_alignment == McGurkAlignment::kVowelOnset ? "vowel_onset"
                                                                                : "envelope";
   j["mcgurk_asynchrony_ms"] = d.mcgurk_asynchrony_ms;
-  j["noise"] = {{"kind", d.noise.kind},
-                {"level_policy", d.noise.level_policy},
+  j["noise"] = {{"kind", NoiseKindName(d.noise.kind)},
+                {"level_policy", LevelPolicyName(d.noise.level_policy)},
                 {"level_dbfs", d.noise.level_dbfs},
                 {"lead_in_s", d.noise.lead_in_s},
                 {"lead_out_s", d.noise.lead_out_s},
                 {"ramp_s", d.noise.ramp_s}};
-  j["containers"] = d.containers;
+  Json containers = Json::array();
+  for (Container c : d.containers) containers.push_back(ContainerName(c));
+  j["containers"] = containers;
   j["fps"] = d.fps;
   j["natural_fps"] = d.natural_fps;
   j["crossfade"] = d.crossfade;

@@ -14,6 +14,9 @@
 
 #include "core/json.h"
 #include "core/random.h"
+#include "stimuli/audio/level_policy.h"
+#include "stimuli/audio/noise_kind.h"
+#include "stimuli/av/container.h"
 
 namespace plavis::stimuli {
 
@@ -48,8 +51,9 @@ struct ConditionSpec {
 };
 
 struct NoiseSpec {
-  std::string kind = "white";           ///< white | speech-shaped
-  std::string level_policy = "speech";  ///< speech | noise | mixture: which level is constant
+  NoiseKind kind = NoiseKind::kWhite;  ///< "white" | "speech-shaped" (NoiseKindName)
+  /// Which level is constant: "speech" | "noise" | "mixture" (LevelPolicyName).
+  LevelPolicy level_policy = LevelPolicy::kSpeechConstant;
   double level_dbfs =
       -40;  ///< RMS of that constant level (−40: −24 dB SNR noise peaks stay below full scale)
   double lead_in_s =
@@ -71,7 +75,7 @@ struct StimulusDesign {
   /// value (the thesis: 0; an asynchrony sweep e.g. −30 … +170).
   std::vector<double> mcgurk_asynchrony_ms = {0};
   NoiseSpec noise;
-  std::vector<std::string> containers = {"mp4"};  ///< mp4 and/or webm
+  std::vector<Container> containers = {Container::kMp4};  ///< mp4 and/or webm (ContainerName)
   double fps = 50;  ///< frame rate of the point-light and nil videos (the trajectories' 50 Hz)
   /// Frame rate of the natural video: 25 Hz as the thesis's recordings (section 5.4.1.2); must
   /// divide `fps`, so that every condition's video lasts the same whole number of frames.

@@ -18,7 +18,7 @@ Json ManifestRow::ToJson() const {
   j["file"] = file;
   j["id"] = id;
   j["condition"] = condition;
-  j["container"] = container;
+  j["container"] = ContainerName(container);
   j["audio_token"] = audio_token;
   j["video_token"] = video_token;
   j["vowel"] = vowel;
@@ -34,9 +34,9 @@ Json ManifestRow::ToJson() const {
   j["speech_gain"] = speech_gain;
   j["noise_gain"] = noise_gain;
   j["peak_dbfs"] = peak_dbfs;
-  j["noise_kind"] = noise_kind;
+  j["noise_kind"] = NoiseKindName(noise_kind);
   j["noise_seed"] = noise_seed;
-  j["level_policy"] = level_policy;
+  j["level_policy"] = LevelPolicyName(level_policy);
   j["level_dbfs"] = level_dbfs;
   j["lead_in_s"] = lead_in_s;
   j["lead_out_s"] = lead_out_s;

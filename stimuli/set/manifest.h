@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "core/json.h"
+#include "stimuli/audio/level_policy.h"
+#include "stimuli/audio/noise_kind.h"
+#include "stimuli/av/container.h"
 
 namespace plavis::stimuli {
 
@@ -17,7 +20,8 @@ namespace plavis::stimuli {
 /// when the files were not decoded back.
 struct ManifestRow {
   std::string file;  ///< relative to the set, e.g. "plf/plf_aba_snr-24.mp4"
-  std::string id, condition, container;
+  std::string id, condition;
+  Container container = Container::kMp4;  ///< written as ContainerName
   std::string audio_token, video_token, vowel, audio_consonant, video_consonant;
   bool mcgurk = false;
   double snr_db = 0;            ///< the target
@@ -26,9 +30,9 @@ struct ManifestRow {
   /// The decoded MP4/WebM audio (MeasureDeliveredSnr).
   std::optional<double> delivered_snr_db, delivered_speech_change_db, delivered_noise_change_db;
   double speech_gain = 0, noise_gain = 0, peak_dbfs = 0;
-  std::string noise_kind;
+  NoiseKind noise_kind = NoiseKind::kWhite;  ///< written as NoiseKindName
   std::uint64_t noise_seed = 0;
-  std::string level_policy;
+  LevelPolicy level_policy = LevelPolicy::kSpeechConstant;  ///< written as LevelPolicyName
   double level_dbfs = 0, lead_in_s = 0, lead_out_s = 0;
   double ramp_s = 0;  ///< the fade actually applied
   double asynchrony_ms = 0;

@@ -36,8 +36,8 @@ ModelStyle ParseModelStyle(std::string_view text, std::string_view option) {
 
 Container ContainerOfPath(const std::filesystem::path& path) {
   const std::string ext = path.extension().string();
-  if (ext == ".mp4") return Container::kMp4;
-  if (ext == ".webm") return Container::kWebm;
+  for (Container container : kContainers)
+    if (ext == "." + std::string(ContainerName(container))) return container;
   throw core::InputError(path.string() + ": expected a .mp4 or .webm file name");
 }
 

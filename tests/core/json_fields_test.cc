@@ -72,5 +72,11 @@ TEST(JsonFields, RefuseAnUnknownKeyListingTheKnownOnes) {
             "(no error)");
 }
 
+TEST(JsonFields, FieldLocationIsTheMessagesPrefix) {
+  EXPECT_EQ(FieldLocation("d.json", "noise.kind"), "d.json: 'noise.kind'");
+  EXPECT_EQ(Message([] { FieldError("d.json", "noise.kind", "expected white"); }),
+            "d.json: 'noise.kind': expected white");
+}
+
 }  // namespace
 }  // namespace plavis::core

@@ -137,6 +137,53 @@ TEST(Design, BadInputNamesTheKey) {
   EXPECT_NE(message({{"noise", {{"level_dbfs", 3}}}}).find("below 0 dBFS"), std::string::npos);
 }
 
+TEST(Design, OptionsAreParsedIntoTheirEnums) {
+  const StimulusDesign defaults = ParseDesign(core::Json::object(), "d.json", kKnown);
+  EXPECT_EQ(defaults.noise.kind, NoiseKind::kWhite);
+  EXPECT_EQ(defaults.noise.level_policy, LevelPolicy::kSpeechConstant);
+  EXPECT_EQ(defaults.containers, std::vector<Container>{Container::kMp4});
+  const core::Json j = core::Json::parse(R"({"noise": {"kind": "speech-shaped",
+      "level_policy": "mixture"}, "containers": ["webm", "mp4"]})");
+  const StimulusDesign d = ParseDesign(j, "d.json", kKnown);
+  EXPECT_EQ(d.noise.kind, NoiseKind::kSpeechShaped);
+  EXPECT_EQ(d.noise.level_policy, LevelPolicy::kMixtureConstant);
+  EXPECT_EQ(d.containers, (std::vector<Container>{Container::kWebm, Container::kMp4}));
+  EXPECT_EQ(
+      ParseDesign(core::Json::parse(R"({"noise": {"level_policy": "noise"}})"), "d.json", kKnown)
+          .noise.level_policy,
+      LevelPolicy::kNoiseConstant);
+  // Written back with the names of the design file, in the design's order.
+  const core::Json back = DesignToJson(d);
+  EXPECT_EQ(back["noise"]["kind"], "speech-shaped");
+  EXPECT_EQ(back["noise"]["level_policy"], "mixture");
+  EXPECT_EQ(back["containers"], core::Json::parse(R"(["webm", "mp4"])"));
+  EXPECT_EQ(DesignToJson(defaults)["noise"]["kind"], "white");
+  EXPECT_EQ(DesignToJson(defaults)["noise"]["level_policy"], "speech");
+  EXPECT_EQ(DesignToJson(defaults)["containers"], core::Json::parse(R"(["mp4"])"));
+}
+
+TEST(Design, BadOptionsNameTheirField) {
+  auto message = [](const char* json) {
+    try {
+      ParseDesign(core::Json::parse(json), "d.json", kKnown);
+    } catch (const core::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(R"({"noise": {"kind": "pink"}})"),
+            "d.json: 'noise.kind': expected white or speech-shaped");
+  EXPECT_EQ(message(R"({"noise": {"level_policy": "speech-constant"}})"),
+            "d.json: 'noise.level_policy': expected speech, noise or mixture (the level held "
+            "constant)");
+  EXPECT_EQ(message(R"({"containers": ["mp4", "avi"]})"),
+            "d.json: 'containers': expected mp4 or webm, got avi");
+  EXPECT_EQ(message(R"({"containers": []})"), "d.json: 'containers': expected mp4 and/or webm");
+  // The containers are checked after the vowels, as before they were parsed into enums.
+  EXPECT_EQ(message(R"({"containers": ["avi"], "vowels": ["q"]})"),
+            "d.json: 'vowels': unknown vowel 'q' (SAMPA)");
+}
+
 TEST(Design, QuickVariantOfExperimentOne) {
   // `plavis stimuli build --quick`: a × {b, g} × {−6, +6} dB + the McGurk pair × {−6, +6} dB in
   // each of the three conditions, 3 × 6 stimuli, named as docs/STIMULI.md says.

@@ -18,7 +18,7 @@ ManifestRow NilRow() {
   r.file = "nil/nil_aba_snr-06.mp4";
   r.id = "nil_aba_snr-06";
   r.condition = "nil";
-  r.container = "mp4";
+  r.container = Container::kMp4;
   r.audio_token = r.video_token = "aba";
   r.vowel = "a";
   r.audio_consonant = r.video_consonant = "b";
@@ -28,9 +28,9 @@ ManifestRow NilRow() {
   r.speech_gain = 0.5;
   r.noise_gain = 2;
   r.peak_dbfs = -3.5;
-  r.noise_kind = "white";
+  r.noise_kind = NoiseKind::kWhite;
   r.noise_seed = 18446744073709551615ull;  // 2^64 − 1: written as an unsigned integer
-  r.level_policy = "speech";
+  r.level_policy = LevelPolicy::kSpeechConstant;
   r.level_dbfs = -40;
   r.lead_in_s = r.lead_out_s = 0.1;
   r.ramp_s = 0.05;
