@@ -15,7 +15,7 @@
 #include "cli/command.h"
 #include "core/atomic_output.h"
 #include "core/error.h"
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 #include "experiment/design/experiment_init.h"
 #include "experiment/server/server.h"
 #include "experiment/store/store.h"

@@ -18,8 +18,8 @@
 #include "stimuli/audio/audio.h"
 #include "stimuli/av/stimulus_writer.h"
 #include "stimuli/set/builder.h"
-#include "stimuli/set/design.h"
 #include "stimuli/set/model_video.h"
+#include "stimuli/set/set_design.h"
 #include "tracker/model/face_mesh.h"
 #include "tracker/model/trajectory.h"
 

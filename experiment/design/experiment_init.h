@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 
 namespace plavis::experiment {
 

@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "core/json.h"
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 #include "experiment/store/store.h"
 
 namespace plavis::experiment {

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/json.h"
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 #include "experiment/store/sqlite.h"
 
 namespace plavis::experiment {

@@ -13,8 +13,8 @@
 #include "core/json.h"
 #include "corpora/labels/textgrid.h"
 #include "stimuli/audio/audio.h"
-#include "stimuli/set/design.h"
 #include "stimuli/set/landmarks.h"
+#include "stimuli/set/set_design.h"
 
 namespace plavis::stimuli {
 

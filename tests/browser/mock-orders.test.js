@@ -1,5 +1,5 @@
 // The mock server's session orders (mock-server.js sessionOrder) against orders written out by
-// hand, the same as tests/experiment/design/design_test.cc holds for experiment/design: the mock
+// hand, the same as tests/experiment/design/experiment_design_test.cc holds for experiment/design: the mock
 // must give a participant the sessions in the order `plavis serve` gives them.
 //
 //   node tests/browser/mock-orders.test.js

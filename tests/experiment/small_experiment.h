@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/json.h"
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 
 namespace plavis::testing {
 

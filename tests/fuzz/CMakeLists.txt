@@ -3,7 +3,7 @@
 #   - the ordinary test build: fuzz_replay_<name>, the same harness run once on every file of
 #     its committed corpus (tests/fuzz/corpus/<name>: the seeds and every input that once found
 #     a bug), as the ctest test fuzz_replay_<name>.
-# The stimulus design's parser (stimuli/set/design.cc) needs only core and corpora/labels (its
+# The stimulus design's parser (stimuli/set/set_design.cc) needs only core and corpora/labels (its
 # SAMPA) and the names of its options (container.cc, noise_kind.cc, level_policy.cc), and is
 # compiled into its harness with them alone rather than linking stimuli_set with its OpenGL,
 # FFmpeg and espeak dependencies.
@@ -24,7 +24,7 @@ foreach(pair ${PLAVIS_FUZZ_HARNESSES})
   list(SUBLIST pair 1 -1 dep)  # one library or several (a,b)
   set(sources ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzz.cc)
   if(name STREQUAL "design_json")
-    list(APPEND sources ${PROJECT_SOURCE_DIR}/stimuli/set/design.cc
+    list(APPEND sources ${PROJECT_SOURCE_DIR}/stimuli/set/set_design.cc
          ${PROJECT_SOURCE_DIR}/stimuli/av/container.cc
          ${PROJECT_SOURCE_DIR}/stimuli/audio/noise_kind.cc
          ${PROJECT_SOURCE_DIR}/stimuli/audio/level_policy.cc)

@@ -2,8 +2,8 @@
 // experiment::ParseExperimentDesign) and the stimulus design (stimuli::ParseDesign), from the
 // same bytes, parsed by core::ParseJson as ReadExperimentDesign and ReadDesign do (in memory:
 // those two only add core::ReadFile).
-#include "experiment/design/design.h"
-#include "stimuli/set/design.h"
+#include "experiment/design/experiment_design.h"
+#include "stimuli/set/set_design.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // Fuzz harness: a stimulus set's manifest.json as `plavis experiment init` and `plavis serve`
 // read it (experiment::ReadStimulusSet), for the mp4 and the webm container.
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -22,7 +22,7 @@
 #include "core/atomic_output.h"
 #include "core/json.h"
 #include "core/text.h"
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 #include "tests/test_util.h"
 // clang-format off
 #include <httplib.h>  // after Eigen (test_util.h): <resolv.h>'s macro _res

@@ -1,4 +1,4 @@
-#include "stimuli/set/design.h"
+#include "stimuli/set/set_design.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "experiment/design/design.h"
+#include "experiment/design/experiment_design.h"
 
 #include <gtest/gtest.h>
 
