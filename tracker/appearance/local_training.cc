@@ -274,29 +274,25 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   lin.reference_viseme = set.visemes[set.reference].name;
   lin.filter = filter_options;
   lin.px_per_mm = px_per_mm;
-  std::vector<int> columns;  // into `all`
   for (const int s : chosen) {
     lin.points.push_back(candidates[s]);
     lin.point_names.push_back(shape.points()[candidates[s]].name);
-    for (int c = 0; c < kDescriptorSize; ++c) columns.push_back(kDescriptorSize * s + c);
   }
-  const Eigen::MatrixXd beta = fit.beta(Eigen::all, columns);
+  // fit's columns are `all`'s, the components of the candidates: those of candidate s are
+  // Components({s}).
+  const Eigen::MatrixXd beta = fit.beta(Eigen::all, Components(chosen));
   lin.la0 = beta.row(0).transpose().cast<float>();
   lin.mla = beta.bottomRows(beta.rows() - 1).transpose().cast<float>();
   LocalAppearanceModel cst = lin;
   cst.kind = AppearanceKind::kLaCst;
   cst.mla.resize(lin.la0.size(), 0);
-  cst.la0 = data.d(set.reference, Components(lin.points)).transpose();
+  const std::vector<int> selected_columns = Components(lin.points);
+  cst.la0 = data.d(set.reference, selected_columns).transpose();
 
   // Diagnostics: table 2.2 (LA) over the thesis's selection (the rigid points, which the
   // articulation does not move, would only dilute it), the RMS per viseme over every point.
-  const std::vector<int> selected_columns = Components(lin.points);
   const std::vector<int> thesis_columns = Components(Points(candidates, selection.points));
-  std::vector<int> thesis_beta_columns;  // into `all`
-  for (const int s : selection.points)
-    for (int c = 0; c < kDescriptorSize; ++c)
-      thesis_beta_columns.push_back(kDescriptorSize * s + c);
-  const Eigen::MatrixXd thesis_beta = fit.beta(Eigen::all, thesis_beta_columns);
+  const Eigen::MatrixXd thesis_beta = fit.beta(Eigen::all, Components(selection.points));
   Json report;
   report["px_per_mm"] = px_per_mm;
   report["sigma_px"] = filter_options.sigma_px;
