@@ -64,18 +64,15 @@ RateAndT FastRateAndT(const Eigen::MatrixXd& counts, const std::vector<int>& col
 
 }  // namespace
 
-bool BootstrapOptions::Check(std::string* error) const {
+void BootstrapOptions::Check() const {
   if (replicates < 100) {
-    if (error)
-      *error = "bootstrap replicates: expected at least 100, got " + std::to_string(replicates);
-    return false;
+    throw core::InputError("bootstrap replicates: expected at least 100, got " +
+                           std::to_string(replicates));
   }
   if (!(level > 0 && level < 1)) {
-    if (error)
-      *error = "bootstrap level: expected a coverage in (0, 1), got " + core::FormatNumber(level);
-    return false;
+    throw core::InputError("bootstrap level: expected a coverage in (0, 1), got " +
+                           core::FormatNumber(level));
   }
-  return true;
 }
 
 namespace {
@@ -109,8 +106,7 @@ Interval PercentileInterval(std::vector<double> values, double level) {
 }  // namespace
 
 BootstrapIntervals Bootstrap(const ConfusionMatrix& matrix, const BootstrapOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   BootstrapIntervals out;
   if (matrix.Total() <= 0) return out;
   const std::vector<int> columns = CorrectColumns(matrix.stimuli, matrix.responses);
@@ -362,8 +358,7 @@ void RunParticipantBootstrap(const ClusteredCounts& data, const BootstrapOptions
 
 ParticipantBootstrapResult ParticipantBootstrap(const ClusteredCounts& data,
                                                 const BootstrapOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   const std::size_t cells_per_group = data.stimuli.size() * data.responses.size();
   ParticipantBootstrapResult out;
   out.intervals.resize(data.groups);

@@ -27,8 +27,8 @@ struct BootstrapOptions {
   int replicates = 2000;                    ///< number of resampled matrices
   double level = 0.95;                      ///< two-sided coverage of the percentile interval
   std::uint64_t seed = core::kDefaultSeed;  ///< same seed → same interval
-  /// Checks the options; returns false with a message naming the bad field.
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the bad field and what is expected.
+  void Check() const;
 };
 
 /// A percentile interval; null when undefined (e.g. N = 0).

@@ -15,14 +15,12 @@ namespace plavis::analysis {
 
 using core::Json;
 
-bool SummaryOptions::Check(std::string* error) const {
+void SummaryOptions::Check() const {
   if (!(cut_height >= 0 && cut_height <= 1)) {
-    if (error)
-      *error =
-          "--cut: expected a dissimilarity between 0 and 1, got " + core::FormatNumber(cut_height);
-    return false;
+    throw core::InputError("--cut: expected a dissimilarity between 0 and 1, got " +
+                           core::FormatNumber(cut_height));
   }
-  return bootstrap.Check(error);
+  bootstrap.Check();
 }
 
 namespace {
@@ -368,8 +366,7 @@ std::vector<std::string> DefaultGrouping(const LogCube& cube) {
 
 Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
                   const SummaryOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   const bool has_snr = cube.KeyIndex("snr_db") >= 0;
   const BootstrapUnit unit =
       cube.trials.participants() >= 2 ? options.bootstrap_unit : BootstrapUnit::kTrial;
@@ -422,8 +419,7 @@ Json SummarizeLog(const LogCube& cube, const FeatureTable& inventory,
 
 Json SummarizeTables(const std::vector<std::pair<std::string, ConfusionMatrix>>& tables,
                      const FeatureTable& inventory, const SummaryOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   Json out;
   out["kind"] = "count_tables";
   out["simulated"] = false;

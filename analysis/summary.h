@@ -30,7 +30,8 @@ struct SummaryOptions {
   /// single participant falls back to its trials (and summary.json says so). Count tables
   /// always resample trials.
   BootstrapUnit bootstrap_unit = BootstrapUnit::kParticipant;
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the option at fault (the bootstrap's included).
+  void Check() const;
 };
 
 /// Measures of a matrix as JSON: the keys of `plavis analyze counts --json` (labels, n,

@@ -6,6 +6,7 @@
 
 #include "analysis/response_log.h"
 #include "core/error.h"
+#include "core/error_context.h"
 #include "core/random.h"
 #include "core/text.h"
 
@@ -28,24 +29,15 @@ SyntheticExperiment SyntheticExperimentDesign(int experiment, const SyntheticLog
   return design;
 }
 
-bool SyntheticLogOptions::Check(std::string* error) const {
-  if (participants < 1) {
-    if (error) *error = "participants: expected at least 1, got " + std::to_string(participants);
-    return false;
-  }
-  if (vowels.empty() || snrs_db.empty()) {
-    if (error) *error = "vowels and snrs_db must not be empty";
-    return false;
-  }
-  if (repeats < 1) {
-    if (error) *error = "repeats: expected at least 1, got " + std::to_string(repeats);
-    return false;
-  }
-  if (practice_trials < 0) {
-    if (error) *error = "practice_trials: expected >= 0";
-    return false;
-  }
-  return true;
+void SyntheticLogOptions::Check() const {
+  if (participants < 1)
+    throw core::InputError("participants: expected at least 1, got " +
+                           std::to_string(participants));
+  if (vowels.empty() || snrs_db.empty())
+    throw core::InputError("vowels and snrs_db must not be empty");
+  if (repeats < 1)
+    throw core::InputError("repeats: expected at least 1, got " + std::to_string(repeats));
+  if (practice_trials < 0) throw core::InputError("practice_trials: expected >= 0");
 }
 
 namespace {
@@ -126,8 +118,7 @@ std::string Answer(const Stimulus& s, const ConfusionMatrix& pattern, double off
 std::int64_t WriteSyntheticLog(std::ostream& out, const std::vector<std::string>& condition_order,
                                const std::map<std::string, ConfusionMatrix>& error_patterns,
                                const SyntheticLogOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError("simulate-log: " + error);
+  core::WithContext("simulate-log: ", [&] { options.Check(); });
   core::Rng rng(options.seed);
 
   for (std::size_t i = 0; i < kLogColumns.size(); ++i) out << (i ? "\t" : "") << kLogColumns[i];

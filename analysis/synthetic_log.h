@@ -26,7 +26,8 @@ struct SyntheticLogOptions {
   /// per condition in order (experiment I).
   bool mixed_session = false;
   std::uint64_t seed = core::kDefaultSeed;
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the field at fault and what is expected.
+  void Check() const;
 };
 
 /// The design of the synthetic log of one of the thesis's experiments: its conditions in

@@ -280,8 +280,7 @@ void RunLog(const LogArgs& args) {
   // key beyond the reader's own; it is set once the log has been read.
   options.by = default_by ? std::vector<std::string>{"condition"} : ParseColumns(args.by, "--by");
   options.bootstrap_unit = analysis::ParseBootstrapUnit(args.bootstrap_unit, "--bootstrap-unit");
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   if (args.report.out.empty() && !args.report.json)
     throw core::InputError("--out DIR or --json is required");
 

@@ -52,7 +52,7 @@ tracker::SearchOptions ParseSearchArgs(const SearchArgs& args) {
   tracker::SearchOptions o = args.options;
   o.prediction = tracker::ParsePrediction(args.prediction, "--prediction");
   o.coarse_scales = tracker::ParseCoarseScales(args.coarse_scales, "--coarse-scales");
-  if (const std::string e = o.Check(); !e.empty()) throw core::InputError(e);
+  o.Check();
   return o;
 }
 

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/error.h"
+
 namespace plavis::testing {
 
 /// Absolute path of a file under tests/data (Ceres's TestFileAbsolutePath).
@@ -35,6 +37,19 @@ CommandResult RunPlavis(const std::string& args);
 
 /// Writes text to a file (test inputs).
 void WriteText(const std::filesystem::path& path, const std::string& text);
+
+/// The message of the core::InputError that `f` throws; a test failure (and "") when it throws
+/// none. For checks of the message itself, e.g. that an options struct's Check names the field.
+template <typename F>
+std::string InputErrorOf(const F& f) {
+  try {
+    f();
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a core::InputError";
+  return {};
+}
 
 /// Named tolerance for values given with 6 significant digits or computed by R to 1e-10.
 inline constexpr double kTight = 1e-9;

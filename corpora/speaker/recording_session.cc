@@ -8,6 +8,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/error_context.h"
 #include "core/json.h"
 #include "core/progress.h"
 #include "core/random.h"
@@ -75,28 +76,24 @@ std::string Num(double v, int decimals) { return core::Format("%.*f", decimals, 
 
 }  // namespace
 
-bool StudioOptions::Check(std::string* error) const {
-  const auto fail = [&](const std::string& what) {
-    if (error) *error = what;
-    return false;
-  };
+void StudioOptions::Check() const {
   if (!(label_noise_px >= 0 && label_noise_px <= 10))
-    return fail("label_noise_px: expected 0 to 10 px");
+    throw core::InputError("label_noise_px: expected 0 to 10 px");
   if (!(head_motion_mm >= 0 && head_motion_mm <= 50))
-    return fail("head_motion_mm: expected 0 to 50 mm");
+    throw core::InputError("head_motion_mm: expected 0 to 50 mm");
   if (!(head_motion_deg >= 0 && head_motion_deg <= 20))
-    return fail("head_motion_deg: expected 0 to 20 degrees");
+    throw core::InputError("head_motion_deg: expected 0 to 20 degrees");
   if (!(articulation_variability >= 0 && articulation_variability <= 5))
-    return fail("articulation_variability: expected 0 to 5");
+    throw core::InputError("articulation_variability: expected 0 to 5");
   if (calibration_beads < 30)
-    return fail("calibration_beads: expected at least 30, got " +
-                std::to_string(calibration_beads));
-  if (!(min_facing > -1 && min_facing < 1)) return fail("min_facing: expected a cosine in (-1, 1)");
-  if (visemes.empty()) return fail("visemes: the list is empty");
+    throw core::InputError("calibration_beads: expected at least 30, got " +
+                           std::to_string(calibration_beads));
+  if (!(min_facing > -1 && min_facing < 1))
+    throw core::InputError("min_facing: expected a cosine in (-1, 1)");
+  if (visemes.empty()) throw core::InputError("visemes: the list is empty");
   if (tracking_supersample < 1 || tracking_supersample > 4)
-    return fail("tracking_supersample: expected 1 to 4, got " +
-                std::to_string(tracking_supersample));
-  return true;
+    throw core::InputError("tracking_supersample: expected 1 to 4, got " +
+                           std::to_string(tracking_supersample));
 }
 
 Controls VaryControls(const Controls& target, core::Rng& rng, double scale) {
@@ -145,8 +142,7 @@ CalibrationObject MakeCalibrationObject(int beads, std::uint64_t seed) {
 
 void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, const fs::path& dir,
                    bool quiet) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError("speaker synth: " + error);
+  core::WithContext("speaker synth: ", [&] { options.Check(); });
   for (const auto& v : options.visemes) TargetOf(v);  // unknown labels fail before any work
 
   core::AtomicDirectory out(dir);

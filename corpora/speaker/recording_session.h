@@ -37,7 +37,8 @@ struct StudioOptions {
   /// The tracking camera's images are rendered at this multiple of their size and
   /// box-filtered down (NaturalOptions::supersample, 1 … 4).
   int tracking_supersample = 2;
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the field at fault and what is expected.
+  void Check() const;
 };
 
 /// The four views of the thesis's set-up (two cameras and two mirrors: two front views at

@@ -59,25 +59,23 @@ bool Bilabial(const std::string& sampa) { return sampa == "p" || sampa == "b" ||
 
 }  // namespace
 
-std::string ArticulationOptions::Check() const {
+void ArticulationOptions::Check() const {
   if (!(fps > 0) || !std::isfinite(fps)) {
-    return core::Format("articulation: fps = %g, expected > 0", fps);
+    throw core::InputError(core::Format("articulation: fps = %g, expected > 0", fps));
   }
   if (!(rest_lead_s >= 0) || !std::isfinite(rest_lead_s)) {
-    return core::Format("articulation: rest_lead_s = %g, expected >= 0", rest_lead_s);
+    throw core::InputError(
+        core::Format("articulation: rest_lead_s = %g, expected >= 0", rest_lead_s));
   }
   if (!(closure_hold_fraction >= 0 && closure_hold_fraction < 1)) {
-    return core::Format("articulation: closure_hold_fraction = %g, expected in [0, 1)",
-                        closure_hold_fraction);
+    throw core::InputError(core::Format(
+        "articulation: closure_hold_fraction = %g, expected in [0, 1)", closure_hold_fraction));
   }
-  return {};
 }
 
 std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double duration_s,
                                    const ArticulationOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw core::InputError(problem);
-  }
+  options.Check();
   if (!(duration_s > 0) || !std::isfinite(duration_s)) {
     throw core::InputError(core::Format("utterance: duration %g s, expected > 0", duration_s));
   }

@@ -30,8 +30,8 @@ struct ArticulationOptions {
   /// stop the labelled segment is mostly the closure); other consonants and vowels reach
   /// their target at the phone's centre only.
   double closure_hold_fraction = 0.5;
-  /// Empty when valid; else the parameter at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the parameter at fault and what is expected.
+  void Check() const;
 };
 
 /// One Controls per frame at t = k / fps, k = 0 … ceil(duration_s · fps) − 1.

@@ -33,7 +33,7 @@ void StudyOptions::Check() const {
   }
   if (threads < 1 || threads > 64)
     throw core::InputError("--threads: expected 1 … 64, got " + std::to_string(threads));
-  if (const std::string e = search.Check(); !e.empty()) throw core::InputError(e);
+  search.Check();
 }
 
 StudyOptions StudyOptions::Effective() const {

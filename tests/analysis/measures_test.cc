@@ -215,9 +215,8 @@ TEST(Bootstrap, DegenerateAndThesisIntervals) {
 TEST(Bootstrap, RejectsBadOptions) {
   BootstrapOptions options;
   options.replicates = 10;
-  std::string error;
-  EXPECT_FALSE(options.Check(&error));
-  EXPECT_NE(error.find("replicates"), std::string::npos);
+  const std::string error = testing::InputErrorOf([&] { options.Check(); });
+  EXPECT_NE(error.find("replicates"), std::string::npos) << error;
 }
 
 }  // namespace

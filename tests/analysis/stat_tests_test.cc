@@ -25,17 +25,7 @@ void ExpectRel(double actual, double expected, const char* what) {
   EXPECT_NEAR(actual, expected, kRel * std::abs(expected)) << what;
 }
 
-/// Runs `f`, expects an InputError, returns its message.
-template <typename F>
-std::string InputErrorOf(F f) {
-  try {
-    f();
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected core::InputError";
-  return {};
-}
+using testing::InputErrorOf;
 
 // ---- McNemar -----------------------------------------------------------------------------------
 

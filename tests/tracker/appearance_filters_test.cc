@@ -13,6 +13,7 @@
 #include <functional>
 
 #include "core/error.h"
+#include "tests/test_util.h"
 
 namespace plavis::tracker {
 namespace {
@@ -131,8 +132,8 @@ TEST(ColourWeights, MatrixIsEquation27) {
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(m[r][c], printed[r][c], kPrintedMatrixRounding) << r << c;
   }
-  EXPECT_EQ(ColourWeights{}.Check(), "");
-  EXPECT_NE((ColourWeights{0.3, 0.3, 0.3}).Check(), "");
+  EXPECT_NO_THROW(ColourWeights{}.Check());
+  EXPECT_NE(testing::InputErrorOf([] { ColourWeights{0.3, 0.3, 0.3}.Check(); }), "");
 }
 
 /// A constant BGR image.

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/random.h"
+#include "tests/test_util.h"
 #include "tests/tracker/lab.h"
 
 namespace plavis::tracker {
@@ -278,22 +279,21 @@ TEST(Calibrate, OriginOnTheFocalPlane) {
 }
 
 TEST(CalibrationOptions, Check) {
-  std::string error;
-  EXPECT_TRUE(CalibrationOptions{}.Check(&error));
+  EXPECT_NO_THROW(CalibrationOptions{}.Check());
   CalibrationOptions o;
   o.max_iterations = 0;
-  EXPECT_FALSE(o.Check(&error));
-  EXPECT_EQ(error, "max_iterations: expected at least 1, got 0");
+  EXPECT_EQ(testing::InputErrorOf([&] { o.Check(); }),
+            "max_iterations: expected at least 1, got 0");
   o = {};
   o.coplanarity_threshold = 1;
-  EXPECT_FALSE(o.Check(&error));
-  EXPECT_EQ(error, "coplanarity_threshold: expected a ratio of singular values in [0, 1), got 1");
+  EXPECT_EQ(testing::InputErrorOf([&] { o.Check(); }),
+            "coplanarity_threshold: expected a ratio of singular values in [0, 1), got 1");
   o.coplanarity_threshold = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(o.Check(nullptr));
+  EXPECT_THROW(o.Check(), core::InputError);
   o = {};
   o.method = static_cast<DltMethod>(7);
-  EXPECT_FALSE(o.Check(&error));
-  EXPECT_EQ(error, "method: expected kThesis or kNormalised, got 7");
+  EXPECT_EQ(testing::InputErrorOf([&] { o.Check(); }),
+            "method: expected kThesis or kNormalised, got 7");
   // Calibrate refuses bad options, naming the camera.
   o = {};
   o.max_iterations = -3;

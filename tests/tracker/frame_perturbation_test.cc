@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "tests/test_util.h"
 #include "tracker/track/frame_perturbation.h"
 #include "tracker/track/track_video.h"
 
@@ -128,21 +129,23 @@ TEST(FramePerturbation, NoPerturbationLeavesTheFrameAsItIs) {
 
 TEST(FramePerturbation, BadSettingsNameTheOption) {
   FramePerturbation p;
+  const auto error = [&] { return testing::InputErrorOf([&] { p.Check(); }); };
   p.noise_sigma = -1;
-  EXPECT_NE(p.Check().find("--noise-sigma"), std::string::npos) << p.Check();
+  EXPECT_NE(error().find("--noise-sigma"), std::string::npos) << error();
   EXPECT_THROW(FramePerturber{p}, core::InputError);
   p = {};
   p.gain = 0;
-  EXPECT_NE(p.Check().find("--gain"), std::string::npos) << p.Check();
+  EXPECT_NE(error().find("--gain"), std::string::npos) << error();
   p.gain = NAN;
-  EXPECT_NE(p.Check().find("--gain"), std::string::npos) << p.Check();
+  EXPECT_NE(error().find("--gain"), std::string::npos) << error();
   p = {};
   p.offset = 300;
-  EXPECT_NE(p.Check().find("--offset"), std::string::npos) << p.Check();
+  EXPECT_NE(error().find("--offset"), std::string::npos) << error();
   // TrackOptions checks its perturbation (plavis track refuses before reading anything).
   TrackOptions o;
   o.perturbation.noise_sigma = 200;
-  EXPECT_NE(o.Check().find("--noise-sigma"), std::string::npos) << o.Check();
+  const std::string track_error = testing::InputErrorOf([&] { o.Check(); });
+  EXPECT_NE(track_error.find("--noise-sigma"), std::string::npos) << track_error;
   // Frames that are not 8-bit are refused.
   cv::Mat wide(4, 4, CV_16UC3, cv::Scalar::all(1000));
   p = {};

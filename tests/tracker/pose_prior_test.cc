@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "tests/test_util.h"
+
 namespace plavis::tracker {
 namespace {
 
@@ -58,19 +60,20 @@ TEST(PoseReference, AveragesThePastEstimatesWithTheTimeConstant) {
 }
 
 TEST(PosePriorOptions, CheckNamesTheOptionAtFault) {
-  EXPECT_EQ(PosePriorOptions{}.Check(), "");
+  EXPECT_NO_THROW(PosePriorOptions{}.Check());
   PosePriorOptions o;
+  const auto error = [&] { return testing::InputErrorOf([&] { o.Check(); }); };
   o.weight = -1;
-  EXPECT_EQ(o.Check(), "--pose-prior: expected a finite μ ≥ 0, got -1");
+  EXPECT_EQ(error(), "--pose-prior: expected a finite μ ≥ 0, got -1");
   o = {};
   o.scale_mm = 0;
-  EXPECT_EQ(o.Check(), "--pose-prior-mm: expected a finite scale > 0 mm, got 0");
+  EXPECT_EQ(error(), "--pose-prior-mm: expected a finite scale > 0 mm, got 0");
   o = {};
   o.scale_deg = NAN;
-  EXPECT_EQ(o.Check(), "--pose-prior-deg: expected a finite scale > 0°, got nan");
+  EXPECT_EQ(error(), "--pose-prior-deg: expected a finite scale > 0°, got nan");
   o = {};
   o.time_constant_s = -0.5;
-  EXPECT_EQ(o.Check(), "--pose-prior-tau: expected a finite time constant ≥ 0 s, got -0.5");
+  EXPECT_EQ(error(), "--pose-prior-tau: expected a finite time constant ≥ 0 s, got -0.5");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "tests/test_util.h"
 #include "tracker/appearance/appearance_model.h"
 #include "tracker/appearance/gaussian_filters.h"
 
@@ -196,29 +197,30 @@ TEST(SearchOptions, DefaultsAreTheThesisSearchAndBadValuesAreNamed) {
   // The thesis's single search on every frame: no stage won the study of the search stages on
   // the sentences (docs/TRACKING.md).
   const SearchOptions d;
-  EXPECT_EQ(d.Check(), "");
+  EXPECT_NO_THROW(d.Check());
   EXPECT_EQ(d.prediction, Prediction::kPrevious);
   EXPECT_FALSE(d.rigid_prefit);
   EXPECT_TRUE(d.coarse_scales.empty());
   EXPECT_EQ(d.first_frame_restarts, 0);
   EXPECT_EQ(d.restarts, 0);
   SearchOptions o;
+  const auto error = [&] { return testing::InputErrorOf([&] { o.Check(); }); };
   o.coarse_scales = {4, 1};
-  EXPECT_NE(o.Check().find("--coarse-scales"), std::string::npos) << o.Check();
+  EXPECT_NE(error().find("--coarse-scales"), std::string::npos) << error();
   o = {};
   o.rigid_prefit = true;
   o.rigid_step_mm = 0;
-  EXPECT_NE(o.Check().find("--rigid-step-mm"), std::string::npos);
+  EXPECT_NE(error().find("--rigid-step-mm"), std::string::npos);
   o = {};
   o.rigid_prefit = true;
   o.rigid_step_deg = NAN;
-  EXPECT_NE(o.Check().find("--rigid-step-deg"), std::string::npos);
+  EXPECT_NE(error().find("--rigid-step-deg"), std::string::npos);
   o = {};
   o.first_frame_restarts = -1;
-  EXPECT_NE(o.Check().find("--first-frame-restarts"), std::string::npos);
+  EXPECT_NE(error().find("--first-frame-restarts"), std::string::npos);
   o = {};
   o.restarts = 21;
-  EXPECT_NE(o.Check().find("--restarts"), std::string::npos);
+  EXPECT_NE(error().find("--restarts"), std::string::npos);
 }
 
 TEST(SearchOptions, ParsesPredictionsAndScales) {

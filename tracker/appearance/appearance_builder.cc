@@ -51,32 +51,36 @@ Json TrainingJson(const TrainingSet& set) {
 
 }  // namespace
 
-std::string AppearanceBuildOptions::Check() const {
+void AppearanceBuildOptions::Check() const {
   CheckLookName(look, "--look");
-  if (kinds.empty()) return "--kinds: expected at least one of tex_lin, tex_cst, la_lin, la_cst";
-  if (const std::string e = training.Check(); !e.empty()) return e;
-  if (const std::string e = texture.Check(); !e.empty()) return e;
-  if (const std::string e = regression.Check(); !e.empty()) return e;
-  if (const std::string e = colour.Check(); !e.empty()) return e;
+  if (kinds.empty())
+    throw core::InputError("--kinds: expected at least one of tex_lin, tex_cst, la_lin, la_cst");
+  training.Check();
+  texture.Check();
+  regression.Check();
+  colour.Check();
   if (!(min_present_fraction > 0 && min_present_fraction <= 1)) {
-    return core::Format("appearance: min_present_fraction = %g, expected in (0, 1]",
-                        min_present_fraction);
+    throw core::InputError(core::Format("appearance: min_present_fraction = %g, expected in (0, 1]",
+                                        min_present_fraction));
   }
   if (rigid_points < 0)
-    return core::Format("appearance: rigid_points = %d, expected >= 0", rigid_points);
+    throw core::InputError(
+        core::Format("appearance: rigid_points = %d, expected >= 0", rigid_points));
   if (!(rigid_max_mm >= 0 && std::isfinite(rigid_max_mm)))
-    return core::Format("appearance: rigid_max_mm = %g, expected a finite value >= 0",
-                        rigid_max_mm);
+    throw core::InputError(
+        core::Format("appearance: rigid_max_mm = %g, expected a finite value >= 0", rigid_max_mm));
   if (points_per_parameter < 1)
-    return core::Format("appearance: points_per_parameter = %d, expected >= 1",
-                        points_per_parameter);
+    throw core::InputError(
+        core::Format("appearance: points_per_parameter = %d, expected >= 1", points_per_parameter));
   if (!(sigma_px >= 0) || !std::isfinite(sigma_px))
-    return core::Format("--sigma: %g px, expected >= 0 (0: from the camera's scale)", sigma_px);
+    throw core::InputError(
+        core::Format("--sigma: %g px, expected >= 0 (0: from the camera's scale)", sigma_px));
   if (!(truncation_error > 0 && truncation_error < 1))
-    return core::Format("appearance: truncation_error = %g, expected in (0, 1)", truncation_error);
+    throw core::InputError(
+        core::Format("appearance: truncation_error = %g, expected in (0, 1)", truncation_error));
   if (eigen_visemes < 0 || eigen_visemes > 100)
-    return core::Format("appearance: eigen_visemes = %d, expected in [0, 100]", eigen_visemes);
-  return {};
+    throw core::InputError(
+        core::Format("appearance: eigen_visemes = %d, expected in [0, 100]", eigen_visemes));
 }
 
 std::vector<cv::Mat> ReadTrainingImages(const TrainingSet& set, bool quiet) {
@@ -100,7 +104,7 @@ std::vector<cv::Mat> ReadTrainingImages(const TrainingSet& set, bool quiet) {
 
 AppearanceBuild BuildAppearance(const fs::path& session, const fs::path& model_dir,
                                 const AppearanceBuildOptions& options) {
-  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  options.Check();
   const auto start = Clock::now();
   Json seconds = Json::object();
   const ShapeModel shape = LoadShapeModel(model_dir);

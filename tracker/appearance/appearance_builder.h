@@ -47,8 +47,8 @@ struct AppearanceBuildOptions {
   ColourWeights colour;
   int eigen_visemes = 10;  ///< components reported (table 2.1)
   bool quiet = false;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected.
+  void Check() const;
 };
 
 /// Everything a build produces, before it is written.

@@ -8,6 +8,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "core/error_context.h"
 #include "core/json.h"
 #include "core/text.h"
 #include "tracker/build/tsv_table.h"
@@ -339,8 +340,7 @@ LocalAppearanceModel LoadLocalAppearanceModel(const fs::path& dir, const ShapeMo
   m.filter.colour.a_r = meta.Number(colour, "a_r", "local.colour.");
   m.filter.colour.a_g = meta.Number(colour, "a_g", "local.colour.");
   m.filter.colour.a_b = meta.Number(colour, "a_b", "local.colour.");
-  if (const std::string error = m.filter.Check(); !error.empty())
-    throw core::InputError(meta.name() + ": " + error);
+  core::WithContext(meta.name() + ": ", [&] { m.filter.Check(); });
   const int points = meta.Integer(local, "points", "local.");
 
   const bool linear = m.kind == AppearanceKind::kLaLin;

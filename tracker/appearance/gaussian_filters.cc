@@ -82,28 +82,28 @@ std::array<std::array<double, 3>, 3> ColourWeights::Matrix() const {
            {0.5, -a_g / (2 * (1 - a_r)), -a_b / (2 * (1 - a_r))}}};
 }
 
-std::string ColourWeights::Check() const {
+void ColourWeights::Check() const {
   for (const double a : {a_r, a_g, a_b}) {
     if (!(a > 0 && a < 1)) {
-      return core::Format("colour weights: aR = %g, aG = %g, aB = %g, expected each in (0, 1)", a_r,
-                          a_g, a_b);
+      throw core::InputError(core::Format(
+          "colour weights: aR = %g, aG = %g, aB = %g, expected each in (0, 1)", a_r, a_g, a_b));
     }
   }
   if (std::abs(a_r + a_g + a_b - 1) > 1e-6) {
-    return core::Format("colour weights: aR + aG + aB = %.9g, expected 1", a_r + a_g + a_b);
+    throw core::InputError(
+        core::Format("colour weights: aR + aG + aB = %.9g, expected 1", a_r + a_g + a_b));
   }
-  return {};
 }
 
-std::string LocalFilterOptions::Check() const {
+void LocalFilterOptions::Check() const {
   if (!(sigma_px > 0) || !std::isfinite(sigma_px)) {
-    return core::Format("local appearance: sigma_px = %g, expected > 0", sigma_px);
+    throw core::InputError(core::Format("local appearance: sigma_px = %g, expected > 0", sigma_px));
   }
   if (!(truncation_error > 0 && truncation_error < 1)) {
-    return core::Format("local appearance: truncation_error = %g, expected in (0, 1)",
-                        truncation_error);
+    throw core::InputError(core::Format(
+        "local appearance: truncation_error = %g, expected in (0, 1)", truncation_error));
   }
-  return colour.Check();
+  colour.Check();
 }
 
 double LocalAppearanceSigma(double px_per_mm, double reference_px_per_mm) {
@@ -117,7 +117,7 @@ double LocalAppearanceSigma(double px_per_mm, double reference_px_per_mm) {
 }
 
 LocalFilter::LocalFilter(const LocalFilterOptions& options) : options_(options) {
-  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  options.Check();
   taps_ = MakeGaussianTaps(options.sigma_px, options.truncation_error, options.truncation);
   k0_ = Column(taps_.k0);
   k1_ = Column(taps_.k1);

@@ -56,8 +56,8 @@ struct ColourWeights {
   double a_r = 0.2220, a_g = 0.7067, a_b = 0.0713;  ///< the thesis's values (eq. 2.6)
   /// Rows Y, Cb, Cr; columns R, G, B (eq. 2.6; eq. 2.7 prints it rounded to 4 digits).
   std::array<std::array<double, 3>, 3> Matrix() const;
-  /// Empty when valid: each weight in (0, 1), summing to 1 within 1e-6.
-  std::string Check() const;
+  /// Throws core::InputError unless each weight is in (0, 1) and they sum to 1 within 1e-6.
+  void Check() const;
 };
 
 /// The descriptor's eight components (eq. 2.8), in this order.
@@ -72,8 +72,8 @@ struct LocalFilterOptions {
   double truncation_error = 1e-5;  ///< e of footnote 27
   TruncationRule truncation = TruncationRule::kThesis;
   ColourWeights colour;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected.
+  void Check() const;
 };
 
 /// σ0 for a camera whose scale at the face is `px_per_mm`: the thesis's 5.4174 px times

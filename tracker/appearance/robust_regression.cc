@@ -102,24 +102,26 @@ int FitOne(const Design& x, Workspace& ws, std::size_t count, const RobustRegres
 
 }  // namespace
 
-std::string RobustRegressionOptions::Check() const {
+void RobustRegressionOptions::Check() const {
   if (!(tukey_c > 0) || !std::isfinite(tukey_c))
-    return core::Format("robust regression: tukey_c = %g, expected > 0", tukey_c);
+    throw core::InputError(core::Format("robust regression: tukey_c = %g, expected > 0", tukey_c));
   if (!(huber_k > 0) || !std::isfinite(huber_k))
-    return core::Format("robust regression: huber_k = %g, expected > 0", huber_k);
+    throw core::InputError(core::Format("robust regression: huber_k = %g, expected > 0", huber_k));
   if (max_iterations < 0)
-    return core::Format("robust regression: max_iterations = %d, expected >= 0", max_iterations);
+    throw core::InputError(
+        core::Format("robust regression: max_iterations = %d, expected >= 0", max_iterations));
   if (!(tolerance >= 0))
-    return core::Format("robust regression: tolerance = %g, expected >= 0", tolerance);
+    throw core::InputError(
+        core::Format("robust regression: tolerance = %g, expected >= 0", tolerance));
   if (min_samples < 0)
-    return core::Format("robust regression: min_samples = %d, expected >= 0", min_samples);
-  return {};
+    throw core::InputError(
+        core::Format("robust regression: min_samples = %d, expected >= 0", min_samples));
 }
 
 RobustRegressionResult FitRobustRegression(const Eigen::MatrixXd& x, const Eigen::MatrixXf& y,
                                            const Eigen::Matrix<std::uint8_t, -1, -1>& present,
                                            const RobustRegressionOptions& options) {
-  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  options.Check();
   const Eigen::Index n = x.rows(), p = x.cols(), q = y.cols();
   if (p < 1 || p > kMaxCoefficients) {
     throw core::InputError(core::Format("robust regression: %ld coefficients, expected 1 to %d",

@@ -26,8 +26,8 @@ struct RobustRegressionOptions {
   /// A response with fewer present samples than this (and at least one) is fitted by its
   /// median with zero slopes; `min_samples` below the number of coefficients is raised to it.
   int min_samples = 0;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected.
+  void Check() const;
 };
 
 /// Fits every column j of `y` (n samples × q responses) as y(:, j) ≈ X β_j by IRLS, where X

@@ -78,16 +78,16 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void ProjectTriangl
 
 }  // namespace
 
-std::string TextureSpaceOptions::Check() const {
+void TextureSpaceOptions::Check() const {
   if (!(texel_mm >= 0.05 && texel_mm <= 20)) {
-    return core::Format("texture space: texel_mm = %g, expected in [0.05, 20] mm", texel_mm);
+    throw core::InputError(
+        core::Format("texture space: texel_mm = %g, expected in [0.05, 20] mm", texel_mm));
   }
-  return {};
 }
 
 TextureSpace BuildTextureSpace(const ShapeModel& model, const FaceMesh& mesh,
                                const TextureSpaceOptions& options) {
-  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  options.Check();
   const Eigen::Matrix3Xd x0 = model.SynthesizePoints(Eigen::VectorXd::Zero(
       static_cast<Eigen::Index>(model.parameter_names().size())));  // the neutral posture
   // The front-facing triangles of the reference shape.

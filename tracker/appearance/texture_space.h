@@ -33,8 +33,8 @@ struct TextureSpaceOptions {
   /// track/texture_residual.h) at ~360 evaluations per frame runs at about 25 frames/s
   /// (docs/BENCHMARKS.md "Tracking").
   double texel_mm = 1.0;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected.
+  void Check() const;
 };
 
 /// The texels: a frontal grid over the reference shape, texels sorted by triangle.

@@ -102,19 +102,20 @@ void CheckLookName(const std::string& look, const std::string& what) {
   }
 }
 
-std::string TrainingSetOptions::Check() const {
-  std::string error;
-  if (!calibration.Check(&error)) return error;
-  if (const std::string e = inversion.Check(); !e.empty()) return e;
+void TrainingSetOptions::Check() const {
+  calibration.Check();
+  inversion.Check();
   if (!(test_fraction >= 0 && test_fraction < 1))
-    return core::Format("training set: test_fraction = %g, expected in [0, 1)", test_fraction);
+    throw core::InputError(
+        core::Format("training set: test_fraction = %g, expected in [0, 1)", test_fraction));
   if (test_stride < 1)
-    return core::Format("training set: test_stride = %d, expected >= 1", test_stride);
+    throw core::InputError(
+        core::Format("training set: test_stride = %d, expected >= 1", test_stride));
   if (test_offset < 0 || test_offset >= test_stride) {
-    return core::Format("training set: test_offset = %d, expected in [0, test_stride = %d)",
-                        test_offset, test_stride);
+    throw core::InputError(
+        core::Format("training set: test_offset = %d, expected in [0, test_stride = %d)",
+                     test_offset, test_stride));
   }
-  return {};
 }
 
 TriangulatedSession TriangulateSession(const SessionData& session, const ShapeModel& model,
@@ -168,7 +169,7 @@ TriangulatedSession TriangulateSession(const SessionData& session, const ShapeMo
 
 TrainingSet BuildTrainingSet(const fs::path& session_dir, const ShapeModel& model,
                              const std::string& look, const TrainingSetOptions& options) {
-  if (const std::string error = options.Check(); !error.empty()) throw core::InputError(error);
+  options.Check();
   CheckLookName(look, "--look");
   const SessionData session = ReadSession(session_dir);
   const LookFolder folder = ReadLookFolder(session_dir / "tracking" / look, session);

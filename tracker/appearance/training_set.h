@@ -41,8 +41,8 @@ struct TrainingSetOptions {
   /// the viseme whose inverted α is closest to the neutral posture (smallest ||α||).
   std::string reference_viseme;
   bool quiet = false;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected.
+  void Check() const;
 };
 
 /// One viseme of the training set.

@@ -7,24 +7,22 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/error_context.h"
 #include "core/text.h"
 
 namespace plavis::tracker {
 
-bool CalibrationOptions::Check(std::string* error) const {
-  auto fail = [&](std::string message) {
-    if (error) *error = std::move(message);
-    return false;
-  };
+void CalibrationOptions::Check() const {
   if (method != DltMethod::kThesis && method != DltMethod::kNormalised)
-    return fail(
+    throw core::InputError(
         core::Format("method: expected kThesis or kNormalised, got %d", static_cast<int>(method)));
   if (max_iterations < 1)
-    return fail(core::Format("max_iterations: expected at least 1, got %d", max_iterations));
+    throw core::InputError(
+        core::Format("max_iterations: expected at least 1, got %d", max_iterations));
   if (!(coplanarity_threshold >= 0 && coplanarity_threshold < 1))
-    return fail("coplanarity_threshold: expected a ratio of singular values in [0, 1), got " +
-                core::FormatNumber(coplanarity_threshold));
-  return true;
+    throw core::InputError(
+        "coplanarity_threshold: expected a ratio of singular values in [0, 1), got " +
+        core::FormatNumber(coplanarity_threshold));
 }
 
 namespace {
@@ -176,8 +174,7 @@ Refined Refine(const Matrix34& start, const std::vector<Correspondence>& points,
 CalibrationResult Calibrate(const std::string& camera, const std::vector<Correspondence>& points,
                             const CalibrationOptions& options) {
   const std::string where = "camera " + Quoted(camera) + ": ";
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(where + error);
+  core::WithContext(where, [&] { options.Check(); });
   if (points.size() < 6)
     throw core::InputError(where +
                            core::Format("%zu correspondences, need at least 6", points.size()));

@@ -28,7 +28,8 @@ struct CalibrationOptions {
   int max_iterations = 100;
   /// Smallest/largest singular value of the centred 3D points below which they are coplanar.
   double coplanarity_threshold = 1e-3;
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the field at fault and what is expected.
+  void Check() const;
 };
 
 struct CalibrationResult {

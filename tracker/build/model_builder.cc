@@ -318,11 +318,10 @@ Json MeasureBuild(const SessionData& session, const Reconstruction& r, const Gui
 
 }  // namespace
 
-bool BuildOptions::Check(std::string* error) const { return calibration.Check(error); }
+void BuildOptions::Check() const { calibration.Check(); }
 
 BuildResult BuildModel(const SessionData& session, const BuildOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw core::InputError(error);
+  options.Check();
   const auto start = std::chrono::steady_clock::now();
   Reconstruction r;
   r.cameras = session.cameras;

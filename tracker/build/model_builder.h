@@ -25,7 +25,8 @@ struct BuildOptions {
   /// The posture that defines the skull frame; empty = "rest" if filmed, else the first viseme.
   std::string reference_viseme;
   bool quiet = false;
-  bool Check(std::string* error) const;
+  /// Throws core::InputError naming the field at fault (the calibration's).
+  void Check() const;
 };
 
 struct BuildResult {

@@ -20,11 +20,12 @@ double Reflected(const Eigen::MatrixXd& series, Eigen::Index col, Eigen::Index k
 
 }  // namespace
 
-std::string SmoothingOptions::Check() const {
+void SmoothingOptions::Check() const {
   if (half_width < 0 || half_width > 50) {
-    return core::Format("smoothing: half_width = %d, expected 0 ... 50", half_width);
+    throw core::InputError(
+        core::Format("smoothing: half_width = %d, expected 0 ... 50", half_width));
   }
-  return inversion.Check();
+  inversion.Check();
 }
 
 std::vector<double> BinomialTaps(int half_width) {
@@ -45,9 +46,7 @@ std::vector<double> BinomialTaps(int half_width) {
 }
 
 Eigen::MatrixXd SmoothSeries(const Eigen::MatrixXd& series, const SmoothingOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw core::InputError(problem);
-  }
+  options.Check();
   const Eigen::Index n = series.rows();
   if (n < 2 || options.half_width == 0) return series;
   const std::vector<double> taps = BinomialTaps(options.half_width);
@@ -66,9 +65,7 @@ Eigen::MatrixXd SmoothSeries(const Eigen::MatrixXd& series, const SmoothingOptio
 Trajectory GroundTruthTrajectory(const ShapeModel& model,
                                  const std::vector<Eigen::Matrix3Xd>& observed_frames, double fps,
                                  const SmoothingOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw core::InputError(problem);
-  }
+  options.Check();
   if (observed_frames.empty()) throw core::InputError("ground truth: no frame to invert");
   if (!(fps > 0) || !std::isfinite(fps)) {
     throw core::InputError(core::Format("ground truth: fps = %g, expected > 0", fps));

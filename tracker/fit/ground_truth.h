@@ -25,8 +25,8 @@ namespace plavis::tracker {
 struct SmoothingOptions {
   int half_width = 1;
   InversionOptions inversion;  ///< for every frame
-  /// Empty when valid; else the parameter at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the parameter at fault and what is expected.
+  void Check() const;
 };
 
 /// The filter's taps (2·half_width + 1 values summing to 1).

@@ -37,18 +37,19 @@ void CheckColumns(const ShapeModel& model, const Eigen::Matrix3Xd& observed) {
 
 }  // namespace
 
-std::string InversionOptions::Check() const {
+void InversionOptions::Check() const {
   if (!(prior >= 0) || !std::isfinite(prior)) {
-    return core::Format("inversion: prior = %g, expected a finite number >= 0", prior);
+    throw core::InputError(
+        core::Format("inversion: prior = %g, expected a finite number >= 0", prior));
   }
   if (lm.max_iterations < 1) {
-    return core::Format("inversion: lm.max_iterations = %d, expected >= 1", lm.max_iterations);
+    throw core::InputError(
+        core::Format("inversion: lm.max_iterations = %d, expected >= 1", lm.max_iterations));
   }
   if (!(lm.relative_decrease >= 0)) {
-    return core::Format("inversion: lm.relative_decrease = %g, expected >= 0",
-                        lm.relative_decrease);
+    throw core::InputError(
+        core::Format("inversion: lm.relative_decrease = %g, expected >= 0", lm.relative_decrease));
   }
-  return {};
 }
 
 Eigen::Matrix3Xd PosedPoints(const ShapeModel& model, const Eigen::VectorXd& alpha,
@@ -72,9 +73,7 @@ double RmsResidual(const ShapeModel& model, const Eigen::VectorXd& alpha, const 
 
 Inversion InvertShapeModel(const ShapeModel& model, const Eigen::Matrix3Xd& observed,
                            const Inversion* start, const InversionOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw core::InputError(problem);
-  }
+  options.Check();
   CheckColumns(model, observed);
   const int n_points = model.point_count();
   const auto p = static_cast<Eigen::Index>(model.parameter_names().size());

@@ -28,8 +28,8 @@ struct InversionOptions {
   /// s² = 1562 mm²) to 1.3e-5 (lips4, 75 mm²) for the virtual speaker's model.
   double prior = 1e-3;
   LevenbergMarquardtOptions lm;
-  /// Empty when valid; else the parameter at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the parameter at fault and what is expected.
+  void Check() const;
 };
 
 /// The parameters found for one set of observed points.

@@ -151,18 +151,16 @@ bool InsidePolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector
 
 }  // namespace
 
-std::string FaceMeshOptions::Check() const {
+void FaceMeshOptions::Check() const {
   if (!(max_border_edge_factor > 1) || !std::isfinite(max_border_edge_factor)) {
-    return core::Format("face mesh: max_border_edge_factor = %g, expected a finite number > 1",
-                        max_border_edge_factor);
+    throw core::InputError(
+        core::Format("face mesh: max_border_edge_factor = %g, expected a finite number > 1",
+                     max_border_edge_factor));
   }
-  return {};
 }
 
 FaceMesh BuildFaceMesh(const ShapeModel& model, const FaceMeshOptions& options) {
-  if (const std::string problem = options.Check(); !problem.empty()) {
-    throw core::InputError(problem);
-  }
+  options.Check();
   const Eigen::Matrix3Xd x0 = model.SynthesizePoints(
       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.parameter_names().size())));
   std::vector<int> surface;  // model point index of each vertex

@@ -29,8 +29,8 @@ struct FaceMeshOptions {
   /// triangulation covers the convex hull of the unwrapped points: this erodes the long thin
   /// triangles that bridge its concave parts, e.g. between the temples and the cheeks).
   double max_border_edge_factor = 2.5;
-  /// Empty when valid; else the parameter at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the parameter at fault and what is expected.
+  void Check() const;
 };
 
 /// Triangles indexing ShapeModel::points(), counter-clockwise seen from outside the face

@@ -10,15 +10,15 @@ namespace plavis::tracker {
 
 bool FramePerturbation::Active() const { return noise_sigma > 0 || gain != 1 || offset != 0; }
 
-std::string FramePerturbation::Check() const {
+void FramePerturbation::Check() const {
   if (!std::isfinite(noise_sigma) || noise_sigma < 0 || noise_sigma > 128)
-    return core::Format("--noise-sigma: expected a σ from 0 to 128 grey levels, got %g",
-                        noise_sigma);
+    throw core::InputError(
+        core::Format("--noise-sigma: expected a σ from 0 to 128 grey levels, got %g", noise_sigma));
   if (!std::isfinite(gain) || gain <= 0 || gain > 10)
-    return core::Format("--gain: expected a factor > 0 and ≤ 10, got %g", gain);
+    throw core::InputError(core::Format("--gain: expected a factor > 0 and ≤ 10, got %g", gain));
   if (!std::isfinite(offset) || offset < -255 || offset > 255)
-    return core::Format("--offset: expected −255 … 255 grey levels, got %g", offset);
-  return "";
+    throw core::InputError(
+        core::Format("--offset: expected −255 … 255 grey levels, got %g", offset));
 }
 
 namespace {
@@ -33,9 +33,7 @@ std::uint64_t FrameState(std::uint64_t seed, int index) {
 
 }  // namespace
 
-FramePerturber::FramePerturber(const FramePerturbation& p) : p_(p) {
-  if (const std::string e = p.Check(); !e.empty()) throw core::InputError(e);
-}
+FramePerturber::FramePerturber(const FramePerturbation& p) : p_(p) { p.Check(); }
 
 void FramePerturber::Apply(int index, cv::Mat& frame) {
   if (frame.depth() != CV_8U)

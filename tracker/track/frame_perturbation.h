@@ -26,9 +26,9 @@ struct FramePerturbation {
   std::uint64_t seed = core::kDefaultSeed;  ///< of the noise (with the frame index)
   /// Whether frames are changed at all (σ > 0, gain ≠ 1 or offset ≠ 0).
   bool Active() const;
-  /// Empty when valid; else the option at fault (--noise-sigma, --gain, --offset) and what is
-  /// expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault (--noise-sigma, --gain, --offset) and
+  /// what is expected.
+  void Check() const;
 };
 
 /// Applies a FramePerturbation to the frames of one video, keeping its buffers between frames.

@@ -2,22 +2,24 @@
 
 #include <cmath>
 
+#include "core/error.h"
 #include "core/text.h"
 
 namespace plavis::tracker {
 
-std::string PosePriorOptions::Check() const {
+void PosePriorOptions::Check() const {
   const auto bad = [](const char* option, const char* expected, double value) {
     return core::Format("%s: expected %s, got %g", option, expected, value);
   };
-  if (!(std::isfinite(weight) && weight >= 0)) return bad("--pose-prior", "a finite μ ≥ 0", weight);
+  if (!(std::isfinite(weight) && weight >= 0))
+    throw core::InputError(bad("--pose-prior", "a finite μ ≥ 0", weight));
   if (!(std::isfinite(scale_mm) && scale_mm > 0))
-    return bad("--pose-prior-mm", "a finite scale > 0 mm", scale_mm);
+    throw core::InputError(bad("--pose-prior-mm", "a finite scale > 0 mm", scale_mm));
   if (!(std::isfinite(scale_deg) && scale_deg > 0))
-    return bad("--pose-prior-deg", "a finite scale > 0°", scale_deg);
+    throw core::InputError(bad("--pose-prior-deg", "a finite scale > 0°", scale_deg));
   if (!(std::isfinite(time_constant_s) && time_constant_s >= 0))
-    return bad("--pose-prior-tau", "a finite time constant ≥ 0 s", time_constant_s);
-  return "";
+    throw core::InputError(
+        bad("--pose-prior-tau", "a finite time constant ≥ 0 s", time_constant_s));
 }
 
 double PosePriorFactor(const RigidMotion& pose, const RigidMotion& reference,

@@ -28,10 +28,10 @@ struct PosePriorOptions {
   double scale_deg = 1;        ///< s_r, on each rotation angle
   double time_constant_s = 1;  ///< τ of the reference pose; 0: the previous frame's pose
   bool enabled() const { return weight > 0; }
-  /// Empty when valid; else the option at fault ('--pose-prior', '--pose-prior-mm',
+  /// Throws core::InputError naming the option at fault ('--pose-prior', '--pose-prior-mm',
   /// '--pose-prior-deg', '--pose-prior-tau') and what is expected: each finite, the scales
   /// > 0, μ and τ ≥ 0.
-  std::string Check() const;
+  void Check() const;
 };
 
 /// 1 + μ q of the pose (t, r in radians) against the reference (see above).

@@ -42,23 +42,23 @@ std::vector<double> ParseCoarseScales(const std::string& list, const std::string
   return scales;
 }
 
-std::string SearchOptions::Check() const {
+void SearchOptions::Check() const {
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (rigid_prefit && !finite_positive(rigid_step_mm))
-    return "--rigid-step-mm: expected a finite step > 0 mm";
+    throw core::InputError("--rigid-step-mm: expected a finite step > 0 mm");
   if (rigid_prefit && !finite_positive(rigid_step_deg))
-    return "--rigid-step-deg: expected a finite step > 0°";
+    throw core::InputError("--rigid-step-deg: expected a finite step > 0°");
   for (const double scale : coarse_scales) {
     if (!(std::isfinite(scale) && scale > 1))
-      return core::Format(
-          "--coarse-scales: %g, expected scales > 1 (the steps themselves come "
-          "last)",
-          scale);
+      throw core::InputError(
+          core::Format("--coarse-scales: %g, expected scales > 1 (the steps themselves come "
+                       "last)",
+                       scale));
   }
   if (first_frame_restarts < 0 || first_frame_restarts > 20)
-    return "--first-frame-restarts: expected 0 to 20";
-  if (restarts < 0 || restarts > 20) return "--restarts: expected 0 to 20";
-  return pose_prior.Check();
+    throw core::InputError("--first-frame-restarts: expected 0 to 20");
+  if (restarts < 0 || restarts > 20) throw core::InputError("--restarts: expected 0 to 20");
+  pose_prior.Check();
 }
 
 NelderMeadOptions RigidPrefitOptions(const NelderMeadOptions& base, const SearchOptions& search) {

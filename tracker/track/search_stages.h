@@ -57,8 +57,9 @@ struct SearchOptions {
   /// Frames after the first, when the pose is estimated: the temporal prior on the pose
   /// (pose_prior.h; not in the thesis).
   PosePriorOptions pose_prior;
-  /// Empty when valid; else the option at fault (its command-line name) and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault (its command-line name) and what is
+  /// expected.
+  void Check() const;
 };
 
 /// "4,2" → {4, 2}; "" or "none" → none. Throws core::InputError naming `what` for a field that is

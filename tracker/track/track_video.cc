@@ -40,29 +40,37 @@ Optimiser ParseOptimiser(const std::string& name, const std::string& what) {
   throw core::InputError(what + ": '" + name + "', expected nelder-mead or levenberg-marquardt");
 }
 
-std::string TrackOptions::Check() const {
+void TrackOptions::Check() const {
   if (look != "beads" && look != "teleconference")
-    return "--look: '" + look + "', expected beads or teleconference";
-  if (roi_margin_px < 0) return "roi margin: expected ≥ 0 px";
-  if (max_frames < 0) return "max frames: expected ≥ 0";
-  if (!std::isfinite(start_time_s)) return "--start-time: expected a finite number of seconds";
-  if (fps && !(*fps > 0 && std::isfinite(*fps))) return "--fps: expected > 0";
+    throw core::InputError("--look: '" + look + "', expected beads or teleconference");
+  if (roi_margin_px < 0) throw core::InputError("roi margin: expected ≥ 0 px");
+  if (max_frames < 0) throw core::InputError("max frames: expected ≥ 0");
+  if (!std::isfinite(start_time_s))
+    throw core::InputError("--start-time: expected a finite number of seconds");
+  if (fps && !(*fps > 0 && std::isfinite(*fps))) throw core::InputError("--fps: expected > 0");
   if (!(steps.alpha_sigma > 0) || !(steps.translation_mm > 0) || !(steps.rotation_deg > 0))
-    return "initial simplex steps: expected > 0";
-  if (const std::string e = search.Check(); !e.empty()) return e;
+    throw core::InputError("initial simplex steps: expected > 0");
+  search.Check();
   if (!OptimiserApplies(method, kind)) {
-    return std::string("--optimiser levenberg-marquardt: only for la_lin and la_cst, not ") +
-           AppearanceKindName(kind) +
-           " (a texture residual's size changes with the visible support S(p): docs/TRACKING.md)";
+    throw core::InputError(
+        std::string("--optimiser levenberg-marquardt: only for la_lin and la_cst, not ") +
+        AppearanceKindName(kind) +
+        " (a texture residual's size changes with the visible support S(p): docs/TRACKING.md)");
   }
   const auto finite_positive = [](double v) { return std::isfinite(v) && v > 0; };
-  if (!finite_positive(difference_steps.alpha_sigma)) return "--lm-step-alpha: expected > 0 σ";
-  if (!finite_positive(difference_steps.translation_mm)) return "--lm-step-mm: expected > 0 mm";
-  if (!finite_positive(difference_steps.rotation_deg)) return "--lm-step-deg: expected > 0°";
+  if (!finite_positive(difference_steps.alpha_sigma))
+    throw core::InputError("--lm-step-alpha: expected > 0 σ");
+  if (!finite_positive(difference_steps.translation_mm))
+    throw core::InputError("--lm-step-mm: expected > 0 mm");
+  if (!finite_positive(difference_steps.rotation_deg))
+    throw core::InputError("--lm-step-deg: expected > 0°");
   const auto tolerance = [](double v) { return std::isfinite(v) && v >= 0; };
-  if (!tolerance(levenberg_marquardt.ftol)) return "--lm-ftol: expected a finite value ≥ 0";
-  if (!tolerance(levenberg_marquardt.xtol)) return "--lm-xtol: expected a finite value ≥ 0";
-  return perturbation.Check();
+  if (!tolerance(levenberg_marquardt.ftol))
+    throw core::InputError("--lm-ftol: expected a finite value ≥ 0");
+  if (!tolerance(levenberg_marquardt.xtol))
+    throw core::InputError("--lm-xtol: expected a finite value ≥ 0");
+  perturbation.Check();
+  penalty.Check();
 }
 
 namespace {
@@ -378,8 +386,7 @@ void Summarise(TrackResult* r) {
 
 TrackResult TrackVideo(const fs::path& video, const fs::path& model_dir,
                        const fs::path& calibration_dir, const TrackOptions& options) {
-  if (const std::string e = options.Check(); !e.empty()) throw core::InputError(e);
-  options.penalty.Check();
+  options.Check();
   const auto t0 = Clock::now();
   // 1. The models, the frames and the analysed camera.
   const LoadedModels models = LoadModels(model_dir, options);

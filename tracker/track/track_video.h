@@ -89,8 +89,9 @@ struct TrackOptions {
   /// a global illumination change); none by default.
   FramePerturbation perturbation;
   bool quiet = false;
-  /// Empty when valid; else the option at fault and what is expected.
-  std::string Check() const;
+  /// Throws core::InputError naming the option at fault and what is expected (the penalty's
+  /// options included).
+  void Check() const;
 };
 
 /// What a tracking run did.
