@@ -13,8 +13,20 @@ else()
   # plavis, the command users type, is the analyze-only executable: it runs `plavis analyze
   # ...` itself (core and analysis, five shared libraries) and hands every other command line
   # to plavis-suite (execv: the same process, arguments and environment). docs/ARCHITECTURE.md.
-  file(GLOB PLAVIS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-  add_executable(plavis_suite ${PLAVIS_CLI_SOURCES})
+  add_executable(plavis_suite
+    analyze_command.cc
+    appearance_command.cc
+    environment.cc
+    evaluate_command.cc
+    experiment_command.cc
+    main.cc
+    model_command.cc
+    search_options.cc
+    simulate_command.cc
+    speaker_command.cc
+    stimuli_command.cc
+    study_command.cc
+    track_command.cc)
   set_target_properties(plavis_suite PROPERTIES OUTPUT_NAME plavis-suite)
   target_link_libraries(plavis_suite PRIVATE plavis::analysis plavis::tracker_build
     plavis::tracker_fit plavis::tracker_eval plavis::tracker_appearance plavis::tracker_track

@@ -1,7 +1,10 @@
 # experiment/server: the HTTP API, the page and the stimuli (cpp-httplib, Debian's compiled
 # library: its pkg-config file carries the feature macros the library was built with).
-file(GLOB PLAVIS_EXPERIMENT_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-plavis_add_library(NAME experiment_server SOURCES ${PLAVIS_EXPERIMENT_SERVER_SOURCES}
+plavis_add_library(NAME experiment_server
+  SOURCES
+    api.cc
+    connection.cc
+    server.cc
   DEPS plavis::experiment_store PkgConfig::HTTPLIB Threads::Threads)
 # The participant page (experiment/web, written with the page's issue) is compiled in, whatever
 # of it exists at configure time: key = its path under experiment/web.

@@ -1,4 +1,6 @@
 # experiment/store: participants, plans, responses and events in SQLite; the response log.
-file(GLOB PLAVIS_EXPERIMENT_STORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-plavis_add_library(NAME experiment_store SOURCES ${PLAVIS_EXPERIMENT_STORE_SOURCES}
+plavis_add_library(NAME experiment_store
+  SOURCES
+    sqlite.cc
+    store.cc
   DEPS plavis::experiment_design PkgConfig::SQLITE3)
