@@ -10,6 +10,8 @@
 #                       each for SECONDS (default 60) from its committed corpus
 #   bash run.sh sanitize [CTEST ARGS]   build everything with AddressSanitizer and
 #                       UndefinedBehaviorSanitizer (BUILD-sanitize) and run the test suite
+#   bash run.sh sanitize --inputs   the same for the readers of outside input alone (core,
+#                       analysis, labels, designs, the fuzz replays): what CI runs
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 what="${1:-demo}"
@@ -42,7 +44,19 @@ case "$what" in
     bash scripts/install-deps.sh
     cmake -S . -B "${build_dir}-sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DPLAVIS_SANITIZE=address,undefined -DPLAVIS_BUILD_TESTS=ON -DPLAVIS_BUILD_BENCH=OFF >/dev/null
-    cmake --build "${build_dir}-sanitize" -j "$jobs"
+    if [[ "${1:-}" == "--inputs" ]]; then
+      # The whole suite takes about 65 minutes of both cores under the sanitizers
+      # (docs/TESTING.md); CI runs the readers of outside input: these binaries, by label.
+      shift
+      inputs=(core_tests analysis_tests corpora_labels_tests experiment_design_tests
+        fuzz_replay_response_log fuzz_replay_log_summary fuzz_replay_count_table
+        fuzz_replay_textgrid fuzz_replay_design_json fuzz_replay_manifest fuzz_replay_trajectory)
+      cmake --build "${build_dir}-sanitize" -j "$jobs" --target "${inputs[@]}"
+      labels="$(IFS='|'; echo "${inputs[*]}")"
+      set -- -L "^(${labels})\$" "$@"
+    else
+      cmake --build "${build_dir}-sanitize" -j "$jobs"
+    fi
     root="$(pwd)"
     cd "${build_dir}-sanitize"
     # Every report is an error; leaks too. Child processes (plavis run by the tests) inherit it.

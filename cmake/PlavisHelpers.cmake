@@ -48,7 +48,9 @@ function(plavis_add_test)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} plavis_test_main)
   target_compile_options(${ARG_NAME} PRIVATE ${PLAVIS_WARNINGS})
-  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
+  # Each test is labelled with its binary, so that `ctest -L core_tests` runs one binary's tests
+  # (bash run.sh sanitize --inputs).
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_NAME})
 endfunction()
 
 # plavis_embed_files(TARGET <target> FUNCTION <qualified::name> FILES <key>=<path> ...)
