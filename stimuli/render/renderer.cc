@@ -10,6 +10,8 @@
 #include <string>
 
 #include "core/error.h"
+#include "stimuli/render/gl_program.h"
+#include "stimuli/render/shaders.h"
 #include "tracker/model/point_groups.h"
 
 namespace plavis::stimuli {
@@ -42,181 +44,6 @@ Eigen::Matrix4d ClipFromWorld(const tracker::Matrix34& p, int width, int height,
   return clip;
 }
 
-std::array<float, 16> ColumnMajor(const Eigen::Matrix4d& m) {
-  std::array<float, 16> out;
-  for (int c = 0; c < 4; ++c) {
-    for (int r = 0; r < 4; ++r) out[4 * c + r] = static_cast<float>(m(r, c));
-  }
-  return out;
-}
-
-const char* kDepthVs = R"(#version 330 core
-layout(location = 0) in vec3 position;
-uniform mat4 clip_from_world;
-void main() { gl_Position = clip_from_world * vec4(position, 1.0); }
-)";
-const char* kDepthFs = R"(#version 330 core
-out vec4 colour;
-void main() { colour = vec4(0.0); }
-)";
-// Dots and beads: point sprites moved `offset_mm` towards the camera (same projection).
-const char* kPointsVs = R"(#version 330 core
-layout(location = 0) in vec3 position;
-layout(location = 1) in vec3 colour_in;
-layout(location = 2) in float size_px;
-uniform mat4 clip_from_world;
-uniform vec3 camera;
-uniform float offset_mm;
-out vec3 colour;
-void main() {
-  vec3 p = position + offset_mm * normalize(camera - position);
-  gl_Position = clip_from_world * vec4(p, 1.0);
-  gl_PointSize = size_px;
-  colour = colour_in;
-}
-)";
-const char* kPointsFs = R"(#version 330 core
-in vec3 colour;
-uniform int round_dots;
-out vec4 out_colour;
-void main() {
-  if (round_dots == 1 && length(gl_PointCoord - vec2(0.5)) > 0.5) discard;
-  out_colour = vec4(colour, 1.0);
-}
-)";
-// Lighting shared by the Gouraud (per vertex) and textured (per fragment) programs; directions
-// in the camera frame, towards the lights. Two-sided: a normal facing away is flipped.
-const char* kLightingGlsl = R"(
-uniform vec3 key_dir;
-uniform vec3 fill_dir;
-uniform float key, fill, ambient, specular, shininess;
-vec3 FacingNormal(vec3 n, vec3 to_eye) {
-  if (dot(n, n) < 1e-12) return to_eye;
-  n = normalize(n);
-  return dot(n, to_eye) < 0.0 ? -n : n;
-}
-float Diffuse(vec3 n) {
-  return ambient + key * max(dot(n, key_dir), 0.0) + fill * max(dot(n, fill_dir), 0.0);
-}
-float Specular(vec3 n, vec3 to_eye) {
-  vec3 h = normalize(key_dir + to_eye);
-  return key * specular * pow(max(dot(n, h), 0.0), shininess);
-}
-)";
-const char* kGouraudVs = R"(
-layout(location = 0) in vec3 position;
-layout(location = 1) in vec3 normal;
-uniform mat4 clip_from_world;
-uniform mat4 cam_from_world;
-uniform float grey;
-out vec3 colour;
-void main() {
-  vec3 p = (cam_from_world * vec4(position, 1.0)).xyz;
-  vec3 to_eye = normalize(-p);
-  vec3 n = FacingNormal(mat3(cam_from_world) * normal, to_eye);
-  colour = vec3(grey * Diffuse(n));
-  gl_Position = clip_from_world * vec4(position, 1.0);
-}
-)";
-const char* kGouraudFs = R"(#version 330 core
-in vec3 colour;
-out vec4 out_colour;
-void main() { out_colour = vec4(colour, 1.0); }
-)";
-const char* kTexturedVs = R"(#version 330 core
-layout(location = 0) in vec3 position;
-layout(location = 1) in vec3 normal;
-layout(location = 2) in vec3 colour_in;
-layout(location = 3) in vec2 uv_in;
-uniform mat4 clip_from_world;
-uniform mat4 cam_from_world;
-out vec3 p_cam;
-out vec3 n_cam;
-out vec3 colour;
-out vec2 uv;
-void main() {
-  p_cam = (cam_from_world * vec4(position, 1.0)).xyz;
-  n_cam = mat3(cam_from_world) * normal;
-  colour = colour_in;
-  uv = uv_in;
-  gl_Position = clip_from_world * vec4(position, 1.0);
-}
-)";
-const char* kTexturedFs = R"(
-in vec3 p_cam;
-in vec3 n_cam;
-in vec3 colour;
-in vec2 uv;
-uniform sampler2D tex;
-uniform int has_texture;
-out vec4 out_colour;
-void main() {
-  vec3 to_eye = normalize(-p_cam);
-  vec3 n = FacingNormal(n_cam, to_eye);
-  vec3 albedo = colour * (has_texture == 1 ? texture(tex, uv).rgb : vec3(1.0));
-  out_colour = vec4(albedo * Diffuse(n) + vec3(Specular(n, to_eye)), 1.0);
-}
-)";
-
-// A linked GLSL program; the destructor deletes it (the context must be current).
-class Program {
- public:
-  Program(const GlFunctions& gl, const std::string& vs, const std::string& fs,
-          std::string_view name)
-      : gl_(gl) {
-    const GLuint v = Compile(GL_VERTEX_SHADER, vs, name);
-    const GLuint f = Compile(GL_FRAGMENT_SHADER, fs, name);
-    id_ = gl.CreateProgram();
-    gl.AttachShader(id_, v);
-    gl.AttachShader(id_, f);
-    gl.LinkProgram(id_);
-    gl.DeleteShader(v);
-    gl.DeleteShader(f);
-    GLint ok = 0;
-    gl.GetProgramiv(id_, GL_LINK_STATUS, &ok);
-    if (ok != GL_TRUE) {
-      char log[2048] = {};
-      gl.GetProgramInfoLog(id_, sizeof(log), nullptr, log);
-      throw core::Error("linking the " + std::string(name) + " shaders: " + log);
-    }
-  }
-  ~Program() { gl_.DeleteProgram(id_); }
-  Program(const Program&) = delete;
-  Program& operator=(const Program&) = delete;
-  void Use() const { gl_.UseProgram(id_); }
-  GLint Uniform(const char* name) const { return gl_.GetUniformLocation(id_, name); }
-  void SetMatrix(const char* name, const Eigen::Matrix4d& m) const {
-    const auto values = ColumnMajor(m);
-    gl_.UniformMatrix4fv(Uniform(name), 1, GL_FALSE, values.data());
-  }
-  void SetVector(const char* name, const Eigen::Vector3d& v) const {
-    gl_.Uniform3f(Uniform(name), static_cast<float>(v.x()), static_cast<float>(v.y()),
-                  static_cast<float>(v.z()));
-  }
-  void SetFloat(const char* name, double v) const {
-    gl_.Uniform1f(Uniform(name), static_cast<float>(v));
-  }
-  void SetInt(const char* name, int v) const { gl_.Uniform1i(Uniform(name), v); }
-
- private:
-  GLuint Compile(GLenum type, const std::string& source, std::string_view name) {
-    const GLuint s = gl_.CreateShader(type);
-    const char* text = source.c_str();
-    gl_.ShaderSource(s, 1, &text, nullptr);
-    gl_.CompileShader(s);
-    GLint ok = 0;
-    gl_.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (ok != GL_TRUE) {
-      char log[2048] = {};
-      gl_.GetShaderInfoLog(s, sizeof(log), nullptr, log);
-      throw core::Error("compiling the " + std::string(name) + " shader: " + log);
-    }
-    return s;
-  }
-  const GlFunctions& gl_;
-  GLuint id_ = 0;
-};
-
 // Buffers of one mesh topology on the GPU. Positions and normals are re-sent every frame;
 // colours and texture coordinates only when they change.
 struct GpuMesh {
@@ -243,11 +70,13 @@ constexpr std::size_t kMeshCacheSize = 4;
 struct Renderer::Gpu {
   explicit Gpu(const GlFunctions& g)
       : gl(g),
-        depth(g, kDepthVs, kDepthFs, "depth"),
-        points(g, kPointsVs, kPointsFs, "point"),
-        gouraud(g, std::string("#version 330 core\n") + kLightingGlsl + kGouraudVs, kGouraudFs,
-                "Gouraud"),
-        textured(g, kTexturedVs, std::string("#version 330 core\n") + kLightingGlsl + kTexturedFs,
+        depth(g, shaders::kDepthVs, shaders::kDepthFs, "depth"),
+        points(g, shaders::kPointsVs, shaders::kPointsFs, "point"),
+        gouraud(g,
+                std::string("#version 330 core\n") + shaders::kLightingGlsl + shaders::kGouraudVs,
+                shaders::kGouraudFs, "Gouraud"),
+        textured(g, shaders::kTexturedVs,
+                 std::string("#version 330 core\n") + shaders::kLightingGlsl + shaders::kTexturedFs,
                  "textured") {
     gl.GenVertexArrays(1, &points_vao);
     gl.GenBuffers(1, &points_vbo);
@@ -265,7 +94,7 @@ struct Renderer::Gpu {
   void DrawPoints(const std::vector<float>& interleaved);
 
   const GlFunctions& gl;
-  Program depth, points, gouraud, textured;
+  GlProgram depth, points, gouraud, textured;
   std::vector<std::unique_ptr<GpuMesh>> meshes;
   std::uint64_t frame = 0;
   GLuint points_vao = 0, points_vbo = 0, texture = 0;
@@ -595,7 +424,7 @@ void AppendPoint(std::vector<float>* out, const Eigen::Vector3d& p, core::Rgb c,
                c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, static_cast<float>(size)});
 }
 
-void SetLighting(const Program& program, const Lighting& lighting) {
+void SetLighting(const GlProgram& program, const Lighting& lighting) {
   // Viewer frame (x right, y up, z to the viewer) → camera frame (x right, y down, z forward).
   const Eigen::Vector3d to_camera(1, -1, -1);
   program.SetVector("key_dir", lighting.key_direction.normalized().cwiseProduct(to_camera));
