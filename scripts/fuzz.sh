@@ -9,6 +9,8 @@
 # PLAVIS_FUZZ_SUMMARY names another summary file (to run two sets of harnesses at once).
 # PLAVIS_FUZZ_RUNS=N stops each harness after N executions if that comes first (the figures of
 # docs/BENCHMARKS.md: at least 10^6 executions per harness).
+# PLAVIS_FUZZ_MAX_LEN=N caps the inputs at N bytes (longer corpus files are read truncated):
+# log_summary's cost grows with the log, and 1024 bytes keep 95 % of its coverage.
 # Usage: scripts/fuzz.sh BUILD_DIR [SECONDS] [HARNESS...]
 set -euo pipefail
 build_dir="${1:?usage: scripts/fuzz.sh BUILD_DIR [SECONDS] [HARNESS...]}"
@@ -35,6 +37,7 @@ for name in "${harnesses[@]}"; do
   rc=0
   runs=()
   [[ -n "${PLAVIS_FUZZ_RUNS:-}" ]] && runs=(-runs="$PLAVIS_FUZZ_RUNS")
+  [[ -n "${PLAVIS_FUZZ_MAX_LEN:-}" ]] && runs+=(-max_len="$PLAVIS_FUZZ_MAX_LEN")
   ASAN_OPTIONS="detect_leaks=1" "$exe" -max_total_time="$seconds" "${runs[@]}" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$build_dir/artifacts/$name-" \
     "$work" "$root/tests/fuzz/corpus/$name" >"$log" 2>&1 || rc=$?

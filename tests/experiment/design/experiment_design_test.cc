@@ -200,11 +200,16 @@ TEST(ExperimentDesign, WilliamsOfThreeSessionsIsTheSixOrdersWrittenOutByHand) {
   // nil → natural is no longer always together: each ordered pair twice, each session twice
   // at each position (the cyclic Latin square has nil right before natural in all 3 orders).
   const Balance b = Count(expected);
-  for (int a = 0; a < 3; ++a)
-    for (int c = 0; c < 3; ++c)
-      if (a != c) EXPECT_EQ(b.follows.at({a, c}), 2) << a << "→" << c;
-  for (int s = 0; s < 3; ++s)
+  for (int a = 0; a < 3; ++a) {
+    for (int c = 0; c < 3; ++c) {
+      if (a != c) {
+        EXPECT_EQ(b.follows.at({a, c}), 2) << a << "→" << c;
+      }
+    }
+  }
+  for (int s = 0; s < 3; ++s) {
     for (int p = 0; p < 3; ++p) EXPECT_EQ(b.at.at({s, p}), 2);
+  }
 }
 
 TEST(ExperimentDesign, WilliamsOfFourSessionsHasEachPairOnce) {
