@@ -10,10 +10,6 @@ namespace {
 using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 
-double Sq(double x) { return x * x; }
-double Gauss(double dx, double sx, double dy, double sy) {
-  return std::exp(-0.5 * (Sq(dx / sx) + Sq(dy / sy)));
-}
 /// Compact quartic bump: (1 − r²)² inside the unit ellipse, 0 outside.
 double Bump(double dx, double sx, double dy, double sy) {
   const double r2 = Sq(dx / sx) + Sq(dy / sy);
@@ -63,6 +59,10 @@ const Profile& NoseHalfWidth() {
 double JawShift(double theta) { return 10 * SmoothStep(0.0, 1.3, std::abs(theta)); }
 
 }  // namespace
+
+double Gauss(double dx, double sx, double dy, double sy) {
+  return std::exp(-0.5 * (Sq(dx / sx) + Sq(dy / sy)));
+}
 
 double SmoothStep(double a, double b, double x) {
   double t = (x - a) / (b - a);

@@ -15,6 +15,10 @@ namespace plavis::speaker::detail {
 
 /// Smooth Hermite step: 0 for x ≤ a, 1 for x ≥ b (a > b gives the mirrored step).
 double SmoothStep(double a, double b, double x);
+/// x².
+inline double Sq(double x) { return x * x; }
+/// Gaussian bump of standard deviations sx, sy at offset (dx, dy): 1 at its centre.
+double Gauss(double dx, double sx, double dy, double sy);
 
 /// A monotone piecewise-cubic (Fritsch–Carlson) profile through (x, y) knots, constant
 /// outside them.

@@ -8,8 +8,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-double Sq(double x) { return x * x; }
-
 constexpr int kTableSize = 401;
 constexpr double kArch = 0.016;  // curvature of the dental arch seen by the corners, 1/mm
 // Rest compression of the closed lips (teeth together, lips relaxed): the free edges would
@@ -26,6 +24,141 @@ double InnerProfile(double u) {
 }
 /// Blend from the corner (0) to the middle of the lips (1).
 double MiddleWeight(double u) { return std::pow(std::max(0.0, 1 - u * u), 0.7); }
+
+/// The whole mouth's shape for a drive.
+struct MouthShape {
+  double rho = 0, rp = 0, rm = 0;  ///< rounding in [−1, 1]; its rounded and its spread part
+  double kx = 1;                   ///< width scale of the mouth
+  double vol = 1;                  ///< height scale of the lips (volume conservation)
+  double prot = 0;                 ///< protrusion, mm
+};
+
+MouthShape MouthShapeOf(const LipDrive& d) {
+  MouthShape m;
+  m.rho = std::clamp(d.rounding, -1.0, 1.0);
+  m.rp = std::max(m.rho, 0.0);
+  m.rm = std::max(-m.rho, 0.0);
+  const double jaw_deg = d.jaw.angle_rad * 180 / 3.14159265358979323846;
+  constexpr double kHalfWidth = LipModel::kHalfWidth;
+  // Mouth width: spreading widens, rounding narrows it (faster and faster), the smile widens
+  // it, a wide jaw opening draws the corners in a little.
+  double w =
+      kHalfWidth - 6.5 * m.rho - 3.5 * m.rho * m.rho + 3.0 * d.smile - 0.10 * jaw_deg + d.d_width;
+  w = std::max(w, 10.0);
+  m.kx = w / kHalfWidth;
+  // Volume conservation: a narrower mouth has taller lips.
+  m.vol = std::pow(kHalfWidth / w, 0.45);
+  // Protrusion: rounding protrudes (up to ~7 mm, 8 with the everted red lip), spreading retracts a
+  // little.
+  m.prot = 7.0 * std::pow(m.rp, 1.25) + d.extra_protrusion - 1.0 * m.rm + d.d_protrusion;
+  return m;
+}
+
+/// The corner's own motion (smile, lip raising) on side `side` (0 right, 1 left).
+Vector3d CornerOwnMotion(const LipDrive& d, int side) {
+  return Vector3d(0,
+                  4.0 * d.smile + 0.25 * d.upper_raise + 0.2 * d.lower_raise + d.d_corner_y[side],
+                  -2.5 * d.smile);
+}
+
+/// Where the column at u goes across the mouth: its weights and its slide.
+struct Column {
+  double phi = 0, f = 0;  ///< MiddleWeight and InnerProfile at u
+  double x = 0;           ///< x of the column, mm
+  double dz_arch = 0;     ///< the corners slide along the arch, mm
+  double pz = 0;          ///< protrusion at u, mm
+};
+
+Column ColumnAt(double u, const MouthShape& m) {
+  Column c;
+  c.phi = MiddleWeight(u);
+  c.f = InnerProfile(u);
+  const double x0 = LipModel::kHalfWidth * u;
+  c.x = m.kx * x0;
+  c.dz_arch = kArch * x0 * x0 * (1 - m.kx * m.kx);
+  c.pz = m.prot * (1 - 0.55 * u * u);
+  return c;
+}
+
+/// Upper lip (s.outer[0], s.inner[0]): hangs from the skin of the upper face; raised by its own
+/// muscles.
+void PlaceUpperLip(const Vector3d& ou0, const Vector3d& i0, double u, const LipDrive& d,
+                   const MouthShape& m, const Column& c, const Vector3d& corner, LipSection& s) {
+  const double phi = c.phi, f = c.f;
+  const double dyb =
+      (1 - phi) * corner.y() + phi * (0.85 * d.upper_raise + 1.2 * m.rho + d.d_upper);
+  const double dzb = (1 - phi) * corner.z() + c.dz_arch + c.pz;
+  const double hvu = LipModel::UpperHeight(u) * (m.vol - 1);
+  s.outer[0] = Vector3d(c.x, ou0.y() + dyb + 0.5 * hvu, ou0.z() + dzb);
+  s.inner[0] =
+      Vector3d(c.x,
+               i0.y() + dyb - 1.2 * m.rho * phi - 0.5 * hvu - kUpperShare * kRestOverlap * f +
+                   kAperture * m.rp * f + 0.15 * d.upper_raise * f,
+               i0.z() + dzb);
+}
+
+/// Lower lip (s.outer[1], s.inner[1]): carried by the jaw (more toward the middle), raised (and
+/// drawn back) by its own muscles, everted by rounding.
+void PlaceLowerLip(const Vector3d& ol0, const Vector3d& i0, double u, const LipDrive& d,
+                   const MouthShape& m, const Column& c, const Vector3d& corner_own,
+                   LipSection& s) {
+  const double phi = c.phi, f = c.f;
+  const double wl = 0.45 + 0.5 * phi;
+  Vector3d ol = d.jaw.Move(ol0, wl);
+  Vector3d il = d.jaw.Move(i0 + Vector3d(0, (1 - kUpperShare) * kRestOverlap * f, 0), wl);
+  const double hvl = LipModel::LowerHeight(u) * (m.vol - 1);
+  const Vector3d own = (1 - phi) * corner_own;
+  ol.x() = c.x;
+  il.x() = c.x;
+  ol.y() += own.y() + phi * (0.7 * d.lower_raise - 1.0 * m.rho + 0.5 * d.d_lower) - 0.5 * hvl;
+  ol.z() += own.z() + c.dz_arch + (1 - 0.1 * phi) * c.pz - 0.56 * d.lower_raise * phi;
+  il.y() += own.y() + phi * (d.lower_raise + d.d_lower) - kAperture * m.rp * f + 0.5 * hvl;
+  il.z() += own.z() + c.dz_arch + (1 - 0.1 * phi) * c.pz - 0.8 * d.lower_raise * phi;
+  s.outer[1] = ol;
+  s.inner[1] = il;
+}
+
+/// How much more (or less) than at rest each lip is compressed: dcu upper, dcl lower, mm.
+struct Compression {
+  double dcu = 0, dcl = 0;
+};
+
+/// Contact: where the free edges would overlap, they meet (never cross) and both lips are
+/// compressed; compressed lips bulge forward and push their borders outward.
+Compression PressLips(double f, LipSection& s) {
+  Vector3d &iu = s.inner[0], &il = s.inner[1];
+  const double overlap = il.y() - iu.y();
+  double cu = 0, cl = 0;
+  if (overlap > 0) {
+    s.contact = true;
+    const double yc = iu.y() + kUpperShare * overlap;
+    cu = kUpperShare * overlap;
+    cl = (1 - kUpperShare) * overlap;
+    const double k = std::min(1.0, overlap / 1.0);
+    const double zc = kUpperShare * iu.z() + (1 - kUpperShare) * il.z();
+    iu.y() = il.y() = yc;
+    iu.z() += k * (zc - iu.z());
+    il.z() += k * (zc - il.z());
+  }
+  Compression c;
+  c.dcu = cu - kUpperShare * kRestOverlap * f;
+  c.dcl = cl - (1 - kUpperShare) * kRestOverlap * f;
+  s.outer[0].y() += 0.2 * c.dcu;
+  s.outer[0].z() += 0.25 * c.dcu;
+  s.outer[1].y() -= 0.2 * c.dcl;
+  s.outer[1].z() += 0.25 * c.dcl;
+  return c;
+}
+
+/// The mid contours: the red lips bulge out between their borders (more when rounded or
+/// compressed).
+void PlaceMidContours(double u, const MouthShape& m, const Compression& c, LipSection& s) {
+  const double g = std::sqrt(std::max(0.0, 1 - u * u));
+  const double pout = 1 + 0.35 * m.rp - 0.3 * m.rm;
+  const double bu = 3.0 * g * pout + 0.45 * c.dcu, bl = 3.4 * g * pout + 0.45 * c.dcl;
+  s.mid[0] = 0.5 * (s.outer[0] + s.inner[0]) + Vector3d(0, 0, bu);
+  s.mid[1] = 0.5 * (s.outer[1] + s.inner[1]) + Vector3d(0, 0, bl);
+}
 
 }  // namespace
 
@@ -82,91 +215,17 @@ LipModel::LipModel(const HeadShape& head) {
 }
 
 LipSection LipModel::Section(const LipDrive& d, double u) const {
-  const double rho = std::clamp(d.rounding, -1.0, 1.0);
-  const double rp = std::max(rho, 0.0), rm = std::max(-rho, 0.0);
-  const double jaw_deg = d.jaw.angle_rad * 180 / 3.14159265358979323846;
-
-  // Mouth width: spreading widens, rounding narrows it (faster and faster), the smile widens
-  // it, a wide jaw opening draws the corners in a little.
-  double w = kHalfWidth - 6.5 * rho - 3.5 * rho * rho + 3.0 * d.smile - 0.10 * jaw_deg + d.d_width;
-  w = std::max(w, 10.0);
-  const double kx = w / kHalfWidth;
-  // Volume conservation: a narrower mouth has taller lips.
-  const double vol = std::pow(kHalfWidth / w, 0.45);
-  // Protrusion: rounding protrudes (up to ~7 mm, 8 with the everted red lip), spreading retracts a
-  // little.
-  const double prot = 7.0 * std::pow(rp, 1.25) + d.extra_protrusion - 1.0 * rm + d.d_protrusion;
-
+  const MouthShape m = MouthShapeOf(d);
   const int side = u < 0 ? 0 : 1;
   const Vector3d corner0 = outer_u0_(side == 0 ? -1.0 : 1.0);
   const Vector3d corner_jaw = d.jaw.Move(corner0, 0.45) - corner0;
-  const Vector3d corner_own(
-      0, 4.0 * d.smile + 0.25 * d.upper_raise + 0.2 * d.lower_raise + d.d_corner_y[side],
-      -2.5 * d.smile);
+  const Vector3d corner_own = CornerOwnMotion(d, side);
   const Vector3d corner = corner_jaw + corner_own;
-
-  const double phi = MiddleWeight(u), f = InnerProfile(u);
-  const double x0 = kHalfWidth * u, x = kx * x0;
-  const double dz_arch = kArch * x0 * x0 * (1 - kx * kx);  // corners slide along the arch
-  const double pz = prot * (1 - 0.55 * u * u);
-
+  const Column c = ColumnAt(u, m);
   LipSection s;
-  // Upper lip: hangs from the skin of the upper face; raised by its own muscles.
-  const Vector3d ou0 = outer_u0_(u), i0 = inner0_(u), ol0 = outer_l0_(u);
-  const double dyb = (1 - phi) * corner.y() + phi * (0.85 * d.upper_raise + 1.2 * rho + d.d_upper);
-  const double dzb = (1 - phi) * corner.z() + dz_arch + pz;
-  const double hvu = UpperHeight(u) * (vol - 1);
-  Vector3d ou(x, ou0.y() + dyb + 0.5 * hvu, ou0.z() + dzb);
-  Vector3d iu(x,
-              i0.y() + dyb - 1.2 * rho * phi - 0.5 * hvu - kUpperShare * kRestOverlap * f +
-                  kAperture * rp * f + 0.15 * d.upper_raise * f,
-              i0.z() + dzb);
-
-  // Lower lip: carried by the jaw (more toward the middle), raised (and drawn back) by its own
-  // muscles, everted by rounding.
-  const double wl = 0.45 + 0.5 * phi;
-  Vector3d ol = d.jaw.Move(ol0, wl);
-  Vector3d il = d.jaw.Move(i0 + Vector3d(0, (1 - kUpperShare) * kRestOverlap * f, 0), wl);
-  const double hvl = LowerHeight(u) * (vol - 1);
-  const Vector3d own = (1 - phi) * corner_own;
-  ol.x() = x;
-  il.x() = x;
-  ol.y() += own.y() + phi * (0.7 * d.lower_raise - 1.0 * rho + 0.5 * d.d_lower) - 0.5 * hvl;
-  ol.z() += own.z() + dz_arch + (1 - 0.1 * phi) * pz - 0.56 * d.lower_raise * phi;
-  il.y() += own.y() + phi * (d.lower_raise + d.d_lower) - kAperture * rp * f + 0.5 * hvl;
-  il.z() += own.z() + dz_arch + (1 - 0.1 * phi) * pz - 0.8 * d.lower_raise * phi;
-
-  // Contact: where the free edges would overlap, they meet (never cross) and both lips are
-  // compressed; compressed lips bulge forward and push their borders outward.
-  const double overlap = il.y() - iu.y();
-  double cu = 0, cl = 0;
-  if (overlap > 0) {
-    s.contact = true;
-    const double yc = iu.y() + kUpperShare * overlap;
-    cu = kUpperShare * overlap;
-    cl = (1 - kUpperShare) * overlap;
-    const double k = std::min(1.0, overlap / 1.0);
-    const double zc = kUpperShare * iu.z() + (1 - kUpperShare) * il.z();
-    iu.y() = il.y() = yc;
-    iu.z() += k * (zc - iu.z());
-    il.z() += k * (zc - il.z());
-  }
-  const double dcu = cu - kUpperShare * kRestOverlap * f;
-  const double dcl = cl - (1 - kUpperShare) * kRestOverlap * f;
-  ou.y() += 0.2 * dcu;
-  ou.z() += 0.25 * dcu;
-  ol.y() -= 0.2 * dcl;
-  ol.z() += 0.25 * dcl;
-
-  const double g = std::sqrt(std::max(0.0, 1 - u * u));
-  const double pout = 1 + 0.35 * rp - 0.3 * rm;
-  const double bu = 3.0 * g * pout + 0.45 * dcu, bl = 3.4 * g * pout + 0.45 * dcl;
-  s.outer[0] = ou;
-  s.inner[0] = iu;
-  s.mid[0] = 0.5 * (ou + iu) + Vector3d(0, 0, bu);
-  s.outer[1] = ol;
-  s.inner[1] = il;
-  s.mid[1] = 0.5 * (ol + il) + Vector3d(0, 0, bl);
+  PlaceUpperLip(outer_u0_(u), inner0_(u), u, d, m, c, corner, s);
+  PlaceLowerLip(outer_l0_(u), inner0_(u), u, d, m, c, corner_own, s);
+  PlaceMidContours(u, m, PressLips(c.f, s), s);
   return s;
 }
 

@@ -162,6 +162,87 @@ class ChildProcess {
 // espeak_Initialize() hangs in espeak-ng 1.51. A fresh process for every utterance gives the
 // same samples every time, and keeps espeak's global state out of the caller's process (so
 // no mutex is needed and calls may run concurrently).
+// The synthesis process's result as bytes for the pipe: status, rate, samples, events.
+std::string EncodeSynthesis(const RawSynthesis& result) {
+  std::string bytes;
+  const std::uint64_t n_samples = result.samples.size();
+  const std::uint64_t n_events = result.events.size();
+  AppendPod(bytes, &result.status, 1);
+  AppendPod(bytes, &result.sample_rate, 1);
+  AppendPod(bytes, &n_samples, 1);
+  AppendPod(bytes, result.samples.data(), n_samples);
+  AppendPod(bytes, &n_events, 1);
+  AppendPod(bytes, result.events.data(), n_events);
+  return bytes;
+}
+
+// The inverse of EncodeSynthesis (throws on a truncated result).
+RawSynthesis DecodeSynthesis(const std::string& bytes) {
+  RawSynthesis result;
+  std::size_t pos = 0;
+  std::uint64_t n_samples = 0, n_events = 0;
+  ReadPod(bytes, pos, &result.status, 1);
+  ReadPod(bytes, pos, &result.sample_rate, 1);
+  ReadPod(bytes, pos, &n_samples, 1);
+  result.samples.resize(n_samples);
+  ReadPod(bytes, pos, result.samples.data(), n_samples);
+  ReadPod(bytes, pos, &n_events, 1);
+  result.events.resize(n_events);
+  ReadPod(bytes, pos, result.events.data(), n_events);
+  return result;
+}
+
+// Writes all of `bytes` to `fd`; false on an error (no exception: runs in the forked process).
+bool WriteAll(int fd, const std::string& bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    done += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+// Reads `fd` to its end.
+std::string ReadAll(int fd) {
+  std::string bytes;
+  std::array<char, 65536> buffer;
+  while (true) {
+    const ssize_t r = ::read(fd, buffer.data(), buffer.size());
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw core::Error(std::string("speech synthesis: read: ") + std::strerror(errno));
+    if (r == 0) break;
+    bytes.append(buffer.data(), static_cast<std::size_t>(r));
+  }
+  return bytes;
+}
+
+// The synthesis process's status as an exception; a result without audio is an error too.
+void ThrowOnFailure(const RawSynthesis& result, const std::string& input,
+                    const SpeechOptions& options) {
+  switch (result.status) {
+    case kOk:
+      break;
+    case kInitFailed:
+      throw core::Error("speech synthesis: espeak_Initialize failed (is espeak-ng-data there?)");
+    case kNoVoice:
+      throw core::InputError("speech: espeak-ng has no voice '" + options.voice + "'");
+    default:
+      throw core::Error("speech synthesis: espeak_Synth failed for '" + input + "'");
+  }
+  if (result.samples.empty()) {
+    throw core::Error("speech synthesis: espeak-ng produced no audio for '" + input + "'");
+  }
+}
+
+// Synthesises in a forked process. espeak-ng is not reproducible from one call to the next
+// within a process: its wave generator keeps function-static state (the pitch-flutter index,
+// the phase of the glottal cycle) across utterances, and the same "[[a'Sa]]" gave 7500, 7517,
+// 7513 and 7508 samples in four successive calls. espeak_Terminate() followed by a second
+// espeak_Initialize() hangs in espeak-ng 1.51. A fresh process for every utterance gives the
+// same samples every time, and keeps espeak's global state out of the caller's process (so
+// no mutex is needed and calls may run concurrently).
 RawSynthesis Synthesize(const std::string& input, int flags, const SpeechOptions& options) {
   int fds[2];
   if (::pipe(fds) != 0) {
@@ -176,26 +257,7 @@ RawSynthesis Synthesize(const std::string& input, int flags, const SpeechOptions
     ::close(fds[0]);
     int code = 0;
     try {
-      const RawSynthesis result = SynthesizeHere(input, flags, options);
-      std::string bytes;
-      const std::uint64_t n_samples = result.samples.size();
-      const std::uint64_t n_events = result.events.size();
-      AppendPod(bytes, &result.status, 1);
-      AppendPod(bytes, &result.sample_rate, 1);
-      AppendPod(bytes, &n_samples, 1);
-      AppendPod(bytes, result.samples.data(), n_samples);
-      AppendPod(bytes, &n_events, 1);
-      AppendPod(bytes, result.events.data(), n_events);
-      std::size_t done = 0;
-      while (done < bytes.size()) {
-        const ssize_t w = ::write(fds[1], bytes.data() + done, bytes.size() - done);
-        if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) {
-          code = 1;
-          break;
-        }
-        done += static_cast<std::size_t>(w);
-      }
+      if (!WriteAll(fds[1], EncodeSynthesis(SynthesizeHere(input, flags, options)))) code = 1;
     } catch (...) {
       code = 1;
     }
@@ -203,44 +265,14 @@ RawSynthesis Synthesize(const std::string& input, int flags, const SpeechOptions
   }
   ChildProcess child(pid);
   write_end.Reset();
-  std::string bytes;
-  std::array<char, 65536> buffer;
-  while (true) {
-    const ssize_t r = ::read(read_end.get(), buffer.data(), buffer.size());
-    if (r < 0 && errno == EINTR) continue;
-    if (r < 0) throw core::Error(std::string("speech synthesis: read: ") + std::strerror(errno));
-    if (r == 0) break;
-    bytes.append(buffer.data(), static_cast<std::size_t>(r));
-  }
+  const std::string bytes = ReadAll(read_end.get());
   const int status = child.Wait();
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw core::Error("speech synthesis: the espeak-ng process failed (status " +
                       std::to_string(status) + ")");
   }
-  RawSynthesis result;
-  std::size_t pos = 0;
-  std::uint64_t n_samples = 0, n_events = 0;
-  ReadPod(bytes, pos, &result.status, 1);
-  ReadPod(bytes, pos, &result.sample_rate, 1);
-  ReadPod(bytes, pos, &n_samples, 1);
-  result.samples.resize(n_samples);
-  ReadPod(bytes, pos, result.samples.data(), n_samples);
-  ReadPod(bytes, pos, &n_events, 1);
-  result.events.resize(n_events);
-  ReadPod(bytes, pos, result.events.data(), n_events);
-  switch (result.status) {
-    case kOk:
-      break;
-    case kInitFailed:
-      throw core::Error("speech synthesis: espeak_Initialize failed (is espeak-ng-data there?)");
-    case kNoVoice:
-      throw core::InputError("speech: espeak-ng has no voice '" + options.voice + "'");
-    default:
-      throw core::Error("speech synthesis: espeak_Synth failed for '" + input + "'");
-  }
-  if (result.samples.empty()) {
-    throw core::Error("speech synthesis: espeak-ng produced no audio for '" + input + "'");
-  }
+  RawSynthesis result = DecodeSynthesis(bytes);
+  ThrowOnFailure(result, input, options);
   return result;
 }
 

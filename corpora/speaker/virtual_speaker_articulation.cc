@@ -18,11 +18,6 @@ using Eigen::Vector3d;
 
 constexpr double kPi = std::numbers::pi;
 
-double Sq(double x) { return x * x; }
-double Gauss(double dx, double sx, double dy, double sy) {
-  return std::exp(-0.5 * (Sq(dx / sx) + Sq(dy / sy)));
-}
-
 /// Wendland C2 falloff, 1 at d = 0, 0 from d = r on.
 double Falloff(double d, double r) {
   if (d >= r) return 0;

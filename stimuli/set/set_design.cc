@@ -128,110 +128,120 @@ std::vector<std::string> StimulusDesign::NeededTokens() const {
   return out;
 }
 
-StimulusDesign ParseDesign(const Json& json, std::string_view source,
-                           const std::vector<std::string>& known) {
-  if (!json.is_object()) throw core::InputError(std::string(source) + ": expected a JSON object");
-  StimulusDesign d;
-  d.conditions = DefaultConditions();
-  // Parsed into d.containers after the other fields' checks (the order of the messages).
-  std::optional<std::vector<std::string>> containers;
-  for (const auto& [key, v] : json.items()) {
-    if (key == "name") {
-      d.name = core::StringField(v, source, key, /*allow_empty=*/true);
-    } else if (key == "description" || key == "comment") {
-      // free text
-    } else if (key == "seed") {
-      if (!v.is_number_unsigned()) core::FieldError(source, key, "expected a non-negative integer");
-      d.seed = v.get<std::uint64_t>();
-    } else if (key == "vowels") {
-      d.vowels = core::StringListField(v, source, key);
-    } else if (key == "consonants") {
-      d.consonants = core::StringListField(v, source, key);
-    } else if (key == "snr_db") {
-      d.snr_db = core::NumberListField(v, source, key);
-    } else if (key == "conditions") {
-      if (!v.is_array()) core::FieldError(source, key, "expected an array");
-      d.conditions.clear();
-      for (const auto& c : v) d.conditions.push_back(ParseCondition(c, source));
-    } else if (key == "mcgurk") {
-      if (!v.is_array()) core::FieldError(source, key, "expected an array of {audio, video}");
-      d.mcgurk.clear();
-      for (const auto& m : v) {
-        if (!m.is_object() || !m.contains("audio") || !m.contains("video") || m.size() != 2)
-          core::FieldError(source, key,
-                           "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
-        d.mcgurk.push_back(
-            {core::StringField(m["audio"], source, "mcgurk.audio", /*allow_empty=*/true),
-             core::StringField(m["video"], source, "mcgurk.video", /*allow_empty=*/true),
-             {},
-             {}});
-      }
-    } else if (key == "mcgurk_alignment") {
-      const std::string a = core::StringField(v, source, key, /*allow_empty=*/true);
-      if (a == "release") {
-        d.mcgurk_alignment = McGurkAlignment::kRelease;
-      } else if (a == "vowel_onset") {
-        d.mcgurk_alignment = McGurkAlignment::kVowelOnset;
-      } else if (a == "envelope") {
-        d.mcgurk_alignment = McGurkAlignment::kEnvelope;
-      } else {
-        core::FieldError(source, key, "expected release, vowel_onset or envelope, got '" + a + "'");
-      }
-    } else if (key == "mcgurk_asynchrony_ms") {
-      d.mcgurk_asynchrony_ms = core::NumberListField(v, source, key);
-    } else if (key == "noise") {
-      if (!v.is_object()) core::FieldError(source, key, "expected an object");
-      for (const auto& [k, x] : v.items()) {
-        const std::string name = "noise." + k;
-        if (k == "kind") {
-          d.noise.kind = ParseNoiseKind(core::StringField(x, source, name, /*allow_empty=*/true),
-                                        core::FieldLocation(source, name));
-        } else if (k == "level_policy") {
-          d.noise.level_policy =
-              ParseLevelPolicy(core::StringField(x, source, name, /*allow_empty=*/true),
-                               core::FieldLocation(source, name));
-        } else if (k == "level_dbfs") {
-          d.noise.level_dbfs = core::NumberField(x, source, name);
-          if (!(d.noise.level_dbfs < 0))
-            core::FieldError(source, name, "expected a level below 0 dBFS");
-        } else if (k == "lead_in_s") {
-          d.noise.lead_in_s = core::NumberField(x, source, name);
-        } else if (k == "lead_out_s") {
-          d.noise.lead_out_s = core::NumberField(x, source, name);
-        } else if (k == "ramp_s") {
-          d.noise.ramp_s = core::NumberField(x, source, name);
-        } else {
-          core::FieldError(source, name,
-                           "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
-                           "lead_out_s, ramp_s)");
-        }
-      }
-      for (double s : {d.noise.lead_in_s, d.noise.lead_out_s, d.noise.ramp_s})
-        if (!(s >= 0 && s <= 5))
-          core::FieldError(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
-    } else if (key == "containers") {
-      containers = core::StringListField(v, source, key);
-    } else if (key == "fps") {
-      d.fps = core::NumberField(v, source, key);
-      if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
-        core::FieldError(source, key, "expected an integer frame rate in [1, 120]");
-    } else if (key == "natural_fps") {
-      d.natural_fps = core::NumberField(v, source, key);
-      if (!(d.natural_fps >= 1 && d.natural_fps == std::floor(d.natural_fps)))
-        core::FieldError(source, key, "expected a whole number of frames per second");
-    } else if (key == "crossfade") {
-      if (!v.is_boolean()) core::FieldError(source, key, "expected true or false");
-      d.crossfade = v.get<bool>();
-    } else if (key == "crossfade_token") {
-      d.crossfade_token = core::StringField(v, source, key, /*allow_empty=*/true);
+namespace {
+
+std::vector<McGurkPair> ParseMcGurkPairs(const Json& v, std::string_view source,
+                                         const std::string& key) {
+  if (!v.is_array()) core::FieldError(source, key, "expected an array of {audio, video}");
+  std::vector<McGurkPair> pairs;
+  for (const auto& m : v) {
+    if (!m.is_object() || !m.contains("audio") || !m.contains("video") || m.size() != 2)
+      core::FieldError(source, key, "expected objects {\"audio\": \"aba\", \"video\": \"aga\"}");
+    pairs.push_back({core::StringField(m["audio"], source, "mcgurk.audio", /*allow_empty=*/true),
+                     core::StringField(m["video"], source, "mcgurk.video", /*allow_empty=*/true),
+                     {},
+                     {}});
+  }
+  return pairs;
+}
+
+McGurkAlignment ParseMcGurkAlignment(const Json& v, std::string_view source,
+                                     const std::string& key) {
+  const std::string a = core::StringField(v, source, key, /*allow_empty=*/true);
+  if (a == "release") return McGurkAlignment::kRelease;
+  if (a == "vowel_onset") return McGurkAlignment::kVowelOnset;
+  if (a == "envelope") return McGurkAlignment::kEnvelope;
+  core::FieldError(source, key, "expected release, vowel_onset or envelope, got '" + a + "'");
+}
+
+// The "noise" object, over the defaults in `noise`.
+void ParseNoise(const Json& v, std::string_view source, const std::string& key, NoiseSpec& noise) {
+  if (!v.is_object()) core::FieldError(source, key, "expected an object");
+  for (const auto& [k, x] : v.items()) {
+    const std::string name = "noise." + k;
+    if (k == "kind") {
+      noise.kind = ParseNoiseKind(core::StringField(x, source, name, /*allow_empty=*/true),
+                                  core::FieldLocation(source, name));
+    } else if (k == "level_policy") {
+      noise.level_policy =
+          ParseLevelPolicy(core::StringField(x, source, name, /*allow_empty=*/true),
+                           core::FieldLocation(source, name));
+    } else if (k == "level_dbfs") {
+      noise.level_dbfs = core::NumberField(x, source, name);
+      if (!(noise.level_dbfs < 0)) core::FieldError(source, name, "expected a level below 0 dBFS");
+    } else if (k == "lead_in_s") {
+      noise.lead_in_s = core::NumberField(x, source, name);
+    } else if (k == "lead_out_s") {
+      noise.lead_out_s = core::NumberField(x, source, name);
+    } else if (k == "ramp_s") {
+      noise.ramp_s = core::NumberField(x, source, name);
     } else {
-      core::FieldError(
-          source, key,
-          "unknown key (expected name, seed, vowels, consonants, snr_db, conditions, mcgurk, "
-          "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, natural_fps, crossfade, "
-          "crossfade_token)");
+      core::FieldError(source, name,
+                       "unknown key (expected kind, level_policy, level_dbfs, lead_in_s, "
+                       "lead_out_s, ramp_s)");
     }
   }
+  for (double s : {noise.lead_in_s, noise.lead_out_s, noise.ramp_s})
+    if (!(s >= 0 && s <= 5))
+      core::FieldError(source, key, "lead-in, lead-out and ramp must be in [0, 5] s");
+}
+
+// One top-level key of the design into `d` (the containers into `containers`, parsed later).
+void ParseDesignField(const std::string& key, const Json& v, std::string_view source,
+                      StimulusDesign& d, std::optional<std::vector<std::string>>& containers) {
+  if (key == "name") {
+    d.name = core::StringField(v, source, key, /*allow_empty=*/true);
+  } else if (key == "description" || key == "comment") {
+    // free text
+  } else if (key == "seed") {
+    if (!v.is_number_unsigned()) core::FieldError(source, key, "expected a non-negative integer");
+    d.seed = v.get<std::uint64_t>();
+  } else if (key == "vowels") {
+    d.vowels = core::StringListField(v, source, key);
+  } else if (key == "consonants") {
+    d.consonants = core::StringListField(v, source, key);
+  } else if (key == "snr_db") {
+    d.snr_db = core::NumberListField(v, source, key);
+  } else if (key == "conditions") {
+    if (!v.is_array()) core::FieldError(source, key, "expected an array");
+    d.conditions.clear();
+    for (const auto& c : v) d.conditions.push_back(ParseCondition(c, source));
+  } else if (key == "mcgurk") {
+    d.mcgurk = ParseMcGurkPairs(v, source, key);
+  } else if (key == "mcgurk_alignment") {
+    d.mcgurk_alignment = ParseMcGurkAlignment(v, source, key);
+  } else if (key == "mcgurk_asynchrony_ms") {
+    d.mcgurk_asynchrony_ms = core::NumberListField(v, source, key);
+  } else if (key == "noise") {
+    ParseNoise(v, source, key, d.noise);
+  } else if (key == "containers") {
+    containers = core::StringListField(v, source, key);
+  } else if (key == "fps") {
+    d.fps = core::NumberField(v, source, key);
+    if (!(d.fps >= 1 && d.fps <= 120 && d.fps == std::floor(d.fps)))
+      core::FieldError(source, key, "expected an integer frame rate in [1, 120]");
+  } else if (key == "natural_fps") {
+    d.natural_fps = core::NumberField(v, source, key);
+    if (!(d.natural_fps >= 1 && d.natural_fps == std::floor(d.natural_fps)))
+      core::FieldError(source, key, "expected a whole number of frames per second");
+  } else if (key == "crossfade") {
+    if (!v.is_boolean()) core::FieldError(source, key, "expected true or false");
+    d.crossfade = v.get<bool>();
+  } else if (key == "crossfade_token") {
+    d.crossfade_token = core::StringField(v, source, key, /*allow_empty=*/true);
+  } else {
+    core::FieldError(
+        source, key,
+        "unknown key (expected name, seed, vowels, consonants, snr_db, conditions, mcgurk, "
+        "mcgurk_alignment, mcgurk_asynchrony_ms, noise, containers, fps, natural_fps, crossfade, "
+        "crossfade_token)");
+  }
+}
+
+// The checks across fields, once every key is read; then the containers and the McGurk tokens.
+void ValidateDesignFields(StimulusDesign& d, std::string_view source,
+                          const std::vector<std::string>& known,
+                          const std::optional<std::vector<std::string>>& containers) {
   for (const auto& p : d.vowels)
     if (!Known(known, p)) core::FieldError(source, "vowels", "unknown vowel '" + p + "' (SAMPA)");
   for (const auto& p : d.consonants)
@@ -265,6 +275,19 @@ StimulusDesign ParseDesign(const Json& json, std::string_view source,
     if (!(std::abs(a) <= 500))
       core::FieldError(source, "mcgurk_asynchrony_ms", "expected values in ±500 ms");
   if (d.crossfade) SplitVcv(d.crossfade_token, known);
+}
+
+}  // namespace
+
+StimulusDesign ParseDesign(const Json& json, std::string_view source,
+                           const std::vector<std::string>& known) {
+  if (!json.is_object()) throw core::InputError(std::string(source) + ": expected a JSON object");
+  StimulusDesign d;
+  d.conditions = DefaultConditions();
+  // Parsed into d.containers after the other fields' checks (the order of the messages).
+  std::optional<std::vector<std::string>> containers;
+  for (const auto& [key, v] : json.items()) ParseDesignField(key, v, source, d, containers);
+  ValidateDesignFields(d, source, known, containers);
   return d;
 }
 
