@@ -140,32 +140,26 @@ CalibrationObject MakeCalibrationObject(int beads, std::uint64_t seed) {
   return object;
 }
 
-void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, const fs::path& dir,
-                   bool quiet) {
-  core::WithContext("speaker synth: ", [&] { options.Check(); });
-  for (const auto& v : options.visemes) TargetOf(v);  // unknown labels fail before any work
+namespace {
 
-  core::AtomicDirectory out(dir);
-  const fs::path& stage = out.staging();
-  fs::create_directories(stage / "calibration");
-  fs::create_directories(stage / "truth");
-  core::Rng rng(options.seed);
-  const std::vector<tracker::Camera> cameras = StudioCameras();
-  std::vector<Eigen::Vector3d> centres;
-  for (const auto& c : cameras) centres.push_back(CameraCentre(c.P));
+/// A labeller's click on x in `camera`: the projection plus the label noise, none outside the
+/// image.
+std::optional<Eigen::Vector2d> Label(const tracker::Camera& camera, const Eigen::Vector3d& x,
+                                     double noise_px, core::Rng& rng) {
+  const auto uv = tracker::Project(camera.P, x);
+  if (!uv) return std::nullopt;
+  const Eigen::Vector2d noisy = *uv + noise_px * GaussianVector<2>(rng);
+  if (noisy.x() < 0 || noisy.y() < 0 || noisy.x() >= camera.width || noisy.y() >= camera.height) {
+    return std::nullopt;
+  }
+  return noisy;
+}
 
-  const auto label = [&](const tracker::Camera& camera,
-                         const Eigen::Vector3d& x) -> std::optional<Eigen::Vector2d> {
-    const auto uv = tracker::Project(camera.P, x);
-    if (!uv) return std::nullopt;
-    const Eigen::Vector2d noisy = *uv + options.label_noise_px * GaussianVector<2>(rng);
-    if (noisy.x() < 0 || noisy.y() < 0 || noisy.x() >= camera.width || noisy.y() >= camera.height) {
-      return std::nullopt;
-    }
-    return noisy;
-  };
-
-  // Calibration object.
+/// calibration/object.tsv and calibration/labels.tsv: the beads and their labels in the views
+/// they face.
+void WriteCalibration(const StudioOptions& options, const std::vector<tracker::Camera>& cameras,
+                      const std::vector<Eigen::Vector3d>& centres, core::Rng& rng,
+                      const fs::path& stage) {
   const CalibrationObject object = MakeCalibrationObject(options.calibration_beads, options.seed);
   std::ostringstream object_tsv, calibration_labels;
   object_tsv << "bead\tx\ty\tz\n";
@@ -178,7 +172,7 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
     for (int i = 0; i < object.beads.cols(); ++i) {
       if (!Facing(object.beads.col(i), object.normals.col(i), centres[c], options.min_facing))
         continue;
-      if (const auto uv = label(cameras[c], object.beads.col(i))) {
+      if (const auto uv = Label(cameras[c], object.beads.col(i), options.label_noise_px, rng)) {
         calibration_labels << cameras[c].name << "\t" << object.names[i] << "\t" << Num(uv->x(), 3)
                            << "\t" << Num(uv->y(), 3) << "\n";
       }
@@ -186,9 +180,10 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
   }
   core::WriteFileAtomically(stage / "calibration" / "object.tsv", object_tsv.str());
   core::WriteFileAtomically(stage / "calibration" / "labels.tsv", calibration_labels.str());
+}
 
-  // The labelling protocol: which points exist and their groups.
-  const auto& points = speaker.points();
+/// points.tsv: the labelling protocol, which points exist and their groups.
+void WritePointList(const std::vector<tracker::ModelPoint>& points, const fs::path& stage) {
   std::ostringstream points_tsv;
   points_tsv << "point\tgroups\n";
   for (const auto& p : points) {
@@ -197,15 +192,84 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
     points_tsv << p.name << "\t" << groups << "\n";
   }
   core::WriteFileAtomically(stage / "points.tsv", points_tsv.str());
+}
 
-  // The visemes.
-  std::ostringstream visemes_tsv, labels_tsv, truth_points, truth_poses, truth_controls;
-  visemes_tsv << "viseme\n";
-  labels_tsv << "viseme\tcamera\tpoint\tu\tv\n";
-  truth_points << "viseme\tpoint\tx\ty\tz\n";
-  truth_poses << "viseme\ttx\tty\ttz\trx\try\trz\n";
-  truth_controls << "viseme\tjaw_open_deg\tjaw_protrusion_mm\tlip_rounding\tlip_protrusion_mm\t"
-                    "lower_lip_raise_mm\tupper_lip_raise_mm\tsmile\tlarynx_mm\n";
+/// The tables written while filming the visemes, one row (or more) per viseme.
+struct VisemeTables {
+  std::ostringstream visemes, labels, truth_points, truth_poses, truth_controls;
+  VisemeTables() {
+    visemes << "viseme\n";
+    labels << "viseme\tcamera\tpoint\tu\tv\n";
+    truth_points << "viseme\tpoint\tx\ty\tz\n";
+    truth_poses << "viseme\ttx\tty\ttz\trx\try\trz\n";
+    truth_controls << "viseme\tjaw_open_deg\tjaw_protrusion_mm\tlip_rounding\tlip_protrusion_mm\t"
+                      "lower_lip_raise_mm\tupper_lip_raise_mm\tsmile\tlarynx_mm\n";
+  }
+  void Write(const fs::path& stage) const {
+    core::WriteFileAtomically(stage / "visemes.tsv", visemes.str());
+    core::WriteFileAtomically(stage / "labels.tsv", labels.str());
+    core::WriteFileAtomically(stage / "truth" / "points3d.tsv", truth_points.str());
+    core::WriteFileAtomically(stage / "truth" / "head_poses.tsv", truth_poses.str());
+    core::WriteFileAtomically(stage / "truth" / "controls.tsv", truth_controls.str());
+  }
+};
+
+/// The truth rows of one viseme: its head pose and its controls.
+void AddVisemeTruth(const std::string& name, const tracker::RigidMotion& pose,
+                    const Controls& controls, VisemeTables& tables) {
+  tables.visemes << name << "\n";
+  tables.truth_poses << name;
+  for (int k = 0; k < 3; ++k) tables.truth_poses << "\t" << Num(pose.t[k], 6);
+  for (int k = 0; k < 3; ++k) tables.truth_poses << "\t" << Num(pose.r[k], 8);
+  tables.truth_poses << "\n";
+  tables.truth_controls << name << "\t" << controls.jaw_open_deg << "\t"
+                        << controls.jaw_protrusion_mm << "\t" << controls.lip_rounding << "\t"
+                        << controls.lip_protrusion_mm << "\t" << controls.lower_lip_raise_mm << "\t"
+                        << controls.upper_lip_raise_mm << "\t" << controls.smile << "\t"
+                        << controls.larynx_mm << "\n";
+}
+
+/// The labels of point `point` (at `world`, with `normal`) of viseme `name` in the views that
+/// see it.
+void LabelPoint(const std::string& name, const tracker::ModelPoint& point,
+                const Eigen::Vector3d& world, const Eigen::Vector3d& normal,
+                const std::vector<tracker::Camera>& cameras,
+                const std::vector<Eigen::Vector3d>& centres, const StudioOptions& options,
+                core::Rng& rng, std::ostringstream& labels_tsv) {
+  // LT and the upper incisors are tracked through small rigid splints that show in front of
+  // the lips: they are labelled in the two front views whatever the posture.
+  const bool splint = point.InGroup(tracker::groups::kLowerIncisors) ||
+                      point.InGroup(tracker::groups::kUpperIncisors);
+  // Which views see the point: those it faces; when that is a single view, the labeller,
+  // guided by the epipolar line of the labelling software (thesis 1.4.1.1, note 23),
+  // also labels it in the next best view it does not turn its back to.
+  std::vector<std::pair<double, std::size_t>> facing;
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    const bool front = cameras[c].name.rfind("front", 0) == 0;
+    const double cosine =
+        splint ? (front ? 1.0 : -1.0) : normal.dot((centres[c] - world).normalized());
+    facing.emplace_back(cosine, c);
+  }
+  std::sort(facing.begin(), facing.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t k = 0; k < facing.size(); ++k) {
+    const auto [cosine, c] = facing[k];
+    const bool seen = cosine > options.min_facing || (k < 2 && !splint);
+    if (!seen) continue;
+    if (const auto uv = Label(cameras[c], world, options.label_noise_px, rng)) {
+      labels_tsv << name << "\t" << cameras[c].name << "\t" << point.name << "\t" << Num(uv->x(), 3)
+                 << "\t" << Num(uv->y(), 3) << "\n";
+    }
+  }
+}
+
+/// Films every viseme of the options: its varied controls, posture and head pose, its truth and
+/// its labels into `tables`; returns what the tracking camera films next.
+std::vector<FilmedViseme> FilmVisemes(const VirtualSpeaker& speaker, const StudioOptions& options,
+                                      const std::vector<tracker::Camera>& cameras,
+                                      const std::vector<Eigen::Vector3d>& centres, core::Rng& rng,
+                                      bool quiet, VisemeTables& tables) {
+  const auto& points = speaker.points();
   std::vector<FilmedViseme> filmed;  // for the tracking camera
   core::Progress progress("filming visemes", static_cast<std::int64_t>(options.visemes.size()),
                           quiet);
@@ -218,58 +282,23 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
     pose.t = options.head_motion_mm * GaussianVector<3>(rng);
     pose.r = options.head_motion_deg * kDegree * GaussianVector<3>(rng);
     const Eigen::Matrix3d rotation = pose.Rotation();
-    visemes_tsv << name << "\n";
-    truth_poses << name;
-    for (int k = 0; k < 3; ++k) truth_poses << "\t" << Num(pose.t[k], 6);
-    for (int k = 0; k < 3; ++k) truth_poses << "\t" << Num(pose.r[k], 8);
-    truth_poses << "\n";
-    truth_controls << name << "\t" << controls.jaw_open_deg << "\t" << controls.jaw_protrusion_mm
-                   << "\t" << controls.lip_rounding << "\t" << controls.lip_protrusion_mm << "\t"
-                   << controls.lower_lip_raise_mm << "\t" << controls.upper_lip_raise_mm << "\t"
-                   << controls.smile << "\t" << controls.larynx_mm << "\n";
+    AddVisemeTruth(name, pose, controls, tables);
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3d in_skull = posture.points.col(i);
-      truth_points << name << "\t" << points[i].name << "\t" << Num(in_skull.x(), 6) << "\t"
-                   << Num(in_skull.y(), 6) << "\t" << Num(in_skull.z(), 6) << "\n";
-      const Eigen::Vector3d world = pose.Apply(in_skull);
-      const Eigen::Vector3d normal = rotation * posture.normals.col(i);
-      // LT and the upper incisors are tracked through small rigid splints that show in front of
-      // the lips: they are labelled in the two front views whatever the posture.
-      const bool splint = points[i].InGroup(tracker::groups::kLowerIncisors) ||
-                          points[i].InGroup(tracker::groups::kUpperIncisors);
-      // Which views see the point: those it faces; when that is a single view, the labeller,
-      // guided by the epipolar line of the labelling software (thesis 1.4.1.1, note 23),
-      // also labels it in the next best view it does not turn its back to.
-      std::vector<std::pair<double, std::size_t>> facing;
-      for (std::size_t c = 0; c < cameras.size(); ++c) {
-        const bool front = cameras[c].name.rfind("front", 0) == 0;
-        const double cosine =
-            splint ? (front ? 1.0 : -1.0) : normal.dot((centres[c] - world).normalized());
-        facing.emplace_back(cosine, c);
-      }
-      std::sort(facing.begin(), facing.end(),
-                [](const auto& a, const auto& b) { return a.first > b.first; });
-      for (std::size_t k = 0; k < facing.size(); ++k) {
-        const auto [cosine, c] = facing[k];
-        const bool seen = cosine > options.min_facing || (k < 2 && !splint);
-        if (!seen) continue;
-        if (const auto uv = label(cameras[c], world)) {
-          labels_tsv << name << "\t" << cameras[c].name << "\t" << points[i].name << "\t"
-                     << Num(uv->x(), 3) << "\t" << Num(uv->y(), 3) << "\n";
-        }
-      }
+      tables.truth_points << name << "\t" << points[i].name << "\t" << Num(in_skull.x(), 6) << "\t"
+                          << Num(in_skull.y(), 6) << "\t" << Num(in_skull.z(), 6) << "\n";
+      LabelPoint(name, points[i], pose.Apply(in_skull), rotation * posture.normals.col(i), cameras,
+                 centres, options, rng, tables.labels);
     }
     if (options.tracking) filmed.push_back({name, posture, pose});
     progress.Update(static_cast<std::int64_t>(v + 1));
   }
   progress.Finish();
-  core::WriteFileAtomically(stage / "visemes.tsv", visemes_tsv.str());
-  core::WriteFileAtomically(stage / "labels.tsv", labels_tsv.str());
-  core::WriteFileAtomically(stage / "truth" / "points3d.tsv", truth_points.str());
-  core::WriteFileAtomically(stage / "truth" / "head_poses.tsv", truth_poses.str());
-  core::WriteFileAtomically(stage / "truth" / "controls.tsv", truth_controls.str());
-  core::WriteFileAtomically(stage / "truth" / "cameras.tsv", CameraTable(cameras));
+  return filmed;
+}
 
+/// session.json: what the session is and what each file holds.
+core::Json SessionJson(const StudioOptions& options, const std::vector<tracker::Camera>& cameras) {
   core::Json session;
   session["format"] = "plavis-session-1";
   session["simulated"] = true;
@@ -312,7 +341,33 @@ void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, 
         "images/ (every viseme filmed at its posture and head pose)";
     session["files"]["truth/tracking/<look>/camera.tsv"] = "the true tracking camera";
   }
-  core::WriteFileAtomically(stage / "session.json", session.dump(2) + "\n");
+  return session;
+}
+
+}  // namespace
+
+void RecordSession(const VirtualSpeaker& speaker, const StudioOptions& options, const fs::path& dir,
+                   bool quiet) {
+  core::WithContext("speaker synth: ", [&] { options.Check(); });
+  for (const auto& v : options.visemes) TargetOf(v);  // unknown labels fail before any work
+
+  core::AtomicDirectory out(dir);
+  const fs::path& stage = out.staging();
+  fs::create_directories(stage / "calibration");
+  fs::create_directories(stage / "truth");
+  core::Rng rng(options.seed);
+  const std::vector<tracker::Camera> cameras = StudioCameras();
+  std::vector<Eigen::Vector3d> centres;
+  for (const auto& c : cameras) centres.push_back(CameraCentre(c.P));
+
+  WriteCalibration(options, cameras, centres, rng, stage);
+  WritePointList(speaker.points(), stage);
+  VisemeTables tables;
+  const std::vector<FilmedViseme> filmed =
+      FilmVisemes(speaker, options, cameras, centres, rng, quiet, tables);
+  tables.Write(stage);
+  core::WriteFileAtomically(stage / "truth" / "cameras.tsv", CameraTable(cameras));
+  core::WriteFileAtomically(stage / "session.json", SessionJson(options, cameras).dump(2) + "\n");
   if (options.tracking) FilmTrackingCamera(speaker, options, filmed, stage, quiet);
   out.Commit();
 }

@@ -73,15 +73,20 @@ void ArticulationOptions::Check() const {
   }
 }
 
-std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double duration_s,
-                                   const ArticulationOptions& options) {
-  options.Check();
-  if (!(duration_s > 0) || !std::isfinite(duration_s)) {
-    throw core::InputError(core::Format("utterance: duration %g s, expected > 0", duration_s));
-  }
-  // The phones, checked, with the uncovered time as silences.
+namespace {
+
+/// The utterance's phones, checked, with the uncovered time as silences, and their kinds.
+struct Segments {
   std::vector<TimedPhone> seq;
   std::vector<Kind> kinds;
+  void Add(const TimedPhone& p, Kind kind) {
+    seq.push_back(p);
+    kinds.push_back(kind);
+  }
+};
+
+Segments CheckedSegments(const std::vector<TimedPhone>& phones, double duration_s) {
+  Segments out;
   double previous_end = 0;
   for (std::size_t i = 0; i < phones.size(); ++i) {
     const TimedPhone& p = phones[i];
@@ -101,26 +106,45 @@ std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double
                                           name.c_str(), p.start_s, p.end_s, duration_s));
     }
     const Kind kind = KindOf(p, i);
-    if (p.start_s > previous_end + 1e-9) {
-      seq.push_back({previous_end, p.start_s, ""});
-      kinds.push_back(Kind::kSilence);
-    }
-    seq.push_back(p);
-    kinds.push_back(kind);
+    if (p.start_s > previous_end + 1e-9) out.Add({previous_end, p.start_s, ""}, Kind::kSilence);
+    out.Add(p, kind);
     previous_end = p.end_s;
   }
-  if (previous_end < duration_s - 1e-9) {
-    seq.push_back({previous_end, duration_s, ""});
-    kinds.push_back(Kind::kSilence);
-  }
+  if (previous_end < duration_s - 1e-9) out.Add({previous_end, duration_s, ""}, Kind::kSilence);
+  return out;
+}
 
-  // Keyframes.
+/// The vowel context of consonant i: the next vowel or semi-vowel (its vowel: [twa] is rounded
+/// from the [t], as [utu]) before a silence, else the previous one, else [9].
+std::string ContextOf(const Segments& s, std::size_t i) {
+  const auto voiced = [&](std::size_t j) {
+    return s.kinds[j] == Kind::kVowel || s.kinds[j] == Kind::kSemivowel;
+  };
+  std::string vowel;
+  for (std::size_t j = i + 1; j < s.seq.size() && s.kinds[j] != Kind::kSilence; ++j) {
+    if (voiced(j)) {
+      vowel = ContextVowel(s.seq[j].sampa);
+      break;
+    }
+  }
+  for (std::size_t j = i; vowel.empty() && j-- > 0 && s.kinds[j] != Kind::kSilence;) {
+    if (voiced(j)) vowel = ContextVowel(s.seq[j].sampa);
+  }
+  if (vowel.empty()) vowel = "9";
+  return vowel;
+}
+
+/// The keyframes: rest in silences (held from rest_lead_s after their start to rest_lead_s
+/// before their end), each vowel's target at its centre, each consonant's in its context (a
+/// bilabial closure held over closure_hold_fraction of it).
+std::vector<Keyframe> Keyframes(const Segments& segments, double duration_s,
+                                const ArticulationOptions& options) {
   const Controls rest = TargetOf("rest");
   std::vector<Keyframe> keys;
-  for (std::size_t i = 0; i < seq.size(); ++i) {
-    const TimedPhone& p = seq[i];
+  for (std::size_t i = 0; i < segments.seq.size(); ++i) {
+    const TimedPhone& p = segments.seq[i];
     const double centre = (p.start_s + p.end_s) / 2;
-    switch (kinds[i]) {
+    switch (segments.kinds[i]) {
       case Kind::kSilence: {
         double a = p.start_s <= 1e-9 ? 0.0 : p.start_s + options.rest_lead_s;
         double b = p.end_s >= duration_s - 1e-9 ? duration_s : p.end_s - options.rest_lead_s;
@@ -134,22 +158,7 @@ std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double
         keys.push_back({centre, TargetOf(p.sampa)});
         break;
       case Kind::kConsonant: {
-        // Context: the next vowel or semi-vowel (its vowel: [twa] is rounded from the [t],
-        // as [utu]) before a silence, else the previous one, else [9].
-        const auto voiced = [&](std::size_t j) {
-          return kinds[j] == Kind::kVowel || kinds[j] == Kind::kSemivowel;
-        };
-        std::string vowel;
-        for (std::size_t j = i + 1; j < seq.size() && kinds[j] != Kind::kSilence; ++j) {
-          if (voiced(j)) {
-            vowel = ContextVowel(seq[j].sampa);
-            break;
-          }
-        }
-        for (std::size_t j = i; vowel.empty() && j-- > 0 && kinds[j] != Kind::kSilence;) {
-          if (voiced(j)) vowel = ContextVowel(seq[j].sampa);
-        }
-        if (vowel.empty()) vowel = "9";
+        const std::string vowel = ContextOf(segments, i);
         const Controls target = TargetOf(vowel + p.sampa + vowel);
         if (Bilabial(p.sampa) && options.closure_hold_fraction > 0) {
           const double half = options.closure_hold_fraction * (p.end_s - p.start_s) / 2;
@@ -162,13 +171,18 @@ std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double
       }
     }
   }
+  return keys;
+}
 
-  const auto frames = static_cast<std::size_t>(std::ceil(duration_s * options.fps - 1e-9));
+/// The controls at every frame: the keyframes joined by minimum-jerk (quintic) blends.
+std::vector<Controls> SampleKeyframes(const std::vector<Keyframe>& keys, double duration_s,
+                                      double fps) {
+  const auto frames = static_cast<std::size_t>(std::ceil(duration_s * fps - 1e-9));
   std::vector<Controls> out;
   out.reserve(frames);
   std::size_t next = 0;  // first keyframe after t
   for (std::size_t k = 0; k < frames; ++k) {
-    const double t = static_cast<double>(k) / options.fps;
+    const double t = static_cast<double>(k) / fps;
     while (next < keys.size() && keys[next].t <= t) ++next;
     if (next == 0) {
       out.push_back(keys.front().c);
@@ -183,6 +197,18 @@ std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Controls> ControlTrack(const std::vector<TimedPhone>& phones, double duration_s,
+                                   const ArticulationOptions& options) {
+  options.Check();
+  if (!(duration_s > 0) || !std::isfinite(duration_s)) {
+    throw core::InputError(core::Format("utterance: duration %g s, expected > 0", duration_s));
+  }
+  const Segments segments = CheckedSegments(phones, duration_s);
+  return SampleKeyframes(Keyframes(segments, duration_s, options), duration_s, options.fps);
 }
 
 std::vector<Posture> ArticulateTrack(const VirtualSpeaker& speaker,

@@ -51,13 +51,21 @@ std::optional<int> ExperimentDesign::SessionOf(std::string_view session) const {
   return std::nullopt;
 }
 
-ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source) {
-  if (!json.is_object()) core::FieldError(source, "(top level)", "expected a JSON object");
-  core::CheckKnownKeys(json,
-                       {"name", "stimulus_set", "container", "language", "seed", "order",
-                        "no_repeat_consecutive", "break_every", "responses", "sessions", "strings"},
-                       source, "");
-  ExperimentDesign d;
+namespace {
+
+SessionOrder ParseSessionOrder(const Json& v, std::string_view source) {
+  const std::string o = core::StringField(v, source, "order");
+  for (const SessionOrder candidate : {SessionOrder::kFixed, SessionOrder::kLatinSquare,
+                                       SessionOrder::kWilliams, SessionOrder::kAllPermutations}) {
+    if (o == SessionOrderName(candidate)) return candidate;
+  }
+  core::FieldError(
+      source, "order",
+      "expected \"fixed\", \"latin_square\", \"williams\" or \"permutations\", got \"" + o + "\"");
+}
+
+// The design's single-valued fields (name … break_every), each optional.
+void ParseDesignScalars(const Json& json, std::string_view source, ExperimentDesign& d) {
   if (json.contains("name")) d.name = core::StringField(json.at("name"), source, "name");
   if (json.contains("stimulus_set"))
     d.stimulus_set = core::StringField(json.at("stimulus_set"), source, "stimulus_set");
@@ -71,23 +79,7 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
       core::FieldError(source, "seed", "expected a non-negative integer, got " + v.dump());
     d.seed = v.get<std::uint64_t>();
   }
-  if (json.contains("order")) {
-    const std::string o = core::StringField(json.at("order"), source, "order");
-    bool known = false;
-    for (const SessionOrder candidate : {SessionOrder::kFixed, SessionOrder::kLatinSquare,
-                                         SessionOrder::kWilliams, SessionOrder::kAllPermutations}) {
-      if (o == SessionOrderName(candidate)) {
-        d.order = candidate;
-        known = true;
-      }
-    }
-    if (!known) {
-      core::FieldError(
-          source, "order",
-          "expected \"fixed\", \"latin_square\", \"williams\" or \"permutations\", got \"" + o +
-              "\"");
-    }
-  }
+  if (json.contains("order")) d.order = ParseSessionOrder(json.at("order"), source);
   if (json.contains("no_repeat_consecutive")) {
     const Json& v = json.at("no_repeat_consecutive");
     if (!v.is_boolean())
@@ -97,12 +89,16 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
   if (json.contains("break_every"))
     d.break_every = static_cast<int>(
         core::IntegerField(json.at("break_every"), source, "break_every", 0, 100000));
+}
 
+// "responses": at least two buttons, no two with the same label, key or shown text.
+std::vector<ResponseButton> ParseResponses(const Json& json, std::string_view source) {
   if (!json.contains("responses"))
     core::FieldError(source, "responses", "missing (the response buttons)");
   const Json& responses = json.at("responses");
   if (!responses.is_array() || responses.size() < 2)
     core::FieldError(source, "responses", "expected an array of at least 2 buttons");
+  std::vector<ResponseButton> buttons;
   std::set<std::string> labels, keys, texts;
   for (std::size_t i = 0; i < responses.size(); ++i) {
     const std::string path = "responses[" + std::to_string(i) + "]";
@@ -123,9 +119,53 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
     if (!texts.insert(b.text).second)
       core::FieldError(source, path + (r.contains("text") ? ".text" : ".label"),
                        "two buttons would show \"" + b.text + "\"");
-    d.responses.push_back(b);
+    buttons.push_back(b);
   }
+  return buttons;
+}
 
+// One entry of "sessions", at `path`.
+SessionSpec ParseSession(const Json& s, std::string_view source, const std::string& path) {
+  if (!s.is_object()) core::FieldError(source, path, "expected an object");
+  core::CheckKnownKeys(s,
+                       {"name", "condition", "conditions", "practice", "blocks", "instructions",
+                        "pre_video", "warning"},
+                       source, path);
+  SessionSpec spec;
+  if (!s.contains("name")) core::FieldError(source, path + ".name", "missing");
+  spec.name = core::StringField(s.at("name"), source, path + ".name");
+  if (s.contains("condition") && s.contains("conditions"))
+    core::FieldError(source, path, "give \"condition\" or \"conditions\", not both");
+  if (s.contains("conditions")) {
+    const Json& list = s.at("conditions");
+    if (!list.is_array() || list.empty())
+      core::FieldError(source, path + ".conditions",
+                       "expected a non-empty array of condition names");
+    for (std::size_t k = 0; k < list.size(); ++k)
+      spec.conditions.push_back(
+          core::StringField(list[k], source, path + ".conditions[" + std::to_string(k) + "]"));
+  } else {
+    spec.conditions = {s.contains("condition")
+                           ? core::StringField(s.at("condition"), source, path + ".condition")
+                           : spec.name};
+  }
+  if (s.contains("practice"))
+    spec.practice =
+        static_cast<int>(core::IntegerField(s.at("practice"), source, path + ".practice", 0, 1000));
+  if (s.contains("blocks"))
+    spec.blocks =
+        static_cast<int>(core::IntegerField(s.at("blocks"), source, path + ".blocks", 1, 100));
+  if (s.contains("instructions"))
+    spec.instructions = core::StringField(s.at("instructions"), source, path + ".instructions");
+  if (s.contains("pre_video"))
+    spec.pre_video = core::StringField(s.at("pre_video"), source, path + ".pre_video");
+  if (s.contains("warning"))
+    spec.warning = core::StringField(s.at("warning"), source, path + ".warning");
+  return spec;
+}
+
+// "sessions" into d.sessions: a non-empty array of distinct names (few enough to permute).
+void ParseSessions(const Json& json, std::string_view source, ExperimentDesign& d) {
   if (!json.contains("sessions")) core::FieldError(source, "sessions", "missing");
   const Json& sessions = json.at("sessions");
   if (!sessions.is_array() || sessions.empty())
@@ -137,60 +177,40 @@ ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source
   }
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     const std::string path = "sessions[" + std::to_string(i) + "]";
-    const Json& s = sessions[i];
-    if (!s.is_object()) core::FieldError(source, path, "expected an object");
-    core::CheckKnownKeys(s,
-                         {"name", "condition", "conditions", "practice", "blocks", "instructions",
-                          "pre_video", "warning"},
-                         source, path);
-    SessionSpec spec;
-    if (!s.contains("name")) core::FieldError(source, path + ".name", "missing");
-    spec.name = core::StringField(s.at("name"), source, path + ".name");
-    if (s.contains("condition") && s.contains("conditions"))
-      core::FieldError(source, path, "give \"condition\" or \"conditions\", not both");
-    if (s.contains("conditions")) {
-      const Json& list = s.at("conditions");
-      if (!list.is_array() || list.empty())
-        core::FieldError(source, path + ".conditions",
-                         "expected a non-empty array of condition names");
-      for (std::size_t k = 0; k < list.size(); ++k)
-        spec.conditions.push_back(
-            core::StringField(list[k], source, path + ".conditions[" + std::to_string(k) + "]"));
-    } else {
-      spec.conditions = {s.contains("condition")
-                             ? core::StringField(s.at("condition"), source, path + ".condition")
-                             : spec.name};
-    }
-    if (s.contains("practice"))
-      spec.practice = static_cast<int>(
-          core::IntegerField(s.at("practice"), source, path + ".practice", 0, 1000));
-    if (s.contains("blocks"))
-      spec.blocks =
-          static_cast<int>(core::IntegerField(s.at("blocks"), source, path + ".blocks", 1, 100));
-    if (s.contains("instructions"))
-      spec.instructions = core::StringField(s.at("instructions"), source, path + ".instructions");
-    if (s.contains("pre_video"))
-      spec.pre_video = core::StringField(s.at("pre_video"), source, path + ".pre_video");
-    if (s.contains("warning"))
-      spec.warning = core::StringField(s.at("warning"), source, path + ".warning");
+    const SessionSpec spec = ParseSession(sessions[i], source, path);
     if (d.SessionOf(spec.name))
       core::FieldError(source, path + ".name", "duplicate session \"" + spec.name + "\"");
     d.sessions.push_back(spec);
   }
+}
 
-  if (json.contains("strings")) {
-    const Json& st = json.at("strings");
-    if (!st.is_object())
-      core::FieldError(source, "strings", "expected {\"<language>\": {\"<key>\": \"text\"}}");
-    for (const auto& [lang, table] : st.items()) {
-      if (!table.is_object())
-        core::FieldError(source, "strings." + lang, "expected an object of strings");
-      for (const auto& [k, v] : table.items())
-        if (!v.is_string())
-          core::FieldError(source, "strings." + lang + "." + k, "expected a string");
-    }
-    d.strings = st;
+// "strings": {"<language>": {"<key>": "text"}}, checked and kept as JSON.
+Json ParseStrings(const Json& st, std::string_view source) {
+  if (!st.is_object())
+    core::FieldError(source, "strings", "expected {\"<language>\": {\"<key>\": \"text\"}}");
+  for (const auto& [lang, table] : st.items()) {
+    if (!table.is_object())
+      core::FieldError(source, "strings." + lang, "expected an object of strings");
+    for (const auto& [k, v] : table.items())
+      if (!v.is_string())
+        core::FieldError(source, "strings." + lang + "." + k, "expected a string");
   }
+  return st;
+}
+
+}  // namespace
+
+ExperimentDesign ParseExperimentDesign(const Json& json, std::string_view source) {
+  if (!json.is_object()) core::FieldError(source, "(top level)", "expected a JSON object");
+  core::CheckKnownKeys(json,
+                       {"name", "stimulus_set", "container", "language", "seed", "order",
+                        "no_repeat_consecutive", "break_every", "responses", "sessions", "strings"},
+                       source, "");
+  ExperimentDesign d;
+  ParseDesignScalars(json, source, d);
+  d.responses = ParseResponses(json, source);
+  ParseSessions(json, source, d);
+  if (json.contains("strings")) d.strings = ParseStrings(json.at("strings"), source);
   return d;
 }
 

@@ -63,27 +63,17 @@ std::vector<float> ShiftSamples(const std::vector<float>& samples, std::int64_t 
   return out;
 }
 
-Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
-             const std::vector<float>& noise, const MixOptions& options) {
-  options.Check();
-  if (speech.sample_rate <= 0) {
-    throw core::InputError("mix: speech sample rate " + std::to_string(speech.sample_rate) +
-                           " Hz, expected a positive rate");
-  }
-  const int rate = speech.sample_rate;
-  const auto speech_n = static_cast<std::int64_t>(speech.samples.size());
-  const std::int64_t lead_in = std::llround(options.lead_in_s * rate);
-  const std::int64_t lead_out = std::llround(options.lead_out_s * rate);
-  const std::int64_t total = lead_in + speech_n + lead_out;
-  if (static_cast<std::int64_t>(noise.size()) < total) {
-    throw core::InputError("mix: the noise has " + std::to_string(noise.size()) +
-                           " samples, the mixture needs " + std::to_string(total) + " (lead-in " +
-                           std::to_string(lead_in) + " + speech " + std::to_string(speech_n) +
-                           " + lead-out " + std::to_string(lead_out) + ")");
-  }
-  if (active.empty()) throw core::InputError("mix: no active speech segment");
+namespace {
 
-  // P_speech over the active samples (docs/STIMULI-AUDIO.md, "Mixing at an exact SNR").
+/// P_speech over the active samples (docs/STIMULI-AUDIO.md, "Mixing at an exact SNR"), and how
+/// many they are; each segment checked against the speech's length.
+struct ActivePower {
+  double power = 0;
+  std::int64_t samples = 0;
+};
+
+ActivePower ActiveSpeechPower(const Audio& speech, const std::vector<Segment>& active) {
+  const auto speech_n = static_cast<std::int64_t>(speech.samples.size());
   double speech_energy = 0;
   std::int64_t active_n = 0;
   for (const Segment& segment : active) {
@@ -95,24 +85,28 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
     speech_energy += MeanPower(speech.samples, segment.begin, segment.end) * segment.size();
     active_n += segment.size();
   }
-  const double p_speech = speech_energy / double(active_n);
-  const double p_noise = MeanPower(noise, 0, total);  // the whole noise segment used
-  if (!(p_speech > 0)) throw core::InputError("mix: the active speech is silent");
-  if (!(p_noise > 0)) throw core::InputError("mix: the noise is silent");
+  return {speech_energy / double(active_n), active_n};
+}
 
-  // Gains: (g_s² P_s) / (g_n² P_n) = 10^(SNR/10); the policy fixes the remaining degree.
+struct Gains {
+  double speech = 0, noise = 0;
+};
+
+/// Gains: (g_s² P_s) / (g_n² P_n) = 10^(SNR/10); the policy fixes the remaining degree.
+Gains MixGains(const Audio& speech, const std::vector<float>& noise, std::int64_t lead_in,
+               std::int64_t total, double p_speech, double p_noise, const MixOptions& options) {
+  const auto speech_n = static_cast<std::int64_t>(speech.samples.size());
   const double level = std::pow(10.0, options.level_dbfs / 20);
   const double ratio = std::pow(10.0, options.snr_db / 20);  // RMS speech / RMS noise
-  double speech_gain = 0;
-  double noise_gain = 0;
+  Gains g;
   switch (options.policy) {
     case LevelPolicy::kSpeechConstant:
-      speech_gain = level / std::sqrt(p_speech);
-      noise_gain = level / ratio / std::sqrt(p_noise);
+      g.speech = level / std::sqrt(p_speech);
+      g.noise = level / ratio / std::sqrt(p_noise);
       break;
     case LevelPolicy::kNoiseConstant:
-      noise_gain = level / std::sqrt(p_noise);
-      speech_gain = level * ratio / std::sqrt(p_speech);
+      g.noise = level / std::sqrt(p_noise);
+      g.speech = level * ratio / std::sqrt(p_speech);
       break;
     case LevelPolicy::kMixtureConstant: {
       // mean((g_s s + g_n n)²) over the mixture = g_s² (E_ss + 2 k E_sn + k² P_n), k = g_n/g_s.
@@ -125,41 +119,36 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
       e_ss /= double(total);
       e_sn /= double(total);
       const double mixture_power_per_gain2 = e_ss + 2 * k * e_sn + k * k * p_noise;
-      speech_gain = level / std::sqrt(mixture_power_per_gain2);
-      noise_gain = k * speech_gain;
+      g.speech = level / std::sqrt(mixture_power_per_gain2);
+      g.noise = k * g.speech;
       break;
     }
   }
+  return g;
+}
 
-  Mix mix;
-  mix.speech_gain = speech_gain;
-  mix.noise_gain = noise_gain;
-  mix.speech_offset = lead_in;
-  for (const Segment& segment : active)
-    mix.active.push_back({lead_in + segment.begin, lead_in + segment.end});
+/// The mixture's two float components: the scaled noise over the whole mixture, the scaled
+/// speech after the lead-in.
+void ScaleComponents(const Audio& speech, const std::vector<float>& noise, std::int64_t total,
+                     Mix& mix) {
+  const auto speech_n = static_cast<std::int64_t>(speech.samples.size());
   for (Audio* audio : {&mix.mixture, &mix.speech_part, &mix.noise_part}) {
-    audio->sample_rate = rate;
+    audio->sample_rate = speech.sample_rate;
     audio->samples.assign(total, 0.0f);
   }
   for (std::int64_t i = 0; i < total; ++i) {
-    mix.noise_part.samples[i] = static_cast<float>(noise_gain * noise[i]);
+    mix.noise_part.samples[i] = static_cast<float>(mix.noise_gain * noise[i]);
   }
   for (std::int64_t i = 0; i < speech_n; ++i) {
-    mix.speech_part.samples[lead_in + i] = static_cast<float>(speech_gain * speech.samples[i]);
+    mix.speech_part.samples[mix.speech_offset + i] =
+        static_cast<float>(mix.speech_gain * speech.samples[i]);
   }
-  // The achieved SNR from the scaled float components, over the same samples as the target.
-  double scaled_speech = 0;
-  for (const Segment& segment : active) {
-    scaled_speech +=
-        MeanPower(mix.speech_part.samples, lead_in + segment.begin, lead_in + segment.end) *
-        segment.size();
-  }
-  const double scaled_noise = MeanPower(mix.noise_part.samples, 0, total);
-  mix.achieved_snr_db = 10 * std::log10(scaled_speech / double(active_n) / scaled_noise);
+}
 
-  const std::int64_t ramp = std::llround(options.ramp_s * rate);
-  ApplyRamps(mix.noise_part.samples, ramp);  // the speech lies inside the lead-in/-out: no fade
-
+/// mix.mixture: the sum of the components, quantised; its peak into mix.peak_dbfs. Throws, with
+/// a level that fits, when a sample would clip.
+void QuantiseMixture(const MixOptions& options, Mix& mix) {
+  const auto total = static_cast<std::int64_t>(mix.mixture.samples.size());
   double peak = 0;
   std::int64_t clip_at = -1;
   for (std::int64_t i = 0; i < total; ++i) {
@@ -180,15 +169,70 @@ Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
                            "; use a lower level_dbfs, e.g. " + core::Format("%.1f", fitting) +
                            " dBFS (or another noise seed)");
   }
+}
 
+/// The power of (mixture − noise part) over the active samples (mix.active): the speech as the
+/// quantised file carries it.
+double QuantisedSpeechPower(const Mix& mix) {
   double residual = 0;
-  for (const Segment& segment : active) {
-    for (std::int64_t i = lead_in + segment.begin; i < lead_in + segment.end; ++i) {
+  for (const Segment& segment : mix.active) {
+    for (std::int64_t i = segment.begin; i < segment.end; ++i) {
       const double d = double(mix.mixture.samples[i]) - mix.noise_part.samples[i];
       residual += d * d;
     }
   }
-  mix.quantised_snr_db = 10 * std::log10(residual / double(active_n) / scaled_noise);
+  return residual;
+}
+
+}  // namespace
+
+Mix MixAtSnr(const Audio& speech, const std::vector<Segment>& active,
+             const std::vector<float>& noise, const MixOptions& options) {
+  options.Check();
+  if (speech.sample_rate <= 0) {
+    throw core::InputError("mix: speech sample rate " + std::to_string(speech.sample_rate) +
+                           " Hz, expected a positive rate");
+  }
+  const int rate = speech.sample_rate;
+  const auto speech_n = static_cast<std::int64_t>(speech.samples.size());
+  const std::int64_t lead_in = std::llround(options.lead_in_s * rate);
+  const std::int64_t lead_out = std::llround(options.lead_out_s * rate);
+  const std::int64_t total = lead_in + speech_n + lead_out;
+  if (static_cast<std::int64_t>(noise.size()) < total) {
+    throw core::InputError("mix: the noise has " + std::to_string(noise.size()) +
+                           " samples, the mixture needs " + std::to_string(total) + " (lead-in " +
+                           std::to_string(lead_in) + " + speech " + std::to_string(speech_n) +
+                           " + lead-out " + std::to_string(lead_out) + ")");
+  }
+  if (active.empty()) throw core::InputError("mix: no active speech segment");
+
+  const ActivePower speech_power = ActiveSpeechPower(speech, active);
+  const double p_noise = MeanPower(noise, 0, total);  // the whole noise segment used
+  if (!(speech_power.power > 0)) throw core::InputError("mix: the active speech is silent");
+  if (!(p_noise > 0)) throw core::InputError("mix: the noise is silent");
+  const Gains gains = MixGains(speech, noise, lead_in, total, speech_power.power, p_noise, options);
+
+  Mix mix;
+  mix.speech_gain = gains.speech;
+  mix.noise_gain = gains.noise;
+  mix.speech_offset = lead_in;
+  for (const Segment& segment : active)
+    mix.active.push_back({lead_in + segment.begin, lead_in + segment.end});
+  ScaleComponents(speech, noise, total, mix);
+  // The achieved SNR from the scaled float components, over the same samples as the target.
+  double scaled_speech = 0;
+  for (const Segment& segment : mix.active) {
+    scaled_speech +=
+        MeanPower(mix.speech_part.samples, segment.begin, segment.end) * segment.size();
+  }
+  const double active_n = double(speech_power.samples);
+  const double scaled_noise = MeanPower(mix.noise_part.samples, 0, total);
+  mix.achieved_snr_db = 10 * std::log10(scaled_speech / active_n / scaled_noise);
+
+  const std::int64_t ramp = std::llround(options.ramp_s * rate);
+  ApplyRamps(mix.noise_part.samples, ramp);  // the speech lies inside the lead-in/-out: no fade
+  QuantiseMixture(options, mix);
+  mix.quantised_snr_db = 10 * std::log10(QuantisedSpeechPower(mix) / active_n / scaled_noise);
   return mix;
 }
 

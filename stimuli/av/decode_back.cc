@@ -12,6 +12,7 @@ extern "C" {
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
 #include "stimuli/av/libav.h"
@@ -158,6 +159,162 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference, bool 
   return DecodeBack(path, reference, options);
 }
 
+namespace {
+
+/// The timing of the video's frames in presentation order: first and last pts, the step
+/// between them and whether it stays the same.
+struct FrameTiming {
+  std::int64_t first_pts = 0, previous_pts = 0, step = 0, last_duration = 0;
+  bool constant = true;
+  /// Frame `index` (0 for the first) at `pts`, lasting `duration` ticks.
+  void Add(std::int64_t index, std::int64_t pts, std::int64_t duration) {
+    if (index == 0) {
+      first_pts = pts;
+    } else {
+      const std::int64_t delta = pts - previous_pts;
+      if (index == 1) step = delta;
+      if (delta != step || delta <= 0) constant = false;
+    }
+    previous_pts = pts;
+    last_duration = duration;
+  }
+};
+
+std::string PixelFormatName(int format) {
+  const char* name = av_get_pix_fmt_name(static_cast<AVPixelFormat>(format));
+  return name != nullptr ? name : "unknown";
+}
+
+/// Decoded video frames to RGB images (BT.601, full range).
+class RgbConverter {
+ public:
+  explicit RgbConverter(const std::string& context) : context_(context) {}
+
+  core::Image Convert(const AVFrame& frame) {
+    if (!to_rgb_) {
+      to_rgb_.reset(sws_getContext(
+          frame.width, frame.height, static_cast<AVPixelFormat>(frame.format), frame.width,
+          frame.height, AV_PIX_FMT_RGB24, SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT,
+          nullptr, nullptr, nullptr));
+      if (!to_rgb_) throw core::Error(context_ + ": cannot convert the frames to RGB");
+      const int* bt601 = sws_getCoefficients(SWS_CS_ITU601);
+      sws_setColorspaceDetails(to_rgb_.get(), bt601, /*srcRange=*/0, bt601, /*dstRange=*/1, 0,
+                               1 << 16, 1 << 16);
+    }
+    // Converted into a padded frame (libswscale's SIMD code may touch bytes past a row's
+    // end), then copied row by row.
+    if (!rgb_ || rgb_->width != frame.width || rgb_->height != frame.height) {
+      rgb_.reset(libav::CheckAlloc(av_frame_alloc(), "an RGB frame"));
+      rgb_->format = AV_PIX_FMT_RGB24;
+      rgb_->width = frame.width;
+      rgb_->height = frame.height;
+      libav::Check(av_frame_get_buffer(rgb_.get(), 64), context_, "allocating an RGB frame");
+    }
+    sws_scale(to_rgb_.get(), frame.data, frame.linesize, 0, frame.height, rgb_->data,
+              rgb_->linesize);
+    core::Image image(frame.width, frame.height);
+    for (int y = 0; y < frame.height; ++y) {
+      std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * frame.width,
+                  rgb_->data[0] + static_cast<std::ptrdiff_t>(y) * rgb_->linesize[0],
+                  3 * static_cast<std::size_t>(frame.width));
+    }
+    return image;
+  }
+
+ private:
+  std::string context_;
+  libav::SwsPtr to_rgb_;
+  libav::FramePtr rgb_;
+};
+
+/// Decoded audio frames resampled to mono float at the reference's rate.
+class MonoResampler {
+ public:
+  MonoResampler(const std::string& context, int rate) : context_(context), rate_(rate) {}
+
+  void Add(const AVFrame& frame) {
+    if (!to_mono_) Open(frame);
+    const int capacity = swr_get_out_samples(to_mono_.get(), frame.nb_samples) + 64;
+    const std::size_t old_size = samples_.size();
+    samples_.resize(old_size + capacity);
+    std::uint8_t* out[1] = {reinterpret_cast<std::uint8_t*>(samples_.data() + old_size)};
+    const int produced = libav::Check(
+        swr_convert(to_mono_.get(), out, capacity,
+                    const_cast<const std::uint8_t**>(frame.extended_data), frame.nb_samples),
+        context_, "resampling");
+    samples_.resize(old_size + produced);
+  }
+
+  /// The samples still in the resampler.
+  void Flush() {
+    if (!to_mono_) return;
+    const int capacity = 4096;
+    const std::size_t old_size = samples_.size();
+    samples_.resize(old_size + capacity);
+    std::uint8_t* out[1] = {reinterpret_cast<std::uint8_t*>(samples_.data() + old_size)};
+    const int produced = libav::Check(swr_convert(to_mono_.get(), out, capacity, nullptr, 0),
+                                      context_, "flushing the resampler");
+    samples_.resize(old_size + produced);
+  }
+
+  const std::vector<float>& samples() const { return samples_; }
+
+ private:
+  void Open(const AVFrame& frame) {
+    SwrContext* swr = nullptr;
+    AVChannelLayout mono = AV_CHANNEL_LAYOUT_MONO;  // FFmpeg 5.1 takes non-const layouts
+    AVChannelLayout in_layout{};
+    libav::Check(av_channel_layout_copy(&in_layout, &frame.ch_layout), context_,
+                 "reading the channel layout");
+    const int ret = swr_alloc_set_opts2(&swr, &mono, AV_SAMPLE_FMT_FLT, rate_, &in_layout,
+                                        static_cast<AVSampleFormat>(frame.format),
+                                        frame.sample_rate, 0, nullptr);
+    av_channel_layout_uninit(&in_layout);
+    libav::Check(ret, context_, "setting up the resampler");
+    to_mono_.reset(swr);
+    libav::Check(swr_init(to_mono_.get()), context_, "opening the resampler");
+  }
+
+  std::string context_;
+  int rate_;
+  libav::SwrPtr to_mono_;
+  std::vector<float> samples_;  // at the reference's rate
+};
+
+libav::InputContextPtr OpenInput(const fs::path& path, const std::string& context) {
+  AVFormatContext* raw = nullptr;
+  int ret = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
+  if (ret < 0) {
+    throw core::InputError(context + ": cannot open as a media file (" + libav::ErrorString(ret) +
+                           ")");
+  }
+  libav::InputContextPtr input(raw);
+  ret = avformat_find_stream_info(input.get(), nullptr);
+  if (ret < 0) {
+    throw core::InputError(context + ": cannot read the streams (" + libav::ErrorString(ret) + ")");
+  }
+  return input;
+}
+
+/// Without decoding the video: its packets in presentation order stand for the frames they
+/// decode to.
+void TimeVideoPackets(std::vector<std::pair<std::int64_t, std::int64_t>> packets,
+                      const AVStream& video_stream, FrameTiming& timing, DecodeReport& report) {
+  std::sort(packets.begin(), packets.end());
+  for (std::size_t i = 0; i < packets.size(); ++i) {
+    const auto [pts, duration] = packets[i];
+    if (i == 0) {
+      report.width = video_stream.codecpar->width;
+      report.height = video_stream.codecpar->height;
+      report.pixel_format = PixelFormatName(video_stream.codecpar->format);
+    }
+    timing.Add(static_cast<std::int64_t>(i), pts, duration);
+    ++report.video_frames;
+  }
+}
+
+}  // namespace
+
 DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
                         const DecodeOptions& options) {
   const bool keep_frames = options.keep_frames;
@@ -170,17 +327,7 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
     throw core::InputError(context + ": reference audio: expected samples and a positive rate");
   }
   libav::QuietLogs();
-  AVFormatContext* raw = nullptr;
-  int ret = avformat_open_input(&raw, path.c_str(), nullptr, nullptr);
-  if (ret < 0) {
-    throw core::InputError(context + ": cannot open as a media file (" + libav::ErrorString(ret) +
-                           ")");
-  }
-  libav::InputContextPtr input(raw);
-  ret = avformat_find_stream_info(input.get(), nullptr);
-  if (ret < 0) {
-    throw core::InputError(context + ": cannot read the streams (" + libav::ErrorString(ret) + ")");
-  }
+  libav::InputContextPtr input = OpenInput(path, context);
   const int video_index = av_find_best_stream(input.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
   if (video_index < 0) throw core::InputError(context + ": no video stream");
   const int audio_index = av_find_best_stream(input.get(), AVMEDIA_TYPE_AUDIO, -1, -1, nullptr, 0);
@@ -195,62 +342,22 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
   DecodeReport report;
   report.video_codec = avcodec_get_name(video_stream.codecpar->codec_id);
   report.fps = av_q2d(video_stream.avg_frame_rate);
-  const double video_tick = av_q2d(video_stream.time_base);
-  std::int64_t first_pts = 0, previous_pts = 0, step = 0, last_duration = 0;
-  bool constant = true;
-  libav::SwsPtr to_rgb;
-  libav::FramePtr rgb;
+  FrameTiming timing;
+  RgbConverter to_rgb(context);
   const auto on_video = [&](const AVFrame& frame) {
-    const std::int64_t pts = frame.best_effort_timestamp;
     if (report.video_frames == 0) {
-      first_pts = pts;
       report.width = frame.width;
       report.height = frame.height;
-      const char* name = av_get_pix_fmt_name(static_cast<AVPixelFormat>(frame.format));
-      report.pixel_format = name != nullptr ? name : "unknown";
-    } else {
-      const std::int64_t delta = pts - previous_pts;
-      if (report.video_frames == 1) step = delta;
-      if (delta != step || delta <= 0) constant = false;
+      report.pixel_format = PixelFormatName(frame.format);
     }
-    previous_pts = pts;
-    last_duration = frame.pkt_duration;
+    timing.Add(report.video_frames, frame.best_effort_timestamp, frame.pkt_duration);
     ++report.video_frames;
-    if (keep_frames) {
-      if (!to_rgb) {
-        to_rgb.reset(sws_getContext(
-            frame.width, frame.height, static_cast<AVPixelFormat>(frame.format), frame.width,
-            frame.height, AV_PIX_FMT_RGB24, SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT,
-            nullptr, nullptr, nullptr));
-        if (!to_rgb) throw core::Error(context + ": cannot convert the frames to RGB");
-        const int* bt601 = sws_getCoefficients(SWS_CS_ITU601);
-        sws_setColorspaceDetails(to_rgb.get(), bt601, /*srcRange=*/0, bt601, /*dstRange=*/1, 0,
-                                 1 << 16, 1 << 16);
-      }
-      // Converted into a padded frame (libswscale's SIMD code may touch bytes past a row's
-      // end), then copied row by row.
-      if (!rgb || rgb->width != frame.width || rgb->height != frame.height) {
-        rgb.reset(libav::CheckAlloc(av_frame_alloc(), "an RGB frame"));
-        rgb->format = AV_PIX_FMT_RGB24;
-        rgb->width = frame.width;
-        rgb->height = frame.height;
-        libav::Check(av_frame_get_buffer(rgb.get(), 64), context, "allocating an RGB frame");
-      }
-      sws_scale(to_rgb.get(), frame.data, frame.linesize, 0, frame.height, rgb->data,
-                rgb->linesize);
-      core::Image image(frame.width, frame.height);
-      for (int y = 0; y < frame.height; ++y) {
-        std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * frame.width,
-                    rgb->data[0] + static_cast<std::ptrdiff_t>(y) * rgb->linesize[0],
-                    3 * static_cast<std::size_t>(frame.width));
-      }
-      report.frames.push_back(std::move(image));
-    }
+    if (keep_frames) report.frames.push_back(to_rgb.Convert(frame));
   };
 
   std::int64_t audio_samples = 0;
-  std::vector<float> decoded_mono;  // at the reference's rate
-  libav::SwrPtr to_mono;
+  std::optional<MonoResampler> to_mono;
+  if (reference != nullptr) to_mono.emplace(context, reference->sample_rate);
   const auto on_audio = [&](const AVFrame& frame) {
     if (audio_samples == 0) {
       report.audio_start_s =
@@ -259,34 +366,12 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
     }
     audio_samples += frame.nb_samples;
     if (options.keep_audio) AppendMono(context, frame, report.audio);
-    if (reference == nullptr) return;
-    if (!to_mono) {
-      SwrContext* swr = nullptr;
-      AVChannelLayout mono = AV_CHANNEL_LAYOUT_MONO;  // FFmpeg 5.1 takes non-const layouts
-      AVChannelLayout in_layout{};
-      libav::Check(av_channel_layout_copy(&in_layout, &frame.ch_layout), context,
-                   "reading the channel layout");
-      ret = swr_alloc_set_opts2(&swr, &mono, AV_SAMPLE_FMT_FLT, reference->sample_rate, &in_layout,
-                                static_cast<AVSampleFormat>(frame.format), frame.sample_rate, 0,
-                                nullptr);
-      av_channel_layout_uninit(&in_layout);
-      libav::Check(ret, context, "setting up the resampler");
-      to_mono.reset(swr);
-      libav::Check(swr_init(to_mono.get()), context, "opening the resampler");
-    }
-    const int capacity = swr_get_out_samples(to_mono.get(), frame.nb_samples) + 64;
-    const std::size_t old_size = decoded_mono.size();
-    decoded_mono.resize(old_size + capacity);
-    std::uint8_t* out[1] = {reinterpret_cast<std::uint8_t*>(decoded_mono.data() + old_size)};
-    const int produced = libav::Check(
-        swr_convert(to_mono.get(), out, capacity,
-                    const_cast<const std::uint8_t**>(frame.extended_data), frame.nb_samples),
-        context, "resampling");
-    decoded_mono.resize(old_size + produced);
+    if (to_mono) to_mono->Add(frame);
   };
 
   libav::PacketPtr packet(libav::CheckAlloc(av_packet_alloc(), "a packet"));
   libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "a frame"));
+  int ret = 0;
   while ((ret = av_read_frame(input.get(), packet.get())) >= 0) {
     if (packet->stream_index == video_index) {
       if (decode_video) {
@@ -303,53 +388,31 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
   if (decode_video) {
     Decode(context, video_decoder.get(), nullptr, frame.get(), on_video);
   } else {
-    // The packets in presentation order stand for the frames they decode to.
-    std::sort(video_packets.begin(), video_packets.end());
-    for (std::size_t i = 0; i < video_packets.size(); ++i) {
-      const auto [pts, duration] = video_packets[i];
-      if (i == 0) {
-        first_pts = pts;
-        report.width = video_stream.codecpar->width;
-        report.height = video_stream.codecpar->height;
-        const char* name =
-            av_get_pix_fmt_name(static_cast<AVPixelFormat>(video_stream.codecpar->format));
-        report.pixel_format = name != nullptr ? name : "unknown";
-      } else {
-        const std::int64_t delta = pts - previous_pts;
-        if (i == 1) step = delta;
-        if (delta != step || delta <= 0) constant = false;
-      }
-      previous_pts = pts;
-      last_duration = duration;
-      ++report.video_frames;
-    }
+    TimeVideoPackets(std::move(video_packets), video_stream, timing, report);
   }
   if (audio_decoder) Decode(context, audio_decoder.get(), nullptr, frame.get(), on_audio);
-  if (to_mono) {
-    const int capacity = 4096;
-    const std::size_t old_size = decoded_mono.size();
-    decoded_mono.resize(old_size + capacity);
-    std::uint8_t* out[1] = {reinterpret_cast<std::uint8_t*>(decoded_mono.data() + old_size)};
-    const int produced = libav::Check(swr_convert(to_mono.get(), out, capacity, nullptr, 0),
-                                      context, "flushing the resampler");
-    decoded_mono.resize(old_size + produced);
-  }
+  if (to_mono) to_mono->Flush();
 
   if (report.video_frames == 0) throw core::InputError(context + ": the video has no frames");
-  report.constant_frame_rate = constant && (report.video_frames == 1 || last_duration == step);
-  report.video_start_s = first_pts * video_tick;
+  const double video_tick = av_q2d(video_stream.time_base);
+  const std::int64_t step = timing.step;
+  report.constant_frame_rate =
+      timing.constant && (report.video_frames == 1 || timing.last_duration == step);
+  report.video_start_s = timing.first_pts * video_tick;
   report.video_duration_s =
-      (previous_pts + (last_duration > 0 ? last_duration : step) - first_pts) * video_tick;
+      (timing.previous_pts + (timing.last_duration > 0 ? timing.last_duration : step) -
+       timing.first_pts) *
+      video_tick;
   if (audio_decoder) {
     report.audio_codec = avcodec_get_name(input->streams[audio_index]->codecpar->codec_id);
     if (report.audio_sample_rate > 0) {
       report.audio_duration_s = static_cast<double>(audio_samples) / report.audio_sample_rate;
     }
   }
-  if (reference != nullptr && !decoded_mono.empty() && reference->count > 0) {
+  if (to_mono && !to_mono->samples().empty() && reference->count > 0) {
     const std::vector<float> reference_samples(reference->samples,
                                                reference->samples + reference->count);
-    const Lag lag = CrossCorrelationPeak(context, decoded_mono, reference_samples);
+    const Lag lag = CrossCorrelationPeak(context, to_mono->samples(), reference_samples);
     report.av_offset_s = report.audio_start_s +
                          static_cast<double>(lag.lag) / reference->sample_rate -
                          report.video_start_s;
