@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "tests/test_util.h"
 
 namespace plavis::core {
 namespace {
@@ -19,15 +20,6 @@ namespace fs = std::filesystem;
 
 class AtomicOutputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("plavis-atomic-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   static std::string Slurp(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
@@ -40,7 +32,8 @@ class AtomicOutputTest : public ::testing::Test {
     return names;
   }
   const std::string pid_ = std::to_string(::getpid());
-  fs::path dir_;
+  plavis::testing::TempDir tmp_;  // removed with the fixture
+  const fs::path dir_ = tmp_.path();
 };
 
 TEST_F(AtomicOutputTest, AFileAppearsOnlyWhenCommittedUnderItsTemporaryNameBefore) {

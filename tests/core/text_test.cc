@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/json.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 
@@ -95,7 +96,8 @@ namespace {
 
 // A 4 KiB buffer (the minimum) against lines longer than it, CRLF ends and no final newline.
 TEST(LineReader, LinesAcrossBufferRefills) {
-  const auto path = std::filesystem::temp_directory_path() / "plavis-line-reader-test.txt";
+  const plavis::testing::TempDir tmp;
+  const auto path = tmp / "line-reader-test.txt";
   const std::string long_line(10000, 'x');
   {
     std::ofstream out(path, std::ios::binary);
@@ -113,7 +115,6 @@ TEST(LineReader, LinesAcrossBufferRefills) {
   EXPECT_EQ(line, "last");
   EXPECT_EQ(reader.line_number(), 4);
   EXPECT_FALSE(reader.Next(line));
-  std::filesystem::remove(path);
   EXPECT_THROW(LineReader("/nonexistent/plavis.tsv"), InputError);
 }
 
@@ -158,7 +159,8 @@ TEST(ParseJson, NamesTheSourceAndTheLineOfEveryFailure) {
 // A small regular file gets a buffer of its own size: still read whole, and it grows when the
 // file has grown after it was opened.
 TEST(LineReader, ReadsAFileThatGrowsAfterItWasOpened) {
-  const auto path = std::filesystem::temp_directory_path() / "plavis_line_reader_grow.txt";
+  const plavis::testing::TempDir tmp;
+  const auto path = tmp / "line-reader-grow.txt";
   { std::ofstream(path) << "a\n"; }
   LineReader reader(path.string());
   { std::ofstream(path, std::ios::app) << std::string(10000, 'x') << "\nlast\n"; }
@@ -170,7 +172,6 @@ TEST(LineReader, ReadsAFileThatGrowsAfterItWasOpened) {
   ASSERT_TRUE(reader.Next(line));
   EXPECT_EQ(line, "last");
   EXPECT_FALSE(reader.Next(line));
-  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
 
@@ -27,6 +28,32 @@ inline void WriteSmallExperimentFile(const std::filesystem::path& path, const st
   if (!out.flush()) throw std::runtime_error(path.string() + ": cannot write");
 }
 
+/// Writes the stimuli "<condition>/<condition>_a<c>a.mp4" (`bytes` each) of every condition and
+/// consonant c into the set folder `set`, and returns their manifest.json entries, in that order
+/// (mp4, vowel a, the same consonant heard and seen, at `snr_db`).
+inline core::Json WriteSmallSetFiles(const std::filesystem::path& set,
+                                     std::initializer_list<const char*> conditions,
+                                     std::initializer_list<const char*> consonants, int snr_db,
+                                     const std::string& bytes) {
+  core::Json files = core::Json::array();
+  for (const char* cond : conditions) {
+    std::filesystem::create_directories(set / cond);
+    for (const char* c : consonants) {
+      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
+      WriteSmallExperimentFile(set / file, bytes);
+      files.push_back({{"file", file},
+                       {"id", std::string(cond) + "_a" + c + "a"},
+                       {"condition", cond},
+                       {"container", "mp4"},
+                       {"vowel", "a"},
+                       {"audio_consonant", c},
+                       {"video_consonant", c},
+                       {"snr_db", snr_db}});
+    }
+  }
+  return files;
+}
+
 /// Writes an experiment folder into `dir`:
 ///   - stimuli/: 3 nil and 3 natural stimuli ("nil/nil_aba.mp4" … "natural/natural_aga.mp4",
 ///     [aba] [ada] [aga] at 0 dB) of 1000 FakeStimulusBytes each, crossfade.mp4 (100 bytes),
@@ -39,22 +66,8 @@ inline void WriteSmallExperimentFile(const std::filesystem::path& path, const st
 inline void WriteSmallExperiment(const std::filesystem::path& dir) {
   using core::Json;
   const std::filesystem::path set = dir / "stimuli";
-  Json files = Json::array();
-  for (const char* cond : {"nil", "natural"}) {
-    std::filesystem::create_directories(set / cond);
-    for (const char* c : {"b", "d", "g"}) {
-      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
-      WriteSmallExperimentFile(set / file, FakeStimulusBytes(1000));
-      files.push_back({{"file", file},
-                       {"id", std::string(cond) + "_a" + c + "a"},
-                       {"condition", cond},
-                       {"container", "mp4"},
-                       {"vowel", "a"},
-                       {"audio_consonant", c},
-                       {"video_consonant", c},
-                       {"snr_db", 0}});
-    }
-  }
+  const Json files =
+      WriteSmallSetFiles(set, {"nil", "natural"}, {"b", "d", "g"}, 0, FakeStimulusBytes(1000));
   WriteSmallExperimentFile(set / "manifest.json", Json{{"files", files}}.dump());
   WriteSmallExperimentFile(set / "crossfade.mp4", FakeStimulusBytes(100));
   WriteSmallExperimentFile(dir / "secret.txt", "outside the set");

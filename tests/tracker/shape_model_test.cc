@@ -2,8 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -174,16 +172,12 @@ TEST(ShapeModelFolder, SavingAgainReplacesTheFolder) {
 /// Saves TwoPoints, replaces `file`'s content by `edit(content)`, returns the loader's message.
 std::string LoadEdited(const std::string& file, const std::function<std::string(std::string)>& edit,
                        fs::path* where) {
-  static int counter = 0;
-  const fs::path dir =
-      fs::temp_directory_path() /
-      ("plavis-shape-model-edit-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  const TempDir tmp;
+  const fs::path dir = tmp / "model";
   SaveShapeModel(TwoPoints(), dir);
   WriteText(dir / file, edit(core::ReadFile(dir / file)));
   *where = dir / file;
-  const std::string message = MessageOf([&] { LoadShapeModel(dir); });
-  fs::remove_all(dir);
-  return message;
+  return MessageOf([&] { LoadShapeModel(dir); });
 }
 
 std::string Replace(std::string text, const std::string& from, const std::string& to) {

@@ -8,6 +8,7 @@
 
 #include "core/atomic_output.h"
 #include "core/error.h"
+#include "tests/experiment/small_experiment.h"
 #include "tests/test_util.h"
 
 namespace plavis::experiment {
@@ -21,21 +22,8 @@ using testing::WriteText;
 /// A set of two mp4 stimuli per condition (plf, nil, natural: the manifest's order), with the
 /// cross-fade "xfade.mp4" unless `crossfade` is false.
 fs::path WriteSet(const fs::path& root, bool crossfade = true) {
-  Json files = Json::array();
-  for (const char* cond : {"plf", "nil", "natural"})
-    for (const char* c : {"b", "d"}) {
-      const std::string file = std::string(cond) + "/" + cond + "_a" + c + "a.mp4";
-      fs::create_directories(root / cond);
-      WriteText(root / file, "x");
-      files.push_back({{"file", file},
-                       {"id", std::string(cond) + "_a" + c + "a"},
-                       {"condition", cond},
-                       {"container", "mp4"},
-                       {"vowel", "a"},
-                       {"audio_consonant", c},
-                       {"video_consonant", c},
-                       {"snr_db", -6}});
-    }
+  const Json files =
+      testing::WriteSmallSetFiles(root, {"plf", "nil", "natural"}, {"b", "d"}, -6, "x");
   Json manifest = {{"files", files}};
   if (crossfade) {
     WriteText(root / "xfade.mp4", "x");
