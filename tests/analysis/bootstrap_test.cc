@@ -12,9 +12,15 @@
 #include "analysis/measures.h"
 #include "core/error.h"
 #include "core/random.h"
+#include "tests/test_util.h"
 
 namespace plavis::analysis {
 namespace {
+
+using plavis::testing::kFewRoundings;
+// The same measures of the same resampled counts, summed in another order (or over a matrix scaled
+// by the participants).
+constexpr double kSameMeasuresOtherSums = 1e-12;
 
 const std::vector<std::string> kLabels = {"b", "d", "g"};
 
@@ -95,10 +101,12 @@ TEST(ParticipantBootstrap, SameAsRedrawingParticipantsOneByOne) {
   EXPECT_EQ(r.participants_in_group, (std::vector<std::size_t>{5, 4}));
   for (std::size_t g = 0; g < 2; ++g) {
     const BootstrapIntervals naive = Naive(participants, g, options);
-    EXPECT_NEAR(*r.intervals[g].identification_rate.low, *naive.identification_rate.low, 1e-12);
-    EXPECT_NEAR(*r.intervals[g].identification_rate.high, *naive.identification_rate.high, 1e-12);
-    EXPECT_NEAR(*r.intervals[g].T.low, *naive.T.low, 1e-12);
-    EXPECT_NEAR(*r.intervals[g].T.high, *naive.T.high, 1e-12);
+    EXPECT_NEAR(*r.intervals[g].identification_rate.low, *naive.identification_rate.low,
+                kSameMeasuresOtherSums);
+    EXPECT_NEAR(*r.intervals[g].identification_rate.high, *naive.identification_rate.high,
+                kSameMeasuresOtherSums);
+    EXPECT_NEAR(*r.intervals[g].T.low, *naive.T.low, kSameMeasuresOtherSums);
+    EXPECT_NEAR(*r.intervals[g].T.high, *naive.T.high, kSameMeasuresOtherSums);
   }
 }
 
@@ -113,8 +121,9 @@ TEST(ParticipantBootstrap, ExactSumsBeyondFloatPrecision) {
   options.replicates = 200;
   const ParticipantBootstrapResult r = ParticipantBootstrap(Data(participants), options);
   const BootstrapIntervals naive = Naive(participants, 0, options);
-  EXPECT_NEAR(*r.intervals[0].identification_rate.low, *naive.identification_rate.low, 1e-12);
-  EXPECT_NEAR(*r.intervals[0].T.high, *naive.T.high, 1e-12);
+  EXPECT_NEAR(*r.intervals[0].identification_rate.low, *naive.identification_rate.low,
+              kSameMeasuresOtherSums);
+  EXPECT_NEAR(*r.intervals[0].T.high, *naive.T.high, kSameMeasuresOtherSums);
 }
 
 TEST(ParticipantBootstrap, ClosedFormCases) {
@@ -125,10 +134,10 @@ TEST(ParticipantBootstrap, ClosedFormCases) {
   one.counts = same;
   const MatrixMeasures point = ComputeMeasures(one);
   const auto r = ParticipantBootstrap(Data({{same}, {same}, {same}}), options);
-  EXPECT_NEAR(*r.intervals[0].identification_rate.low, 13.0 / 18, 1e-15);
-  EXPECT_NEAR(*r.intervals[0].identification_rate.high, 13.0 / 18, 1e-15);
-  EXPECT_NEAR(*r.intervals[0].T.low, *point.T.value, 1e-12);
-  EXPECT_NEAR(*r.intervals[0].T.high, *point.T.value, 1e-12);
+  EXPECT_NEAR(*r.intervals[0].identification_rate.low, 13.0 / 18, kFewRoundings);
+  EXPECT_NEAR(*r.intervals[0].identification_rate.high, 13.0 / 18, kFewRoundings);
+  EXPECT_NEAR(*r.intervals[0].T.low, *point.T.value, kSameMeasuresOtherSums);
+  EXPECT_NEAR(*r.intervals[0].T.high, *point.T.value, kSameMeasuresOtherSums);
   // Two participants, one always right and one always wrong: a replicate draws (2, 0), (1, 1)
   // or (0, 2) of them with probabilities ¼, ½, ¼, so its rate is 1, ½ or 0; the 2.5 % and
   // 97.5 % percentiles of 2000 replicates are 0 and 1 (each extreme ~500 times).

@@ -8,6 +8,9 @@
 namespace plavis::analysis {
 namespace {
 
+using plavis::testing::kFewRoundings;
+using plavis::testing::kROverTable;
+
 FeatureTable French() {
   return FeatureTable::Read(testing::TestData("../../corpora/data/consonants-fr.tsv").string());
 }
@@ -67,21 +70,22 @@ TEST(Features, ThesisPlfMatchesR) {
   EXPECT_EQ(result[0].feature, "voicing");
   EXPECT_FALSE(result[0].measures.T.has_value());  // every consonant of experiment I is voiced
   EXPECT_NE(result[0].measures.T.reason.find("one class"), std::string::npos);
-  EXPECT_NEAR(*result[1].measures.T.value, 0.49615105424535, 1e-12);   // nasality
-  EXPECT_NEAR(*result[2].measures.T.value, 0.510601920205211, 1e-12);  // manner
-  EXPECT_NEAR(*result[3].measures.T.value, 0.47577411554584, 1e-12);   // place
+  EXPECT_NEAR(*result[1].measures.T.value, 0.49615105424535, kROverTable);   // nasality
+  EXPECT_NEAR(*result[2].measures.T.value, 0.510601920205211, kROverTable);  // manner
+  EXPECT_NEAR(*result[3].measures.T.value, 0.47577411554584, kROverTable);   // place
 }
 
 TEST(SumbyPollack, ByHandAndOnTheThesisMatrices) {
   // (0.6 - 0.2) / (1 - 0.2) = 0.5
-  EXPECT_NEAR(*SumbyPollack(Measured::Of(0.6), Measured::Of(0.2)).value, 0.5, 1e-15);
+  EXPECT_NEAR(*SumbyPollack(Measured::Of(0.6), Measured::Of(0.2)).value, 0.5, kFewRoundings);
   EXPECT_FALSE(SumbyPollack(Measured::Of(1), Measured::Of(1)).has_value());
   EXPECT_FALSE(SumbyPollack(Measured::Null("x"), Measured::Of(0.3)).has_value());
   // Pooled over the whole of table 5.3 (tests/r/measures.R).
   const Measured nil = ComputeMeasures(Thesis("nil")).T;
   EXPECT_NEAR(*SumbyPollack(ComputeMeasures(Thesis("natural")).T, nil).value, 0.558595962935385,
-              1e-12);
-  EXPECT_NEAR(*SumbyPollack(ComputeMeasures(Thesis("plf")).T, nil).value, 0.331062981823996, 1e-12);
+              kROverTable);
+  EXPECT_NEAR(*SumbyPollack(ComputeMeasures(Thesis("plf")).T, nil).value, 0.331062981823996,
+              kROverTable);
 }
 
 }  // namespace

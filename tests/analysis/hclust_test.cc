@@ -20,6 +20,13 @@
 namespace plavis::analysis {
 namespace {
 
+using plavis::testing::kFewRoundings;
+// A ward.D2 height by hand: the Lance-Williams updates and a sqrt, at heights up to 15.
+constexpr double kLinkageByHand = 1e-12;
+// R's modified Hausdorff distances (tests/data/hclust/hausdorff.txt), printed with 15 significant
+// digits.
+constexpr double kRHausdorff = 1e-12;
+
 // ---------------------------------------------------------------------------------------------
 // Fixtures written by R (tests/r/hclust_fixtures.R); see that script for the format.
 
@@ -184,7 +191,7 @@ TEST(HclustR, ThesisPlfSingleLinkageMatchesR) {
   EXPECT_TRUE(SameAsR(tree, r));
   // d and z are the closest pair: S(d,z) = 170 of max S = 306, D = 1 - 170/306 = 0.444...
   EXPECT_EQ(tree.merge[0], (std::array<int, 2>{-4, -7}));
-  EXPECT_NEAR(tree.height[0], 1.0 - 170.0 / 306.0, 1e-15);
+  EXPECT_NEAR(tree.height[0], 1.0 - 170.0 / 306.0, kFewRoundings);
 }
 
 TEST(HclustR, ThesisConditionsAllMethodsMatchR) {
@@ -328,7 +335,7 @@ TEST(Cluster, TwoPairsJoinedLastAreListedInIncreasingRowOrder) {
   EXPECT_EQ(t.merge, (std::vector<Row>{{-1, -2}, {-3, -4}, {1, 2}}));
   EXPECT_DOUBLE_EQ(t.height[0], 1);
   EXPECT_DOUBLE_EQ(t.height[1], 2);
-  EXPECT_NEAR(t.height[2], std::sqrt(2.0) * 10.5, 1e-12);
+  EXPECT_NEAR(t.height[2], std::sqrt(2.0) * 10.5, kLinkageByHand);
   EXPECT_EQ(t.order, (std::vector<int>{1, 2, 3, 4}));
 }
 
@@ -436,7 +443,7 @@ TEST(ModifiedHausdorff, MatchesR) {
       }
     } else if (f[0] == "hausdorff") {
       const double expected = std::strtod(f[1].c_str(), nullptr);
-      EXPECT_NEAR(ModifiedHausdorff(sets[0], sets[1]), expected, 1e-12) << name;
+      EXPECT_NEAR(ModifiedHausdorff(sets[0], sets[1]), expected, kRHausdorff) << name;
       expected_by_name[name] = expected;
       ++cases;
     }

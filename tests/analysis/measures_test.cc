@@ -10,6 +10,18 @@
 namespace plavis::analysis {
 namespace {
 
+using plavis::testing::kFewRoundings;
+using plavis::testing::kPrinted15Digits;
+using plavis::testing::kPrinted15DigitsBits;
+using plavis::testing::kROverTable;
+using plavis::testing::kROverTableThroughExp2;
+// I and T: sums and differences of a few entropies, each a short sum of p·log2 p.
+constexpr double kSumOfEntropies = 1e-14;
+// d_s = 2^((H(M) − H(s) − H_ε)/ε) by hand: 2^x/ε multiplies the rounding of x by ~11.
+constexpr double kThroughExp2ByHand = 1e-12;
+// The bootstrap interval's width against ±1.96 binomial SE (0.033 wide): within 15 %.
+constexpr double kIntervalWidth = 0.005;
+
 ConfusionMatrix Thesis(const std::string& condition) {
   return ReadCountTable(testing::TestData("thesis/thesis-table5.3-" + condition + ".tsv").string(),
                         Orientation::kStimuliAsColumns);
@@ -32,17 +44,17 @@ TEST(Measures, TwoByTwoByHand) {
   c << 3, 1, 1, 3;
   const MatrixMeasures m = ComputeMeasures(Square({"b", "d"}, c));
   EXPECT_EQ(m.n, 8);
-  EXPECT_NEAR(*m.error_rate.value, 0.25, 1e-15);
-  EXPECT_NEAR(*m.identification_rate.value, 0.75, 1e-15);
-  EXPECT_NEAR(*m.H_s.value, 1.0, 1e-15);
-  EXPECT_NEAR(*m.H_r.value, 1.0, 1e-15);
-  EXPECT_NEAR(*m.H_M.value, 1.81127812445913, 1e-13);
-  EXPECT_NEAR(*m.H_error.value, 0.811278124459133, 1e-13);
-  EXPECT_NEAR(*m.error_dispersion.value, 1.0, 1e-12);
-  EXPECT_NEAR(*m.I.value, 0.188721875540867, 1e-13);
-  EXPECT_NEAR(*m.T.value, 0.188721875540867, 1e-13);
+  EXPECT_NEAR(*m.error_rate.value, 0.25, kFewRoundings);
+  EXPECT_NEAR(*m.identification_rate.value, 0.75, kFewRoundings);
+  EXPECT_NEAR(*m.H_s.value, 1.0, kFewRoundings);
+  EXPECT_NEAR(*m.H_r.value, 1.0, kFewRoundings);
+  EXPECT_NEAR(*m.H_M.value, 1.81127812445913, kPrinted15DigitsBits);
+  EXPECT_NEAR(*m.H_error.value, 0.811278124459133, kPrinted15DigitsBits);
+  EXPECT_NEAR(*m.error_dispersion.value, 1.0, kThroughExp2ByHand);
+  EXPECT_NEAR(*m.I.value, 0.188721875540867, kPrinted15DigitsBits);
+  EXPECT_NEAR(*m.T.value, 0.188721875540867, kPrinted15DigitsBits);
   // Miller-Madow: m_r = 2, m_sr = 4: I_MM = I + (1 - 3)/(2·8·ln 2) = I - 0.180336880111120.
-  EXPECT_NEAR(*m.I_miller_madow.value, 0.188721875540867 - 0.180336880111120, 1e-13);
+  EXPECT_NEAR(*m.I_miller_madow.value, 0.188721875540867 - 0.180336880111120, kPrinted15DigitsBits);
 }
 
 // Rectangular: stimuli {b, d}, responses {b, d, x}; row b = (2, 0, 2), row d = (0, 4, 0).
@@ -53,14 +65,14 @@ TEST(Measures, RectangularWithResponsesOutsideTheStimulusSet) {
   ConfusionMatrix m = ConfusionMatrix::Zero({"b", "d"}, {"b", "d", "x"});
   m.counts << 2, 0, 2, 0, 4, 0;
   const MatrixMeasures r = ComputeMeasures(m);
-  EXPECT_NEAR(*r.error_rate.value, 0.25, 1e-15);
-  EXPECT_NEAR(*r.H_r.value, 1.5, 1e-15);
-  EXPECT_NEAR(*r.H_M.value, 1.5, 1e-15);
-  EXPECT_NEAR(*r.I.value, 1.0, 1e-14);
-  EXPECT_NEAR(*r.T.value, 1.0, 1e-14);
-  EXPECT_NEAR(*r.error_dispersion.value, std::exp2(-1.24511249783653), 1e-12);
-  EXPECT_NEAR(*r.stimulus_rate[0].value, 0.5, 1e-15);
-  EXPECT_NEAR(*r.stimulus_rate[1].value, 1.0, 1e-15);
+  EXPECT_NEAR(*r.error_rate.value, 0.25, kFewRoundings);
+  EXPECT_NEAR(*r.H_r.value, 1.5, kFewRoundings);
+  EXPECT_NEAR(*r.H_M.value, 1.5, kFewRoundings);
+  EXPECT_NEAR(*r.I.value, 1.0, kSumOfEntropies);
+  EXPECT_NEAR(*r.T.value, 1.0, kSumOfEntropies);
+  EXPECT_NEAR(*r.error_dispersion.value, std::exp2(-1.24511249783653), kThroughExp2ByHand);
+  EXPECT_NEAR(*r.stimulus_rate[0].value, 0.5, kFewRoundings);
+  EXPECT_NEAR(*r.stimulus_rate[1].value, 1.0, kFewRoundings);
 }
 
 // Expected values from tests/r/measures.R (base R, independent of this code).
@@ -81,16 +93,16 @@ TEST(Measures, ThesisTable53MatchesR) {
   for (const ThesisCase& c : kThesis) {
     SCOPED_TRACE(c.condition);
     const MatrixMeasures m = ComputeMeasures(Thesis(c.condition));
-    EXPECT_EQ(m.n, 3060);                               // eq. 5.1: 10 stimuli × 306
-    EXPECT_NEAR(*m.H_s.value, std::log2(10.0), 1e-12);  // eq. 5.2: equiprobable stimuli
-    EXPECT_NEAR(*m.H_r.value, c.hr, 1e-12);
-    EXPECT_NEAR(*m.H_M.value, c.hm, 1e-12);
-    EXPECT_NEAR(*m.error_rate.value, c.eps, 1e-14);
-    EXPECT_NEAR(*m.H_error.value, c.he, 1e-12);
-    EXPECT_NEAR(*m.error_dispersion.value, c.ds, 1e-11);
-    EXPECT_NEAR(*m.I.value, c.i, 1e-12);
-    EXPECT_NEAR(*m.T.value, c.t, 1e-12);
-    EXPECT_NEAR(*m.I_miller_madow.value, c.imm, 1e-12);
+    EXPECT_EQ(m.n, 3060);                                     // eq. 5.1: 10 stimuli × 306
+    EXPECT_NEAR(*m.H_s.value, std::log2(10.0), kROverTable);  // eq. 5.2: equiprobable stimuli
+    EXPECT_NEAR(*m.H_r.value, c.hr, kROverTable);
+    EXPECT_NEAR(*m.H_M.value, c.hm, kROverTable);
+    EXPECT_NEAR(*m.error_rate.value, c.eps, kPrinted15Digits);
+    EXPECT_NEAR(*m.H_error.value, c.he, kROverTable);
+    EXPECT_NEAR(*m.error_dispersion.value, c.ds, kROverTableThroughExp2);
+    EXPECT_NEAR(*m.I.value, c.i, kROverTable);
+    EXPECT_NEAR(*m.T.value, c.t, kROverTable);
+    EXPECT_NEAR(*m.I_miller_madow.value, c.imm, kROverTable);
   }
 }
 
@@ -108,7 +120,7 @@ TEST(Measures, DegenerateCasesAreNullWithAReason) {
   EXPECT_FALSE(p.error_dispersion.has_value());
   EXPECT_NE(p.error_dispersion.reason.find("no errors"), std::string::npos);
   EXPECT_EQ(*p.H_error.value, 0.0);
-  EXPECT_NEAR(*p.T.value, 1.0, 1e-15);
+  EXPECT_NEAR(*p.T.value, 1.0, kFewRoundings);
 
   // A single stimulus: H(s) = 0, T undefined.
   ConfusionMatrix one = ConfusionMatrix::Zero({"b"}, {"b", "d"});
@@ -129,7 +141,7 @@ TEST(Measures, DegenerateCasesAreNullWithAReason) {
   partial << 0, 0, 1, 3;
   const MatrixMeasures q = ComputeMeasures(Square({"b", "d"}, partial));
   EXPECT_FALSE(q.stimulus_rate[0].has_value());
-  EXPECT_NEAR(*q.stimulus_rate[1].value, 0.75, 1e-15);
+  EXPECT_NEAR(*q.stimulus_rate[1].value, 0.75, kFewRoundings);
 
   // ε = 1: every answer wrong. H_ε = 0 and d_s = 2^(H(M) - H(s)): here each stimulus has a
   // single (wrong) answer, H(M) = H(s) = 1, so d_s = 1 error category.
@@ -138,7 +150,7 @@ TEST(Measures, DegenerateCasesAreNullWithAReason) {
   const MatrixMeasures w = ComputeMeasures(Square({"b", "d"}, swapped));
   EXPECT_EQ(*w.error_rate.value, 1.0);
   EXPECT_EQ(*w.H_error.value, 0.0);
-  EXPECT_NEAR(*w.error_dispersion.value, 1.0, 1e-15);
+  EXPECT_NEAR(*w.error_dispersion.value, 1.0, kFewRoundings);
 }
 
 // Table 5.4 (withheld from our copy of the thesis) derived from table 5.3 plf by
@@ -163,8 +175,8 @@ TEST(Similarity, ThesisTable54) {
   const Eigen::MatrixXd d = Dissimilarity(s);
   const int b = plf.StimulusIndex("b"), v = plf.StimulusIndex("v");
   const int z = plf.StimulusIndex("z"), zh = plf.StimulusIndex("Z");
-  EXPECT_NEAR(d(b, v), 1 - 64.0 / 306.0, 1e-15);
-  EXPECT_NEAR(d(z, zh), 1 - 147.0 / 306.0, 1e-15);
+  EXPECT_NEAR(d(b, v), 1 - 64.0 / 306.0, kFewRoundings);
+  EXPECT_NEAR(d(z, zh), 1 - 147.0 / 306.0, kFewRoundings);
   EXPECT_EQ(d(b, b), 0.0);
 }
 
@@ -207,7 +219,8 @@ TEST(Bootstrap, DegenerateAndThesisIntervals) {
   const double rate = 2052.0 / 3060.0;
   EXPECT_LT(*a.identification_rate.low, rate);
   EXPECT_GT(*a.identification_rate.high, rate);
-  EXPECT_NEAR(*a.identification_rate.high - *a.identification_rate.low, 2 * 1.96 * 0.0085, 0.005);
+  EXPECT_NEAR(*a.identification_rate.high - *a.identification_rate.low, 2 * 1.96 * 0.0085,
+              kIntervalWidth);
   EXPECT_LT(*a.T.low, 0.511947973801029);
   EXPECT_GT(*a.T.high, 0.511947973801029);
 }

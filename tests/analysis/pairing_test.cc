@@ -10,6 +10,8 @@
 namespace plavis::analysis {
 namespace {
 
+using plavis::testing::kFewRoundings;
+
 FeatureTable French() {
   return FeatureTable::Read(testing::TestData("../../corpora/data/consonants-fr.tsv").string());
 }
@@ -150,8 +152,8 @@ TEST(CompareJson, HolmOverTheTestsOfOneComparison) {
   // tail at 1 = erfc(1/√2)). Holm: min(1, 2 × 0.3173) and max(that, 1 × 1).
   const double p1 = std::erfc(1 / std::sqrt(2.0));
   EXPECT_DOUBLE_EQ(j["tests"][0]["chi2"].get<double>(), 0.0);
-  EXPECT_NEAR(j["tests"][1]["p"].get<double>(), p1, 1e-15);
-  EXPECT_NEAR(j["tests"][1]["p_holm"].get<double>(), 2 * p1, 1e-15);
+  EXPECT_NEAR(j["tests"][1]["p"].get<double>(), p1, kFewRoundings);
+  EXPECT_NEAR(j["tests"][1]["p_holm"].get<double>(), 2 * p1, kFewRoundings);
   EXPECT_DOUBLE_EQ(j["tests"][0]["p_holm"].get<double>(), 1.0);
   // Exact: Bin(2, ½) two-sided at 1 gives 1; Bin(1, ½) at 0 gives 1.
   EXPECT_DOUBLE_EQ(j["tests"][1]["p_exact"].get<double>(), 1.0);

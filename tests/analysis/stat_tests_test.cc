@@ -17,6 +17,9 @@
 namespace plavis::analysis {
 namespace {
 
+// Half a unit of the 4th decimal: p as R rounds it to 4 decimals (0.0455).
+constexpr double kRoundedTo4Decimals = 5e-5;
+
 /// Relative tolerance against R's 15-significant-digit output (covers printing and the small
 /// differences between R's and Boost's distribution functions).
 constexpr double kRel = 1e-10;
@@ -36,7 +39,7 @@ TEST(McNemar, ThesisCheckFourToZero) {
   EXPECT_DOUBLE_EQ(*r.chi2, 4);
   // mcnemar.test(matrix(c(7, 0, 4, 9), 2), correct = FALSE)$p.value
   ExpectRel(*r.p, 0.0455002638963585, "p");
-  EXPECT_NEAR(*r.p, 0.0455, 5e-5);
+  EXPECT_NEAR(*r.p, 0.0455, kRoundedTo4Decimals);
   EXPECT_EQ(std::round(*r.p * 1000) / 1000, 0.046);  // as printed in the thesis
   // mcnemar.test(matrix(c(7, 0, 4, 9), 2), correct = TRUE)
   EXPECT_DOUBLE_EQ(*r.chi2_corrected, 2.25);

@@ -12,6 +12,11 @@
 namespace plavis {
 namespace {
 
+using plavis::testing::kFewRoundings;
+using plavis::testing::kPrinted15Digits;
+using plavis::testing::kPrinted15DigitsBits;
+using plavis::testing::kROverTable;
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -30,18 +35,18 @@ TEST(AnalyzeCounts, JsonContractOnThesisPlf) {
   }
   EXPECT_EQ(j["labels"], json({"b", "m", "v", "d", "n", "l", "z", "Z", "g", "R"}));
   EXPECT_EQ(j["n"], 3060);
-  EXPECT_NEAR(j["error_rate"].get<double>(), 0.329411764705882, 1e-14);
-  EXPECT_NEAR(j["identification_rate"].get<double>(), 2052.0 / 3060, 1e-14);
-  EXPECT_NEAR(j["H_s"].get<double>(), 3.32192809488736, 1e-13);
-  EXPECT_NEAR(j["H_r"].get<double>(), 3.29854807928565, 1e-13);
-  EXPECT_NEAR(j["H_M"].get<double>(), 4.91982181688272, 1e-13);
-  EXPECT_NEAR(j["H_error"].get<double>(), 0.914324246431782, 1e-13);
-  EXPECT_NEAR(j["I"].get<double>(), 1.7006543572903, 1e-12);
-  EXPECT_NEAR(j["T"].get<double>(), 0.511947973801029, 1e-13);
-  EXPECT_NEAR(j["error_dispersion"].get<double>(), 4.21379936105437, 1e-12);
+  EXPECT_NEAR(j["error_rate"].get<double>(), 0.329411764705882, kPrinted15Digits);
+  EXPECT_NEAR(j["identification_rate"].get<double>(), 2052.0 / 3060, kPrinted15Digits);
+  EXPECT_NEAR(j["H_s"].get<double>(), 3.32192809488736, kPrinted15DigitsBits);
+  EXPECT_NEAR(j["H_r"].get<double>(), 3.29854807928565, kPrinted15DigitsBits);
+  EXPECT_NEAR(j["H_M"].get<double>(), 4.91982181688272, kPrinted15DigitsBits);
+  EXPECT_NEAR(j["H_error"].get<double>(), 0.914324246431782, kPrinted15DigitsBits);
+  EXPECT_NEAR(j["I"].get<double>(), 1.7006543572903, kROverTable);
+  EXPECT_NEAR(j["T"].get<double>(), 0.511947973801029, kPrinted15DigitsBits);
+  EXPECT_NEAR(j["error_dispersion"].get<double>(), 4.21379936105437, kROverTable);
   // Table 5.4, row z: 26 16 61 170 49 41 306 147 142 44 (labels order).
   EXPECT_EQ(j["similarity"][6], json({26, 16, 61, 170, 49, 41, 306, 147, 142, 44}));
-  EXPECT_NEAR(j["dissimilarity"][6][7].get<double>(), 1 - 147.0 / 306, 1e-15);
+  EXPECT_NEAR(j["dissimilarity"][6][7].get<double>(), 1 - 147.0 / 306, kFewRoundings);
 }
 
 TEST(AnalyzeCounts, RowsOrientationAndReadableOutput) {
@@ -93,7 +98,7 @@ TEST(AnalyzeCluster, JsonExactlyAsRHclust) {
   for (const double s : {170, 147, 144, 142, 96, 68, 65, 64, 61}) height.push_back(1 - s / 306);
   ASSERT_EQ(j["height"].size(), height.size());
   for (std::size_t i = 0; i < height.size(); ++i)
-    EXPECT_NEAR(j["height"][i].get<double>(), height[i], 1e-15);
+    EXPECT_NEAR(j["height"][i].get<double>(), height[i], kFewRoundings);
 }
 
 TEST(AnalyzeCluster, UnknownMethodListsTheNames) {
@@ -127,10 +132,13 @@ TEST(AnalyzeTables, EmbeddedThesisReport) {
   }
   EXPECT_EQ(figures, 6);
   ASSERT_EQ(j["conditions"].size(), 3u);
-  EXPECT_NEAR(j["conditions"][2]["measures"]["T"].get<double>(), 0.511947973801029, 1e-13);
+  EXPECT_NEAR(j["conditions"][2]["measures"]["T"].get<double>(), 0.511947973801029,
+              kPrinted15DigitsBits);
   // Pooled Sumby-Pollack (tests/r/measures.R).
-  EXPECT_NEAR(j["sumby_pollack"]["pooled"][0]["R_vc"].get<double>(), 0.558595962935385, 1e-12);
-  EXPECT_NEAR(j["sumby_pollack"]["pooled"][1]["R_vc"].get<double>(), 0.331062981823996, 1e-12);
+  EXPECT_NEAR(j["sumby_pollack"]["pooled"][0]["R_vc"].get<double>(), 0.558595962935385,
+              kROverTable);
+  EXPECT_NEAR(j["sumby_pollack"]["pooled"][1]["R_vc"].get<double>(), 0.331062981823996,
+              kROverTable);
   // Single-linkage plf tree cut at 0.5: the only merge below 0.5 is (d, z) at 1 - 170/306 =
   // 0.444, so 9 classes; R: cutree(h, h = 0.5) = 1 2 3 4 5 6 4 7 8 9.
   EXPECT_EQ(j["conditions"][2]["tree"]["class_count"], 9);

@@ -24,6 +24,16 @@
 namespace plavis {
 namespace {
 
+// The A/V offset's resolution: one sample of the 48 kHz decoding (0.0208 ms).
+constexpr double kOneSampleAt48kHz_ms = 0.021;
+// The SNR measured with ffmpeg on the decoded (lossy) audio against the design's label.
+constexpr double kDecodedSnrVsLabelDb = 0.1;
+// The same against the manifest's delivered_snr_db (measured: 1e-4 dB; see
+// DeliveredSnrMeasuredWithFfmpegIsTheTarget).
+constexpr double kDecodedSnrVsManifestDb = 0.005;
+// The noise level over 0.18 s of a nil WAV's lead-in: sampling of the noise.
+constexpr double kNoiseLevelDb = 0.5;
+
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -430,8 +440,8 @@ TEST_F(QuickSet, AvOffsetAndDurationsMeasuredByFfmpeg) {
                               std::stod(v["start_time"].get<std::string>())) *
                                  1e3 +
                              lag / 48.0;
-    EXPECT_LE(std::abs(offset_ms), 0.021) << file;
-    EXPECT_NEAR(f["measured_av_offset_ms"].get<double>(), offset_ms, 0.021) << file;
+    EXPECT_LE(std::abs(offset_ms), kOneSampleAt48kHz_ms) << file;
+    EXPECT_NEAR(f["measured_av_offset_ms"].get<double>(), offset_ms, kOneSampleAt48kHz_ms) << file;
     const double fps = f["condition"] == "natural" ? 25 : 50;
     EXPECT_LE(std::abs(decoded.size() / 48000.0 - ExpectedFrames(f) / fps), 1 / fps) << file;
   }
@@ -455,9 +465,11 @@ TEST_F(QuickSet, DeliveredSnrMeasuredWithFfmpegIsTheTarget) {
       continue;
     const FfmpegSnr r = MeasureWithFfmpeg(Set(), f, speech, 2205, work.path());
     EXPECT_EQ(r.lag, 0) << file;
-    EXPECT_NEAR(r.snr_db, f["snr_db"].get<double>(), 0.1) << file;
-    EXPECT_NEAR(r.snr_db, f["delivered_snr_db"].get<double>(), 0.005) << file;
-    EXPECT_NEAR(r.noise_change_db, f["delivered_noise_change_db"].get<double>(), 0.005) << file;
+    EXPECT_NEAR(r.snr_db, f["snr_db"].get<double>(), kDecodedSnrVsLabelDb) << file;
+    EXPECT_NEAR(r.snr_db, f["delivered_snr_db"].get<double>(), kDecodedSnrVsManifestDb) << file;
+    EXPECT_NEAR(r.noise_change_db, f["delivered_noise_change_db"].get<double>(),
+                kDecodedSnrVsManifestDb)
+        << file;
     ++checked;
   }
   EXPECT_EQ(checked, 3);
@@ -494,7 +506,7 @@ TEST_F(QuickSet, NoiseLevelFollowsTheLevelPolicy) {
     const int a = static_cast<int>(0.06 * rate), b = static_cast<int>(0.24 * rate);
     for (int i = a; i < b; ++i) p += x[i] * x[i];
     const double dbfs = 10 * std::log10(p / (b - a));
-    EXPECT_NEAR(dbfs, -40.0 - f["snr_db"].get<double>(), 0.5) << f["wav"];
+    EXPECT_NEAR(dbfs, -40.0 - f["snr_db"].get<double>(), kNoiseLevelDb) << f["wav"];
     ++checked;
   }
   EXPECT_EQ(checked, 6);
@@ -634,8 +646,9 @@ TEST(StimuliBuild, AsynchronySweepAndWebm) {
     const FfmpegSnr by_ffmpeg =
         MeasureWithFfmpeg(dir / "set", f, aba.speech, start[f["id"]], dir.path());
     EXPECT_EQ(by_ffmpeg.lag, 0) << f["file"];
-    EXPECT_NEAR(by_ffmpeg.snr_db, 0.0, 0.1) << f["file"];
-    EXPECT_NEAR(by_ffmpeg.snr_db, f["delivered_snr_db"].get<double>(), 0.005) << f["file"];
+    EXPECT_NEAR(by_ffmpeg.snr_db, 0.0, kDecodedSnrVsLabelDb) << f["file"];
+    EXPECT_NEAR(by_ffmpeg.snr_db, f["delivered_snr_db"].get<double>(), kDecodedSnrVsManifestDb)
+        << f["file"];
   }
   ASSERT_EQ(start.size(), 3u);
   EXPECT_EQ(start["nil_aba_snr+00"], 2205u);  // the 0.1 s lead-in

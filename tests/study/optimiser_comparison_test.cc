@@ -12,6 +12,9 @@
 namespace plavis::study {
 namespace {
 
+// A mean of a few medians written with one decimal.
+constexpr double kMeanOfMedians = 1e-12;
+
 using Json = core::Json;
 
 /// A pooled sentence track of SummariseSentences with the keys the comparison reads.
@@ -83,8 +86,8 @@ TEST(CompareOptimisers, AccuracyFirstOverTheMeanOfTheCellsThenTime) {
   const Json& v = c["verdict"];
   EXPECT_EQ(v["winner"], "nelder-mead");
   EXPECT_EQ(v["decided_by"], "accuracy");
-  EXPECT_NEAR(v["mean_rms_mm_median"]["nelder-mead"].get<double>(), 1.3, 1e-12);
-  EXPECT_NEAR(v["mean_rms_mm_median"]["levenberg-marquardt"].get<double>(), 2.7, 1e-12);
+  EXPECT_NEAR(v["mean_rms_mm_median"]["nelder-mead"].get<double>(), 1.3, kMeanOfMedians);
+  EXPECT_NEAR(v["mean_rms_mm_median"]["levenberg-marquardt"].get<double>(), 2.7, kMeanOfMedians);
   EXPECT_EQ(v["cells_won"]["levenberg-marquardt"], 1);
   EXPECT_EQ(v["default"], "nelder-mead");
   EXPECT_TRUE(v["default_kept"].get<bool>());

@@ -16,6 +16,8 @@
 namespace plavis::study {
 namespace {
 
+using plavis::testing::kRecomputedFromFiles;
+
 using Json = core::Json;
 using testing::RunPlavis;
 using testing::TempDir;
@@ -80,7 +82,7 @@ TEST(OptimiserStudy, QuickStudyComparesBothOptimisersOnTheSameMaterial) {
     EXPECT_NEAR(
         Median(rms),
         study["visemes"]["beads"]["known_pose"]["tracks"][track]["rms_mm"]["median"].get<double>(),
-        1e-9)
+        kRecomputedFromFiles)
         << track;
     // Evaluations per image within the budget N = 1000; Levenberg-Marquardt's at least
     // 1 + 7 + 1 (α alone: the start, a Jacobian of 7, one step).
@@ -104,8 +106,8 @@ TEST(OptimiserStudy, QuickStudyComparesBothOptimisersOnTheSameMaterial) {
     const std::vector<double> rms =
         PerFrameRms(model, take / "ground_truth.tsv", take / (track + ".tsv"));
     EXPECT_EQ(row["frames"].get<int>(), static_cast<int>(rms.size()));
-    EXPECT_NEAR(Median(rms), row["rms_mm"]["median"].get<double>(), 1e-9) << track;
-    EXPECT_NEAR(neutral_frames, row["neutral_rms_mm_median"].get<double>(), 1e-9);
+    EXPECT_NEAR(Median(rms), row["rms_mm"]["median"].get<double>(), kRecomputedFromFiles) << track;
+    EXPECT_NEAR(neutral_frames, row["neutral_rms_mm_median"].get<double>(), kRecomputedFromFiles);
     EXPECT_GT(row["ms_per_frame"].get<double>(), 0);
     if (row["optimiser"] == "levenberg-marquardt") {
       // The table held by name: a range-for over a member of a temporary reads freed memory.

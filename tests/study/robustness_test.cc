@@ -17,6 +17,8 @@
 namespace plavis::study {
 namespace {
 
+using plavis::testing::kRecomputedFromFiles;
+
 using Json = core::Json;
 using testing::RunPlavis;
 using testing::TempDir;
@@ -97,9 +99,12 @@ TEST_F(Robustness, QuickCurvesAreTheTracksTheyName) {
     const std::vector<double> rms =
         PerFrameRms(model, take_dir / "ground_truth.tsv", out / row["track"].get<std::string>());
     EXPECT_EQ(p["frames"].get<std::size_t>(), rms.size());
-    EXPECT_NEAR(p["rms_mm"]["median"].get<double>(), Median(rms), 1e-9) << row["track"];
-    EXPECT_NEAR(p["rms_mm"]["p90"].get<double>(), Quantile7(rms, 0.9), 1e-9) << row["track"];
-    EXPECT_NEAR(p["rms_mm"]["max"].get<double>(), *std::max_element(rms.begin(), rms.end()), 1e-9);
+    EXPECT_NEAR(p["rms_mm"]["median"].get<double>(), Median(rms), kRecomputedFromFiles)
+        << row["track"];
+    EXPECT_NEAR(p["rms_mm"]["p90"].get<double>(), Quantile7(rms, 0.9), kRecomputedFromFiles)
+        << row["track"];
+    EXPECT_NEAR(p["rms_mm"]["max"].get<double>(), *std::max_element(rms.begin(), rms.end()),
+                kRecomputedFromFiles);
     return Median(rms);
   };
   const double reference = recompute(point("noise_sigma", 0), rest);
@@ -122,7 +127,7 @@ TEST_F(Robustness, QuickCurvesAreTheTracksTheyName) {
   const auto plain = RunPlavis(track + " --out '" + (Dir() / "plain.tsv").string() + "'");
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_NEAR(Median(PerFrameRms(model, rest / "ground_truth.tsv", Dir() / "plain.tsv")), reference,
-              1e-9);
+              kRecomputedFromFiles);
   // The noisy track is `plavis track --noise-sigma 16 --seed <the run's seed>`, frame for frame,
   // and it is not the reference track (the noise was applied).
   const auto again =

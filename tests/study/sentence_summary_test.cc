@@ -10,6 +10,11 @@
 namespace plavis::study {
 namespace {
 
+// A type-7 quantile or an RMS by hand: one interpolation or one sqrt.
+constexpr double kHandQuantile = 1e-12;
+// The same among evaluation counts of hundreds.
+constexpr double kHandQuantileAt670 = 1e-9;
+
 using Json = core::Json;
 
 /// An evaluation.json with only what the pooling reads: one track "tex_lin" whose lip width A
@@ -56,7 +61,7 @@ TEST(SentenceSummary, PoolsEveryFrameOfEverySentence) {
   const Json& t = s["tracks"]["tex_lin"];
   // Frames: 0.25 0.5 0.75 1 1.5 2 4 → median 1; p90: h = 6 × 0.9 = 5.4 → 2 + 0.4 × (4 − 2) = 2.8.
   EXPECT_DOUBLE_EQ(t["frames"]["rms_mm"]["median"].get<double>(), 1.0);
-  EXPECT_NEAR(t["frames"]["rms_mm"]["p90"].get<double>(), 2.8, 1e-12);
+  EXPECT_NEAR(t["frames"]["rms_mm"]["p90"].get<double>(), 2.8, kHandQuantile);
   EXPECT_DOUBLE_EQ(t["frames"]["rms_mm"]["max"].get<double>(), 4.0);
   EXPECT_EQ(t["frames_above_3mm"].get<int>(), 1);
   EXPECT_EQ(s["frames"].get<int>(), 7);
@@ -78,7 +83,7 @@ TEST(SentenceSummary, SamplesTheAcousticCentresOfEachSentence) {
   EXPECT_DOUBLE_EQ(c["consonants"]["rms_mm"]["median"].get<double>(), 2.0);
   // |A′ error| at the centres: 1, 2.5, 0.5 → median 1, RMS √((1 + 6.25 + 0.25) / 3) = √2.5.
   EXPECT_DOUBLE_EQ(c["lip_mm"]["A"].get<double>(), 1.0);
-  EXPECT_NEAR(c["lip_rms_mm"]["A"].get<double>(), std::sqrt(2.5), 1e-12);
+  EXPECT_NEAR(c["lip_rms_mm"]["A"].get<double>(), std::sqrt(2.5), kHandQuantile);
   EXPECT_EQ(c["lip_abs_values"]["A"], (Json{1.0, 2.5, 0.5}));
   // Neutral at the centres: 3, 1, 2 → 2.
   EXPECT_DOUBLE_EQ(s["neutral"]["centres"]["rms_mm"]["median"].get<double>(), 2.0);
@@ -92,7 +97,7 @@ TEST(SentenceSummary, CountsEvaluationsAndSpeedOverAllTracks) {
   // 100 … 700: mean = median = 400; p95: h = 6 × 0.95 = 5.7 → 600 + 0.7 × 100 = 670.
   EXPECT_DOUBLE_EQ(t["evals_per_frame"]["mean"].get<double>(), 400);
   EXPECT_DOUBLE_EQ(t["evals_per_frame"]["median"].get<double>(), 400);
-  EXPECT_NEAR(t["evals_per_frame"]["p95"].get<double>(), 670, 1e-9);
+  EXPECT_NEAR(t["evals_per_frame"]["p95"].get<double>(), 670, kHandQuantileAt670);
   EXPECT_DOUBLE_EQ(t["frames_per_second"].get<double>(), 2.0);  // 7 frames in 3.5 s
   EXPECT_EQ(t["frames_at_budget"].get<int>(), 1);
 }

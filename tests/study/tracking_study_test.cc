@@ -18,6 +18,8 @@
 namespace plavis::study {
 namespace {
 
+using plavis::testing::kRecomputedFromFiles;
+
 namespace fs = std::filesystem;
 using Json = core::Json;
 using testing::RunPlavis;
@@ -95,13 +97,15 @@ TEST(TrackingStudy, QuickStudyOfTheVirtualSpeaker) {
           PerFrameRms(model, take / "ground_truth.tsv", take / (std::string(kind) + ".tsv"));
       EXPECT_EQ(static_cast<int>(rms.size()), sentences["sentences"][s]["frames"].get<int>());
       EXPECT_NEAR(Median(rms),
-                  sentences["sentences"][s]["tracks"][kind]["rms_median_mm"].get<double>(), 1e-9)
+                  sentences["sentences"][s]["tracks"][kind]["rms_median_mm"].get<double>(),
+                  kRecomputedFromFiles)
           << kind << " sentence " << s + 1;
       pooled.insert(pooled.end(), rms.begin(), rms.end());
     }
     const Json& frames = sentences["tracks"][kind]["frames"]["rms_mm"];
-    EXPECT_NEAR(Median(pooled), frames["median"].get<double>(), 1e-9) << kind;
-    EXPECT_NEAR(*std::max_element(pooled.begin(), pooled.end()), frames["max"].get<double>(), 1e-9);
+    EXPECT_NEAR(Median(pooled), frames["median"].get<double>(), kRecomputedFromFiles) << kind;
+    EXPECT_NEAR(*std::max_element(pooled.begin(), pooled.end()), frames["max"].get<double>(),
+                kRecomputedFromFiles);
   }
 
   // The held-out visemes' 3D RMS against training.tsv's inverted α (pose known).
@@ -112,7 +116,8 @@ TEST(TrackingStudy, QuickStudyOfTheVirtualSpeaker) {
     if (training.at("split")[row] != "test") continue;
     EXPECT_EQ(training.at("viseme")[row], visemes["visemes"][k].get<std::string>());
     const double rms = Rms(model, Alpha(fit, model, k), Alpha(training, model, row));
-    EXPECT_NEAR(rms, visemes["known_pose"]["tracks"]["tex_lin"]["values"][k].get<double>(), 1e-9);
+    EXPECT_NEAR(rms, visemes["known_pose"]["tracks"]["tex_lin"]["values"][k].get<double>(),
+                kRecomputedFromFiles);
     ++k;
   }
   EXPECT_EQ(k, 14u);

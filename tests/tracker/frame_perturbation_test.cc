@@ -16,6 +16,15 @@
 namespace plavis::tracker {
 namespace {
 
+// About 4 standard errors of the mean (8 / √180000 = 0.019).
+constexpr double kNoiseMean = 0.08;
+// About 4.6 standard errors of the deviation (8 / √360000 = 0.013).
+constexpr double kNoiseSd = 0.06;
+// The share of clipped draws, over the frame's draws (sampling).
+constexpr double kShareAtBound = 0.01;
+// The mean departure from the bound (7.98), over the frame's draws (sampling).
+constexpr double kDepartureFromBound = 0.15;
+
 cv::Mat Constant(int value, int width = 300, int height = 200) {
   return cv::Mat(height, width, CV_8UC3, cv::Scalar::all(value));
 }
@@ -46,8 +55,8 @@ TEST(FramePerturbation, NoiseOfAConstantImageHasMeanZeroAndTheRequestedSigma) {
   const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
   // Standard error of the mean 8 / √180000 = 0.019; of the deviation 8 / √360000 = 0.013.
   // Rounding to integers adds a variance of 1/12: √(64 + 1/12) = 8.005.
-  EXPECT_NEAR(mean, 0.0, 0.08);
-  EXPECT_NEAR(sd, 8.005, 0.06);
+  EXPECT_NEAR(mean, 0.0, kNoiseMean);
+  EXPECT_NEAR(sd, 8.005, kNoiseSd);
   // Neighbouring pixels independent: correlation within 4 standard errors (1/√n) of 0.
   const double correlation = cross / (n - out.rows * 3) / (sd * sd);
   EXPECT_NEAR(correlation, 0.0, 4 / std::sqrt(n));
@@ -88,11 +97,11 @@ TEST(FramePerturbation, NoiseClipsAtBlackAndWhite) {
     // that round to the bound or beyond: P(n < 0.5) = Φ(0.5 / 20) = 0.510.
     const int at_bound = static_cast<int>(cv::countNonZero(out.reshape(1) == value));
     const double share = static_cast<double>(at_bound) / (out.total() * 3);
-    EXPECT_NEAR(share, 0.510, 0.01) << value;
+    EXPECT_NEAR(share, 0.510, kShareAtBound) << value;
     // The mean departure from the bound is E[max(n, 0)] = σ / √(2π) = 7.98 (the half of the
     // draws that point out of [0, 255] is clipped to no departure).
     const double mean = cv::mean(out.reshape(1))[0];
-    EXPECT_NEAR(std::abs(mean - value), 20 / std::sqrt(2 * M_PI), 0.15) << value;
+    EXPECT_NEAR(std::abs(mean - value), 20 / std::sqrt(2 * M_PI), kDepartureFromBound) << value;
   }
 }
 

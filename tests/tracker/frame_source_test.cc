@@ -16,6 +16,11 @@
 namespace plavis::tracker {
 namespace {
 
+// The frame rate read back from the stream's time base as a double.
+constexpr double kFpsRounding = 1e-9;
+// Lossless H.264 in YUV 4:4:4: only the RGB ↔ YUV conversion rounds (a few levels).
+constexpr double kYuvRoundingLevels = 3;
+
 /// Frame k: 16×8 pixels; pixel (x, y) = (10k + x, 7y, 200 − k), distinct per frame and pixel.
 core::Image Pattern(int k) {
   core::Image image(16, 8);
@@ -116,7 +121,7 @@ TEST(FrameSource, DecodesALosslessVideoExactly) {
   EXPECT_FALSE(source.is_folder());
   EXPECT_EQ(source.width(), 16);
   EXPECT_EQ(source.height(), 8);
-  EXPECT_NEAR(*source.fps(), 25.0, 1e-9);
+  EXPECT_NEAR(*source.fps(), 25.0, kFpsRounding);
   cv::Mat frame;
   int k = 0;
   while (source.Next(frame)) {
@@ -137,15 +142,15 @@ TEST(FrameSource, ReadsAnMp4WithItsFrameCountAndRate) {
   Encode(dir, 12, "-c:v libx264 -pix_fmt yuv444p -crf 0", "v.mp4");
   FrameSource source = FrameSource::Open(dir / "v.mp4");
   EXPECT_EQ(source.frame_count(), 12);
-  EXPECT_NEAR(*source.fps(), 25.0, 1e-9);
+  EXPECT_NEAR(*source.fps(), 25.0, kFpsRounding);
   cv::Mat frame;
   int k = 0;
   while (source.Next(frame)) {
     // Lossless H.264 in YUV 4:4:4: only the RGB ↔ YUV conversion rounds (a few levels).
     const cv::Vec3b p = frame.at<cv::Vec3b>(4, 8);
-    EXPECT_NEAR(p[2], 10 * k + 8, 3) << k;  // BGR: R last
-    EXPECT_NEAR(p[1], 28, 3) << k;
-    EXPECT_NEAR(p[0], 200 - k, 3) << k;
+    EXPECT_NEAR(p[2], 10 * k + 8, kYuvRoundingLevels) << k;  // BGR: R last
+    EXPECT_NEAR(p[1], 28, kYuvRoundingLevels) << k;
+    EXPECT_NEAR(p[0], 200 - k, kYuvRoundingLevels) << k;
     ++k;
   }
   EXPECT_EQ(k, 12);

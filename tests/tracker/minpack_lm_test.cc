@@ -15,6 +15,15 @@
 namespace plavis::tracker {
 namespace {
 
+// Where the solver stops on the straight line (ftol = 1e-12 on ‖r‖²).
+constexpr double kLineFitX = 1e-7;
+// ‖r‖² = 1/6 at that stop.
+constexpr double kLineFitNorm = 1e-10;
+// Where the solver stops on Rosenbrock's valley (ftol = xtol = 1e-14, finite differences).
+constexpr double kRosenbrockX = 1e-5;
+// ‖r‖² of the returned x recomputed: a sum of two squares up to 24.2.
+constexpr double kRecomputedNorm = 1e-12;
+
 /// y = a + b t through (0, 1), (1, 3), (2, 4): the normal equations [3 3; 3 5] (a, b) =
 /// (Σy, Σty) = (8, 11) give a = (40 − 33) / 6 = 7/6, b = (33 − 24) / 6 = 3/2; the residuals
 /// a + b t − y are 1/6, −1/3, 1/6, so ‖r‖² = (1 + 4 + 1) / 36 = 1/6.
@@ -30,9 +39,9 @@ TEST(MinpackLm, FitsAStraightLineToItsNormalEquationsSolution) {
   o.ftol = 1e-12;
   MinpackLm solver(2, 3, o);
   const MinpackLmResult res = solver.Minimize(line, Eigen::Vector2d(0, 0));
-  EXPECT_NEAR(res.x[0], 7.0 / 6, 1e-7);
-  EXPECT_NEAR(res.x[1], 1.5, 1e-7);
-  EXPECT_NEAR(res.squared_norm, 1.0 / 6, 1e-10);
+  EXPECT_NEAR(res.x[0], 7.0 / 6, kLineFitX);
+  EXPECT_NEAR(res.x[1], 1.5, kLineFitX);
+  EXPECT_NEAR(res.squared_norm, 1.0 / 6, kLineFitNorm);
   EXPECT_EQ(res.stop, MinpackLmStop::kConverged);
   // Every call of the residual is counted, the Jacobians' 2 each included.
   EXPECT_EQ(res.evaluations, calls);
@@ -54,8 +63,8 @@ TEST(MinpackLm, FindsRosenbrocksMinimum) {
   o.xtol = 1e-14;
   MinpackLm solver(2, 2, o);
   const MinpackLmResult res = solver.Minimize(Rosenbrock, Eigen::Vector2d(-1.2, 1));
-  EXPECT_NEAR(res.x[0], 1, 1e-5);
-  EXPECT_NEAR(res.x[1], 1, 1e-5);
+  EXPECT_NEAR(res.x[0], 1, kRosenbrockX);
+  EXPECT_NEAR(res.x[1], 1, kRosenbrockX);
   EXPECT_LT(res.squared_norm, 1e-10);
   EXPECT_LE(res.evaluations, 1000);
   // The same solver again (a tracker calls it once per frame): the same answer.
@@ -82,7 +91,7 @@ TEST(MinpackLm, NeverExceedsItsBudgetAndKeepsTheBestAcceptedPoint) {
     EXPECT_EQ(res.stop, MinpackLmStop::kMaxEvaluations) << budget;
     double r[2];
     Rosenbrock(res.x.data(), r);
-    EXPECT_NEAR(res.squared_norm, r[0] * r[0] + r[1] * r[1], 1e-12) << budget;
+    EXPECT_NEAR(res.squared_norm, r[0] * r[0] + r[1] * r[1], kRecomputedNorm) << budget;
     EXPECT_LE(res.squared_norm, 24.2 + 1e-12) << budget;
   }
 }
@@ -99,7 +108,7 @@ TEST(MinpackLm, NeverAcceptsAPointWithNonFiniteResiduals) {
   const MinpackLmResult res = solver.Minimize(bounded, Eigen::VectorXd::Zero(1));
   EXPECT_LT(res.x[0], 1);
   EXPECT_TRUE(std::isfinite(res.squared_norm));
-  EXPECT_NEAR(res.squared_norm, (res.x[0] - 2) * (res.x[0] - 2), 1e-12);
+  EXPECT_NEAR(res.squared_norm, (res.x[0] - 2) * (res.x[0] - 2), kRecomputedNorm);
   EXPECT_LT(res.squared_norm, 4);
   // Not finite at the start: nothing to minimise, the start returned.
   const MinpackLmResult none = solver.Minimize(bounded, Eigen::VectorXd::Constant(1, 3));

@@ -63,6 +63,11 @@ void free(void* p) noexcept { __libc_free(p); }
 namespace plavis::tracker {
 namespace {
 
+// Where the simplex stops in Rosenbrock's valley (delta_d = 1e-8 on the simplex's size).
+constexpr double kRosenbrockX = 1e-5;
+// Where the simplex stops on the 7-parameter quadratic (delta_d = 1e-7).
+constexpr double kQuadraticX = 1e-4;
+
 /// A cost that records every point it is asked about.
 struct Recorder {
   std::vector<std::vector<double>> points;
@@ -258,8 +263,8 @@ TEST(NelderMead, MinimisesRosenbrockToATolerance) {
   NelderMead solver(2, o);
   const NelderMeadResult r = solver.Minimize(Rosenbrock, Eigen::Vector2d(-1.2, 1));
   EXPECT_EQ(r.stop, NelderMeadStop::kConverged);
-  EXPECT_NEAR(r.x[0], 1, 1e-5);  // the minimiser (1, 1), f = 0
-  EXPECT_NEAR(r.x[1], 1, 1e-5);
+  EXPECT_NEAR(r.x[0], 1, kRosenbrockX);  // the minimiser (1, 1), f = 0
+  EXPECT_NEAR(r.x[1], 1, kRosenbrockX);
   EXPECT_LT(r.f, 1e-10);
   EXPECT_LT(r.evaluations, 1000);
 }
@@ -301,7 +306,7 @@ TEST(NelderMead, FindsTheMinimiserOfASevenParameterQuadratic) {
   NelderMead solver(7, o);
   const NelderMeadResult r = solver.Minimize(f, Eigen::VectorXd::Zero(7));
   EXPECT_EQ(r.stop, NelderMeadStop::kConverged);
-  for (int i = 0; i < 7; ++i) EXPECT_NEAR(r.x[i], a[i], 1e-4) << i;
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(r.x[i], a[i], kQuadraticX) << i;
 }
 
 TEST(NelderMead, TreatsANanCostAsInfinite) {

@@ -11,6 +11,11 @@
 namespace plavis::tracker {
 namespace {
 
+// Hand values written with 7 decimals.
+constexpr double kSevenDecimals = 1e-7;
+// Hand values written with 8 decimals.
+constexpr double kEightDecimals = 1e-8;
+
 // The same formula evaluated in another order: only rounding differs.
 constexpr double kRounding = 1e-12;
 
@@ -46,10 +51,10 @@ TEST(PoseReference, AveragesThePastEstimatesWithTheTimeConstant) {
   e.t = {10, 0, 0};
   e.r = {0.5, 0, 0};
   reference.Add(e);  // 0.98019867 · 0 + 0.01980133 · 10
-  EXPECT_NEAR(reference.pose().t.x(), 0.1980133, 1e-7);
-  EXPECT_NEAR(reference.pose().r.x(), 0.00990066, 1e-8);
+  EXPECT_NEAR(reference.pose().t.x(), 0.1980133, kSevenDecimals);
+  EXPECT_NEAR(reference.pose().r.x(), 0.00990066, kEightDecimals);
   reference.Add(e);  // 0.98019867 · 0.1980133 + 0.01980133 · 10 = 0.3921056
-  EXPECT_NEAR(reference.pose().t.x(), 0.3921056, 1e-7);
+  EXPECT_NEAR(reference.pose().t.x(), 0.3921056, kSevenDecimals);
 
   o.time_constant_s = 0;  // the previous frame's pose
   PoseReference previous(o, 50);

@@ -18,6 +18,11 @@
 namespace plavis::tracker {
 namespace {
 
+// ε over 16 float descriptor entries (24-bit mantissa) of up to 8, with the hand sums' decimals.
+constexpr double kFloatDescriptorSums = 1e-5;
+// A zero ε, or one over floats near 1: the float rounding of the planes and textures.
+constexpr double kFloatDescriptors = 1e-6;
+
 /// A camera at the world origin looking along +z: u = (100 x + 50 z) / z, v = (100 y + 40 z) / z.
 Matrix34 HandCamera() {
   Matrix34 P;
@@ -97,10 +102,11 @@ TEST(LocalAppearanceCost, IsTheNormOfTheDescriptorDifferenceOverItsSizePlusThePe
   // Σ (c + 0.5)² = 140 + 28 + 2 = 170; Σ (c + 0.6)² = 140 + 33.6 + 2.88 = 176.48;
   // ε = sqrt(346.48) / 16 (eq. 3.9), no penalty below γ = 3.
   double p = 0;
-  EXPECT_NEAR(cost(&p), std::sqrt(346.48) / 16, 1e-5);
+  EXPECT_NEAR(cost(&p), std::sqrt(346.48) / 16, kFloatDescriptorSums);
   // α = 4: point 0 at u = 90, e = c + 0.9: Σ = 140 + 50.4 + 6.48 = 196.88; ρ(4) = 0.2 (e − 1).
   p = 4;
-  EXPECT_NEAR(cost(&p), std::sqrt(196.88 + 176.48) / 16 + 0.2 * (std::exp(1.0) - 1), 1e-5);
+  EXPECT_NEAR(cost(&p), std::sqrt(196.88 + 176.48) / 16 + 0.2 * (std::exp(1.0) - 1),
+              kFloatDescriptorSums);
   // The model's prediction is subtracted (eq. 3.8): LA0 = the descriptors at α = 0 → ε = 0.
   for (int c = 0; c < 8; ++c) {
     model.la0[c] = c + 0.5f;
@@ -109,13 +115,13 @@ TEST(LocalAppearanceCost, IsTheNormOfTheDescriptorDifferenceOverItsSizePlusThePe
   LocalAppearanceCost exact(shape, model, HandCamera(), ParameterLayout{1, false});
   exact.SetFrame(&planes);
   p = 0;
-  EXPECT_NEAR(exact(&p), 0, 1e-6);
+  EXPECT_NEAR(exact(&p), 0, kFloatDescriptors);
   // M_LA follows point 0's move: 0.1 per σ on every component → ε = 0 at α = 2 too.
   for (int c = 0; c < 8; ++c) model.mla(c, 0) = 0.1f;
   LocalAppearanceCost linear(shape, model, HandCamera(), ParameterLayout{1, false});
   linear.SetFrame(&planes);
   p = 2;
-  EXPECT_NEAR(linear(&p), 0, 1e-5);
+  EXPECT_NEAR(linear(&p), 0, kFloatDescriptorSums);
 }
 
 /// A 10 mm square in the skull plane z = 0, its normal +z, seen from a camera 50 mm in front
@@ -158,7 +164,7 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
     cost.SetFrame(&image);
     cost.SetFixedPose(sq.pose);
     const double p = 0;
-    EXPECT_NEAR(cost(&p), 0, 1e-6);
+    EXPECT_NEAR(cost(&p), 0, kFloatDescriptors);
     EXPECT_EQ(cost.residual_size(), 3 * m);  // every texel faces the camera and is in view
   }
   // T0 = (90, 60, 30): normalised (1.5, 1, 0.5), e = (−1, 0, 1) per texel: ‖e‖² = 2 m over
@@ -171,7 +177,7 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
   cost.SetFrame(&image);
   cost.SetFixedPose(sq.pose);
   const double p = 0;
-  EXPECT_NEAR(cost(&p), std::sqrt(2.0 * kept) / (3.0 * kept), 1e-6);
+  EXPECT_NEAR(cost(&p), std::sqrt(2.0 * kept) / (3.0 * kept), kFloatDescriptors);
   EXPECT_EQ(cost.residual_size(), 3 * kept);
   // Seen from behind (no turn), no texel faces the camera: ε = +∞.
   RigidMotion behind = sq.pose;

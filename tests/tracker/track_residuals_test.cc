@@ -15,6 +15,15 @@
 namespace plavis::tracker {
 namespace {
 
+// The descriptor planes and LA0 are floats (24-bit mantissa): values up to 16 round by ~1e-6.
+constexpr double kFloatDescriptors = 1e-6;
+// ‖r‖² against ε²: the same float-derived terms summed in double another way.
+constexpr double kSameSquares = 1e-9;
+// Where Levenberg-Marquardt stops on finite differences (step 0.01) over float descriptors.
+constexpr double kFittedAlpha = 1e-4;
+// ε at that stop.
+constexpr double kFittedCost = 1e-5;
+
 /// u = (100 x + 50 z) / z, v = (100 y + 40 z) / z.
 Matrix34 Camera() {
   Matrix34 P;
@@ -76,26 +85,26 @@ TEST(LocalAppearanceResiduals, AreTheDifferencesOverNePlusThePenaltyAndSquareToE
   // sqrt(8 · 0.49) = 1.979899, D = ‖e‖ / 16 = 0.12374369, ρ(0) = 0: ε = D.
   double p = 0;
   cost.Residuals(&p, r.data());
-  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r[i], -0.7 / 16, 1e-6) << i;
-  for (int i = 8; i < 16; ++i) EXPECT_NEAR(r[i], 0, 1e-6) << i;
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r[i], -0.7 / 16, kFloatDescriptors) << i;
+  for (int i = 8; i < 16; ++i) EXPECT_NEAR(r[i], 0, kFloatDescriptors) << i;
   EXPECT_EQ(r[16], 0);
   double squared = 0;
   for (double x : r) squared += x * x;
-  EXPECT_NEAR(std::sqrt(squared), std::sqrt(8 * 0.49) / 16, 1e-6);
-  EXPECT_NEAR(squared, cost(&p) * cost(&p), 1e-9);
+  EXPECT_NEAR(std::sqrt(squared), std::sqrt(8 * 0.49) / 16, kFloatDescriptors);
+  EXPECT_NEAR(squared, cost(&p) * cost(&p), kSameSquares);
 
   // α = 5 (beyond γ = 3): point 0 differs by 2 − 1.7 = 0.3: D = sqrt(8 · 0.09) / 16 =
   // 0.05303301; K = ρ(5) = 0.2 (e⁴ − 1) = 10.71963; r_16 = sqrt(K (2 D + K)) and
   // ‖r‖² = D² + K (2D + K) = (D + K)² = ε².
   p = 5;
   cost.Residuals(&p, r.data());
-  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r[i], 0.3 / 16, 1e-6) << i;
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r[i], 0.3 / 16, kFloatDescriptors) << i;
   const double d = std::sqrt(8 * 0.09) / 16, k = 0.2 * (std::exp(4.0) - 1);
-  EXPECT_NEAR(r[16], std::sqrt(k * (2 * d + k)), 1e-6);
+  EXPECT_NEAR(r[16], std::sqrt(k * (2 * d + k)), kFloatDescriptors);
   squared = 0;
   for (double x : r) squared += x * x;
-  EXPECT_NEAR(std::sqrt(squared), d + k, 1e-6);
-  EXPECT_NEAR(std::sqrt(squared), cost(&p), 1e-9);
+  EXPECT_NEAR(std::sqrt(squared), d + k, kFloatDescriptors);
+  EXPECT_NEAR(std::sqrt(squared), cost(&p), kSameSquares);
 }
 
 TEST(LocalAppearanceResiduals, AreInfiniteWhenAPointIsBehindTheCamera) {
@@ -124,31 +133,31 @@ TEST(LocalAppearanceResiduals, ThePosePriorScalesTheCostAndEveryResidual) {
   cost.SetFrame(&planes);
   const double p[7] = {0, 1, 0, 0, 0, 0, 0};
   const double d = std::sqrt(2.32) / 16;
-  EXPECT_NEAR(cost(p), d, 1e-6);
+  EXPECT_NEAR(cost(p), d, kFloatDescriptors);
   PosePriorOptions prior;
   prior.weight = 0.5;
   cost.SetPosePrior(prior, RigidMotion{});
-  EXPECT_NEAR(cost(p), 1.5 * d, 1e-6);
+  EXPECT_NEAR(cost(p), 1.5 * d, kFloatDescriptors);
   std::vector<double> r(cost.residual_count());
   cost.Residuals(p, r.data());
-  EXPECT_NEAR(r[0], 1.5 * -0.5 / 16, 1e-6);
-  EXPECT_NEAR(r[8], 1.5 * 0.2 / 16, 1e-6);
+  EXPECT_NEAR(r[0], 1.5 * -0.5 / 16, kFloatDescriptors);
+  EXPECT_NEAR(r[8], 1.5 * 0.2 / 16, kFloatDescriptors);
   double squared = 0;
   for (double x : r) squared += x * x;
-  EXPECT_NEAR(std::sqrt(squared), 1.5 * d, 1e-6);
+  EXPECT_NEAR(std::sqrt(squared), 1.5 * d, kFloatDescriptors);
   RigidMotion at_p;
   at_p.t = {1, 0, 0};
   cost.SetPosePrior(prior, at_p);
-  EXPECT_NEAR(cost(p), d, 1e-6);
+  EXPECT_NEAR(cost(p), d, kFloatDescriptors);
   cost.SetPosePrior(prior, RigidMotion{});
   cost.ClearPosePrior();
-  EXPECT_NEAR(cost(p), d, 1e-6);
+  EXPECT_NEAR(cost(p), d, kFloatDescriptors);
   // With the pose held (α alone) the prior does not apply.
   LocalAppearanceCost held(shape, model, Camera(), ParameterLayout{1, false});
   held.SetFrame(&planes);
   held.SetFixedPose(at_p);
   held.SetPosePrior(prior, RigidMotion{});
-  EXPECT_NEAR(held(p), d, 1e-6);
+  EXPECT_NEAR(held(p), d, kFloatDescriptors);
 }
 
 TEST(LocalAppearanceResiduals, LevenbergMarquardtFindsTheAlphaThePlanesShow) {
@@ -165,8 +174,8 @@ TEST(LocalAppearanceResiduals, LevenbergMarquardtFindsTheAlphaThePlanesShow) {
   o.difference_step = 0.01;
   MinpackLm solver(1, cost.residual_count(), o);
   const NelderMeadResult fit = FitLocalLeastSquares(solver, cost, Eigen::VectorXd::Zero(1));
-  EXPECT_NEAR(fit.x[0], 3.5, 1e-4);
-  EXPECT_NEAR(fit.f, 0, 1e-5);
+  EXPECT_NEAR(fit.x[0], 3.5, kFittedAlpha);
+  EXPECT_NEAR(fit.f, 0, kFittedCost);
   EXPECT_EQ(fit.stop, NelderMeadStop::kConverged);
   // With the thesis's penalty, α is pulled below 3.5 (ρ grows beyond 3) but stays above 3
   // (ρ and ρ' vanish at γ, while ε's data term still falls towards 3.5).

@@ -18,6 +18,11 @@
 namespace plavis::tracker {
 namespace {
 
+// 0.5 px of reprojection is 2 mm of depth (offsets ≤ 150 px scale by dz / 600).
+constexpr double kDepthTolerance_mm = 2.0;
+// 0.5 px at the least sensitive axis: 0.15 mm / 16 mm of relief.
+constexpr double kRotationTolerance_rad = 0.0094;
+
 constexpr double kFocalPx = 2000, kDepthMm = 600;  // 3.33 px per mm at the face
 constexpr int kImageSize = 400;
 constexpr double kBlobSigmaPx = 6;
@@ -139,10 +144,12 @@ TEST(RigidPrefit, RecoversTheHeadPoseOfAFrameDrawnAtAKnownPose) {
   // sensitive axis (the out-of-plane ones, which move the 16 mm relief across the line of
   // sight).
   EXPECT_LT(WorstReprojectionPx(Project(shape, found), drawn), 0.5);
-  EXPECT_NEAR(found.t.x(), truth.t.x(), 0.15 + 16 * 0.0094);  // tx trades with ry over the relief
-  EXPECT_NEAR(found.t.y(), truth.t.y(), 0.15 + 16 * 0.0094);
-  EXPECT_NEAR(found.t.z(), truth.t.z(), 2.0);
-  for (int a = 0; a < 3; ++a) EXPECT_NEAR(found.r[a], truth.r[a], 0.0094) << "axis " << a;
+  EXPECT_NEAR(found.t.x(), truth.t.x(),
+              0.15 + 16 * kRotationTolerance_rad);  // tx trades with ry over the relief
+  EXPECT_NEAR(found.t.y(), truth.t.y(), 0.15 + 16 * kRotationTolerance_rad);
+  EXPECT_NEAR(found.t.z(), truth.t.z(), kDepthTolerance_mm);
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(found.r[a], truth.r[a], kRotationTolerance_rad) << "axis " << a;
   EXPECT_LT(r.f, cost(layout.Pack(alpha, start).data()) / 10) << "ε fell tenfold";
 }
 

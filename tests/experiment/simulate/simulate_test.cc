@@ -29,6 +29,18 @@
 namespace plavis::experiment {
 namespace {
 
+// The model's formulas written out by hand: a few exp, products and divisions of values of order 1.
+constexpr double kHandFormula = 1e-12;
+// A value written with 6 decimals.
+constexpr double kSixDecimals = 1e-6;
+// Values of an independent Python transcription of the formulas, written with 4 decimals.
+constexpr double kFourDecimals = 1e-4;
+// A median reaction time in ms (hundreds) through exp and log.
+constexpr double kMedianRtMs = 1e-9;
+// 20000 draws: 4 standard errors of the mean of ln RT (0.0025), 5.7 of its standard deviation
+// (0.00175).
+constexpr double kSampledLogRt = 0.01;
+
 namespace fs = std::filesystem;
 using core::Json;
 using testing::RunPlavis;
@@ -54,19 +66,19 @@ TEST(PerceptualModel, AuditorySupportByHand) {
   // labial): d 0.5 (stop, 1 place step), g 0.125 (3 steps), v 0.3, m 0.3 (other manner, same
   // place), z l n 0.15, Z 0.075, R 0.0375: sum 1.7875; a_d = 0.465 · 0.5 / 1.7875 = 0.130070.
   const std::vector<double> a = m.AuditorySupport("b", -6, zero);
-  EXPECT_NEAR(At(a, "b"), 0.535, 1e-12);
-  EXPECT_NEAR(At(a, "d"), 0.465 * 0.5 / 1.7875, 1e-12);
-  EXPECT_NEAR(At(a, "R"), 0.465 * 0.0375 / 1.7875, 1e-12);
+  EXPECT_NEAR(At(a, "b"), 0.535, kHandFormula);
+  EXPECT_NEAR(At(a, "d"), 0.465 * 0.5 / 1.7875, kHandFormula);
+  EXPECT_NEAR(At(a, "R"), 0.465 * 0.0375 / 1.7875, kHandFormula);
   double sum = 0;
   for (double x : a) sum += x;
-  EXPECT_NEAR(sum, 1, 1e-12);
+  EXPECT_NEAR(sum, 1, kHandFormula);
   // Confusions grow as the SNR falls: at -24 dB, P_A = 0.1 + 0.87 / (1 + e^3) = 0.141229.
-  EXPECT_NEAR(m.AuditoryCorrect(-24, zero), 0.1 + 0.87 / (1 + std::exp(3.0)), 1e-12);
+  EXPECT_NEAR(m.AuditoryCorrect(-24, zero), 0.1 + 0.87 / (1 + std::exp(3.0)), kHandFormula);
   // A participant offset u = 1 moves the curve right by w · u = 6 dB: P_A(0 dB) = P_A(-6) with
   // u = 0.
   VirtualTraits slow;
   slow.auditory_offset = 1;
-  EXPECT_NEAR(m.AuditoryCorrect(0, slow), 0.535, 1e-12);
+  EXPECT_NEAR(m.AuditoryCorrect(0, slow), 0.535, kHandFormula);
 }
 
 TEST(PerceptualModel, FlmpByHand) {
@@ -74,24 +86,24 @@ TEST(PerceptualModel, FlmpByHand) {
   const VirtualTraits zero;
   // nil carries no visual information: FLMP returns the auditory support.
   const std::vector<double> nil = m.Probabilities("b", "b", "nil", -6, zero);
-  EXPECT_NEAR(At(nil, "b"), 0.535, 1e-12);
+  EXPECT_NEAR(At(nil, "b"), 0.535, kHandFormula);
   // natural, [aba] at -6 dB: V = e^(24/6) = e^4 for b, its viseme partner m gets V^0.5 = e^2,
   // the rest 1. a_m = 0.465 · 0.3 / 1.7875; the others sum to 0.465 - a_m.
   // P(b) = 0.535 e^4 / (0.535 e^4 + a_m e^2 + 0.465 - a_m) = 0.968064.
   const double a_m = 0.465 * 0.3 / 1.7875;
   const double e4 = std::exp(4.0), e2 = std::exp(2.0);
   const std::vector<double> natural = m.Probabilities("b", "b", "natural", -6, zero);
-  EXPECT_NEAR(At(natural, "b"), 0.535 * e4 / (0.535 * e4 + a_m * e2 + 0.465 - a_m), 1e-12);
-  EXPECT_NEAR(At(natural, "b"), 0.968064, 1e-6);
+  EXPECT_NEAR(At(natural, "b"), 0.535 * e4 / (0.535 * e4 + a_m * e2 + 0.465 - a_m), kHandFormula);
+  EXPECT_NEAR(At(natural, "b"), 0.968064, kSixDecimals);
   // McGurk, audio b + video g at +6 dB (values from an independent Python transcription of the
   // formulas): nil b 0.8663; natural b 0.4391, d 0.1401, g 0.2587 (the video pulls b towards g
   // and its non-labial partner d); plf in between, b 0.6723.
-  EXPECT_NEAR(At(m.Probabilities("b", "g", "nil", 6, zero), "b"), 0.8663, 1e-4);
+  EXPECT_NEAR(At(m.Probabilities("b", "g", "nil", 6, zero), "b"), 0.8663, kFourDecimals);
   const std::vector<double> mcgurk = m.Probabilities("b", "g", "natural", 6, zero);
-  EXPECT_NEAR(At(mcgurk, "b"), 0.4391, 1e-4);
-  EXPECT_NEAR(At(mcgurk, "d"), 0.1401, 1e-4);
-  EXPECT_NEAR(At(mcgurk, "g"), 0.2587, 1e-4);
-  EXPECT_NEAR(At(m.Probabilities("b", "g", "plf", 6, zero), "b"), 0.6723, 1e-4);
+  EXPECT_NEAR(At(mcgurk, "b"), 0.4391, kFourDecimals);
+  EXPECT_NEAR(At(mcgurk, "d"), 0.1401, kFourDecimals);
+  EXPECT_NEAR(At(mcgurk, "g"), 0.2587, kFourDecimals);
+  EXPECT_NEAR(At(m.Probabilities("b", "g", "plf", 6, zero), "b"), 0.6723, kFourDecimals);
 }
 
 TEST(PerceptualModel, ResponseTimesAreLogNormalAroundTheMedian) {
@@ -100,8 +112,8 @@ TEST(PerceptualModel, ResponseTimesAreLogNormalAroundTheMedian) {
   // A certain answer: H = 0, median 700 ms; a uniform one: H = log2 10, median 1200 ms.
   std::vector<double> certain(10, 0.0);
   certain[0] = 1;
-  EXPECT_NEAR(m.MedianRtMs(certain, zero), 700, 1e-9);
-  EXPECT_NEAR(m.MedianRtMs(std::vector<double>(10, 0.1), zero), 1200, 1e-9);
+  EXPECT_NEAR(m.MedianRtMs(certain, zero), 700, kMedianRtMs);
+  EXPECT_NEAR(m.MedianRtMs(std::vector<double>(10, 0.1), zero), 1200, kMedianRtMs);
   // The log of the drawn times: mean ln 700, sd 0.35 (20000 draws: se of the mean 0.0025).
   core::Rng rng(7);
   double sum = 0, sum2 = 0;
@@ -111,8 +123,8 @@ TEST(PerceptualModel, ResponseTimesAreLogNormalAroundTheMedian) {
     sum += x;
     sum2 += x * x;
   }
-  EXPECT_NEAR(sum / n, std::log(700.0), 0.01);
-  EXPECT_NEAR(std::sqrt(sum2 / n - (sum / n) * (sum / n)), 0.35, 0.01);
+  EXPECT_NEAR(sum / n, std::log(700.0), kSampledLogRt);
+  EXPECT_NEAR(std::sqrt(sum2 / n - (sum / n) * (sum / n)), 0.35, kSampledLogRt);
 }
 
 TEST(PerceptualModel, BadButtonsAndOptionsAreInputErrors) {

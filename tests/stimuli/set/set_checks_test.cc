@@ -11,6 +11,9 @@
 namespace plavis::stimuli {
 namespace {
 
+// 0.04 s × 25 Hz in doubles.
+constexpr double kFrameCount = 1e-12;
+
 ManifestRow Row(const std::string& file, double snr, double achieved, double delivered,
                 double offset_ms, double video_s, double audio_s, double fps) {
   ManifestRow r;
@@ -40,7 +43,7 @@ TEST(SetChecks, WorstCasesOverTheRows) {
   EXPECT_EQ(worst, "c.mp4");  // b and c both 0.125 off: the last one
   EXPECT_DOUBLE_EQ(c.max_av_offset_error_ms.value(), 1.5);
   // b: 0.04 s × 25 Hz = 1 frame; a: 0.005 s × 50 Hz = 0.25 frame.
-  EXPECT_NEAR(c.max_duration_mismatch_frames.value(), 1.0, 1e-12);
+  EXPECT_NEAR(c.max_duration_mismatch_frames.value(), 1.0, kFrameCount);
   const ManifestChecks u = FindWorstCases(Rows(), false, nullptr);
   EXPECT_DOUBLE_EQ(u.max_snr_error_db, 0.03125);
   EXPECT_FALSE(u.max_delivered_snr_error_db || u.max_av_offset_error_ms ||

@@ -12,6 +12,9 @@
 namespace plavis::stimuli {
 namespace {
 
+// A sample index over 22050 Hz through the envelope's frame arithmetic.
+constexpr double kSampleTime_s = 1e-9;
+
 const std::vector<std::string> kKnown = {"a", "i", "u", "a~", "e", "b", "d", "g", "v",
                                          "z", "Z", "R", "l",  "m", "n", "p", "S"};
 
@@ -242,8 +245,8 @@ TEST(Landmarks, FromEnvelopeOfTwoToneBursts) {
       a.samples[i] = static_cast<float>(0.5 * std::sin(2 * M_PI * 200 * t));
   }
   const VcvLandmarks l = LandmarksFromEnvelope(a);
-  EXPECT_NEAR(l.release_s, 8800.0 / 22050, 1e-9);
-  EXPECT_NEAR(l.first_vowel_onset_s, 2200.0 / 22050, 1e-9);  // the same rule at 0.1 s
+  EXPECT_NEAR(l.release_s, 8800.0 / 22050, kSampleTime_s);
+  EXPECT_NEAR(l.first_vowel_onset_s, 2200.0 / 22050, kSampleTime_s);  // the same rule at 0.1 s
 }
 
 }  // namespace
