@@ -11,6 +11,7 @@ extern "C" {
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -313,6 +314,65 @@ void TimeVideoPackets(std::vector<std::pair<std::int64_t, std::int64_t>> packets
   }
 }
 
+/// A stream to decode: its index (< 0: none), its decoder (null: demuxed only) and what to do
+/// with each decoded frame.
+struct DecodedStream {
+  int index = -1;
+  AVCodecContext* decoder = nullptr;
+  std::function<void(const AVFrame&)> on_frame;
+};
+
+/// Reads every packet: decodes those of the two streams (flushing the decoders at the end), or,
+/// for a video without a decoder, keeps its packets' (pts, duration).
+void Demux(const std::string& context, AVFormatContext* input, const DecodedStream& video,
+           const DecodedStream& audio,
+           std::vector<std::pair<std::int64_t, std::int64_t>>& packets) {
+  libav::PacketPtr packet(libav::CheckAlloc(av_packet_alloc(), "a packet"));
+  libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "a frame"));
+  int ret = 0;
+  while ((ret = av_read_frame(input, packet.get())) >= 0) {
+    if (packet->stream_index == video.index) {
+      if (video.decoder != nullptr) {
+        Decode(context, video.decoder, packet.get(), frame.get(), video.on_frame);
+      } else {
+        packets.emplace_back(packet->pts, packet->duration);
+      }
+    } else if (packet->stream_index == audio.index) {
+      Decode(context, audio.decoder, packet.get(), frame.get(), audio.on_frame);
+    }
+    av_packet_unref(packet.get());
+  }
+  if (ret != AVERROR_EOF) libav::Check(ret, context, "reading a packet");
+  if (video.decoder != nullptr)
+    Decode(context, video.decoder, nullptr, frame.get(), video.on_frame);
+  if (audio.decoder != nullptr)
+    Decode(context, audio.decoder, nullptr, frame.get(), audio.on_frame);
+}
+
+/// The video's start, duration and constancy of its frame rate from its frames' timing.
+void FillVideoTiming(const FrameTiming& timing, double video_tick, DecodeReport& report) {
+  const std::int64_t step = timing.step;
+  report.constant_frame_rate =
+      timing.constant && (report.video_frames == 1 || timing.last_duration == step);
+  report.video_start_s = timing.first_pts * video_tick;
+  report.video_duration_s =
+      (timing.previous_pts + (timing.last_duration > 0 ? timing.last_duration : step) -
+       timing.first_pts) *
+      video_tick;
+}
+
+/// The A/V offset: where the reference speech lies in the decoded audio, against the video's
+/// start.
+void MeasureAvOffset(const std::string& context, const std::vector<float>& decoded,
+                     const AudioInput& reference, DecodeReport& report) {
+  const std::vector<float> reference_samples(reference.samples,
+                                             reference.samples + reference.count);
+  const Lag lag = CrossCorrelationPeak(context, decoded, reference_samples);
+  report.av_offset_s = report.audio_start_s + static_cast<double>(lag.lag) / reference.sample_rate -
+                       report.video_start_s;
+  report.av_offset_correlation = lag.normalised;
+}
+
 }  // namespace
 
 DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
@@ -369,55 +429,21 @@ DecodeReport DecodeBack(const fs::path& path, const AudioInput* reference,
     if (to_mono) to_mono->Add(frame);
   };
 
-  libav::PacketPtr packet(libav::CheckAlloc(av_packet_alloc(), "a packet"));
-  libav::FramePtr frame(libav::CheckAlloc(av_frame_alloc(), "a frame"));
-  int ret = 0;
-  while ((ret = av_read_frame(input.get(), packet.get())) >= 0) {
-    if (packet->stream_index == video_index) {
-      if (decode_video) {
-        Decode(context, video_decoder.get(), packet.get(), frame.get(), on_video);
-      } else {
-        video_packets.emplace_back(packet->pts, packet->duration);
-      }
-    } else if (packet->stream_index == audio_index) {
-      Decode(context, audio_decoder.get(), packet.get(), frame.get(), on_audio);
-    }
-    av_packet_unref(packet.get());
-  }
-  if (ret != AVERROR_EOF) libav::Check(ret, context, "reading a packet");
-  if (decode_video) {
-    Decode(context, video_decoder.get(), nullptr, frame.get(), on_video);
-  } else {
-    TimeVideoPackets(std::move(video_packets), video_stream, timing, report);
-  }
-  if (audio_decoder) Decode(context, audio_decoder.get(), nullptr, frame.get(), on_audio);
+  Demux(context, input.get(), {video_index, decode_video ? video_decoder.get() : nullptr, on_video},
+        {audio_index, audio_decoder.get(), on_audio}, video_packets);
+  if (!decode_video) TimeVideoPackets(std::move(video_packets), video_stream, timing, report);
   if (to_mono) to_mono->Flush();
 
   if (report.video_frames == 0) throw core::InputError(context + ": the video has no frames");
-  const double video_tick = av_q2d(video_stream.time_base);
-  const std::int64_t step = timing.step;
-  report.constant_frame_rate =
-      timing.constant && (report.video_frames == 1 || timing.last_duration == step);
-  report.video_start_s = timing.first_pts * video_tick;
-  report.video_duration_s =
-      (timing.previous_pts + (timing.last_duration > 0 ? timing.last_duration : step) -
-       timing.first_pts) *
-      video_tick;
+  FillVideoTiming(timing, av_q2d(video_stream.time_base), report);
   if (audio_decoder) {
     report.audio_codec = avcodec_get_name(input->streams[audio_index]->codecpar->codec_id);
     if (report.audio_sample_rate > 0) {
       report.audio_duration_s = static_cast<double>(audio_samples) / report.audio_sample_rate;
     }
   }
-  if (to_mono && !to_mono->samples().empty() && reference->count > 0) {
-    const std::vector<float> reference_samples(reference->samples,
-                                               reference->samples + reference->count);
-    const Lag lag = CrossCorrelationPeak(context, to_mono->samples(), reference_samples);
-    report.av_offset_s = report.audio_start_s +
-                         static_cast<double>(lag.lag) / reference->sample_rate -
-                         report.video_start_s;
-    report.av_offset_correlation = lag.normalised;
-  }
+  if (to_mono && !to_mono->samples().empty() && reference->count > 0)
+    MeasureAvOffset(context, to_mono->samples(), *reference, report);
   return report;
 }
 

@@ -319,6 +319,92 @@ std::vector<float> DecodeAudioPackets(const std::string& context, const EncodedA
 
 }  // namespace
 
+namespace {
+
+/// The video stream of the muxer: the encoder's parameters, at the video's frame rate.
+AVStream* AddVideoStream(AVFormatContext* muxer, const EncodedVideo& video,
+                         const std::string& context) {
+  const Rational fps = video.fps();
+  AVStream* video_stream = avformat_new_stream(muxer, nullptr);
+  if (video_stream == nullptr) throw core::Error(context + ": cannot add the video stream");
+  libav::Check(avcodec_parameters_copy(video_stream->codecpar, &video.codec_parameters()), context,
+               "copying the video parameters");
+  video_stream->codecpar->codec_tag = 0;
+  video_stream->time_base = AVRational{fps.den, fps.num};
+  video_stream->avg_frame_rate = AVRational{fps.num, fps.den};
+  video_stream->r_frame_rate = video_stream->avg_frame_rate;
+  return video_stream;
+}
+
+/// Opens the output file and writes the container's header (MP4: moov first, +faststart).
+void WriteHeader(AVFormatContext* muxer, const fs::path& file, Container container,
+                 const std::string& format, const std::string& context) {
+  int ret = avio_open(&muxer->pb, file.c_str(), AVIO_FLAG_WRITE);
+  if (ret < 0) {
+    throw core::InputError(context + ": cannot create the output file (" + libav::ErrorString(ret) +
+                           ")");
+  }
+  AVDictionary* raw_options = nullptr;
+  if (container == Container::kMp4) av_dict_set(&raw_options, "movflags", "+faststart", 0);
+  std::unique_ptr<AVDictionary, libav::DictionaryDeleter> muxer_options;
+  ret = avformat_write_header(muxer, &raw_options);
+  muxer_options.reset(raw_options);
+  libav::Check(ret, context, "writing the " + format + " header");
+  if (av_dict_count(muxer_options.get()) > 0) {
+    throw core::Error(context + ": the " + format + " muxer ignored its options");
+  }
+}
+
+/// The two streams' packets, interleaved by decoding time (so that the muxer's own queue stays
+/// short).
+void WriteInterleaved(AVFormatContext* muxer, const EncodedVideo& video, AVStream* video_stream,
+                      const EncodedAudio& encoded_audio, AVStream* audio_stream,
+                      AVRational audio_time_base, Container container, const std::string& context) {
+  const Rational fps = video.fps();
+  const AVRational video_time_base{fps.den, fps.num};
+  // MP4 keeps the encoder's pts (first packet at -initial_padding): the mov muxer turns the
+  // negative start into an edit list that skips the priming samples. WebM stores Opus blocks
+  // from 0 with the pre-skip in CodecDelay (the libwebm layout; Matroska has no negative
+  // timestamps): the demuxer subtracts CodecDelay and the decoder drops the pre-skip samples.
+  const std::int64_t audio_pts_shift = container == Container::kWebm && encoded_audio.codec
+                                           ? encoded_audio.codec->initial_padding
+                                           : 0;
+  const auto audio_dts = [&](std::size_t i) {
+    return encoded_audio.packets[i]->dts + audio_pts_shift;
+  };
+  libav::PacketPtr packet(libav::CheckAlloc(av_packet_alloc(), "a packet"));
+  const std::vector<EncodedPacket>& video_packets = video.packets();
+  std::size_t v = 0, a = 0;
+  while (v < video_packets.size() || a < encoded_audio.packets.size()) {
+    const bool take_video =
+        a == encoded_audio.packets.size() ||
+        (v < video_packets.size() &&
+         av_compare_ts(video_packets[v].dts, video_time_base, audio_dts(a), audio_time_base) <= 0);
+    if (take_video) {
+      const EncodedPacket& source = video_packets[v++];
+      libav::Check(av_new_packet(packet.get(), static_cast<int>(source.data.size())), context,
+                   "allocating a packet");
+      std::memcpy(packet->data, source.data.data(), source.data.size());
+      packet->pts = source.pts;
+      packet->dts = source.dts;
+      packet->duration = source.duration;
+      if (source.key) packet->flags |= AV_PKT_FLAG_KEY;
+      packet->stream_index = video_stream->index;
+      av_packet_rescale_ts(packet.get(), video_time_base, video_stream->time_base);
+    } else {
+      libav::Check(av_packet_ref(packet.get(), encoded_audio.packets[a++].get()), context,
+                   "referencing an audio packet");
+      packet->stream_index = audio_stream->index;
+      packet->pts += audio_pts_shift;
+      packet->dts += audio_pts_shift;
+      av_packet_rescale_ts(packet.get(), audio_time_base, audio_stream->time_base);
+    }
+    libav::Check(av_interleaved_write_frame(muxer, packet.get()), context, "writing a packet");
+  }
+}
+
+}  // namespace
+
 void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioInput* audio,
                    const AudioOptions& options) {
   const std::string context = path.string();
@@ -346,17 +432,7 @@ void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioI
   // No library version strings or dates: the same input gives the same bytes (content hash).
   muxer->flags |= AVFMT_FLAG_BITEXACT;
 
-  const Rational fps = video.fps();
-  const AVRational video_time_base{fps.den, fps.num};
-  AVStream* video_stream = avformat_new_stream(muxer.get(), nullptr);
-  if (video_stream == nullptr) throw core::Error(context + ": cannot add the video stream");
-  libav::Check(avcodec_parameters_copy(video_stream->codecpar, &video.codec_parameters()), context,
-               "copying the video parameters");
-  video_stream->codecpar->codec_tag = 0;
-  video_stream->time_base = video_time_base;
-  video_stream->avg_frame_rate = AVRational{fps.num, fps.den};
-  video_stream->r_frame_rate = video_stream->avg_frame_rate;
-
+  AVStream* video_stream = AddVideoStream(muxer.get(), video, context);
   AVStream* audio_stream = nullptr;
   AVRational audio_time_base{1, options.sample_rate};
   if (encoded_audio.codec) {
@@ -367,65 +443,9 @@ void WriteStimulus(const fs::path& path, const EncodedVideo& video, const AudioI
     audio_time_base = encoded_audio.codec->time_base;
     audio_stream->time_base = audio_time_base;
   }
-
-  int ret = avio_open(&muxer->pb, temporary.path().c_str(), AVIO_FLAG_WRITE);
-  if (ret < 0) {
-    throw core::InputError(context + ": cannot create the output file (" + libav::ErrorString(ret) +
-                           ")");
-  }
-  AVDictionary* raw_options = nullptr;
-  if (container == Container::kMp4) av_dict_set(&raw_options, "movflags", "+faststart", 0);
-  std::unique_ptr<AVDictionary, libav::DictionaryDeleter> muxer_options;
-  ret = avformat_write_header(muxer.get(), &raw_options);
-  muxer_options.reset(raw_options);
-  libav::Check(ret, context, "writing the " + format + " header");
-  if (av_dict_count(muxer_options.get()) > 0) {
-    throw core::Error(context + ": the " + format + " muxer ignored its options");
-  }
-
-  // MP4 keeps the encoder's pts (first packet at -initial_padding): the mov muxer turns the
-  // negative start into an edit list that skips the priming samples. WebM stores Opus blocks
-  // from 0 with the pre-skip in CodecDelay (the libwebm layout; Matroska has no negative
-  // timestamps): the demuxer subtracts CodecDelay and the decoder drops the pre-skip samples.
-  const std::int64_t audio_pts_shift = container == Container::kWebm && encoded_audio.codec
-                                           ? encoded_audio.codec->initial_padding
-                                           : 0;
-  const auto audio_dts = [&](std::size_t i) {
-    return encoded_audio.packets[i]->dts + audio_pts_shift;
-  };
-  // Interleaved by decoding time, so that the muxer's own queue stays short.
-  libav::PacketPtr packet(libav::CheckAlloc(av_packet_alloc(), "a packet"));
-  const auto write = [&](AVPacket* p) {
-    libav::Check(av_interleaved_write_frame(muxer.get(), p), context, "writing a packet");
-  };
-  const std::vector<EncodedPacket>& video_packets = video.packets();
-  std::size_t v = 0, a = 0;
-  while (v < video_packets.size() || a < encoded_audio.packets.size()) {
-    const bool take_video =
-        a == encoded_audio.packets.size() ||
-        (v < video_packets.size() &&
-         av_compare_ts(video_packets[v].dts, video_time_base, audio_dts(a), audio_time_base) <= 0);
-    if (take_video) {
-      const EncodedPacket& source = video_packets[v++];
-      libav::Check(av_new_packet(packet.get(), static_cast<int>(source.data.size())), context,
-                   "allocating a packet");
-      std::memcpy(packet->data, source.data.data(), source.data.size());
-      packet->pts = source.pts;
-      packet->dts = source.dts;
-      packet->duration = source.duration;
-      if (source.key) packet->flags |= AV_PKT_FLAG_KEY;
-      packet->stream_index = video_stream->index;
-      av_packet_rescale_ts(packet.get(), video_time_base, video_stream->time_base);
-    } else {
-      libav::Check(av_packet_ref(packet.get(), encoded_audio.packets[a++].get()), context,
-                   "referencing an audio packet");
-      packet->stream_index = audio_stream->index;
-      packet->pts += audio_pts_shift;
-      packet->dts += audio_pts_shift;
-      av_packet_rescale_ts(packet.get(), audio_time_base, audio_stream->time_base);
-    }
-    write(packet.get());
-  }
+  WriteHeader(muxer.get(), temporary.path(), container, format, context);
+  WriteInterleaved(muxer.get(), video, video_stream, encoded_audio, audio_stream, audio_time_base,
+                   container, context);
   libav::Check(av_write_trailer(muxer.get()), context, "finishing the " + format + " file");
   libav::Check(avio_closep(&muxer->pb), context, "closing the file");
   muxer.reset();
