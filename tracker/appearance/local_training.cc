@@ -216,86 +216,109 @@ double ScaleAtPoints(const Matrix34& P, const Eigen::Matrix3Xd& world_points) {
   return 0.5 * ((*p1 - *p0).norm() + (*p2 - *p0).norm());
 }
 
-void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images,
-                      const ShapeModel& shape, const FaceMesh& mesh,
-                      const AppearanceBuildOptions& options, AppearanceBuild* out) {
-  const bool want_lin = Wants(options, AppearanceKind::kLaLin);
-  const bool want_cst = Wants(options, AppearanceKind::kLaCst);
-  if (!want_lin && !want_cst) return;
-  const auto& names = shape.parameter_names();
-  const Inversion& ref = set.visemes[set.reference].inversion;
-  const double px_per_mm = ScaleAtPoints(set.camera.P, PosedPoints(shape, ref.alpha, ref.pose));
+namespace {
+
+LocalFilterOptions LocalFilterFor(const AppearanceBuildOptions& options, double px_per_mm) {
   LocalFilterOptions filter_options;
   filter_options.sigma_px =
       options.sigma_px > 0 ? options.sigma_px : LocalAppearanceSigma(px_per_mm);
   filter_options.truncation_error = options.truncation_error;
   filter_options.truncation = options.truncation;
   filter_options.colour = options.colour;
-  const LocalFilter filter(filter_options);
-  const DescriptorData data = DescribeAll(set, images, shape, mesh, filter, options.quiet);
+  return filter_options;
+}
 
-  // Candidates: seen in enough training images and in the reference image.
-  const int points = shape.point_count();
+/// Candidates: the model points seen in enough training images and in the reference image.
+std::vector<int> CandidatePoints(const TrainingSet& set, const DescriptorData& data, int points,
+                                 const AppearanceBuildOptions& options) {
   const int needed =
       std::max(1, static_cast<int>(std::ceil(options.min_present_fraction * set.train.size())));
-  std::vector<std::uint8_t> candidate(points, 0);
   std::vector<int> candidates;
   for (int p = 0; p < points; ++p) {
     int seen = 0;
     for (const int v : set.train) seen += data.present(v, kDescriptorSize * p);
-    candidate[p] = seen >= needed && data.present(set.reference, kDescriptorSize * p);
-    if (candidate[p]) candidates.push_back(p);
+    if (seen >= needed && data.present(set.reference, kDescriptorSize * p)) candidates.push_back(p);
   }
   if (candidates.empty())
     throw core::InputError("local appearance: no model point is seen in the training images");
+  return candidates;
+}
 
-  // Eq. 2.9 for every candidate by IRLS, then the selection on the training data.
-  const Eigen::MatrixXd a_train = TrainingAlphas(set, set.train);
+/// Eq. 2.9 for every candidate by IRLS, then the selection on the training data; indices into
+/// the candidates.
+struct LocalSelection {
+  RobustRegressionResult fit;  ///< columns: the components of every candidate
+  PointSelection selection;    ///< the thesis's selection
+  std::vector<int> rigid;      ///< the rigid points added to it
+  std::vector<int> chosen;     ///< both, in increasing order
+};
+
+LocalSelection SelectLocalPoints(const TrainingSet& set, const ShapeModel& shape,
+                                 const DescriptorData& data, const std::vector<int>& candidates,
+                                 const Eigen::MatrixXd& a_train,
+                                 const AppearanceBuildOptions& options) {
   const std::vector<int> all = Components(candidates);
   const Eigen::MatrixXf d_train = data.d(set.train, all);
   const PresenceMask p_train = data.present(set.train, all);
-  const RobustRegressionResult fit =
-      FitRobustRegression(RegressionDesign(a_train), d_train, p_train, options.regression);
+  LocalSelection out;
+  out.fit = FitRobustRegression(RegressionDesign(a_train), d_train, p_train, options.regression);
   const ExplainedVariance explained = ExplainedByEachParameter(a_train, d_train, p_train);
-  const PointSelection selection =
+  out.selection =
       SelectPoints(explained, kDescriptorSize, std::vector<std::uint8_t>(candidates.size(), 1),
                    options.points_per_parameter);
-  const std::vector<int> rigid =
-      SelectRigidPoints(shape, candidates, selection.points, data, set.train, options.rigid_points,
-                        options.rigid_max_mm);
-  std::vector<int> chosen = selection.points;  // into `candidates`
-  chosen.insert(chosen.end(), rigid.begin(), rigid.end());
-  std::sort(chosen.begin(), chosen.end());
+  out.rigid = SelectRigidPoints(shape, candidates, out.selection.points, data, set.train,
+                                options.rigid_points, options.rigid_max_mm);
+  out.chosen = out.selection.points;
+  out.chosen.insert(out.chosen.end(), out.rigid.begin(), out.rigid.end());
+  std::sort(out.chosen.begin(), out.chosen.end());
+  return out;
+}
 
+/// la_lin: LA0 and M_LA of the chosen points from the regression (eq. 2.9).
+LocalAppearanceModel LinearLocalModel(const TrainingSet& set, const ShapeModel& shape,
+                                      const std::vector<int>& candidates, const LocalSelection& sel,
+                                      const LocalFilterOptions& filter_options, double px_per_mm) {
   LocalAppearanceModel lin;
   lin.kind = AppearanceKind::kLaLin;
   lin.look = set.look;
-  lin.parameters = names;
+  lin.parameters = shape.parameter_names();
   lin.reference_viseme = set.visemes[set.reference].name;
   lin.filter = filter_options;
   lin.px_per_mm = px_per_mm;
-  for (const int s : chosen) {
+  for (const int s : sel.chosen) {
     lin.points.push_back(candidates[s]);
     lin.point_names.push_back(shape.points()[candidates[s]].name);
   }
   // fit's columns are `all`'s, the components of the candidates: those of candidate s are
   // Components({s}).
-  const Eigen::MatrixXd beta = fit.beta(Eigen::all, Components(chosen));
+  const Eigen::MatrixXd beta = sel.fit.beta(Eigen::all, Components(sel.chosen));
   lin.la0 = beta.row(0).transpose().cast<float>();
   lin.mla = beta.bottomRows(beta.rows() - 1).transpose().cast<float>();
+  return lin;
+}
+
+/// la_cst: la_lin's points, LA0 the reference image's descriptors, no M_LA.
+LocalAppearanceModel ConstantLocalModel(const LocalAppearanceModel& lin, const TrainingSet& set,
+                                        const DescriptorData& data) {
   LocalAppearanceModel cst = lin;
   cst.kind = AppearanceKind::kLaCst;
   cst.mla.resize(lin.la0.size(), 0);
-  const std::vector<int> selected_columns = Components(lin.points);
-  cst.la0 = data.d(set.reference, selected_columns).transpose();
+  cst.la0 = data.d(set.reference, Components(lin.points)).transpose();
+  return cst;
+}
 
-  // Diagnostics: table 2.2 (LA) over the thesis's selection (the rigid points, which the
-  // articulation does not move, would only dilute it), the RMS per viseme over every point.
-  const std::vector<int> thesis_columns = Components(Points(candidates, selection.points));
-  const Eigen::MatrixXd thesis_beta = fit.beta(Eigen::all, Components(selection.points));
+/// The report's figures of the selection, and table 2.2 (LA) over the thesis's selection (the
+/// rigid points, which the articulation does not move, would only dilute it).
+Json SelectionReport(const TrainingSet& set, const ShapeModel& shape, const DescriptorData& data,
+                     const std::vector<int>& candidates, const LocalSelection& sel,
+                     const LocalAppearanceModel& lin, const LocalFilter& filter,
+                     const Eigen::MatrixXd& a_train, const AppearanceBuildOptions& options) {
+  const auto& names = shape.parameter_names();
+  const std::vector<int> thesis_columns = Components(Points(candidates, sel.selection.points));
+  const Eigen::MatrixXd thesis_beta = sel.fit.beta(Eigen::all, Components(sel.selection.points));
   Json report;
-  report["px_per_mm"] = px_per_mm;
-  report["sigma_px"] = filter_options.sigma_px;
+  report["px_per_mm"] = lin.px_per_mm;
+  report["sigma_px"] = lin.filter.sigma_px;
   report["filter_size"] = filter.taps().size();
   report["truncation"] = options.truncation == TruncationRule::kThesis ? "thesis" : "gaussian_mass";
   report["filter_frame_ms"] = data.filter_ms;
@@ -304,13 +327,13 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
   report["selected_count"] = lin.points.size();
   report["selected"] = lin.point_names;
   Json rigid_names = Json::array();
-  for (const int s : rigid) rigid_names.push_back(shape.points()[candidates[s]].name);
+  for (const int s : sel.rigid) rigid_names.push_back(shape.points()[candidates[s]].name);
   report["rigid_points"] = rigid_names;
   report["rigid_max_mm"] = options.rigid_max_mm;
   Json per = Json::object();
   for (std::size_t k = 0; k < names.size(); ++k) {
     Json list = Json::array();
-    for (const int s : selection.per_parameter[k])
+    for (const int s : sel.selection.per_parameter[k])
       list.push_back(shape.points()[candidates[s]].name);
     per[names[k]] = list;
   }
@@ -325,6 +348,32 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
                           data.present(set.test, thesis_columns), thesis_beta),
         names);
   }
+  return report;
+}
+
+}  // namespace
+
+void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images,
+                      const ShapeModel& shape, const FaceMesh& mesh,
+                      const AppearanceBuildOptions& options, AppearanceBuild* out) {
+  const bool want_lin = Wants(options, AppearanceKind::kLaLin);
+  const bool want_cst = Wants(options, AppearanceKind::kLaCst);
+  if (!want_lin && !want_cst) return;
+  const Inversion& ref = set.visemes[set.reference].inversion;
+  const double px_per_mm = ScaleAtPoints(set.camera.P, PosedPoints(shape, ref.alpha, ref.pose));
+  const LocalFilterOptions filter_options = LocalFilterFor(options, px_per_mm);
+  const LocalFilter filter(filter_options);
+  const DescriptorData data = DescribeAll(set, images, shape, mesh, filter, options.quiet);
+  const std::vector<int> candidates = CandidatePoints(set, data, shape.point_count(), options);
+  const Eigen::MatrixXd a_train = TrainingAlphas(set, set.train);
+  const LocalSelection sel = SelectLocalPoints(set, shape, data, candidates, a_train, options);
+  LocalAppearanceModel lin =
+      LinearLocalModel(set, shape, candidates, sel, filter_options, px_per_mm);
+  LocalAppearanceModel cst = ConstantLocalModel(lin, set, data);
+
+  // Diagnostics: the selection, and the RMS per viseme over every point.
+  Json report = SelectionReport(set, shape, data, candidates, sel, lin, filter, a_train, options);
+  const std::vector<int> selected_columns = Components(lin.points);
   const Eigen::MatrixXf d_selected = data.d(Eigen::all, selected_columns);
   report["residual_rms"] =
       ResidualRmsReport(set, d_selected, data.present(Eigen::all, selected_columns),
@@ -334,7 +383,7 @@ void TrainLocalModels(const TrainingSet& set, const std::vector<cv::Mat>& images
                         out);
   out->png.emplace_back("fig2.11-selected-points.png",
                         SelectionFigure(set, images[set.reference], shape, data, lin.points,
-                                        Points(candidates, rigid)));
+                                        Points(candidates, sel.rigid)));
   out->report["local"] = std::move(report);
   if (want_lin) out->la_lin = std::move(lin);
   if (want_cst) out->la_cst = std::move(cst);

@@ -105,8 +105,13 @@ std::vector<GuidedStep> ThesisSteps() {
   };
 }
 
-GuidedPcaResult RunGuidedPca(const Eigen::MatrixXd& data, const std::vector<ModelPoint>& points,
-                             const std::vector<GuidedStep>& steps) {
+namespace {
+
+/// The data (visemes × 3 per point, finite) and the steps checked; the steps resolved against
+/// the points.
+std::vector<ResolvedStep> CheckedSteps(const Eigen::MatrixXd& data,
+                                       const std::vector<ModelPoint>& points,
+                                       const std::vector<GuidedStep>& steps) {
   const Eigen::Index visemes = data.rows();
   const auto n3 = static_cast<Eigen::Index>(3 * points.size());
   if (points.empty()) throw core::InputError("guided PCA: no points");
@@ -136,6 +141,68 @@ GuidedPcaResult RunGuidedPca(const Eigen::MatrixXd& data, const std::vector<Mode
     if (!names.insert(step.parameter).second) StepError(step, "parameter name given twice");
     resolved.push_back(Resolve(step, points));
   }
+  return resolved;
+}
+
+/// One parameter: its factor f (unit standard deviation) and its mode m.
+struct StepFactor {
+  Eigen::VectorXd f, m;
+};
+
+/// Steps (a) and (b) of one parameter on the current residual, the factor scaled and oriented.
+StepFactor ExtractFactor(const Eigen::MatrixXd& residual, const GuidedStep& step,
+                         const ResolvedStep& r, double total) {
+  const Eigen::Index visemes = residual.rows(), n3 = residual.cols();
+  // (a) PCA of the step's coordinates of the current residual: the first component's scores.
+  // The residual stays column-centred (the mean was removed and every factor has zero mean),
+  // so the SVD of the raw block is the PCA.
+  Eigen::MatrixXd block(visemes, static_cast<Eigen::Index>(r.pca.size()));
+  for (std::size_t j = 0; j < r.pca.size(); ++j) {
+    block.col(static_cast<Eigen::Index>(j)) = residual.col(r.pca[j]);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(block, Eigen::ComputeThinV);
+  const double sigma = svd.singularValues()(0);
+  if (!(sigma * sigma > kNoVarianceFraction * total)) {
+    StepError(step, "its PCA coordinates have no variance left after the previous steps");
+  }
+  StepFactor out;
+  Eigen::VectorXd& f = out.f;
+  Eigen::VectorXd& m = out.m;
+  f = block * svd.matrixV().col(0);
+  // (b) Regression of every kept coordinate on f (no intercept: both are centred): m = Dᵀf / fᵀf.
+  const double ff = f.squaredNorm();
+  m = Eigen::VectorXd::Zero(n3);
+  for (Eigen::Index c = 0; c < n3; ++c) {
+    if (r.regressed[c]) m(c) = residual.col(c).dot(f) / ff;
+  }
+  // Unit standard deviation (n − 1) for the factor, the mode scaled so that f mᵀ is unchanged.
+  const double sd = std::sqrt(ff / static_cast<double>(visemes - 1));
+  f /= sd;
+  m *= sd;
+  // Orientation: the mean of the sign coordinates must increase with the parameter. Should it
+  // be exactly zero, the largest displacement is made positive instead.
+  double s = 0;
+  for (Eigen::Index c : r.sign) s += m(c);
+  s *= r.sign_direction;
+  if (s == 0) {
+    Eigen::Index largest = 0;
+    m.cwiseAbs().maxCoeff(&largest);
+    s = m(largest);
+  }
+  if (s < 0) {
+    f = -f;
+    m = -m;
+  }
+  return out;
+}
+
+}  // namespace
+
+GuidedPcaResult RunGuidedPca(const Eigen::MatrixXd& data, const std::vector<ModelPoint>& points,
+                             const std::vector<GuidedStep>& steps) {
+  const std::vector<ResolvedStep> resolved = CheckedSteps(data, points, steps);
+  const Eigen::Index visemes = data.rows();
+  const auto n3 = static_cast<Eigen::Index>(3 * points.size());
 
   // Step 1 of the thesis: centre the data on the mean posture.
   const Eigen::VectorXd mean = data.colwise().mean().transpose();
@@ -150,52 +217,14 @@ GuidedPcaResult RunGuidedPca(const Eigen::MatrixXd& data, const std::vector<Mode
   std::vector<double> explained;
   std::vector<std::string> parameter_names;
   for (Eigen::Index k = 0; k < parameters; ++k) {
-    const GuidedStep& step = steps[k];
-    const ResolvedStep& r = resolved[k];
-    // (a) PCA of the step's coordinates of the current residual: the first component's scores.
-    // The residual stays column-centred (the mean was removed and every factor has zero mean),
-    // so the SVD of the raw block is the PCA.
-    Eigen::MatrixXd block(visemes, static_cast<Eigen::Index>(r.pca.size()));
-    for (std::size_t j = 0; j < r.pca.size(); ++j) {
-      block.col(static_cast<Eigen::Index>(j)) = residual.col(r.pca[j]);
-    }
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(block, Eigen::ComputeThinV);
-    const double sigma = svd.singularValues()(0);
-    if (!(sigma * sigma > kNoVarianceFraction * total)) {
-      StepError(step, "its PCA coordinates have no variance left after the previous steps");
-    }
-    Eigen::VectorXd f = block * svd.matrixV().col(0);
-    // (b) Regression of every kept coordinate on f (no intercept: both are centred): m = Dᵀf / fᵀf.
-    const double ff = f.squaredNorm();
-    Eigen::VectorXd m = Eigen::VectorXd::Zero(n3);
-    for (Eigen::Index c = 0; c < n3; ++c) {
-      if (r.regressed[c]) m(c) = residual.col(c).dot(f) / ff;
-    }
-    // Unit standard deviation (n − 1) for the factor, the mode scaled so that f mᵀ is unchanged.
-    const double sd = std::sqrt(ff / static_cast<double>(visemes - 1));
-    f /= sd;
-    m *= sd;
-    // Orientation: the mean of the sign coordinates must increase with the parameter. Should it
-    // be exactly zero, the largest displacement is made positive instead.
-    double s = 0;
-    for (Eigen::Index c : r.sign) s += m(c);
-    s *= r.sign_direction;
-    if (s == 0) {
-      Eigen::Index largest = 0;
-      m.cwiseAbs().maxCoeff(&largest);
-      s = m(largest);
-    }
-    if (s < 0) {
-      f = -f;
-      m = -m;
-    }
+    const StepFactor factor = ExtractFactor(residual, steps[k], resolved[k], total);
     // (c) Subtract the contribution.
     const double before = residual.squaredNorm();
-    residual.noalias() -= f * m.transpose();
+    residual.noalias() -= factor.f * factor.m.transpose();
     explained.push_back(100 * (before - residual.squaredNorm()) / total);
-    factors.col(k) = f;
-    modes.col(k) = m;
-    parameter_names.push_back(step.parameter);
+    factors.col(k) = factor.f;
+    modes.col(k) = factor.m;
+    parameter_names.push_back(steps[k].parameter);
   }
 
   GuidedPcaResult result{ShapeModel(points, mean, modes, parameter_names), factors, explained, 0,
