@@ -159,79 +159,102 @@ void FaceMeshOptions::Check() const {
   }
 }
 
-FaceMesh BuildFaceMesh(const ShapeModel& model, const FaceMeshOptions& options) {
-  options.Check();
-  const Eigen::Matrix3Xd x0 = model.SynthesizePoints(
+namespace {
+
+/// The model's surface points at the neutral posture: all but the incisors' (LT, upper
+/// incisors).
+struct Surface {
+  Eigen::Matrix3Xd x0;       ///< every model point at α = 0
+  std::vector<int> indices;  ///< model point index of each vertex
+};
+
+Surface SurfaceOf(const ShapeModel& model) {
+  Surface s;
+  s.x0 = model.SynthesizePoints(
       Eigen::VectorXd::Zero(static_cast<Eigen::Index>(model.parameter_names().size())));
-  std::vector<int> surface;  // model point index of each vertex
   for (int i = 0; i < model.point_count(); ++i) {
     const ModelPoint& pt = model.points()[i];
     if (pt.InGroup(groups::kLowerIncisors) || pt.InGroup(groups::kUpperIncisors)) continue;
-    surface.push_back(i);
+    s.indices.push_back(i);
   }
-  const auto n = static_cast<Eigen::Index>(surface.size());
+  const auto n = static_cast<Eigen::Index>(s.indices.size());
   if (n < 3) {
     throw core::InputError(core::Format(
         "face mesh: the model has %ld surface points (all but LT and upper_incisors), need 3",
         static_cast<long>(n)));
   }
-  // Kåsa's algebraic circle fit to (x, z): x² + z² + D x + E z + F = 0 in least squares.
+  return s;
+}
+
+/// The surface unrolled onto the cylinder that fits it best: (ρ̄ θ, y) around the axis of
+/// Kåsa's algebraic circle fit to (x, z), x² + z² + D x + E z + F = 0 in least squares.
+std::vector<Eigen::Vector2d> Unroll(const Surface& s) {
+  const auto n = static_cast<Eigen::Index>(s.indices.size());
+  const Eigen::Matrix3Xd& x0 = s.x0;
   Eigen::MatrixXd a(n, 3);
   Eigen::VectorXd b(n);
   for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Vector3d q = x0.col(surface[k]);
+    const Eigen::Vector3d q = x0.col(s.indices[k]);
     a.row(k) << q.x(), q.z(), 1;
     b(k) = -(q.x() * q.x() + q.z() * q.z());
   }
   const Eigen::Vector3d def = a.colPivHouseholderQr().solve(b);
   const double xc = -def(0) / 2, zc = -def(1) / 2;
   double mean_radius = 0;
-  for (const int i : surface) mean_radius += std::hypot(x0(0, i) - xc, x0(2, i) - zc);
+  for (const int i : s.indices) mean_radius += std::hypot(x0(0, i) - xc, x0(2, i) - zc);
   mean_radius /= static_cast<double>(n);
   std::vector<Eigen::Vector2d> flat(static_cast<std::size_t>(n));
   for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Vector3d q = x0.col(surface[k]);
+    const Eigen::Vector3d q = x0.col(s.indices[k]);
     flat[k] = {mean_radius * std::atan2(q.x() - xc, q.z() - zc), q.y()};
   }
-  std::vector<std::array<int, 3>> cells = Delaunay(flat);
+  return flat;
+}
 
-  // The mouth: triangles of lip points only whose centroid lies inside the inner lip contour
-  // (the contour in the order of its names, its edges recovered in the triangulation). This is the
-  // brief's rule (a vertex on the upper and one on the lower lip) extended to the slivers made of a
-  // corner and two points of the same lip, which also lie in the opening; the triangles on the red
-  // of the lips have a vertex on the outer contour and their centroid outside the inner one.
+/// The mouth: removes the triangles of lip points only whose centroid lies inside the inner lip
+/// contour (the contour in the order of its names, its edges recovered in the triangulation).
+/// This is the brief's rule (a vertex on the upper and one on the lower lip) extended to the
+/// slivers made of a corner and two points of the same lip, which also lie in the opening; the
+/// triangles on the red of the lips have a vertex on the outer contour and their centroid
+/// outside the inner one.
+void OpenMouth(const ShapeModel& model, const Surface& s, const std::vector<Eigen::Vector2d>& flat,
+               const FaceMeshOptions& options, std::vector<std::array<int, 3>>& cells) {
+  const auto n = static_cast<Eigen::Index>(s.indices.size());
   std::vector<std::pair<std::string, Eigen::Vector2d>> contour;
   for (Eigen::Index k = 0; k < n; ++k) {
-    const std::string& name = model.points()[surface[k]].name;
+    const std::string& name = model.points()[s.indices[k]].name;
     if (name.rfind(options.inner_lip_prefix, 0) == 0) contour.emplace_back(name, flat[k]);
   }
   std::sort(contour.begin(), contour.end(),
             [](const auto& l, const auto& r) { return l.first < r.first; });
   std::vector<Eigen::Vector2d> polygon;
   for (const auto& c : contour) polygon.push_back(c.second);
-  if (polygon.size() >= 3) {
-    // The contour's edges first, so that every triangle is wholly inside or outside it.
-    std::vector<int> order;
-    for (const auto& c : contour) {
-      for (Eigen::Index k = 0; k < n; ++k) {
-        if (model.points()[surface[k]].name == c.first) order.push_back(static_cast<int>(k));
-      }
+  if (polygon.size() < 3) return;
+  // The contour's edges first, so that every triangle is wholly inside or outside it.
+  std::vector<int> order;
+  for (const auto& c : contour) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (model.points()[s.indices[k]].name == c.first) order.push_back(static_cast<int>(k));
     }
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      RecoverEdge(flat, cells, order[k], order[(k + 1) % order.size()]);
-    }
-    std::erase_if(cells, [&](const std::array<int, 3>& t) {
-      for (const int k : t) {
-        if (!model.points()[surface[k]].InGroup(groups::kLips)) return false;
-      }
-      const Eigen::Vector2d centroid = (flat[t[0]] + flat[t[1]] + flat[t[2]]) / 3;
-      return InsidePolygon(polygon, centroid);
-    });
   }
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    RecoverEdge(flat, cells, order[k], order[(k + 1) % order.size()]);
+  }
+  std::erase_if(cells, [&](const std::array<int, 3>& t) {
+    for (const int k : t) {
+      if (!model.points()[s.indices[k]].InGroup(groups::kLips)) return false;
+    }
+    const Eigen::Vector2d centroid = (flat[t[0]] + flat[t[1]] + flat[t[2]]) / 3;
+    return InsidePolygon(polygon, centroid);
+  });
+}
 
-  // Erode the over-long border triangles.
+/// Erodes the over-long border triangles: those with a border edge longer than
+/// max_border_edge_factor × the median edge, until none is left.
+void ErodeBorder(const Surface& s, double max_border_edge_factor,
+                 std::vector<std::array<int, 3>>& cells) {
   const auto length = [&](int i, int j) {
-    return (x0.col(surface[i]) - x0.col(surface[j])).norm();
+    return (s.x0.col(s.indices[i]) - s.x0.col(s.indices[j])).norm();
   };
   std::vector<double> lengths;
   {
@@ -242,7 +265,7 @@ FaceMesh BuildFaceMesh(const ShapeModel& model, const FaceMeshOptions& options) 
     for (const auto& [edge, l] : unique) lengths.push_back(l);
   }
   std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-  const double limit = options.max_border_edge_factor * lengths[lengths.size() / 2];
+  const double limit = max_border_edge_factor * lengths[lengths.size() / 2];
   for (bool changed = true; changed;) {
     changed = false;
     std::map<Edge, int> uses;
@@ -259,13 +282,24 @@ FaceMesh BuildFaceMesh(const ShapeModel& model, const FaceMeshOptions& options) 
     });
     changed = cells.size() != before;
   }
+}
+
+}  // namespace
+
+FaceMesh BuildFaceMesh(const ShapeModel& model, const FaceMeshOptions& options) {
+  options.Check();
+  const Surface surface = SurfaceOf(model);
+  const std::vector<Eigen::Vector2d> flat = Unroll(surface);
+  std::vector<std::array<int, 3>> cells = Delaunay(flat);
+  OpenMouth(model, surface, flat, options, cells);
+  ErodeBorder(surface, options.max_border_edge_factor, cells);
 
   // Counter-clockwise in (ρ̄ θ, y) is counter-clockwise seen from outside the cylinder:
   // θ grows towards +x on the face, so (θ, y) is (x, y) as seen from +z.
   FaceMesh mesh;
   for (auto t : cells) {
     if (Cross(flat[t[0]], flat[t[1]], flat[t[2]]) < 0) std::swap(t[1], t[2]);
-    mesh.triangles.push_back({surface[t[0]], surface[t[1]], surface[t[2]]});
+    mesh.triangles.push_back({surface.indices[t[0]], surface.indices[t[1]], surface.indices[t[2]]});
   }
   std::sort(mesh.triangles.begin(), mesh.triangles.end());
   return mesh;

@@ -369,18 +369,11 @@ void CheckOptions(const PreviewOptions& o) {
 
 }  // namespace
 
-core::Image RenderPreview(const std::vector<ModelPoint>& points,
-                          const std::vector<PreviewLayer>& layers, const std::string& title,
-                          const PreviewOptions& options) {
-  CheckOptions(options);
-  for (std::size_t k = 0; k < layers.size(); ++k) {
-    if (layers[k].points.cols() != static_cast<Eigen::Index>(points.size())) {
-      throw core::InputError(core::Format("preview: layer %zu has %ld points for %zu model points",
-                                          k + 1, static_cast<long>(layers[k].points.cols()),
-                                          points.size()));
-    }
-  }
-  // Framing: the given centre, else the middle of the bounding box of every finite point.
+namespace {
+
+/// Framing: the given centre, else the middle of the bounding box of every finite point.
+Eigen::Vector3d PreviewCentre(const std::vector<PreviewLayer>& layers,
+                              const PreviewOptions& options) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   if (options.centre_mm) {
     centre = *options.centre_mm;
@@ -396,19 +389,12 @@ core::Image RenderPreview(const std::vector<ModelPoint>& points,
     }
     if ((lo.array() <= hi.array()).all()) centre = (lo + hi) / 2;
   }
+  return centre;
+}
 
-  const int vw = options.view_width, vh = options.view_height;
-  const int top = title.empty() ? 0 : kTitleBand;
-  core::Image image(2 * vw, top + vh, kWhite);
-  Canvas canvas(image);
-  const View views[2] = {
-      {{0, top, vw, top + vh}, 0, centre.x(), centre.y(), options.mm_per_px},
-      {{vw, top, 2 * vw, top + vh}, 2, centre.z(), centre.y(), options.mm_per_px}};
-
-  // Frame: a rule between the views.
-  canvas.Fill(vw, top, vw + 1, top + vh);
-  canvas.Paint(kRule);
-
+/// Every layer in both views: its lip contours and its points, in its colour.
+void DrawLayers(Canvas& canvas, const View (&views)[2], const std::vector<ModelPoint>& points,
+                const std::vector<PreviewLayer>& layers) {
   const auto contours = LipContours(points);
   for (const auto& layer : layers) {
     for (const View& view : views) {
@@ -429,6 +415,60 @@ core::Image RenderPreview(const std::vector<ModelPoint>& points,
       canvas.Paint(layer.colour);
     }
   }
+}
+
+/// Each view's name, note and scale bar (bottom left, with end ticks and its length).
+void DrawViewLabels(Canvas& canvas, const View (&views)[2], const PreviewOptions& options) {
+  const int vw = options.view_width;
+  const char* names[2] = {"front", "profile"};
+  const char* notes[2] = {"viewer facing the speaker", "seen from the speaker's right"};
+  const double bar_mm = ScaleBarMm(vw * options.mm_per_px);
+  const double bar_px = bar_mm / options.mm_per_px;
+  for (int k = 0; k < 2; ++k) {
+    const Rect& a = views[k].area;
+    canvas.Clip(a);
+    const int name_w = TextWidth(names[k], kViewTitleScale);
+    canvas.Text(a.x0 + (vw - name_w) / 2, a.y0 + 8, names[k], kViewTitleScale);
+    canvas.Paint(kInk);
+    const int note_w = TextWidth(notes[k], kNoteScale);
+    canvas.Text(a.x0 + (vw - note_w) / 2, a.y0 + 8 + TextHeight(kViewTitleScale) + 6, notes[k],
+                kNoteScale);
+    const double x0 = a.x0 + 12, y = a.y1 - 14;
+    canvas.Fill(x0, y, x0 + bar_px, y + 1);
+    canvas.Fill(x0, y - 3, x0 + 1, y + 4);
+    canvas.Fill(x0 + bar_px - 1, y - 3, x0 + bar_px, y + 4);
+    const std::string bar_text = core::Format("%g mm", bar_mm);
+    canvas.Text(static_cast<int>(x0 + bar_px) + 6, static_cast<int>(y) - 3, bar_text, kNoteScale);
+    canvas.Paint(kFaint);
+  }
+}
+
+}  // namespace
+
+core::Image RenderPreview(const std::vector<ModelPoint>& points,
+                          const std::vector<PreviewLayer>& layers, const std::string& title,
+                          const PreviewOptions& options) {
+  CheckOptions(options);
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    if (layers[k].points.cols() != static_cast<Eigen::Index>(points.size())) {
+      throw core::InputError(core::Format("preview: layer %zu has %ld points for %zu model points",
+                                          k + 1, static_cast<long>(layers[k].points.cols()),
+                                          points.size()));
+    }
+  }
+  const Eigen::Vector3d centre = PreviewCentre(layers, options);
+  const int vw = options.view_width, vh = options.view_height;
+  const int top = title.empty() ? 0 : kTitleBand;
+  core::Image image(2 * vw, top + vh, kWhite);
+  Canvas canvas(image);
+  const View views[2] = {
+      {{0, top, vw, top + vh}, 0, centre.x(), centre.y(), options.mm_per_px},
+      {{vw, top, 2 * vw, top + vh}, 2, centre.z(), centre.y(), options.mm_per_px}};
+
+  // Frame: a rule between the views.
+  canvas.Fill(vw, top, vw + 1, top + vh);
+  canvas.Paint(kRule);
+  DrawLayers(canvas, views, points, layers);
 
   canvas.Clip({0, 0, image.width, image.height});
   if (!title.empty()) {
@@ -437,30 +477,7 @@ core::Image RenderPreview(const std::vector<ModelPoint>& points,
                 kTitleScale);
     canvas.Paint(kInk);
   }
-  if (options.labels) {
-    const char* names[2] = {"front", "profile"};
-    const char* notes[2] = {"viewer facing the speaker", "seen from the speaker's right"};
-    const double bar_mm = ScaleBarMm(vw * options.mm_per_px);
-    const double bar_px = bar_mm / options.mm_per_px;
-    for (int k = 0; k < 2; ++k) {
-      const Rect& a = views[k].area;
-      canvas.Clip(a);
-      const int name_w = TextWidth(names[k], kViewTitleScale);
-      canvas.Text(a.x0 + (vw - name_w) / 2, a.y0 + 8, names[k], kViewTitleScale);
-      canvas.Paint(kInk);
-      const int note_w = TextWidth(notes[k], kNoteScale);
-      canvas.Text(a.x0 + (vw - note_w) / 2, a.y0 + 8 + TextHeight(kViewTitleScale) + 6, notes[k],
-                  kNoteScale);
-      // Scale bar at the bottom left, with end ticks and its length.
-      const double x0 = a.x0 + 12, y = a.y1 - 14;
-      canvas.Fill(x0, y, x0 + bar_px, y + 1);
-      canvas.Fill(x0, y - 3, x0 + 1, y + 4);
-      canvas.Fill(x0 + bar_px - 1, y - 3, x0 + bar_px, y + 4);
-      const std::string bar_text = core::Format("%g mm", bar_mm);
-      canvas.Text(static_cast<int>(x0 + bar_px) + 6, static_cast<int>(y) - 3, bar_text, kNoteScale);
-      canvas.Paint(kFaint);
-    }
-  }
+  if (options.labels) DrawViewLabels(canvas, views, options);
   return image;
 }
 
