@@ -41,13 +41,12 @@ void RunTrack(TrackArgs& args) {
 
 }  // namespace
 
-void AddTrackCommand(CLI::App& app) {
-  auto args = std::make_shared<TrackArgs>();
+namespace {
+
+/// What to track and with which models: the video, the models, the camera, the pose, the
+/// pre-fit's search and the texture sampling.
+void AddTrackInputs(CLI::App* t, TrackArgs* args) {
   tracker::TrackOptions& o = args->options;
-  auto* t = app.add_subcommand(
-      "track",
-      "Track the 7 articulatory parameters (and the head pose) in every frame of a video by "
-      "fitting the speaker's shape and appearance models (thesis chapter 3)");
   t->add_option("VIDEO", args->video,
                 "A video OpenCV reads (MP4, WebM, AVI…) or a folder of "
                 "numbered images")
@@ -73,6 +72,11 @@ void AddTrackCommand(CLI::App& app) {
                 "Texture models: how the analysed image is read, bilinear (continuous ε) or "
                 "nearest (the thesis's pixel, as the models are built)")
       ->capture_default_str();
+}
+
+/// The optimiser and its stopping rules and steps.
+void AddOptimiserOptions(CLI::App* t, TrackArgs* args) {
+  tracker::TrackOptions& o = args->options;
   t->add_option("--optimiser", args->optimiser,
                 "nelder-mead (the thesis's, every model) or levenberg-marquardt (la_lin, la_cst)")
       ->capture_default_str();
@@ -106,6 +110,11 @@ void AddTrackCommand(CLI::App& app) {
   t->add_option("--lm-step-deg", o.difference_steps.rotation_deg,
                 "Levenberg-Marquardt: finite-difference step of each rotation")
       ->capture_default_str();
+}
+
+/// The penalty and the frames to track.
+void AddPenaltyAndFrameOptions(CLI::App* t, TrackArgs* args) {
+  tracker::TrackOptions& o = args->options;
   t->add_option("--lambda", o.penalty.lambda, "Penalty λ (eq. 3.10)")->capture_default_str();
   t->add_option("--gamma", o.penalty.gamma, "Penalty γ (eq. 3.10), in σ")->capture_default_str();
   t->add_option("--max-frames", o.max_frames, "Track only the first N frames (0 = all)")
@@ -116,6 +125,11 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--fps", o.fps,
                 "Frame rate of a folder of images (default 50; a video has its own)");
+}
+
+/// The perturbation of every frame (robustness studies).
+void AddPerturbationOptions(CLI::App* t, TrackArgs* args) {
+  tracker::TrackOptions& o = args->options;
   t->add_option("--noise-sigma", o.perturbation.noise_sigma,
                 "Perturb every frame before analysis: Gaussian camera noise, σ in grey levels "
                 "per channel (0-128; robustness studies)")
@@ -129,10 +143,24 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   t->add_option("--seed", o.perturbation.seed, "Seed of the --noise-sigma noise (with the frame)")
       ->capture_default_str();
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  auto* t = app.add_subcommand(
+      "track",
+      "Track the 7 articulatory parameters (and the head pose) in every frame of a video by "
+      "fitting the speaker's shape and appearance models (thesis chapter 3)");
+  AddTrackInputs(t, args.get());
+  AddOptimiserOptions(t, args.get());
+  AddPenaltyAndFrameOptions(t, args.get());
+  AddPerturbationOptions(t, args.get());
   t->add_option("--out", args->out, "Trajectory TSV to write (docs/TRAJECTORIES.md)")->required();
   t->add_flag("--json", args->json,
               "Print frames, frames_per_second, evals_per_frame {mean, median, p95}, cost_median");
-  t->add_flag("--quiet", o.quiet, "No progress bar");
+  t->add_flag("--quiet", args->options.quiet, "No progress bar");
   t->callback([args] { RunTrack(*args); });
 }
 

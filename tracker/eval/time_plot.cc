@@ -46,7 +46,18 @@ std::string TickLabel(double v, int decimals) {
 
 }  // namespace
 
-std::string RenderTimePlot(const TimePlot& plot) {
+namespace {
+
+/// The plot's ranges (over every finite value, the values padded by 4 %) and its plotting area.
+struct PlotFrame {
+  double t_lo = 0, t_hi = 1, y_lo = 0, y_hi = 1;
+  int legend_rows = 0;
+  double left = 0, right = 0, top = 0, bottom = 0;
+  double X(double t) const { return left + (t - t_lo) / (t_hi - t_lo) * (right - left); }
+  double Y(double y) const { return bottom - (y - y_lo) / (y_hi - y_lo) * (bottom - top); }
+};
+
+PlotFrame FrameOf(const TimePlot& plot) {
   double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
   double y_lo = t_lo, y_hi = -t_lo;
   for (const auto& s : plot.series) {
@@ -69,48 +80,53 @@ std::string RenderTimePlot(const TimePlot& plot) {
   y_lo -= pad;
   y_hi += pad;
 
-  const int legend_rows = plot.series.size() > 1 ? 1 : 0;
-  const double left = 64, right = plot.width - 16.0, top = 40 + 18.0 * legend_rows;
+  PlotFrame f;
+  f.t_lo = t_lo;
+  f.t_hi = t_hi;
+  f.y_lo = y_lo;
+  f.y_hi = y_hi;
+  f.legend_rows = plot.series.size() > 1 ? 1 : 0;
+  f.left = 64;
+  f.right = plot.width - 16.0;
+  f.top = 40 + 18.0 * f.legend_rows;
   const double strip = plot.labels.empty() ? 0 : 28;
-  const double bottom = plot.height - 48 - strip;
-  auto X = [&](double t) { return left + (t - t_lo) / (t_hi - t_lo) * (right - left); };
-  auto Y = [&](double y) { return bottom - (y - y_lo) / (y_hi - y_lo) * (bottom - top); };
+  f.bottom = plot.height - 48 - strip;
+  return f;
+}
 
-  std::string s = core::Format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\" "
-      "font-family=\"%s\"><rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>",
-      plot.width, plot.height, plot.width, plot.height, kFont);
-  s += "<text x=\"" + Num(plot.width / 2.0) +
-       "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" +
-       analysis::plot::Escape(plot.title) + "</text>";
+/// Axes, ticks, grid and the axes' titles.
+void AppendAxes(const TimePlot& plot, const PlotFrame& f, std::string& s) {
   // Axes, ticks and grid.
-  const Ticks yt = NiceTicks(y_lo, y_hi), tt = NiceTicks(t_lo, t_hi);
+  const Ticks yt = NiceTicks(f.y_lo, f.y_hi), tt = NiceTicks(f.t_lo, f.t_hi);
   for (double v : yt.values) {
-    s += "<line x1=\"" + Num(left) + "\" x2=\"" + Num(right) + "\" y1=\"" + Num(Y(v)) + "\" y2=\"" +
-         Num(Y(v)) + "\" stroke=\"#e6e6e6\"/>";
-    s += "<text x=\"" + Num(left - 8) + "\" y=\"" + Num(Y(v) + 4) +
+    s += "<line x1=\"" + Num(f.left) + "\" x2=\"" + Num(f.right) + "\" y1=\"" + Num(f.Y(v)) +
+         "\" y2=\"" + Num(f.Y(v)) + "\" stroke=\"#e6e6e6\"/>";
+    s += "<text x=\"" + Num(f.left - 8) + "\" y=\"" + Num(f.Y(v) + 4) +
          "\" text-anchor=\"end\" font-size=\"12\">" + TickLabel(v, yt.decimals) + "</text>";
   }
   for (double v : tt.values) {
-    s += "<line x1=\"" + Num(X(v)) + "\" x2=\"" + Num(X(v)) + "\" y1=\"" + Num(bottom) +
-         "\" y2=\"" + Num(bottom + 5) + "\" stroke=\"black\"/>";
-    s += "<text x=\"" + Num(X(v)) + "\" y=\"" + Num(bottom + 18) +
+    s += "<line x1=\"" + Num(f.X(v)) + "\" x2=\"" + Num(f.X(v)) + "\" y1=\"" + Num(f.bottom) +
+         "\" y2=\"" + Num(f.bottom + 5) + "\" stroke=\"black\"/>";
+    s += "<text x=\"" + Num(f.X(v)) + "\" y=\"" + Num(f.bottom + 18) +
          "\" text-anchor=\"middle\" font-size=\"12\">" + TickLabel(v, tt.decimals) + "</text>";
   }
-  s += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(right - left) +
-       "\" height=\"" + Num(bottom - top) + "\" fill=\"none\" stroke=\"black\"/>";
-  s += "<text x=\"" + Num((left + right) / 2) + "\" y=\"" + Num(bottom + 36) +
+  s += "<rect x=\"" + Num(f.left) + "\" y=\"" + Num(f.top) + "\" width=\"" + Num(f.right - f.left) +
+       "\" height=\"" + Num(f.bottom - f.top) + "\" fill=\"none\" stroke=\"black\"/>";
+  s += "<text x=\"" + Num((f.left + f.right) / 2) + "\" y=\"" + Num(f.bottom + 36) +
        "\" text-anchor=\"middle\" font-size=\"13\">time (s)</text>";
-  s += "<text transform=\"translate(16 " + Num((top + bottom) / 2) +
+  s += "<text transform=\"translate(16 " + Num((f.top + f.bottom) / 2) +
        ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" +
        analysis::plot::Escape(plot.y_label) + "</text>";
-  // Phoneme labels: boundaries across the plot, boxes in a strip under the axis title.
-  const double strip_top = bottom + 44;
+}
+
+/// Phoneme labels: boundaries across the plot, boxes in a strip under the axis title.
+void AppendLabels(const TimePlot& plot, const PlotFrame& f, std::string& s) {
+  const double strip_top = f.bottom + 44;
   for (const auto& l : plot.labels) {
-    const double a = X(std::max(l.start_s, t_lo)), b = X(std::min(l.end_s, t_hi));
+    const double a = f.X(std::max(l.start_s, f.t_lo)), b = f.X(std::min(l.end_s, f.t_hi));
     if (b <= a) continue;
-    s += "<line x1=\"" + Num(a) + "\" x2=\"" + Num(a) + "\" y1=\"" + Num(top) + "\" y2=\"" +
-         Num(bottom) + "\" stroke=\"#999\" stroke-dasharray=\"1 3\"/>";
+    s += "<line x1=\"" + Num(a) + "\" x2=\"" + Num(a) + "\" y1=\"" + Num(f.top) + "\" y2=\"" +
+         Num(f.bottom) + "\" stroke=\"#999\" stroke-dasharray=\"1 3\"/>";
     s += "<rect class=\"label\" x=\"" + Num(a) + "\" y=\"" + Num(strip_top) + "\" width=\"" +
          Num(b - a) + "\" height=\"22\" fill=\"" + (l.text.empty() ? "white" : "#eef3f8") +
          "\" stroke=\"#888\"/>";
@@ -122,8 +138,11 @@ std::string RenderTimePlot(const TimePlot& plot) {
            analysis::plot::Escape(l.text) + "</text>";
     }
   }
-  // Series and legend.
-  double legend_x = left;
+}
+
+/// Every series (a polyline per run of finite values) and, for several, the legend.
+void AppendSeries(const TimePlot& plot, const PlotFrame& f, std::string& s) {
+  double legend_x = f.left;
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const auto& series = plot.series[k];
     const std::string colour = kColours[k % kColours.size()];
@@ -141,11 +160,11 @@ std::string RenderTimePlot(const TimePlot& plot) {
         flush();
         continue;
       }
-      points +=
-          (points.empty() ? "" : " ") + Num(X(series.time_s[i])) + "," + Num(Y(series.values[i]));
+      points += (points.empty() ? "" : " ") + Num(f.X(series.time_s[i])) + "," +
+                Num(f.Y(series.values[i]));
     }
     flush();
-    if (legend_rows > 0) {
+    if (f.legend_rows > 0) {
       s += "<line x1=\"" + Num(legend_x) + "\" x2=\"" + Num(legend_x + 24) +
            "\" y1=\"34\" y2=\"34\" " + style + "/>";
       s += "<text x=\"" + Num(legend_x + 28) + "\" y=\"38\" font-size=\"12\">" +
@@ -153,6 +172,22 @@ std::string RenderTimePlot(const TimePlot& plot) {
       legend_x += 40 + 7.2 * static_cast<double>(series.name.size());
     }
   }
+}
+
+}  // namespace
+
+std::string RenderTimePlot(const TimePlot& plot) {
+  const PlotFrame f = FrameOf(plot);
+  std::string s = core::Format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\" "
+      "font-family=\"%s\"><rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>",
+      plot.width, plot.height, plot.width, plot.height, kFont);
+  s += "<text x=\"" + Num(plot.width / 2.0) +
+       "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">" +
+       analysis::plot::Escape(plot.title) + "</text>";
+  AppendAxes(plot, f, s);
+  AppendLabels(plot, f, s);
+  AppendSeries(plot, f, s);
   return s + "</svg>";
 }
 
