@@ -151,4 +151,8 @@ std::string RenderScatterPlot(const ScatterPlot& plot);
 /// (all below U+0020 but tab, LF and CR).
 std::string Escape(const std::string& text);
 
+/// The style sheet the HTML reports share (analysis, tracking evaluation, tracking studies):
+/// body, headings and tables, the body at most `max_width_px` wide; a page adds its own rules.
+std::string ReportStyle(int max_width_px);
+
 }  // namespace plavis::analysis::plot

@@ -150,6 +150,20 @@ void Svg::Marker(double x, double y, int shape, const char* fill, double r) {
   out_ += "<path class=\"marker\" d=\"" + d + "\"" + style;
 }
 
+std::string ReportStyle(int max_width_px) {
+  return "\nbody{font-family:\"DejaVu Sans\",Helvetica,Arial,sans-serif;margin:2em "
+         "auto;max-width:" +
+         std::to_string(max_width_px) +
+         "px;color:#111;padding:0 1em}\n"
+         "h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:"
+         "1px "
+         "solid #ccc;padding-bottom:.2em}\n"
+         "table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px "
+         "solid "
+         "#ddd;padding:.25em .6em;text-align:right}\n"
+         "th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}";
+}
+
 std::string Escape(const std::string& text) {
   std::string out;
   out.reserve(text.size());

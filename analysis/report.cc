@@ -292,15 +292,14 @@ std::string SumbyPollackSection(const Json& summary) {
   return h + "</div>\n";
 }
 
-constexpr const char* kStyle = R"(
-body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:2em auto;max-width:1200px;color:#111;padding:0 1em}
-h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}
-table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px solid #ddd;padding:.25em .6em;text-align:right}
-th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.ci{color:#666;font-size:.85em}
+/// The page's style sheet: the reports' common one and this page's own rules.
+std::string PageStyle() {
+  return analysis::plot::ReportStyle(1200) + R"(.ci{color:#666;font-size:.85em}
 .null{color:#999}.note{color:#555;font-size:.9em}.caption{color:#444;font-size:.9em}
 .figs{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}.banner{background:#fff3cd;border:1px solid #e0c36a;padding:.6em 1em}
 tr.group td{background:#fafafa;font-style:italic;text-align:left}dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}
 )";
+}
 
 }  // namespace
 
@@ -309,7 +308,7 @@ std::string RenderReport(const Json& summary) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
       "<title>plavis analysis report</title><style>" +
-      std::string(kStyle) + "</style></head><body>\n<h1>plavis analysis report</h1>\n";
+      PageStyle() + "</style></head><body>\n<h1>plavis analysis report</h1>\n";
   if (summary.value("simulated", false)) {
     h += "<p class=\"banner\"><b>Simulated data.</b> Every participant of this log is a virtual "
          "participant (ids starting with “sim-”): these figures describe a model, not people.</p>";

@@ -14,13 +14,12 @@ namespace plot = analysis::plot;
 
 namespace {
 
-constexpr const char* kStyle = R"(
-body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:2em auto;max-width:1250px;color:#111;padding:0 1em}
-h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}
-table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px solid #ddd;padding:.25em .6em;text-align:right}
-th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.caption{color:#444;font-size:.9em}
+/// The page's style sheet: the reports' common one and this page's own rules.
+std::string PageStyle() {
+  return analysis::plot::ReportStyle(1250) + R"(.caption{color:#444;font-size:.9em}
 .figs{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}
 )";
+}
 
 /// The x axis of each factor's curves.
 std::string AxisLabel(const std::string& factor, const Json& settings) {
@@ -150,7 +149,7 @@ std::string RenderRobustnessHtml(const Json& r, const std::vector<StudyFigure>& 
   std::string h =
       "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>plavis tracking "
       "robustness</title><style>" +
-      std::string(kStyle) +
+      PageStyle() +
       "</style></head><body>\n<h1>Tracking robustness: camera noise, illumination, head "
       "motion</h1>\n";
   h += core::Format(

@@ -13,15 +13,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kStyle = R"(
-body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:2em auto;max-width:1250px;color:#111;padding:0 1em}
-h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}
-table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px solid #ddd;padding:.25em .6em;text-align:right}
-th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}td.text,th.text{text-align:left}.null{color:#999}
+/// The page's style sheet: the reports' common one and this page's own rules.
+std::string PageStyle() {
+  return analysis::plot::ReportStyle(1250) + R"(td.text,th.text{text-align:left}.null{color:#999}
 .caption{color:#444;font-size:.9em}.figs{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}
 .as{background:#e7f4e4}.better{background:#d5ecf7}.worse,.not{background:#fbe3d6}.none{color:#888}
 dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}
 )";
+}
 const char* kLips[4] = {"A", "B", "Pi", "Ps"};
 
 /// What differs between the virtual speaker's material and the thesis's, whatever the numbers
@@ -249,7 +248,7 @@ std::string RenderStudyHtml(const Json& s, const std::vector<StudyFigure>& figur
   std::string h =
       "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>plavis "
       "tracking study</title><style>" +
-      std::string(kStyle) +
+      PageStyle() +
       "</style></head><body>\n<h1>Tracking study: thesis chapter 4 on the virtual speaker</h1>\n";
   h += Settings(s);
   h += "<h2>Beside the thesis</h2>\n" + ThesisTable(s["thesis"]);

@@ -156,14 +156,13 @@ std::string Trees(const Json& e) {
   return h;
 }
 
-constexpr const char* kStyle = R"(
-body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:2em auto;max-width:1250px;color:#111;padding:0 1em}
-h1{font-size:1.6em;margin-bottom:.2em}h2{font-size:1.25em;margin-top:2em;border-bottom:1px solid #ccc;padding-bottom:.2em}
-table{border-collapse:collapse;margin:.8em 0;font-size:.9em}th,td{border-bottom:1px solid #ddd;padding:.25em .6em;text-align:right}
-th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}.null{color:#999}.note{color:#555;font-size:.9em}
+/// The page's style sheet: the reports' common one and this page's own rules.
+std::string PageStyle() {
+  return analysis::plot::ReportStyle(1250) + R"(.null{color:#999}.note{color:#555;font-size:.9em}
 .caption{color:#444;font-size:.9em}.figs{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}
 dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}
 )";
+}
 
 }  // namespace
 
@@ -172,7 +171,7 @@ std::string RenderEvaluationHtml(const Json& e) {
   std::string h =
       "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>plavis "
       "tracking evaluation</title><style>" +
-      std::string(kStyle) + "</style></head><body>\n<h1>Tracking evaluation</h1>\n";
+      PageStyle() + "</style></head><body>\n<h1>Tracking evaluation</h1>\n";
   h += "<dl><dt>ground truth</dt><dd>" + Esc(e["truth"]["file"].get<std::string>()) + " (" +
        e["truth"]["frames"].dump() + " frames at " + Cell(e["truth"]["fps"], "%.4g") +
        " frames/s)</dd><dt>model</dt><dd>" + Esc(e["model"]["folder"].get<std::string>()) +
