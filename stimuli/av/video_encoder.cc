@@ -46,6 +46,10 @@ struct VideoEncoder::State {
   bool finished = false;
 
   std::string Name() const { return std::string("video encoder ") + codec->codec->name; }
+  /// The encoder: libx264 (MP4) or libvpx-vp9 (WebM) at this size and frame rate, opened.
+  void OpenCodec(const VideoOptions& options);
+  /// The RGB to yuv420p converter and the frames and packet the encoder reuses.
+  void AllocateFrames();
 
   // Drains every packet the encoder has ready (EAGAIN: needs more input; EOF: flushed).
   void Drain() {
@@ -65,26 +69,9 @@ struct VideoEncoder::State {
   }
 };
 
-VideoEncoder::VideoEncoder(Container container, int width, int height, Rational fps,
-                           const VideoOptions& options)
-    : state_(std::make_unique<State>()) {
-  if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0) {
-    throw core::InputError("video size " + std::to_string(width) + "x" + std::to_string(height) +
-                           ": expected positive even width and height (yuv420p)");
-  }
-  if (fps.num <= 0 || fps.den <= 0) {
-    throw core::InputError("video frame rate " + std::to_string(fps.num) + "/" +
-                           std::to_string(fps.den) + ": expected a positive fraction");
-  }
-  options.Check();
-  libav::QuietLogs();
-  State& s = *state_;
-  s.container = container;
-  s.width = width;
-  s.height = height;
-  s.fps = fps;
-
-  const bool mp4 = container == Container::kMp4;
+void VideoEncoder::State::OpenCodec(const VideoOptions& options) {
+  State& s = *this;
+  const bool mp4 = s.container == Container::kMp4;
   const char* encoder_name = mp4 ? "libx264" : "libvpx-vp9";
   const AVCodec* encoder = avcodec_find_encoder_by_name(encoder_name);
   if (encoder == nullptr) {
@@ -92,14 +79,14 @@ VideoEncoder::VideoEncoder(Container container, int width, int height, Rational 
   }
   s.codec.reset(libav::CheckAlloc(avcodec_alloc_context3(encoder), "a video encoder"));
   AVCodecContext* c = s.codec.get();
-  c->width = width;
-  c->height = height;
+  c->width = s.width;
+  c->height = s.height;
   c->pix_fmt = AV_PIX_FMT_YUV420P;
   // Exact constant frame rate: one tick of the time base per frame (brief: pts = frame index).
-  c->time_base = AVRational{fps.den, fps.num};
-  c->framerate = AVRational{fps.num, fps.den};
+  c->time_base = AVRational{s.fps.den, s.fps.num};
+  c->framerate = AVRational{s.fps.num, s.fps.den};
   c->gop_size =
-      options.gop > 0 ? options.gop : std::max(1, static_cast<int>(std::lround(fps.ToDouble())));
+      options.gop > 0 ? options.gop : std::max(1, static_cast<int>(std::lround(s.fps.ToDouble())));
   c->thread_count = options.threads;
   c->color_range = AVCOL_RANGE_MPEG;
   c->colorspace = AVCOL_SPC_SMPTE170M;
@@ -124,11 +111,14 @@ VideoEncoder::VideoEncoder(Container container, int width, int height, Rational 
     libav::SetOption(c, "lag-in-frames", "0");
   }
   libav::Check(avcodec_open2(c, encoder, nullptr), s.Name(), "opening");
+}
 
+void VideoEncoder::State::AllocateFrames() {
+  State& s = *this;
   // RGB (full range) -> yuv420p BT.601 limited range (16-235 luma, 16-240 chroma).
-  s.sws.reset(sws_getContext(width, height, AV_PIX_FMT_RGB24, width, height, AV_PIX_FMT_YUV420P,
-                             SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP, nullptr, nullptr,
-                             nullptr));
+  s.sws.reset(sws_getContext(
+      s.width, s.height, AV_PIX_FMT_RGB24, s.width, s.height, AV_PIX_FMT_YUV420P,
+      SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP, nullptr, nullptr, nullptr));
   if (!s.sws) throw core::Error("cannot create the RGB to yuv420p converter");
   const int* bt601 = sws_getCoefficients(SWS_CS_ITU601);
   sws_setColorspaceDetails(s.sws.get(), bt601, /*srcRange=*/1, bt601, /*dstRange=*/0, 0, 1 << 16,
@@ -136,19 +126,42 @@ VideoEncoder::VideoEncoder(Container container, int width, int height, Rational 
 
   s.frame.reset(libav::CheckAlloc(av_frame_alloc(), "a video frame"));
   s.frame->format = AV_PIX_FMT_YUV420P;
-  s.frame->width = width;
-  s.frame->height = height;
+  s.frame->width = s.width;
+  s.frame->height = s.height;
   s.frame->color_range = AVCOL_RANGE_MPEG;
   s.frame->colorspace = AVCOL_SPC_SMPTE170M;
   libav::Check(av_frame_get_buffer(s.frame.get(), 0), s.Name(), "allocating a frame");
   s.rgb.reset(libav::CheckAlloc(av_frame_alloc(), "an RGB frame"));
   s.rgb->format = AV_PIX_FMT_RGB24;
-  s.rgb->width = width;
-  s.rgb->height = height;
+  s.rgb->width = s.width;
+  s.rgb->height = s.height;
   libav::Check(av_frame_get_buffer(s.rgb.get(), 64), s.Name(), "allocating an RGB frame");
   // Zero the whole buffer once, padding included (av_frame_get_buffer leaves it undefined).
   std::memset(s.rgb->buf[0]->data, 0, s.rgb->buf[0]->size);
   s.packet.reset(libav::CheckAlloc(av_packet_alloc(), "a packet"));
+}
+
+VideoEncoder::VideoEncoder(Container container, int width, int height, Rational fps,
+                           const VideoOptions& options)
+    : state_(std::make_unique<State>()) {
+  if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0) {
+    throw core::InputError("video size " + std::to_string(width) + "x" + std::to_string(height) +
+                           ": expected positive even width and height (yuv420p)");
+  }
+  if (fps.num <= 0 || fps.den <= 0) {
+    throw core::InputError("video frame rate " + std::to_string(fps.num) + "/" +
+                           std::to_string(fps.den) + ": expected a positive fraction");
+  }
+  options.Check();
+  libav::QuietLogs();
+  State& s = *state_;
+  s.container = container;
+  s.width = width;
+  s.height = height;
+  s.fps = fps;
+
+  s.OpenCodec(options);
+  s.AllocateFrames();
 }
 
 VideoEncoder::~VideoEncoder() = default;

@@ -223,59 +223,60 @@ void TextureFigures(const TrainingSet& set, const std::vector<cv::Mat>& images,
 
 }  // namespace
 
-void TrainTextureModels(const TrainingSet& set, const std::vector<cv::Mat>& images,
-                        const ShapeModel& shape, const FaceMesh& mesh,
-                        const AppearanceBuildOptions& options, AppearanceBuild* out) {
-  const bool want_lin = Wants(options, AppearanceKind::kTexLin);
-  const bool want_cst = Wants(options, AppearanceKind::kTexCst);
-  if (!want_lin && !want_cst) return;
-  const auto& names = shape.parameter_names();
-  const TextureSpace space = BuildTextureSpace(shape, mesh, options.texture);
-  const int m = space.texel_count();
-  const TextureData data =
-      WarpAll(set, images, shape, space, options.texture_sampling, options.quiet);
-  const Eigen::MatrixXf y_train = data.y(set.train, Eigen::all);
-  const PresenceMask p_train = data.present(set.train, Eigen::all);
-  const Eigen::MatrixXd a_train = TrainingAlphas(set, set.train);
+namespace {
 
-  // Texels seen in enough training images.
-  const int needed = static_cast<int>(std::ceil(options.min_present_fraction * set.train.size()));
-  std::vector<std::uint8_t> valid(m), valid_channels(3 * static_cast<std::size_t>(m));
-  for (int t = 0; t < m; ++t) {
+/// The texels seen in enough training images (at least one).
+std::vector<std::uint8_t> ValidTexels(const PresenceMask& p_train, int m, std::size_t train,
+                                      const AppearanceBuildOptions& options) {
+  const int needed = static_cast<int>(std::ceil(options.min_present_fraction * train));
+  std::vector<std::uint8_t> valid(m);
+  for (int t = 0; t < m; ++t)
     valid[t] = p_train.col(3 * t).cast<int>().sum() >= std::max(needed, 1);
-    for (int c = 0; c < 3; ++c) valid_channels[3 * t + c] = valid[t];
-  }
+  return valid;
+}
 
-  // tex_lin: eq. 2.2 by IRLS per texel and channel (footnote 16).
-  const RobustRegressionResult fit =
-      FitInBlocks(RegressionDesign(a_train), y_train, p_train, options.regression, options.quiet);
+/// tex_lin: T0 and M_T from the regression of eq. 2.2.
+TextureModel LinearTextureModel(const TrainingSet& set, const ShapeModel& shape,
+                                const TextureSpace& space, const std::vector<std::uint8_t>& valid,
+                                const RobustRegressionResult& fit,
+                                const AppearanceBuildOptions& options) {
   TextureModel lin;
   lin.kind = AppearanceKind::kTexLin;
   lin.look = set.look;
-  lin.parameters = names;
+  lin.parameters = shape.parameter_names();
   lin.reference_viseme = set.visemes[set.reference].name;
   lin.space = space;
   lin.sampling = options.texture_sampling;
   lin.valid = valid;
   lin.t0 = fit.beta.row(0).transpose().cast<float>();
   lin.mt = fit.beta.bottomRows(fit.beta.rows() - 1).transpose().cast<float>();
+  return lin;
+}
 
-  // tex_cst: the reference image's texture (section 2.4), not the mean.
+/// tex_cst: the reference image's texture (section 2.4), not the mean.
+TextureModel ConstantTextureModel(const TextureModel& lin, const TrainingSet& set,
+                                  const TextureData& data) {
+  const int m = lin.space.texel_count();
   TextureModel cst = lin;
   cst.kind = AppearanceKind::kTexCst;
   cst.mt.resize(3 * m, 0);
   cst.t0 = data.y.row(set.reference).transpose();
   for (int t = 0; t < m; ++t) cst.valid[t] = data.present(set.reference, 3 * t);
+  return cst;
+}
 
-  // Diagnostics: table 2.1 (eigen-visemes), table 2.2 (train and test), fig. 2.6.
-  const EigenVisemes eigen =
-      PrincipalComponents(y_train, p_train, options.eigen_visemes, valid_channels);
-  const VarianceTable train_table =
-      VarianceExplained(a_train, y_train, p_train, fit.beta, valid_channels);
+/// The report's figures of the texture space, the fit, table 2.1 (eigen-visemes) and table 2.2
+/// (train and test).
+Json TextureReport(const TrainingSet& set, const ShapeModel& shape, const TextureSpace& space,
+                   const TextureData& data, const std::vector<std::uint8_t>& valid,
+                   const std::vector<std::uint8_t>& valid_channels,
+                   const RobustRegressionResult& fit, const EigenVisemes& eigen,
+                   const VarianceTable& train_table, const AppearanceBuildOptions& options) {
+  const auto& names = shape.parameter_names();
   Json report;
   report["texel_mm"] = space.texel_mm;
   report["grid"] = {space.width, space.height};
-  report["texels"] = m;
+  report["texels"] = space.texel_count();
   report["triangles"] = space.triangles.size();
   report["valid_texels"] = std::count(valid.begin(), valid.end(), 1);
   report["sampling"] = TextureSamplingName(options.texture_sampling);
@@ -294,6 +295,42 @@ void TrainTextureModels(const TrainingSet& set, const std::vector<cv::Mat>& imag
                                 data.present(set.test, Eigen::all), fit.beta, valid_channels),
               names);
   }
+  return report;
+}
+
+}  // namespace
+
+void TrainTextureModels(const TrainingSet& set, const std::vector<cv::Mat>& images,
+                        const ShapeModel& shape, const FaceMesh& mesh,
+                        const AppearanceBuildOptions& options, AppearanceBuild* out) {
+  const bool want_lin = Wants(options, AppearanceKind::kTexLin);
+  const bool want_cst = Wants(options, AppearanceKind::kTexCst);
+  if (!want_lin && !want_cst) return;
+  const TextureSpace space = BuildTextureSpace(shape, mesh, options.texture);
+  const int m = space.texel_count();
+  const TextureData data =
+      WarpAll(set, images, shape, space, options.texture_sampling, options.quiet);
+  const Eigen::MatrixXf y_train = data.y(set.train, Eigen::all);
+  const PresenceMask p_train = data.present(set.train, Eigen::all);
+  const Eigen::MatrixXd a_train = TrainingAlphas(set, set.train);
+  const std::vector<std::uint8_t> valid = ValidTexels(p_train, m, set.train.size(), options);
+  std::vector<std::uint8_t> valid_channels(3 * static_cast<std::size_t>(m));
+  for (int t = 0; t < m; ++t)
+    for (int c = 0; c < 3; ++c) valid_channels[3 * t + c] = valid[t];
+
+  // tex_lin: eq. 2.2 by IRLS per texel and channel (footnote 16); tex_cst beside it.
+  const RobustRegressionResult fit =
+      FitInBlocks(RegressionDesign(a_train), y_train, p_train, options.regression, options.quiet);
+  TextureModel lin = LinearTextureModel(set, shape, space, valid, fit, options);
+  TextureModel cst = ConstantTextureModel(lin, set, data);
+
+  // Diagnostics: table 2.1 (eigen-visemes), table 2.2 (train and test), fig. 2.6.
+  const EigenVisemes eigen =
+      PrincipalComponents(y_train, p_train, options.eigen_visemes, valid_channels);
+  const VarianceTable train_table =
+      VarianceExplained(a_train, y_train, p_train, fit.beta, valid_channels);
+  Json report = TextureReport(set, shape, space, data, valid, valid_channels, fit, eigen,
+                              train_table, options);
   report["residual_rms"] = ResidualRmsReport(
       set, data.y, data.present, PredictAll(set, lin), PredictAll(set, cst), valid_channels,
       {"tex_lin", "tex_cst", "RMS of the texture per viseme (fig. 2.6)",
