@@ -13,7 +13,7 @@ std::array<float, 16> ColumnMajor(const Eigen::Matrix4d& m) {
 }
 
 GlProgram::GlProgram(const GlFunctions& gl, const std::string& vs, const std::string& fs,
-                 std::string_view name)
+                     std::string_view name)
     : gl_(gl) {
   const GLuint v = Compile(GL_VERTEX_SHADER, vs, name);
   const GLuint f = Compile(GL_FRAGMENT_SHADER, fs, name);
