@@ -1,3 +1,6 @@
+// The statistical tests' sections of report.html (report_html.h): the ANOVA and its paired
+// t-tests, McNemar's tests, the McGurk table.
+
 #include <algorithm>
 #include <map>
 #include <vector>

@@ -1,3 +1,6 @@
+// The build's audio phase (build_phases.h: MixAudioVariants): every audio variant of the set mixed
+// at its SNR, with the speech part sent through each container's delivery path.
+
 #include <cmath>
 #include <utility>
 

@@ -1,3 +1,6 @@
+// The build's video phase (build_phases.h: RenderAndEncodeVideos, WriteCrossfade): the
+// conditions' frames rendered and encoded once per token, and the cross-fade.
+
 #include <mutex>
 #include <utility>
 
