@@ -14,7 +14,7 @@ namespace {
 
 struct TrackArgs {
   std::string video, model, appearance = "tex_lin", calibration, out;
-  std::string pose = "estimated", sampling = "bilinear";
+  std::string pose = "estimated", sampling = "bilinear", normalisation = "face";
   std::string optimiser = "nelder-mead";
   tracker::TrackOptions options;
   SearchArgs search;
@@ -28,6 +28,8 @@ void RunTrack(TrackArgs& args) {
   o.search = ParseSearchArgs(args.search);
   o.method = tracker::ParseOptimiser(args.optimiser, "--optimiser");
   o.sampling = tracker::ParseTextureSampling(args.sampling, "--texture-sampling");
+  o.normalisation =
+      tracker::ParseTextureNormalisation(args.normalisation, "--texture-normalisation");
   const tracker::TrackResult r = tracker::TrackVideo(args.video, args.model, args.calibration, o);
   tracker::WriteTrajectory(r.trajectory, args.out);
   std::fprintf(stderr,
@@ -71,6 +73,10 @@ void AddTrackInputs(CLI::App* t, TrackArgs* args) {
   t->add_option("--texture-sampling", args->sampling,
                 "Texture models: how the analysed image is read, bilinear (continuous ε) or "
                 "nearest (the thesis's pixel, as the models are built)")
+      ->capture_default_str();
+  t->add_option("--texture-normalisation", args->normalisation,
+                "Texture models: intensity normalisation, face (one mean intensity over the "
+                "face: the shading is kept) or texel (each texel by its own, the thesis's)")
       ->capture_default_str();
 }
 

@@ -25,7 +25,8 @@ KnownPoseFitter::KnownPoseFitter(const tracker::ShapeModel& shape,
   if (tracker::IsTextureKind(kind)) {
     texture_model_ = tracker::LoadTextureModel(dir, shape);
     texture_ = std::make_unique<tracker::TextureCost>(shape, *texture_model_, P, layout,
-                                                      texture_model_->sampling, options.penalty);
+                                                      texture_model_->sampling, options.penalty,
+                                                      options.normalisation);
   } else {
     local_model_ = tracker::LoadLocalAppearanceModel(dir, shape);
     local_ = std::make_unique<tracker::LocalAppearanceCost>(shape, *local_model_, P, layout,

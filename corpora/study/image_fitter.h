@@ -35,6 +35,8 @@ struct ImageFitOptions {
   tracker::NelderMeadOptions optimiser;  ///< the thesis's stopping rules (δa, δr, δd, N)
   tracker::TrackingSimplexSteps steps;   ///< the initial simplex (0.5 σ per α)
   tracker::PenaltyOptions penalty;       ///< λ = 1/5, γ = 3 (eq. 3.10)
+  /// Texture models: `plavis track`'s intensity normalisation (one mean over the face).
+  tracker::TextureNormalisation normalisation = tracker::TextureNormalisation::kFace;
 };
 
 /// Not thread-safe (one per thread): it holds the solver, the cost's buffers and the filtered

@@ -133,6 +133,16 @@ void TexLinTracksTheTakeWithinAMillimetre() {
   }
   neutral = RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "zero.tsv");
   EXPECT_GT(Median(neutral), 2 * median);
+  // The thesis's per-texel normalisation, asked for, tracks too (within a millimetre on this
+  // beads take) but another track: the face's one mean is the default.
+  const fs::path face = Dir() / "T" / "tex_lin-face.tsv";
+  fs::copy_file(Dir() / "T" / "tex_lin.tsv", face, fs::copy_options::overwrite_existing);
+  const auto texel = Track("tex_lin", " --texture-normalisation texel");
+  ASSERT_EQ(texel.exit_code, 0) << texel.err;
+  const auto texel_rms =
+      RmsPerFrame(Dir() / "M", Dir() / "T" / "ground_truth.tsv", Dir() / "T" / "tex_lin.tsv");
+  EXPECT_LT(Median(texel_rms), 1.0) << "tex_lin (per-texel normalisation) median 3D RMS";
+  EXPECT_NE(ReadTsv(face), ReadTsv(Dir() / "T" / "tex_lin.tsv"));
 }
 
 void LaLinTracksWithTheFixedPoseToo() {
@@ -271,6 +281,8 @@ void BadInputIsAClearErrorAndWritesNothing() {
       {"la_lin", " --first-frame-restarts 50", "--first-frame-restarts"},
       {"la_lin", " --restarts -1", "--restarts"},
       {"la_lin", " --rigid-prefit true --rigid-step-mm 0", "--rigid-step-mm"},
+      {"tex_lin", " --texture-normalisation global",
+       "--texture-normalisation: 'global', expected texel or face"},
   };
   for (const auto& c : optimiser_cases) {
     const auto bad = testing::RunPlavis("track '" + d + "/T/natural.mp4' --model '" + d +

@@ -186,6 +186,77 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
   EXPECT_TRUE(std::isinf(cost(&p)));
 }
 
+// The thesis divides each texel by its own intensity, which divides a shadow out; kFace
+// divides every texel by one mean intensity, which keeps it and still cancels a global gain.
+TEST(TextureCost, FaceNormalisationDividesByOneMeanIntensityAndKeepsTheShading) {
+  Square sq;
+  TextureModel model;
+  model.kind = AppearanceKind::kTexCst;
+  model.parameters = {"p"};
+  model.space = BuildTextureSpace(sq.shape, sq.mesh);
+  const int m = model.space.texel_count();
+  model.valid.assign(m, 1);
+  model.t0.resize(3 * m);
+  model.mt.resize(3 * m, 0);
+  // The model: every other texel in a shadow at half the intensity, (R, G, B) = (30, 60, 90)
+  // lit, (15, 30, 45) shaded; the image uniformly lit, RGB (60, 120, 180) (BGR 180, 120, 60).
+  int lit = 0;
+  for (int t = 0; t < m; ++t) {
+    const bool shaded = t % 2 == 1;
+    model.t0.segment<3>(3 * t) = shaded ? Eigen::Vector3f(15, 30, 45) : Eigen::Vector3f(30, 60, 90);
+    lit += !shaded;
+  }
+  const int shaded = m - lit;
+  const cv::Mat image(120, 160, CV_8UC3, cv::Scalar(180, 120, 60));
+  const double p = 0;
+  auto epsilon = [&](const cv::Mat& frame, TextureNormalisation normalisation) {
+    TextureCost cost(sq.shape, model, HandCamera(), ParameterLayout{1, false},
+                     TextureSampling::kNearest, PenaltyOptions{}, normalisation);
+    cost.SetFrame(&frame);
+    cost.SetFixedPose(sq.pose);
+    const double e = cost(&p);
+    EXPECT_EQ(cost.residual_size(), 3 * m);
+    return e;
+  };
+  // Per texel: both normalise to (0.5, 1, 1.5) everywhere, the shadow is invisible.
+  EXPECT_NEAR(epsilon(image, TextureNormalisation::kTexel), 0, kFloatDescriptors);
+  // One mean: L̄_a = 120; L̄_s = (60 lit + 30 shaded) / m. The image normalises to
+  // (0.5, 1, 1.5); a lit texel of the model to (30, 60, 90) / L̄_s, a shaded one to half that.
+  const double mean_s = (60.0 * lit + 30.0 * shaded) / m;
+  const double image_rgb[3] = {0.5, 1.0, 1.5}, lit_rgb[3] = {30, 60, 90};
+  double squared = 0;
+  for (int c = 0; c < 3; ++c) {
+    squared += lit * std::pow(image_rgb[c] - lit_rgb[c] / mean_s, 2) +
+               shaded * std::pow(image_rgb[c] - 0.5 * lit_rgb[c] / mean_s, 2);
+  }
+  const double expected = std::sqrt(squared) / (3.0 * m);  // ε = ‖e‖ / N_e (eq. 3.9), K = 0
+  // With m even, L̄_s = 45: e = ∓(1/6, 1/3, 1/2) on every texel, ‖e‖² = 7/18 each.
+  if (m % 2 == 0) {
+    EXPECT_NEAR(squared, 7.0 * m / 18, 1e-9 * m);
+  }
+  EXPECT_GT(expected, 0.01);
+  EXPECT_NEAR(epsilon(image, TextureNormalisation::kFace), expected, kFloatDescriptors);
+  // A global gain (the image at half its intensity) changes neither.
+  const cv::Mat darker(120, 160, CV_8UC3, cv::Scalar(90, 60, 30));
+  EXPECT_NEAR(epsilon(darker, TextureNormalisation::kFace), expected, kFloatDescriptors);
+  EXPECT_NEAR(epsilon(darker, TextureNormalisation::kTexel), 0, kFloatDescriptors);
+}
+
+TEST(TextureNormalisation, NamesAndParses) {
+  EXPECT_STREQ(TextureNormalisationName(TextureNormalisation::kTexel), "texel");
+  EXPECT_STREQ(TextureNormalisationName(TextureNormalisation::kFace), "face");
+  EXPECT_EQ(ParseTextureNormalisation("face", "--texture-normalisation"),
+            TextureNormalisation::kFace);
+  EXPECT_EQ(ParseTextureNormalisation("texel", "--texture-normalisation"),
+            TextureNormalisation::kTexel);
+  try {
+    ParseTextureNormalisation("global", "--texture-normalisation");
+    FAIL() << "no exception";
+  } catch (const core::InputError& e) {
+    EXPECT_STREQ(e.what(), "--texture-normalisation: 'global', expected texel or face");
+  }
+}
+
 /// ε computed the long way, in double: the image warped by TextureSampler::SampleTexture, T(α)
 /// by TextureModel::Predict, then eq. 3.4 and 3.9 written out in double precision.
 double TextureCostTheLongWay(const Square& sq, const TextureModel& model, const cv::Mat& image,
@@ -384,6 +455,57 @@ TEST(TextureResidual, BilinearEqualsTheStraightforwardSum) {
   EXPECT_EQ(sum.texels, texels);
   EXPECT_GT(direct, 1.0);
   EXPECT_NEAR(sum.squared, direct, 1e-6 * direct);
+}
+
+// kFace over several blocks, with texels outside the support, unmodelled ones and black
+// pixels and colours, either sampling: Σ over the modelled texels of the support of
+// Σ_c (a_c / L̄_a − s_c / L̄_s)², L̄ the mean of (R + G + B) / 3 over those texels, in double.
+TEST(TextureResidual, FaceNormalisationEqualsTheStraightforwardSum) {
+  ResidualCase c;
+  const int m = c.model.space.texel_count();
+  ASSERT_GT(m, 4 * TextureResidual::kBlockTexels);
+  const double alpha[3] = {0.3, -1.7, 1.2};
+  for (const TextureSampling sampling : {TextureSampling::kNearest, TextureSampling::kBilinear}) {
+    SCOPED_TRACE(TextureSamplingName(sampling));
+    TextureSampler sampler(c.model.space, sampling);
+    std::vector<float> a(3 * m), s(3 * m);
+    std::vector<std::uint8_t> mask(m);
+    const Eigen::Matrix3Xd points =
+        c.sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, 0.2));
+    sampler.SampleTexture(c.image, points, HandCamera(), c.sq.pose, a.data(), mask.data());
+    c.model.Predict(Eigen::Vector3d(alpha[0], alpha[1], alpha[2]), s.data());
+    double la = 0, ls = 0;
+    std::int64_t texels = 0, black_a = 0;
+    for (int t = 0; t < m; ++t) {
+      if (!mask[t] || !c.model.valid[t]) continue;
+      la += double{a[3 * t]} + a[3 * t + 1] + a[3 * t + 2];
+      ls += double{s[3 * t]} + s[3 * t + 1] + s[3 * t + 2];
+      black_a += a[3 * t] + a[3 * t + 1] + a[3 * t + 2] == 0;
+      ++texels;
+    }
+    la /= 3.0 * texels, ls /= 3.0 * texels;
+    double direct = 0;
+    for (int t = 0; t < m; ++t) {
+      if (!mask[t] || !c.model.valid[t]) continue;
+      for (int ch = 0; ch < 3; ++ch) direct += std::pow(a[3 * t + ch] / la - s[3 * t + ch] / ls, 2);
+    }
+    EXPECT_GT(texels, m / 3);
+    EXPECT_LT(texels, m - 100);
+    if (sampling == TextureSampling::kNearest) {
+      EXPECT_GT(black_a, 10);
+    }
+    EXPECT_GT(direct, 1.0);
+    TextureResidual residual(c.model, sampling, TextureNormalisation::kFace);
+    residual.SetImage(c.image);
+    sampler.ProjectTexels(points, HandCamera(), c.sq.pose);
+    const TextureResidual::Sum sum = residual.Accumulate(sampler, alpha);
+    EXPECT_EQ(sum.texels, texels);
+    EXPECT_NEAR(sum.squared, direct, 1e-5 * direct);
+    // It differs from the thesis's per-texel normalisation on this case.
+    TextureResidual thesis(c.model, sampling);
+    thesis.SetImage(c.image);
+    EXPECT_GT(std::abs(thesis.Accumulate(sampler, alpha).squared - sum.squared), 0.1 * direct);
+  }
 }
 
 /// The bilinear read as TextureResidual did it before it was vectorised (GatherBilinear, a

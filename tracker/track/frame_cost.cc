@@ -113,13 +113,14 @@ double LocalAppearanceCost::operator()(const double* p) {
 }
 
 TextureCost::TextureCost(const ShapeModel& shape, const TextureModel& model, const Matrix34& P,
-                         ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty)
+                         ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty,
+                         TextureNormalisation normalisation)
     : shape_(&shape),
       P_(P),
       layout_(layout),
       penalty_(penalty),
       sampler_(model.space, sampling),
-      residual_(model, sampling) {
+      residual_(model, sampling, normalisation) {
   CheckParameters(model.parameters, shape, "texture");
   penalty_.Check();
   const int k = static_cast<int>(shape.parameter_names().size());

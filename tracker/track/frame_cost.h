@@ -9,7 +9,8 @@
 //    evaluation only projects l points and samples 8 planes there.
 //  - TextureCost (tex_lin, tex_cst): the analysed image warped into texture space under the
 //    projected posture (the support S(p) of eq. 3.3) minus the model's texture T(α) (eq.
-//    3.1-3.4), both intensity-normalised (non-black texels: RGB / L, L = (R + G + B) / 3);
+//    3.1-3.4), both intensity-normalised (the thesis: non-black texels RGB / L, L = (R + G +
+//    B) / 3; or by one L over the face: TextureNormalisation);
 //    the sum over the texels is TextureResidual's (texture_residual.h), by blocks in cache.
 // Both allocate nothing per evaluation: every buffer is sized by the constructor.
 
@@ -100,8 +101,10 @@ class LocalAppearanceCost {
 /// ε(p) with the texture models (eq. 3.1-3.4, 3.9).
 class TextureCost {
  public:
+  /// `normalisation`: the thesis's per texel by default (texture_residual.h).
   TextureCost(const ShapeModel& shape, const TextureModel& model, const Matrix34& P,
-              ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty = {});
+              ParameterLayout layout, TextureSampling sampling, PenaltyOptions penalty = {},
+              TextureNormalisation normalisation = TextureNormalisation::kTexel);
 
   /// The analysed frame (CV_8UC3, OpenCV's BGR order), kept by pointer (it must outlive the
   /// evaluations of that frame) and copied once (TextureResidual::SetImage). Throws

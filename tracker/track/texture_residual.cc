@@ -177,10 +177,36 @@ PLAVIS_TEXTURE_CLONES std::int32_t SquaresOfTexels(
   return texels;
 }
 
+/// TextureNormalisation::kFace's squares: ‖e_t‖² weighted, e = I_a ka − T ks per channel, ka
+/// and ks the reciprocals of the support's mean intensities L̄_a and L̄_s (eq. 3.4 with one L).
+PLAVIS_TEXTURE_CLONES void ScaledSquaresOfTexels(
+    const float* __restrict r, const float* __restrict g, const float* __restrict b,
+    const float* __restrict sr, const float* __restrict sg, const float* __restrict sb,
+    const float* __restrict weight, int count, float ka, float ks, float* __restrict square) {
+  for (int x = 0; x < count; ++x) {
+    const float e0 = r[x] * ka - sr[x] * ks;
+    const float e1 = g[x] * ka - sg[x] * ks;
+    const float e2 = b[x] * ka - sb[x] * ks;
+    square[x] = weight[x] * (e0 * e0 + e1 * e1 + e2 * e2);
+  }
+}
+
 }  // namespace
 
-TextureResidual::TextureResidual(const TextureModel& model, TextureSampling sampling)
+const char* TextureNormalisationName(TextureNormalisation normalisation) {
+  return normalisation == TextureNormalisation::kFace ? "face" : "texel";
+}
+
+TextureNormalisation ParseTextureNormalisation(const std::string& name, const std::string& what) {
+  if (name == "texel") return TextureNormalisation::kTexel;
+  if (name == "face") return TextureNormalisation::kFace;
+  throw core::InputError(what + ": '" + name + "', expected texel or face");
+}
+
+TextureResidual::TextureResidual(const TextureModel& model, TextureSampling sampling,
+                                 TextureNormalisation normalisation)
     : sampling_(sampling),
+      normalisation_(normalisation),
       texel_count_(model.space.texel_count()),
       modes_(static_cast<int>(model.mt.cols())),
       row_floats_((4 + 3 * modes_) * kBlockTexels),
@@ -192,6 +218,12 @@ TextureResidual::TextureResidual(const TextureModel& model, TextureSampling samp
   }
   const int blocks = (texel_count_ + kBlockTexels - 1) / kBlockTexels;
   rows_.assign(static_cast<std::size_t>(blocks) * row_floats_, 0.f);
+  if (normalisation_ == TextureNormalisation::kFace) {
+    const std::size_t n = static_cast<std::size_t>(blocks) * kBlockTexels;
+    for (std::vector<float>* a : {&face_.r, &face_.g, &face_.b, &face_.sr, &face_.sg, &face_.sb,
+                                  &face_.weight})
+      a->assign(n, 0.f);
+  }
   for (int t = 0; t < texel_count_; ++t) {
     float* rows = rows_.data() + static_cast<std::size_t>(t / kBlockTexels) * row_floats_;
     const int x = t % kBlockTexels;
@@ -237,6 +269,7 @@ TextureResidual::Sum TextureResidual::Accumulate(const float* u, const float* v,
                                                  const double* alpha) {
   if (pixels_.empty()) throw core::Error("TextureResidual: no image set");
   for (int k = 0; k < modes_; ++k) coefficients_[k] = static_cast<float>(alpha[k]);
+  if (normalisation_ == TextureNormalisation::kFace) return AccumulateFace(u, v, z);
   Sum sum;
   float run = 0;  // the squares of the current kSumTexels texels, in texel order
   for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
@@ -247,6 +280,55 @@ TextureResidual::Sum TextureResidual::Accumulate(const float* u, const float* v,
                   block_.sb);
     sum.texels += SquaresOfTexels(block_.r, block_.g, block_.b, block_.sr, block_.sg, block_.sb,
                                   block_.weight, count, block_.square);
+    for (int x = 0; x < count; ++x) run += block_.square[x];
+    if ((begin + count) % kSumTexels == 0 || begin + count == texel_count_) {
+      sum.squared += run;
+      run = 0;
+    }
+  }
+  return sum;
+}
+
+TextureResidual::Sum TextureResidual::AccumulateFace(const float* u, const float* v,
+                                                     const float* z) {
+  // Pass 1: I_a, T(α) and the support of every block, kept; their intensities over the support
+  // added (in float within a block, in texel order; the blocks in double).
+  Sum sum;
+  double intensity_a = 0, intensity_s = 0;
+  for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
+    const int count = std::min(kBlockTexels, texel_count_ - begin);
+    const float* rows = rows_.data() + static_cast<std::size_t>(begin / kBlockTexels) * row_floats_;
+    ReadBlock(u + begin, v + begin, z + begin, count, rows);
+    float* r = &face_.r[begin];
+    float* g = &face_.g[begin];
+    float* b = &face_.b[begin];
+    float* sr = &face_.sr[begin];
+    float* sg = &face_.sg[begin];
+    float* sb = &face_.sb[begin];
+    float* weight = &face_.weight[begin];
+    std::copy_n(block_.r, count, r), std::copy_n(block_.g, count, g);
+    std::copy_n(block_.b, count, b), std::copy_n(block_.weight, count, weight);
+    PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, sr, sg, sb);
+    float la = 0, ls = 0;
+    for (int x = 0; x < count; ++x) {
+      la += weight[x] * (r[x] + g[x] + b[x]);
+      ls += weight[x] * (sr[x] + sg[x] + sb[x]);
+      sum.texels += weight[x] > 0;
+    }
+    intensity_a += la, intensity_s += ls;
+  }
+  if (sum.texels == 0) return sum;
+  // Pass 2: e = I_a / L̄_a − T / L̄_s, L̄ = Σ (R + G + B) / (3 n); a black mean reads as 0 (as a
+  // black texel does with kTexel).
+  const double n3 = 3.0 * static_cast<double>(sum.texels);
+  const float ka = intensity_a > 0 ? static_cast<float>(n3 / intensity_a) : 0.f;
+  const float ks = intensity_s > 0 ? static_cast<float>(n3 / intensity_s) : 0.f;
+  float run = 0;
+  for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
+    const int count = std::min(kBlockTexels, texel_count_ - begin);
+    ScaledSquaresOfTexels(&face_.r[begin], &face_.g[begin], &face_.b[begin], &face_.sr[begin],
+                          &face_.sg[begin], &face_.sb[begin], &face_.weight[begin], count, ka, ks,
+                          block_.square);
     for (int x = 0; x < count; ++x) run += block_.square[x];
     if ((begin + count) % kSumTexels == 0 || begin + count == texel_count_) {
       sum.squared += run;

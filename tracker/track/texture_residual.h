@@ -2,7 +2,9 @@
 // The texture residual of the tracker's cost (thesis eq. 3.1-3.4), summed: the
 // analysed image read at every texel of the projected posture, the model's texture T(α) =
 // T0 + M_T α, both intensity-normalised per texel (non-black: RGB / L, L = (R + G + B) / 3),
-// their squared difference summed over the texels of the support S(p) that the model holds.
+// their squared difference summed over the texels of the support S(p) that the model holds;
+// or, not in the thesis (TextureNormalisation::kFace), both normalised by one mean intensity
+// over the support, read in a first pass over the blocks.
 //
 // Why not the algebraic shortcut (‖a − T0 − M_T α‖² expanded into Σa², a·T0, M_Tᵀa and terms
 // in α alone, precomputed once per model): the thesis normalises each pixel by its own
@@ -22,12 +24,28 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "tracker/appearance/appearance_model.h"
 #include "tracker/appearance/texture_space.h"
 
 namespace plavis::tracker {
+
+/// How the analysed image and the model's texture are intensity-normalised before their
+/// difference (docs/TRACKING.md, "The texture's normalisation").
+enum class TextureNormalisation {
+  /// Each texel by its own L = (R + G + B) / 3 (the thesis, section 3.2.1): only the colour's
+  /// chromaticity is left, the shading of the face is divided out.
+  kTexel,
+  /// Every texel by one L, the mean of L over the texels of the support (not in the thesis):
+  /// invariant to a global gain as the thesis's, but the shading is kept — on a bead-free face
+  /// what shows the lower lip's protrusion and the head's distance.
+  kFace,
+};
+/// "texel" / "face"; ParseTextureNormalisation throws InputError naming `what` otherwise.
+const char* TextureNormalisationName(TextureNormalisation normalisation);
+TextureNormalisation ParseTextureNormalisation(const std::string& name, const std::string& what);
 
 class TextureResidual {
  public:
@@ -38,11 +56,15 @@ class TextureResidual {
   static constexpr int kSumTexels = 1024;
 
   /// Repacks `model`'s T0, M_T and valid texels (kept by value: the model may go). `sampling`
-  /// is how the image is read at a texel's projection.
-  TextureResidual(const TextureModel& model, TextureSampling sampling);
+  /// is how the image is read at a texel's projection, `normalisation` how both textures are
+  /// intensity-normalised.
+  TextureResidual(const TextureModel& model, TextureSampling sampling,
+                  TextureNormalisation normalisation = TextureNormalisation::kTexel);
 
   struct Sum {
-    double squared = 0;       ///< Σ over the texels of ‖e_t‖² (eq. 3.4, normalised colours)
+    /// Σ over the texels of ‖e_t‖² (eq. 3.4, normalised colours). kFace: e_t = I_a,t / L̄_a −
+    /// T_t(α) / L̄_s, L̄ the mean of L over the texels of the support (a black texel included).
+    double squared = 0;
     std::int64_t texels = 0;  ///< texels of the support that the model holds (N_e = 3 texels)
   };
 
@@ -74,8 +96,12 @@ class TextureResidual {
   };
   /// I_a and the support of `count` texels (the block's u, v, z), into block_.
   void ReadBlock(const float* u, const float* v, const float* z, int count, const float* valid);
+  /// Accumulate with kFace: a first pass reads every block's I_a and T(α) into face_ and adds
+  /// their intensities over the support, a second forms the squares with the two means.
+  Sum AccumulateFace(const float* u, const float* v, const float* z);
 
   TextureSampling sampling_;
+  TextureNormalisation normalisation_;
   int texel_count_ = 0;
   int modes_ = 0;       // columns of M_T
   int row_floats_ = 0;  // floats per block in rows_: (4 + 3 modes) × kBlockTexels
@@ -86,6 +112,11 @@ class TextureResidual {
   int width_ = 0, height_ = 0;
   std::vector<std::uint8_t> pixels_;  // the image's rows back to back, then 3 bytes
   Block block_;
+  /// kFace: every texel's I_a (r, g, b), T(α) (sr, sg, sb) and weight, block after block
+  /// (texel_count_ rounded up to whole blocks; empty with kTexel).
+  struct FaceTexels {
+    std::vector<float> r, g, b, sr, sg, sb, weight;
+  } face_;
 };
 
 }  // namespace plavis::tracker

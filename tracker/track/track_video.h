@@ -72,6 +72,12 @@ struct TrackOptions {
   /// stops; on the study's sentences tex_lin's error halves (docs/TRACKING.md "Reading the
   /// image").
   TextureSampling sampling = TextureSampling::kBilinear;
+  /// Texture models: the analysed image and T(α) normalised by one mean intensity over the
+  /// face's support (not the thesis's per-texel L, which divides the shading out): the
+  /// shading shows the lower lip's protrusion and the head's distance on a bead-free face; on
+  /// the study's teleconference sentences tex_lin's error falls from 1.11 to 0.42 mm
+  /// (docs/TRACKING.md "The texture's normalisation").
+  TextureNormalisation normalisation = TextureNormalisation::kFace;
   /// Local appearance: the filtered region is the bounding box of the selected points'
   /// projection at the frame's start, grown by this many pixels (the search moves the points
   /// within it; a point outside is read at the region's border).
