@@ -129,7 +129,7 @@ BENCHMARK(BM_TexturePredict)
 /// One evaluation of the tracker's texture cost ε(p) (tracker/track/frame_cost.h: X(α), the
 /// texels' projection, the image read under them, T(α) and the normalised residual summed)
 /// with a tex_lin model of 7 random modes. Args: texel size in 1/100 mm, sampling (0 nearest,
-/// 1 bilinear).
+/// 1 bilinear), normalisation (0 per texel, the thesis's; 1 one mean over the face, two passes).
 void BM_TextureCost(benchmark::State& state) {
   Lab& lab = TheLab();
   tracker::TextureModel model;
@@ -141,7 +141,10 @@ void BM_TextureCost(benchmark::State& state) {
   model.mt = Eigen::MatrixXf::Random(n, 7);
   tracker::TextureCost cost(*lab.model, model, lab.cameras[0].P, tracker::ParameterLayout{7, false},
                             state.range(1) == 0 ? tracker::TextureSampling::kNearest
-                                                : tracker::TextureSampling::kBilinear);
+                                                : tracker::TextureSampling::kBilinear,
+                            tracker::PenaltyOptions{},
+                            state.range(2) == 0 ? tracker::TextureNormalisation::kTexel
+                                                : tracker::TextureNormalisation::kFace);
   cost.SetFrame(&lab.frames[0]);
   int k = 0;
   for (auto _ : state) {
@@ -153,9 +156,11 @@ void BM_TextureCost(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_TextureCost)
-    ->Args({100, 0})
-    ->Args({100, 1})
-    ->ArgNames({"texel_cmm", "bilinear"})
+    ->Args({100, 0, 0})
+    ->Args({100, 1, 0})
+    ->Args({100, 0, 1})
+    ->Args({100, 1, 1})
+    ->ArgNames({"texel_cmm", "bilinear", "face"})
     ->Unit(benchmark::kMicrosecond);
 
 /// One frame filtered over the face's box (the bounding box of the model's projected points).

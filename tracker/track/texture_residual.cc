@@ -177,6 +177,38 @@ PLAVIS_TEXTURE_CLONES std::int32_t SquaresOfTexels(
   return texels;
 }
 
+/// TextureNormalisation::kFace's first pass on one block: Σ w (R + G + B) of I_a and of T(α)
+/// into `la`, `ls`, in kLanes partial sums (texel x into lane x mod kLanes, so that the loop
+/// vectorises with the same order in every clone) added lane by lane at the end. Returns the
+/// texels of weight 1.
+PLAVIS_TEXTURE_CLONES std::int32_t SumIntensities(
+    const float* __restrict r, const float* __restrict g, const float* __restrict b,
+    const float* __restrict sr, const float* __restrict sg, const float* __restrict sb,
+    const float* __restrict weight, int count, float* la, float* ls) {
+  constexpr int kLanes = 16;
+  float lane_a[kLanes] = {}, lane_s[kLanes] = {};
+  std::int32_t texels = 0;
+  int x = 0;
+  for (; x + kLanes <= count; x += kLanes) {
+    for (int j = 0; j < kLanes; ++j) {
+      const float w = weight[x + j];
+      lane_a[j] += w * (r[x + j] + g[x + j] + b[x + j]);
+      lane_s[j] += w * (sr[x + j] + sg[x + j] + sb[x + j]);
+      texels += w > 0;
+    }
+  }
+  for (int j = 0; x < count; ++x, ++j) {
+    const float w = weight[x];
+    lane_a[j] += w * (r[x] + g[x] + b[x]);
+    lane_s[j] += w * (sr[x] + sg[x] + sb[x]);
+    texels += w > 0;
+  }
+  float a = 0, s = 0;
+  for (int j = 0; j < kLanes; ++j) a += lane_a[j], s += lane_s[j];
+  *la = a, *ls = s;
+  return texels;
+}
+
 /// TextureNormalisation::kFace's squares: ‖e_t‖² weighted, e = I_a ka − T ks per channel, ka
 /// and ks the reciprocals of the support's mean intensities L̄_a and L̄_s (eq. 3.4 with one L).
 PLAVIS_TEXTURE_CLONES void ScaledSquaresOfTexels(
@@ -247,17 +279,23 @@ void TextureResidual::SetImage(const cv::Mat& bgr) {
 
 void TextureResidual::ReadBlock(const float* u, const float* v, const float* z, int count,
                                 const float* valid) {
+  ReadBlockInto(u, v, z, count, valid, block_.r, block_.g, block_.b, block_.weight);
+}
+
+void TextureResidual::ReadBlockInto(const float* u, const float* v, const float* z, int count,
+                                    const float* valid, float* r, float* g, float* b,
+                                    float* weight) {
   const int row_bytes = 3 * width_;
   if (sampling_ == TextureSampling::kNearest) {
-    NearestOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.offset, block_.weight);
+    NearestOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.offset, weight);
     GatherWords(pixels_.data(), block_.offset, count, block_.word);
-    UnpackWords(block_.word, count, block_.r, block_.g, block_.b);
+    UnpackWords(block_.word, count, r, g, b);
     return;
   }
   BilinearOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.corner_offset,
-                  block_.corner_weight, block_.weight);
-  GatherBilinear(pixels_.data(), block_.corner_offset, block_.corner_weight, block_.weight, count,
-                 block_.r, block_.g, block_.b);
+                  block_.corner_weight, weight);
+  GatherBilinear(pixels_.data(), block_.corner_offset, block_.corner_weight, weight, count, r, g,
+                 b);
 }
 
 TextureResidual::Sum TextureResidual::Accumulate(const TextureSampler& projected,
@@ -292,13 +330,12 @@ TextureResidual::Sum TextureResidual::Accumulate(const float* u, const float* v,
 TextureResidual::Sum TextureResidual::AccumulateFace(const float* u, const float* v,
                                                      const float* z) {
   // Pass 1: I_a, T(α) and the support of every block, kept; their intensities over the support
-  // added (in float within a block, in texel order; the blocks in double).
+  // added (in float within a block, SumIntensities's order; the blocks in double).
   Sum sum;
   double intensity_a = 0, intensity_s = 0;
   for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
     const int count = std::min(kBlockTexels, texel_count_ - begin);
     const float* rows = rows_.data() + static_cast<std::size_t>(begin / kBlockTexels) * row_floats_;
-    ReadBlock(u + begin, v + begin, z + begin, count, rows);
     float* r = &face_.r[begin];
     float* g = &face_.g[begin];
     float* b = &face_.b[begin];
@@ -306,15 +343,10 @@ TextureResidual::Sum TextureResidual::AccumulateFace(const float* u, const float
     float* sg = &face_.sg[begin];
     float* sb = &face_.sb[begin];
     float* weight = &face_.weight[begin];
-    std::copy_n(block_.r, count, r), std::copy_n(block_.g, count, g);
-    std::copy_n(block_.b, count, b), std::copy_n(block_.weight, count, weight);
+    ReadBlockInto(u + begin, v + begin, z + begin, count, rows, r, g, b, weight);
     PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, sr, sg, sb);
     float la = 0, ls = 0;
-    for (int x = 0; x < count; ++x) {
-      la += weight[x] * (r[x] + g[x] + b[x]);
-      ls += weight[x] * (sr[x] + sg[x] + sb[x]);
-      sum.texels += weight[x] > 0;
-    }
+    sum.texels += SumIntensities(r, g, b, sr, sg, sb, weight, count, &la, &ls);
     intensity_a += la, intensity_s += ls;
   }
   if (sum.texels == 0) return sum;
