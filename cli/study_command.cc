@@ -77,6 +77,7 @@ struct RobustnessArgs {
   std::string kinds = "tex_lin,tex_cst,la_lin,la_cst";
   std::string sentences = "2";
   std::string noise = "0,2,4,8,16", gains = "0.6,0.8,1,1.2,1.4", head = "0,1,2,4";
+  std::string normalisation = "face";
   study::RobustnessOptions options;
   SearchArgs search;
   bool json = false;
@@ -109,6 +110,8 @@ void RunRobustnessCommand(RobustnessArgs& args) {
   o.gains = study::ParseLevels(args.gains, "--gains");
   o.head_motion_mm = study::ParseLevels(args.head, "--head-motion-mm");
   o.search = ParseSearchArgs(args.search);
+  o.texture_normalisation =
+      tracker::ParseTextureNormalisation(args.normalisation, "--texture-normalisation");
   const core::Json r = study::RunRobustness(o);
   PrintCurves(r);
   if (args.json) std::cout << r.dump(2) << "\n";
@@ -150,6 +153,10 @@ void AddRobustnessCommand(CLI::App& tracking) {
                 "σ of each head rotation angle (°) per mm of --head-motion-mm")
       ->capture_default_str();
   r->add_option("--seed", o.seed, "Seed of the camera noise")->capture_default_str();
+  r->add_option("--texture-normalisation", args->normalisation,
+                "Texture models: face (one mean intensity over the face) or texel (each texel by "
+                "its own, the thesis's), as plavis track")
+      ->capture_default_str();
   r->add_option("--threads", o.threads, "Worker threads")->capture_default_str();
   r->add_flag("--quick", o.quick,
               "1 sentence, the first look, each ladder reduced to its reference and its farthest "

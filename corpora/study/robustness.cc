@@ -169,6 +169,7 @@ void RunTrack(const RobustnessOptions& o, const tracker::ShapeModel& shape, cons
   t.kind = job.kind;
   t.look = take.look;
   t.search = o.search;
+  t.normalisation = o.texture_normalisation;
   t.start_time_s = take.t0_s;
   t.quiet = true;
   t.perturbation.seed = o.seed;
@@ -302,6 +303,7 @@ Json SettingsJson(const RobustnessOptions& o) {
           {"head_motion_mm", o.head_motion_mm},
           {"head_motion_deg_per_mm", o.head_motion_deg_per_mm},
           {"seed", o.seed},
+          {"texture_normalisation", tracker::TextureNormalisationName(o.texture_normalisation)},
           {"threads", o.threads},
           {"quick", o.quick}};
 }

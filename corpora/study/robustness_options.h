@@ -12,6 +12,7 @@
 #include "core/random.h"
 #include "tracker/appearance/appearance_model.h"
 #include "tracker/track/search_stages.h"
+#include "tracker/track/texture_residual.h"
 
 namespace plavis::study {
 
@@ -43,6 +44,9 @@ struct RobustnessOptions {
   int threads = 2;
   /// The tracker's search (`plavis track`'s --prediction, --coarse-scales, …): its defaults.
   tracker::SearchOptions search;
+  /// The texture models' normalisation (`plavis track --texture-normalisation`): its default,
+  /// one mean over the face; kTexel for the thesis's per-texel one.
+  tracker::TextureNormalisation texture_normalisation = tracker::TextureNormalisation::kFace;
   /// Tests: 1 sentence, the first look, each ladder reduced to its reference and its level
   /// farthest from it.
   bool quick = false;

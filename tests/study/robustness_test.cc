@@ -74,6 +74,7 @@ TEST_F(Robustness, QuickCurvesAreTheTracksTheyName) {
   const Json doc = Json::parse(std::ifstream(out / "robustness.json"));
   EXPECT_EQ(Json::parse(r.out), doc);
   EXPECT_EQ(doc["format"], "plavis-tracking-robustness-1");
+  EXPECT_EQ(doc["settings"]["texture_normalisation"], "face");  // plavis track's default
 
   // --quick: sentence 1, beads; each default ladder reduced to its reference and its farthest
   // level: σ {0, 16}, gain {0.6, 1}, head motion {0, 4} mm.
@@ -199,7 +200,9 @@ TEST_F(Robustness, BadInputNamesTheOptionAndWritesNothing) {
                          {"--sentences 78", "--sentences"},
                          {"--threads 0", "--threads"},
                          {"--looks teleconference --kinds la_lin", "plavis appearance build"},
-                         {"--kinds tex_lin", "beads/tex_lin"}}) {
+                         {"--kinds tex_lin", "beads/tex_lin"},
+                         {"--texture-normalisation global",
+                          "--texture-normalisation: 'global', expected texel or face"}}) {
     const auto r =
         RunPlavis("tracking robustness --quick --quiet " + m + " --out '" + out + "' " + c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
