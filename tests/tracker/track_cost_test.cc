@@ -143,17 +143,24 @@ struct Square {
   }();
 };
 
-TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
-  Square sq;
+/// A tex_cst model over the square's 1 mm texels, every texel modelled, T0 left to the test.
+TextureModel SquareTexCst(const Square& sq) {
   TextureModel model;
   model.kind = AppearanceKind::kTexCst;
   model.parameters = {"p"};
   model.space = BuildTextureSpace(sq.shape, sq.mesh);
   const int m = model.space.texel_count();
-  ASSERT_GT(m, 50);  // 1 mm texels over 100 mm²
   model.valid.assign(m, 1);
   model.t0.resize(3 * m);
   model.mt.resize(3 * m, 0);
+  return model;
+}
+
+TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
+  Square sq;
+  TextureModel model = SquareTexCst(sq);
+  const int m = model.space.texel_count();
+  ASSERT_GT(m, 50);  // 1 mm texels over 100 mm²
   // The analysed image: (B, G, R) = (180, 120, 60) everywhere, so RGB / L = (0.5, 1, 1.5).
   const cv::Mat image(120, 160, CV_8UC3, cv::Scalar(180, 120, 60));
   // T0 = (30, 60, 90) per texel: the same normalised colour → e = 0.
@@ -190,14 +197,8 @@ TEST(TextureCost, ComparesIntensityNormalisedColoursOverTheModelledSupport) {
 // divides every texel by one mean intensity, which keeps it and still cancels a global gain.
 TEST(TextureCost, FaceNormalisationDividesByOneMeanIntensityAndKeepsTheShading) {
   Square sq;
-  TextureModel model;
-  model.kind = AppearanceKind::kTexCst;
-  model.parameters = {"p"};
-  model.space = BuildTextureSpace(sq.shape, sq.mesh);
+  TextureModel model = SquareTexCst(sq);
   const int m = model.space.texel_count();
-  model.valid.assign(m, 1);
-  model.t0.resize(3 * m);
-  model.mt.resize(3 * m, 0);
   // The model: every other texel in a shadow at half the intensity, (R, G, B) = (30, 60, 90)
   // lit, (15, 30, 45) shaded; the image uniformly lit, RGB (60, 120, 180) (BGR 180, 120, 60).
   int lit = 0;
