@@ -471,8 +471,7 @@ TEST(TextureResidual, FaceNormalisationEqualsTheStraightforwardSum) {
     TextureSampler sampler(c.model.space, sampling);
     std::vector<float> a(3 * m), s(3 * m);
     std::vector<std::uint8_t> mask(m);
-    const Eigen::Matrix3Xd points =
-        c.sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, 0.2));
+    const Eigen::Matrix3Xd points = c.sq.shape.SynthesizePoints(Eigen::VectorXd::Constant(1, 0.2));
     sampler.SampleTexture(c.image, points, HandCamera(), c.sq.pose, a.data(), mask.data());
     c.model.Predict(Eigen::Vector3d(alpha[0], alpha[1], alpha[2]), s.data());
     double la = 0, ls = 0;

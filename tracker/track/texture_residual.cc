@@ -252,8 +252,8 @@ TextureResidual::TextureResidual(const TextureModel& model, TextureSampling samp
   rows_.assign(static_cast<std::size_t>(blocks) * row_floats_, 0.f);
   if (normalisation_ == TextureNormalisation::kFace) {
     const std::size_t n = static_cast<std::size_t>(blocks) * kBlockTexels;
-    for (std::vector<float>* a : {&face_.r, &face_.g, &face_.b, &face_.sr, &face_.sg, &face_.sb,
-                                  &face_.weight})
+    for (std::vector<float>* a :
+         {&face_.r, &face_.g, &face_.b, &face_.sr, &face_.sg, &face_.sb, &face_.weight})
       a->assign(n, 0.f);
   }
   for (int t = 0; t < texel_count_; ++t) {

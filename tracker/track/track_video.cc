@@ -180,9 +180,9 @@ class FrameFitter {
         layout_{static_cast<int>(models.shape.parameter_names().size()), with_pose} {
     solver_ = MakeSolver(1.0);
     if (models.texture) {
-      texture_ = std::make_unique<TextureCost>(models.shape, *models.texture, P, layout_,
-                                               options.sampling, options.penalty,
-                                               options.normalisation);
+      texture_ =
+          std::make_unique<TextureCost>(models.shape, *models.texture, P, layout_, options.sampling,
+                                        options.penalty, options.normalisation);
     } else {
       local_ = std::make_unique<LocalAppearanceCost>(models.shape, *models.local, P, layout_,
                                                      options.penalty);
