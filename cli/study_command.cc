@@ -77,7 +77,8 @@ struct RobustnessArgs {
   std::string kinds = "tex_lin,tex_cst,la_lin,la_cst";
   std::string sentences = "2";
   std::string noise = "0,2,4,8,16", gains = "0.6,0.8,1,1.2,1.4", head = "0,1,2,4";
-  std::string normalisation = "face";
+  std::string normalisation =
+      tracker::TextureNormalisationName(study::RobustnessOptions{}.texture_normalisation);
   study::RobustnessOptions options;
   SearchArgs search;
   bool json = false;

@@ -14,7 +14,9 @@ namespace {
 
 struct TrackArgs {
   std::string video, model, appearance = "tex_lin", calibration, out;
-  std::string pose = "estimated", sampling = "bilinear", normalisation = "face";
+  std::string pose = "estimated", sampling = "bilinear";
+  std::string normalisation =
+      tracker::TextureNormalisationName(tracker::TrackOptions{}.normalisation);
   std::string optimiser = "nelder-mead";
   tracker::TrackOptions options;
   SearchArgs search;

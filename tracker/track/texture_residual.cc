@@ -223,6 +223,17 @@ PLAVIS_TEXTURE_CLONES void ScaledSquaresOfTexels(
   }
 }
 
+/// Adds a block's squares (texels begin … begin + count of `total`) in texel order to `run`,
+/// and `run` to `squared` at the end of every kSumTexels texels and of the last block: the float
+/// runs added in double of the residual loop TextureResidual replaced.
+void AddSquares(const float* square, int begin, int count, int total, float* run, double* squared) {
+  for (int x = 0; x < count; ++x) *run += square[x];
+  if ((begin + count) % TextureResidual::kSumTexels == 0 || begin + count == total) {
+    *squared += *run;
+    *run = 0;
+  }
+}
+
 }  // namespace
 
 const char* TextureNormalisationName(TextureNormalisation normalisation) {
@@ -278,13 +289,7 @@ void TextureResidual::SetImage(const cv::Mat& bgr) {
 }
 
 void TextureResidual::ReadBlock(const float* u, const float* v, const float* z, int count,
-                                const float* valid) {
-  ReadBlockInto(u, v, z, count, valid, block_.r, block_.g, block_.b, block_.weight);
-}
-
-void TextureResidual::ReadBlockInto(const float* u, const float* v, const float* z, int count,
-                                    const float* valid, float* r, float* g, float* b,
-                                    float* weight) {
+                                const float* valid, float* r, float* g, float* b, float* weight) {
   const int row_bytes = 3 * width_;
   if (sampling_ == TextureSampling::kNearest) {
     NearestOffsets(u, v, z, valid, count, width_, height_, row_bytes, block_.offset, weight);
@@ -313,16 +318,13 @@ TextureResidual::Sum TextureResidual::Accumulate(const float* u, const float* v,
   for (int begin = 0; begin < texel_count_; begin += kBlockTexels) {
     const int count = std::min(kBlockTexels, texel_count_ - begin);
     const float* rows = rows_.data() + static_cast<std::size_t>(begin / kBlockTexels) * row_floats_;
-    ReadBlock(u + begin, v + begin, z + begin, count, rows);
+    ReadBlock(u + begin, v + begin, z + begin, count, rows, block_.r, block_.g, block_.b,
+              block_.weight);
     PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, block_.sr, block_.sg,
                   block_.sb);
     sum.texels += SquaresOfTexels(block_.r, block_.g, block_.b, block_.sr, block_.sg, block_.sb,
                                   block_.weight, count, block_.square);
-    for (int x = 0; x < count; ++x) run += block_.square[x];
-    if ((begin + count) % kSumTexels == 0 || begin + count == texel_count_) {
-      sum.squared += run;
-      run = 0;
-    }
+    AddSquares(block_.square, begin, count, texel_count_, &run, &sum.squared);
   }
   return sum;
 }
@@ -343,7 +345,7 @@ TextureResidual::Sum TextureResidual::AccumulateFace(const float* u, const float
     float* sg = &face_.sg[begin];
     float* sb = &face_.sb[begin];
     float* weight = &face_.weight[begin];
-    ReadBlockInto(u + begin, v + begin, z + begin, count, rows, r, g, b, weight);
+    ReadBlock(u + begin, v + begin, z + begin, count, rows, r, g, b, weight);
     PredictTexels(rows, kBlockTexels, coefficients_.data(), modes_, count, sr, sg, sb);
     float la = 0, ls = 0;
     sum.texels += SumIntensities(r, g, b, sr, sg, sb, weight, count, &la, &ls);
@@ -361,11 +363,7 @@ TextureResidual::Sum TextureResidual::AccumulateFace(const float* u, const float
     ScaledSquaresOfTexels(&face_.r[begin], &face_.g[begin], &face_.b[begin], &face_.sr[begin],
                           &face_.sg[begin], &face_.sb[begin], &face_.weight[begin], count, ka, ks,
                           block_.square);
-    for (int x = 0; x < count; ++x) run += block_.square[x];
-    if ((begin + count) % kSumTexels == 0 || begin + count == texel_count_) {
-      sum.squared += run;
-      run = 0;
-    }
+    AddSquares(block_.square, begin, count, texel_count_, &run, &sum.squared);
   }
   return sum;
 }

@@ -94,11 +94,10 @@ class TextureResidual {
     alignas(64) std::int32_t corner_offset[4][kBlockTexels];  // their byte offsets
     alignas(64) float corner_weight[4][kBlockTexels];         // w00, w01, w10, w11
   };
-  /// I_a and the support of `count` texels (the block's u, v, z), into block_.
-  void ReadBlock(const float* u, const float* v, const float* z, int count, const float* valid);
-  /// The same into r, g, b and weight (count each; the offsets' scratch is block_'s).
-  void ReadBlockInto(const float* u, const float* v, const float* z, int count, const float* valid,
-                     float* r, float* g, float* b, float* weight);
+  /// I_a and the support of `count` texels (the block's u, v, z) into r, g, b and weight (count
+  /// each: block_'s, or the face's arrays); the offsets' scratch is block_'s.
+  void ReadBlock(const float* u, const float* v, const float* z, int count, const float* valid,
+                 float* r, float* g, float* b, float* weight);
   /// Accumulate with kFace: a first pass reads every block's I_a and T(α) into face_ and adds
   /// their intensities over the support, a second forms the squares with the two means.
   Sum AccumulateFace(const float* u, const float* v, const float* z);
